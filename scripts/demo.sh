@@ -1,0 +1,31 @@
+#!/bin/sh
+# make demo: the whole pipeline on a bundled mesh, results in BUILD/demo/.
+# Each stage runs when its command exists in this build.
+set -eu
+build=${1:-build}
+bin="$build/tools"
+out="$build/demo"
+mesh=tests/data/closed-spot.obj
+mkdir -p "$out"
+run() { echo "+ $*" >&2; "$@"; }
+run "$bin/gf-inspect" "$mesh" | tee "$out/inspect.txt"
+run "$bin/gf-inspect" --json "$mesh" >"$out/inspect.json"
+if [ -x "$bin/gf-param" ]; then
+  run "$bin/gf-param" "$mesh" -o "$out/spot-uv.obj" --json >"$out/param.json"
+fi
+if [ -x "$bin/gf-gimage" ] && [ -f "$out/spot-uv.obj" ]; then
+  run "$bin/gf-gimage" "$out/spot-uv.obj" -o "$out/spot.exr" --json >"$out/gimage.json"
+  run "$bin/gf-inspect" --png "$out/spot-normals.png" --channel N "$out/spot.exr" || true
+fi
+if [ -x "$bin/gf-field" ] && [ -f "$out/spot.exr" ]; then
+  run "$bin/gf-field" "$out/spot.exr" -o "$out/spot-field.exr" --json >"$out/field.json"
+fi
+if [ -x "$bin/gf-pack" ] && [ -f "$out/spot-field.exr" ]; then
+  run "$bin/gf-pack" "$out/spot.exr" "$out/spot-field.exr" -o "$out/spot.gfp"
+fi
+if [ -x "$bin/gf-view" ] && [ -f "$out/spot.gfp" ]; then
+  run "$bin/gf-view" examples/demo.scene --snapshot "$out/view.png" --size 512x512
+  run "$bin/gf-view" examples/demo.scene --reference --snapshot "$out/reference.png" --size 512x512
+fi
+echo "demo: results in $out:" >&2
+ls -l "$out" >&2

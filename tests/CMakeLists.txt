@@ -1,0 +1,38 @@
+# The test suite: unit tests of libgf (tests/test_*.c, one executable each),
+# command tests (tests/cmd_*.sh, run against the built commands), and each
+# area's own list in tests/<area>.cmake.
+
+set(GF_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set(GF_TEST_BAD ${CMAKE_CURRENT_SOURCE_DIR}/bad)
+get_filename_component(GF_SHARED_MESHES ${PROJECT_SOURCE_DIR}/../shared/meshes ABSOLUTE)
+
+add_library(gf_test_support STATIC support/test_support.c support/synthetic.c)
+target_include_directories(gf_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(gf_test_support PUBLIC gf m)
+target_compile_definitions(gf_test_support PUBLIC
+  GF_TEST_DATA="${GF_TEST_DATA}" GF_TEST_BAD="${GF_TEST_BAD}"
+  GF_SHARED_MESHES="${GF_SHARED_MESHES}")
+
+# gf_unit_test(NAME source.c [more sources...]): one ctest per executable.
+function(gf_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE gf_test_support gf Threads::Threads m)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300)
+endfunction()
+
+# gf_command_test(NAME script.sh): a shell test that gets the build's bin
+# folder, the test data folders and a scratch folder of its own.
+function(gf_command_test name script)
+  add_test(NAME ${name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${script}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600
+    ENVIRONMENT "GF_BIN=$<TARGET_FILE_DIR:gf-inspect>;GF_TEST_DATA=${GF_TEST_DATA};GF_TEST_BAD=${GF_TEST_BAD};GF_SHARED_MESHES=${GF_SHARED_MESHES};GF_SRC=${PROJECT_SOURCE_DIR};GF_SCRATCH=${CMAKE_CURRENT_BINARY_DIR}/scratch/${name}")
+endfunction()
+
+file(GLOB _area_lists ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+list(SORT _area_lists)
+foreach(f IN LISTS _area_lists)
+  include(${f})
+endforeach()

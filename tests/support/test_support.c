@@ -1,0 +1,36 @@
+#include "test_support.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <sys/stat.h>
+
+int gf_test_checks;
+int gf_test_failed;
+
+void gf_test_fail(const char *file, int line, const char *fmt, ...) {
+  va_list ap;
+  gf_test_failed++;
+  fprintf(stderr, "%s:%d: ", file, line);
+  va_start(ap, fmt);
+  vfprintf(stderr, fmt, ap);
+  va_end(ap);
+  fputc('\n', stderr);
+}
+
+int gf_test_finish(const char *name) {
+  printf("%s: %d passed, %d failed\n", name, gf_test_checks - gf_test_failed, gf_test_failed);
+  return gf_test_failed ? 1 : 0;
+}
+
+const char *gf_test_path(const char *dir, const char *file) {
+  static char bufs[8][4096];
+  static int next;
+  char *b = bufs[next++ & 7];
+  snprintf(b, sizeof bufs[0], "%s/%s", dir, file);
+  return b;
+}
+
+int gf_test_exists(const char *path) {
+  struct stat st;
+  return stat(path, &st) == 0;
+}

@@ -1,0 +1,65 @@
+/* Assertions for the unit tests, and paths to the test data. Each check that
+ * fails prints file:line and the values; gf_test_finish() prints the count
+ * line ctest logs show and returns the exit status. */
+#ifndef GF_TEST_SUPPORT_H
+#define GF_TEST_SUPPORT_H
+
+#include <math.h>
+#include <stdio.h>
+
+#include "gf/status.h"
+
+extern int gf_test_checks;
+extern int gf_test_failed;
+
+void gf_test_fail(const char *file, int line, const char *fmt, ...);
+
+#define CHECK(cond)                                                                             \
+  do {                                                                                          \
+    gf_test_checks++;                                                                           \
+    if (!(cond)) gf_test_fail(__FILE__, __LINE__, "CHECK(%s)", #cond);                          \
+  } while (0)
+
+#define CHECK_INT(a, b)                                                                         \
+  do {                                                                                          \
+    long long a_ = (long long)(a), b_ = (long long)(b);                                         \
+    gf_test_checks++;                                                                           \
+    if (a_ != b_) gf_test_fail(__FILE__, __LINE__, "%s == %lld, expected %s == %lld", #a, a_,   \
+                               #b, b_);                                                         \
+  } while (0)
+
+#define CHECK_NEAR(a, b, tol)                                                                   \
+  do {                                                                                          \
+    double a_ = (double)(a), b_ = (double)(b), t_ = (double)(tol);                              \
+    gf_test_checks++;                                                                           \
+    if (!(fabs(a_ - b_) <= t_))                                                                 \
+      gf_test_fail(__FILE__, __LINE__, "%s == %.17g, expected %.17g within %g", #a, a_, b_, t_); \
+  } while (0)
+
+/* Evaluates a libgf call; on failure prints its status and message. */
+#define CHECK_OK(expr, errp)                                                                    \
+  do {                                                                                          \
+    gf_status s_ = (expr);                                                                      \
+    gf_test_checks++;                                                                           \
+    if (s_ != GF_OK) gf_test_fail(__FILE__, __LINE__, "%s failed: %s: %s", #expr,              \
+                                  gf_status_string(s_), (errp)->message);                       \
+  } while (0)
+
+#define CHECK_STATUS(expr, expected)                                                            \
+  do {                                                                                          \
+    gf_status s_ = (expr);                                                                      \
+    gf_test_checks++;                                                                           \
+    if (s_ != (expected)) gf_test_fail(__FILE__, __LINE__, "%s returned %s, expected %s", #expr, \
+                                       gf_status_string(s_), gf_status_string(expected));       \
+  } while (0)
+
+/* Prints "NAME: N passed, M failed" and returns 0 when nothing failed. */
+int gf_test_finish(const char *name);
+
+/* Joins a folder and a file name into a static buffer (one of 8 rotating). */
+const char *gf_test_path(const char *dir, const char *file);
+
+/* 1 if the file exists. */
+int gf_test_exists(const char *path);
+
+#endif

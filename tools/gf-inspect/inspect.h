@@ -1,0 +1,42 @@
+/* gf-inspect's per-kind summaries. main.c identifies each file by its
+ * content and calls the function for its kind; each kind lives in its own
+ * inspect_KIND.c, added by the stage that creates the format. */
+#ifndef GF_INSPECT_H
+#define GF_INSPECT_H
+
+#include <stddef.h>
+
+#include "tool.h"
+
+typedef struct inspect_options {
+  const tool_args *args;
+  int json;            /* print one JSON object (the caller opened nothing) */
+  const char *png;     /* --png OUT: write a picture, or NULL */
+  const char *channel; /* --channel NAME for --png, or NULL */
+  const char *rows;    /* --rows A:B for field pictures, or NULL */
+  int trace;           /* --trace: read rays on stdin (.gfp) */
+  const char *lookup;  /* --lookup MODE for --trace, or NULL */
+  int mesh_format;     /* --format: a gf_mesh_format, 0 to sniff */
+} inspect_options;
+
+/* Each returns TOOL_EXIT_OK, or prints "gf-inspect: FILE: problem" on stderr
+ * and returns TOOL_EXIT_FAILURE. `data`, `size` hold
+ * * the whole file (all of standard input when path is "-"). */
+int inspect_mesh(const char *path, const void *data, size_t size, const inspect_options *o);
+
+/* OpenEXR files: geometry images and geometry fields (inspect_exr.c tells
+ * them apart by their channels and attributes). Weak so that the build works
+ * before those stages exist; main.c reports "unsupported" when absent. */
+int inspect_exr(const char *path, const void *data, size_t size, const inspect_options *o)
+    __attribute__((weak));
+
+/* Called by inspect_exr() once it has told the kind apart (inspect_gimage.c,
+ * inspect_field.c). */
+int inspect_gimage_exr(const char *path, const inspect_options *o) __attribute__((weak));
+int inspect_field_exr(const char *path, const inspect_options *o) __attribute__((weak));
+
+/* .gfp runtime assets. */
+int inspect_gfp(const char *path, const void *data, size_t size, const inspect_options *o)
+    __attribute__((weak));
+
+#endif

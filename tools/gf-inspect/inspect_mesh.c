@@ -1,0 +1,201 @@
+/* gf-inspect for meshes: counts, bounding box, topology, defects, uv. */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "gf/mesh.h"
+#include "inspect.h"
+
+typedef struct uv_stats {
+  size_t flipped, zero_area, outside;
+  double min[2], max[2];
+} uv_stats;
+
+/* Orientation of each uv triangle: a parameterization onto the square must
+ * keep every triangle counter-clockwise (positive signed area). */
+static void measure_uv(const gf_mesh *m, uv_stats *s) {
+  memset(s, 0, sizeof *s);
+  s->min[0] = s->min[1] = DBL_MAX;
+  s->max[0] = s->max[1] = -DBL_MAX;
+  for (size_t v = 0; v < m->vertex_count; v++) {
+    const double *t = m->uv + 2 * v;
+    for (int k = 0; k < 2; k++) {
+      if (t[k] < s->min[k]) s->min[k] = t[k];
+      if (t[k] > s->max[k]) s->max[k] = t[k];
+    }
+    if (!(t[0] >= 0 && t[0] <= 1 && t[1] >= 0 && t[1] <= 1)) s->outside++;
+  }
+  for (size_t f = 0; f < m->face_count; f++) {
+    const uint32_t *tri = m->faces + 3 * f;
+    if (tri[0] >= m->vertex_count || tri[1] >= m->vertex_count || tri[2] >= m->vertex_count) continue;
+    const double *a = m->uv + 2 * (size_t)tri[0], *b = m->uv + 2 * (size_t)tri[1],
+                 *c = m->uv + 2 * (size_t)tri[2];
+    double area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    if (area < 0)
+      s->flipped++;
+    else if (!(area > 0))
+      s->zero_area++;
+  }
+}
+
+static void json_defects(tool_json *j, const gf_mesh_defects *d) {
+  json_key(j, "defects");
+  json_object_begin(j);
+  json_key(j, "nonfinite_vertices"), json_uint(j, d->nonfinite_vertices);
+  json_key(j, "nonfinite_attributes"), json_uint(j, d->nonfinite_attributes);
+  json_key(j, "out_of_range_indices"), json_uint(j, d->out_of_range_indices);
+  json_key(j, "repeated_index_faces"), json_uint(j, d->repeated_index_faces);
+  json_key(j, "zero_area_faces"), json_uint(j, d->zero_area_faces);
+  json_key(j, "duplicate_faces"), json_uint(j, d->duplicate_faces);
+  json_key(j, "unreferenced_vertices"), json_uint(j, d->unreferenced_vertices);
+  json_key(j, "duplicate_vertices"), json_uint(j, d->duplicate_vertices);
+  json_key(j, "nonmanifold_edges"), json_uint(j, d->nonmanifold_edges);
+  json_key(j, "nonmanifold_vertices"), json_uint(j, d->nonmanifold_vertices);
+  json_key(j, "inconsistent_edges"), json_uint(j, d->inconsistent_edges);
+  json_object_end(j);
+}
+
+static void print_json(const char *path, const gf_mesh *m, const char *format,
+                       const gf_topology *t, const gf_mesh_defects *d, const double lo[3],
+                       const double hi[3], const uv_stats *uv) {
+  tool_json j;
+  json_begin(&j, stdout, 0);
+  json_object_begin(&j);
+  json_key(&j, "file"), json_string(&j, path);
+  json_key(&j, "kind"), json_string(&j, "mesh");
+  json_key(&j, "format"), json_string(&j, format);
+  json_key(&j, "vertices"), json_uint(&j, t->vertices);
+  json_key(&j, "vertex_records"), json_uint(&j, m->vertex_count);
+  json_key(&j, "faces"), json_uint(&j, m->face_count);
+  json_key(&j, "edges"), json_uint(&j, t->edges);
+  json_key(&j, "components"), json_uint(&j, t->component_count);
+  json_key(&j, "boundary_loops"), json_uint(&j, t->boundary_loops);
+  json_key(&j, "boundary_edges"), json_uint(&j, t->boundary_edges);
+  json_key(&j, "euler"), json_int(&j, t->euler);
+  json_key(&j, "genus");
+  if (t->genus >= 0)
+    json_int(&j, t->genus);
+  else
+    json_null(&j);
+  json_key(&j, "manifold"), json_bool(&j, t->manifold);
+  json_key(&j, "oriented"), json_bool(&j, t->oriented);
+  json_key(&j, "degenerate_faces"), json_uint(&j, d->zero_area_faces);
+  json_key(&j, "bbox_min"), json_doubles(&j, lo, 3);
+  json_key(&j, "bbox_max"), json_doubles(&j, hi, 3);
+  json_key(&j, "has_uv"), json_bool(&j, m->uv != NULL);
+  json_key(&j, "has_normals"), json_bool(&j, m->normals != NULL);
+  json_key(&j, "has_colors"), json_bool(&j, m->colors != NULL);
+  if (m->uv) {
+    json_key(&j, "flipped_triangles"), json_uint(&j, uv->flipped);
+    json_key(&j, "zero_area_uv_triangles"), json_uint(&j, uv->zero_area);
+    json_key(&j, "uv_outside_unit_square"), json_uint(&j, uv->outside);
+    json_key(&j, "uv_min"), json_doubles(&j, uv->min, 2);
+    json_key(&j, "uv_max"), json_doubles(&j, uv->max, 2);
+    json_key(&j, "uv_conflicts"), json_uint(&j, m->uv_conflicts);
+  }
+  json_defects(&j, d);
+  json_key(&j, "component_list");
+  json_array_begin(&j);
+  for (size_t c = 0; c < t->component_count; c++) {
+    const gf_component *k = &t->components[c];
+    json_object_begin(&j);
+    json_key(&j, "faces"), json_uint(&j, k->faces);
+    json_key(&j, "vertices"), json_uint(&j, k->vertices);
+    json_key(&j, "edges"), json_uint(&j, k->edges);
+    json_key(&j, "boundary_loops"), json_uint(&j, k->boundary_loops);
+    json_key(&j, "euler"), json_int(&j, k->euler);
+    json_key(&j, "genus");
+    if (k->genus >= 0)
+      json_int(&j, k->genus);
+    else
+      json_null(&j);
+    json_key(&j, "manifold"), json_bool(&j, k->manifold);
+    json_key(&j, "area"), json_double(&j, k->area);
+    json_object_end(&j);
+  }
+  json_array_end(&j);
+  json_object_end(&j);
+  json_end(&j);
+}
+
+static void print_defect(const char *what, size_t n) {
+  if (n) printf("  %-28s %zu\n", what, n);
+}
+
+static void print_human(const char *path, const gf_mesh *m, const char *format,
+                        const gf_topology *t, const gf_mesh_defects *d, const double lo[3],
+                        const double hi[3], const uv_stats *uv) {
+  printf("%s: %s mesh\n", path, format);
+  printf("  vertices      %zu", t->vertices);
+  if (m->vertex_count != t->vertices) printf(" (%zu stored)", m->vertex_count);
+  printf("\n  faces         %zu\n  edges         %zu\n", m->face_count, t->edges);
+  printf("  components    %zu\n  boundary loops %zu\n  euler         %ld\n", t->component_count,
+         t->boundary_loops, t->euler);
+  if (t->genus >= 0)
+    printf("  genus         %ld\n", t->genus);
+  else
+    printf("  genus         undefined (not a manifold)\n");
+  printf("  manifold      %s, %s\n", t->manifold ? "yes" : "no",
+         t->oriented ? "consistently oriented" : "inconsistently oriented");
+  printf("  bbox          [%.9g %.9g %.9g] .. [%.9g %.9g %.9g]\n", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+  printf("  attributes   %s%s%s%s\n", m->uv ? " uv" : "", m->normals ? " normals" : "",
+         m->colors ? " colors" : "", (m->uv || m->normals || m->colors) ? "" : " none");
+  if (m->uv)
+    printf("  uv            [%.6g %.6g] .. [%.6g %.6g], %zu flipped, %zu zero-area, %zu outside [0,1]^2\n",
+           uv->min[0], uv->min[1], uv->max[0], uv->max[1], uv->flipped, uv->zero_area, uv->outside);
+  size_t total = d->nonfinite_vertices + d->nonfinite_attributes + d->out_of_range_indices +
+                 d->zero_area_faces + d->duplicate_faces + d->unreferenced_vertices +
+                 d->duplicate_vertices + d->nonmanifold_edges + d->nonmanifold_vertices +
+                 d->inconsistent_edges;
+  if (!total) {
+    printf("  defects       none\n");
+    return;
+  }
+  printf("  defects:\n");
+  print_defect("non-finite vertices", d->nonfinite_vertices);
+  print_defect("non-finite attributes", d->nonfinite_attributes);
+  print_defect("indices out of range", d->out_of_range_indices);
+  print_defect("faces repeating a vertex", d->repeated_index_faces);
+  print_defect("zero-area faces", d->zero_area_faces);
+  print_defect("duplicate faces", d->duplicate_faces);
+  print_defect("unreferenced vertices", d->unreferenced_vertices);
+  print_defect("duplicate vertices", d->duplicate_vertices);
+  print_defect("non-manifold edges", d->nonmanifold_edges);
+  print_defect("non-manifold vertices", d->nonmanifold_vertices);
+  print_defect("inconsistently wound edges", d->inconsistent_edges);
+  if (t->component_count > 1) {
+    printf("  largest components (faces):");
+    for (size_t c = 0; c < t->component_count && c < 8; c++) printf(" %zu", t->components[c].faces);
+    printf("%s\n", t->component_count > 8 ? " ..." : "");
+  }
+}
+
+int inspect_mesh(const char *path, const void *data, size_t size, const inspect_options *o) {
+  gf_error err = {0};
+  gf_mesh_read_options ro = {0};
+  ro.format = (gf_mesh_format)o->mesh_format;
+  const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
+  if (ro.format == GF_MESH_FORMAT_AUTO) ro.format = gf_mesh_format_sniff(data, size);
+  gf_mesh *m = NULL;
+  if (gf_mesh_read_memory(data, size, name, &ro, &m, &err) != GF_OK) return tool_fail(&err);
+  gf_mesh_defects d;
+  gf_topology *t = NULL;
+  if (gf_mesh_validate(m, &d, &err) != GF_OK || gf_mesh_topology(m, &t, &err) != GF_OK) {
+    gf_mesh_free(m);
+    return tool_fail(&err);
+  }
+  double lo[3], hi[3];
+  gf_mesh_bounds(m, lo, hi);
+  uv_stats uv = {0};
+  if (m->uv) measure_uv(m, &uv);
+  const char *format = gf_mesh_format_name(ro.format);
+  if (o->png) tool_error("%s: --png is not available for meshes; ignored", name);
+  if (o->json)
+    print_json(path, m, format, t, &d, lo, hi, &uv);
+  else if (!o->args->quiet)
+    print_human(path, m, format, t, &d, lo, hi, &uv);
+  gf_topology_free(t);
+  gf_mesh_free(m);
+  return TOOL_EXIT_OK;
+}
