@@ -4,7 +4,7 @@
 add_library(gf_bench_support STATIC ${PROJECT_SOURCE_DIR}/tests/support/synthetic.c
                                    ${PROJECT_SOURCE_DIR}/tests/support/test_support.c)
 target_include_directories(gf_bench_support PUBLIC ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(gf_bench_support PUBLIC gf m)
+target_link_libraries(gf_bench_support PUBLIC gf_internal m)
 target_compile_definitions(gf_bench_support PUBLIC
   GF_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data" GF_TEST_BAD="${PROJECT_SOURCE_DIR}/tests/bad"
   GF_SHARED_MESHES="${PROJECT_SOURCE_DIR}/../shared/meshes")

@@ -14,39 +14,70 @@ set(GF_SOURCES
   src/mesh_io_openmesh.cpp
   src/mesh_io_draco.cpp
   # param (gf-param) - begin
+  src/param_halfedge.c
+  src/param_cut.c
+  src/param_disk.c
+  src/param_border.c
+  src/param_stretch.c
+  src/param_measure.c
+  src/param_seams.c
+  src/param_run.c
+  src/param_cgal.cpp
   # param - end
   # gimage (gf-gimage) - begin
   src/gimage.c
+  src/gimage_bvh.c
+  src/gimage_raster.c
+  src/gimage_seam.c
+  src/gimage_error.c
+  src/gimage_io.c
+  src/gimage_texture.c
   # gimage - end
   # field (gf-field) - begin
   # field - end
+  # pack (gf-pack, trace) - begin
+  src/quantize.c
+  src/pack_write.c
+  src/pack_read.c
+  src/trace_lookup.c
+  src/trace_refine.c
+  # pack - end
 )
 
-add_library(gf ${GF_SOURCES})
+# Compiled once: the shared libgf that is installed and that the commands
+# use (only GF_API symbols are visible), and a static copy for the unit tests,
+# which may also reach internal functions.
+set(GF_DEPENDENCIES
+  OpenMeshCore draco::draco OpenEXR::OpenEXRCore PkgConfig::ZSTD
+  CGAL::CGAL CGAL::Eigen3_support Threads::Threads m)
+add_library(gf_objects OBJECT ${GF_SOURCES})
+target_compile_definitions(gf_objects PRIVATE GF_BUILDING_LIBRARY)
+target_include_directories(gf_objects
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(gf_objects PRIVATE ${GF_DEPENDENCIES})
+
+add_library(gf SHARED $<TARGET_OBJECTS:gf_objects>)
 add_library(gf::gf ALIAS gf)
 set_target_properties(gf PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}
   OUTPUT_NAME gf)
-target_compile_definitions(gf PRIVATE GF_BUILDING_LIBRARY)
 target_include_directories(gf
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(gf PRIVATE
-  OpenMeshCore draco::draco OpenEXR::OpenEXRCore PkgConfig::ZSTD
-  CGAL::CGAL CGAL::Eigen3_support Threads::Threads m)
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gf PRIVATE ${GF_DEPENDENCIES})
 
-# OpenMesh logs to std streams; the adapter silences it. Its headers trip
-# -Wextra, which is not ours to fix.
+add_library(gf_internal STATIC $<TARGET_OBJECTS:gf_objects>)
+target_include_directories(gf_internal
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(gf_internal PUBLIC ${GF_DEPENDENCIES})
+
+# OpenMesh and Draco headers trip -Wextra, which is not ours to fix.
 set_source_files_properties(src/mesh_io_openmesh.cpp src/mesh_io_draco.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-deprecated-copy;-Wno-unused-but-set-variable;-Wno-sign-compare")
 
-if(BUILD_SHARED_LIBS)
-  set(GF_PC_LIBS_PRIVATE "")
-else()
-  set(GF_PC_LIBS_PRIVATE "-lOpenMeshCore -ldraco -lOpenEXRCore -lzstd -lgmp -lmpfr -lstdc++ -lpthread -lm")
-endif()
+file(RELATIVE_PATH GF_PC_PREFIX_REL /root/${CMAKE_INSTALL_LIBDIR}/pkgconfig /root)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/gf.pc.in ${CMAKE_CURRENT_BINARY_DIR}/gf.pc @ONLY)
 
 install(TARGETS gf EXPORT gfTargets

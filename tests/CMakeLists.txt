@@ -8,7 +8,7 @@ get_filename_component(GF_SHARED_MESHES ${PROJECT_SOURCE_DIR}/../shared/meshes A
 
 add_library(gf_test_support STATIC support/test_support.c support/synthetic.c)
 target_include_directories(gf_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(gf_test_support PUBLIC gf m)
+target_link_libraries(gf_test_support PUBLIC gf_internal m)
 target_compile_definitions(gf_test_support PUBLIC
   GF_TEST_DATA="${GF_TEST_DATA}" GF_TEST_BAD="${GF_TEST_BAD}"
   GF_SHARED_MESHES="${GF_SHARED_MESHES}")
@@ -16,7 +16,7 @@ target_compile_definitions(gf_test_support PUBLIC
 # gf_unit_test(NAME source.c [more sources...]): one ctest per executable.
 function(gf_unit_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE gf_test_support gf Threads::Threads m)
+  target_link_libraries(${name} PRIVATE gf_test_support gf_internal Threads::Threads m)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES TIMEOUT 300)
 endfunction()

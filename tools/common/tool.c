@@ -14,6 +14,8 @@
 
 static const char *program = "gf";
 
+void (*tool_exit)(int status) = exit;
+
 const char *tool_name(void) { return program; }
 
 static void on_signal(int sig) {
@@ -70,7 +72,8 @@ void tool_usage_error(const char *fmt, ...) {
   vfprintf(stderr, fmt, ap);
   fprintf(stderr, "\nTry '%s --help' for more information.\n", program);
   va_end(ap);
-  exit(TOOL_EXIT_USAGE);
+  tool_exit(TOOL_EXIT_USAGE);
+  abort(); /* tool_exit must not return */
 }
 
 static const tool_option *find_long(const tool_info *info, const char *name, size_t len) {
@@ -95,8 +98,8 @@ static const tool_option *find_short(const tool_info *info, char c) {
 
 static void handle_shared(tool_args *a, const tool_option *o, const char *value) {
   switch (o->id) {
-  case OPT_HELP: print_help(a->info); exit(TOOL_EXIT_OK);
-  case OPT_VERSION: printf("%s %s\n", a->info->name, gf_version()); exit(TOOL_EXIT_OK);
+  case OPT_HELP: print_help(a->info); tool_exit(TOOL_EXIT_OK); break;
+  case OPT_VERSION: printf("%s %s\n", a->info->name, gf_version()); tool_exit(TOOL_EXIT_OK); break;
   case OPT_QUIET: a->quiet = 1; break;
   case OPT_VERBOSE: a->verbose = 1; break;
   case OPT_OUTPUT: a->output = value; break;

@@ -81,6 +81,11 @@ void tool_init(tool_args *args, const tool_info *info, int argc, char **argv);
  * argument prints a usage error and exits 2. */
 int tool_next_option(tool_args *args, const char **value);
 
+/* How the parser ends the process (--help, --version, bad usage): exit() by
+ * default. A fuzz target replaces it with a function that longjmps out; it
+ * must not return. */
+extern void (*tool_exit)(int status);
+
 /* Prints "gf-x: message" and exits 2 (bad usage). */
 void tool_usage_error(const char *fmt, ...)
 #if defined(__GNUC__)

@@ -1,0 +1,72 @@
+# A Makefile-driven gf asset build, to copy next to your meshes.
+#
+#   make                 build every stage that this gf has, for every mesh
+#   make -j4             the same, in parallel
+#   make inspect         validate and summarize the meshes
+#   make clean
+#
+# Each stage is a pattern rule from the previous stage's file, so touching one
+# mesh rebuilds only its own chain, and interrupted builds never leave a file
+# make believes is fresh (every gf command writes atomically).
+
+MESH_DIR ?= ../tests/data
+MESHES   ?= closed-spot genus-bob
+OUT      ?= out
+GF_BIN   ?=
+# Stage options.
+PARAM_FLAGS  ?=
+GIMAGE_SIZE  ?= 257
+FIELD_N      ?= 24
+PACK_FLAGS   ?=
+
+gf = $(if $(GF_BIN),$(GF_BIN)/$(1),$(1))
+have = $(shell command -v $(call gf,$(1)) >/dev/null 2>&1 && echo yes)
+
+# The furthest stage this installation has, with every stage before it,
+# decides what `make` builds.
+FINAL := inspect.json
+ifeq ($(call have,gf-param),yes)
+  FINAL := uv.obj
+  ifeq ($(call have,gf-gimage),yes)
+    FINAL := gimage.exr
+    ifeq ($(call have,gf-field),yes)
+      FINAL := field.exr
+      ifeq ($(call have,gf-pack),yes)
+        FINAL := gfp
+      endif
+    endif
+  endif
+endif
+
+.PHONY: all inspect clean
+.DELETE_ON_ERROR:
+.SECONDARY:
+
+all: $(MESHES:%=$(OUT)/%.$(FINAL))
+
+inspect: $(MESHES:%=$(OUT)/%.inspect.json)
+
+$(OUT):
+	mkdir -p $@
+
+# The source mesh of NAME, whatever its format.
+src = $(firstword $(wildcard $(MESH_DIR)/$(1).obj $(MESH_DIR)/$(1).off $(MESH_DIR)/$(1).ply $(MESH_DIR)/$(1).stl $(MESH_DIR)/$(1).drc))
+
+.SECONDEXPANSION:
+$(OUT)/%.inspect.json: $$(call src,$$*) | $(OUT)
+	$(call gf,gf-inspect) --json $< >$@.part && mv $@.part $@
+
+$(OUT)/%.uv.obj: $$(call src,$$*) | $(OUT)
+	$(call gf,gf-param) -q $(PARAM_FLAGS) $< -o $@
+
+$(OUT)/%.gimage.exr: $(OUT)/%.uv.obj
+	$(call gf,gf-gimage) -q --size $(GIMAGE_SIZE) $< -o $@
+
+$(OUT)/%.field.exr: $(OUT)/%.gimage.exr
+	$(call gf,gf-field) -q --n $(FIELD_N) $< -o $@
+
+$(OUT)/%.gfp: $(OUT)/%.gimage.exr $(OUT)/%.field.exr
+	$(call gf,gf-pack) -q $(PACK_FLAGS) $^ -o $@
+
+clean:
+	rm -rf $(OUT)

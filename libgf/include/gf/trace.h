@@ -1,0 +1,137 @@
+/* gf/trace.h - the runtime lookup: a ray against one object's geometry
+ * field, exactly as gf-view's fragment shader does it (Yuan et al.,
+ * "Real-time Reflection using Ray Tracing with Geometry Field",
+ * Eurographics 2006 short papers: TraceRay).
+ *
+ * A query: the ray o + t d (object space, d need not be unit) goes into the
+ * box frame (the affine map taking the field's box onto [0,1]^3, so t is the
+ * same in both), is clipped to the cube, its entry and exit points give
+ * sample indices on the cube's faces (formats/field.md), the field gives the
+ * uv of the first hit of that sample chord, and the geometry image gives the
+ * position and normal at that uv. Modes:
+ *  - GF_LOOKUP_NEAREST: the nearest sample at entry and at exit, one entry.
+ *  - GF_LOOKUP_LINEAR: the paper's kernel: the 2 x 2 samples around entry
+ *    and around exit, bilinear weights, 16 entries; misses are left out and
+ *    the remaining weights renormalized. The ray hits when the hits' weight
+ *    is at least 1/2; the position and normal are the weighted means of the
+ *    hits' (positions blend, uv does not: uv is the heaviest hit's).
+ *  - GF_LOOKUP_REFINE: the exact intersection of the ray with the geometry
+ *    image's triangle mesh (gimage.h's split), found locally: starting from
+ *    the uv of the 16 entries of the linear kernel, nearest first, a walk of
+ *    Newton steps on the image's bilinear patches tests the triangles of the
+ *    3 x 3 quads around it, until one is hit (trace_refine.c). The result is
+ *    the mesh's own hit, to double precision, wherever the walk reaches it.
+ *
+ * t: for refine, the exact ray parameter of the hit (position = o + t d).
+ * For nearest and linear, the position is the looked-up surface point, which
+ * lies near but not on the ray; t is its projection onto the ray,
+ * dot(P - o, d) / dot(d, d).
+ *
+ * Never behind the origin: a hit is returned only with tmin < t <= tmax.
+ *
+ * Origins inside the box (a mirror inside another object's box, or a
+ * self-reflection that starts on the object itself): the field holds first
+ * hits of whole chords only, so the lookup uses the chord of the ray's line.
+ * The first hit counted from the entry side is returned when it lies in
+ * front of the origin (then it is the first hit after the origin, exactly as
+ * for an outside origin). Otherwise the first hit counted from the exit side
+ * (entry (j, i): the line's LAST hit) is returned when it lies in front of
+ * the origin; it is the right answer whenever the ray crosses the surface at
+ * most once after the origin (any convex piece, a ray leaving a closed
+ * surface), and a farther hit than the first when it crosses it more often.
+ * Otherwise the ray misses. Refine walks from both ends' seeds and returns
+ * the nearest exact hit it reaches with t > tmin. Set tmin a little above 0
+ * for rays that start on the surface, or the surface itself is hit at t ~ 0.
+ *
+ * Thread safety: a gf_tracer is immutable once made; any number of threads
+ * may trace through it at once.
+ */
+#ifndef GF_TRACE_H
+#define GF_TRACE_H
+
+#include <stdint.h>
+
+#include "gf/gimage.h"
+#include "gf/pack.h"
+#include "gf/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum gf_lookup {
+  GF_LOOKUP_NEAREST = 0,
+  GF_LOOKUP_LINEAR = 1,
+  GF_LOOKUP_REFINE = 2
+} gf_lookup;
+
+/* "nearest", "linear", "refine". */
+GF_API const char *gf_lookup_name(gf_lookup mode);
+/* Parses such a name; returns 0 (and leaves *mode) for an unknown one. */
+GF_API int gf_lookup_from_name(const char *name, gf_lookup *mode);
+
+typedef struct gf_tracer gf_tracer;
+
+/* Makes a tracer from a geometry image and a field in memory (copied: the
+ * caller keeps and frees both). The field's uv stay float32. Checks as
+ * gf_pack_encode() does. Free with gf_tracer_free(). */
+GF_API gf_status gf_tracer_create(const gf_gimage *gimage, const gf_field *field,
+                                  gf_tracer **out, gf_error *err);
+
+/* From a read .gfp: the field keeps its stored encoding (uv16 or float32) and
+ * is looked up as the shader samples it; positions and normals are decoded
+ * to float32. Without a normals section, normals are those of the hit
+ * triangle (the renderer copes the same way). */
+GF_API gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *err);
+
+/* Reads a .gfp (gf_pack_read) and makes its tracer. */
+GF_API gf_status gf_tracer_load(const char *path, gf_tracer **out, gf_error *err);
+
+GF_API void gf_tracer_free(gf_tracer *tracer);
+
+/* What a tracer holds. */
+typedef struct gf_tracer_info {
+  uint32_t n, gimage_size, samples; /* samples = 6 n^2 */
+  double box_min[3], box_max[3];
+  double diagonal;     /* of the geometry image's bounding box */
+  int has_normals;
+  int quantized_field; /* 1: uv16 entries */
+  size_t bytes;        /* memory held */
+} gf_tracer_info;
+
+GF_API void gf_tracer_get_info(const gf_tracer *tracer, gf_tracer_info *info);
+
+/* The object-space position of sample i in [0, 6n^2) (formats/field.md):
+ * a ray from sample i to sample j looks up exactly entry (i, j). Returns 0
+ * for i out of range. */
+GF_API int gf_tracer_sample_position(const gf_tracer *tracer, uint32_t i, double p[3]);
+
+/* A ray origin + t * direction; hits need tmin < t <= tmax. tmax = 0 means
+ * no upper bound (zero means the default, as for options). */
+typedef struct gf_trace_ray {
+  double origin[3];
+  double direction[3];
+  double tmin, tmax;
+} gf_trace_ray;
+
+typedef struct gf_trace_hit {
+  int hit;             /* 1 on a hit; then the fields below are set */
+  double t;
+  double position[3];  /* object space */
+  double normal[3];    /* unit: the normal map's, else the triangle's (p10-p00) x (p11-p00) */
+  double uv[2];        /* the geometry image's uv */
+  uint32_t entry, exit; /* the nearest samples of the chord used (entry (i, j) or, from
+                           the exit side, (j, i) with reverse = 1) */
+  int reverse;         /* 1 when the hit comes from the exit side (origin inside the box) */
+} gf_trace_hit;
+
+/* Traces one ray. Returns hit->hit. A ray with a zero or non-finite
+ * direction or origin misses. Cost: nearest O(1), linear 16 entries, refine
+ * a few dozen ray-triangle tests on a typical hit. */
+GF_API int gf_tracer_trace(const gf_tracer *tracer, const gf_trace_ray *ray, gf_lookup mode,
+                           gf_trace_hit *hit);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,513 @@
+/* Building the geometry field (gf/field.h; formats/field.md): the box, the
+ * samples, and the first hit of every segment between samples on different
+ * faces.
+ *
+ * The segments from one sample i to the n^2 samples of another face form a
+ * fan with a common origin, coherent enough to trace as packets (Wald et al.
+ * 2001): rays of one fan go through the BVH together, 8 at a time, grouped by
+ * the axis of the watertight test so that all lanes share its permutation.
+ * Segments that miss the surface's padded bounds and pairs on one face are
+ * not traced. Rows are handed to threads one at a time and every entry is
+ * written to its own place, so the table does not depend on the thread count;
+ * each entry is the minimum over triangles under a total order, so it does not
+ * depend on the tree either, and equals the brute-force reference. */
+#include <float.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "bvh_internal.h"
+#include "gf/bvh.h"
+#include "gf/field.h"
+#include "ray_triangle.h"
+
+#define DEFAULT_MAX_BYTES ((size_t)4 << 30)
+
+static double now_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+size_t gf_field_table_bytes(uint32_t n, uint32_t rows) {
+  uint64_t s = 6ull * n * n;
+  if (rows == 0) rows = (uint32_t)(s > UINT32_MAX ? UINT32_MAX : s);
+  uint64_t entries = s * rows;
+  if (s && entries / s != rows) return SIZE_MAX;
+  if (entries > SIZE_MAX / 8) return SIZE_MAX;
+  return (size_t)entries * 8;
+}
+
+static float round_down(double x) {
+  float f = (float)x;
+  if ((double)f > x) f = nextafterf(f, -INFINITY);
+  return f;
+}
+
+static float round_up(double x) {
+  float f = (float)x;
+  if ((double)f < x) f = nextafterf(f, INFINITY);
+  return f;
+}
+
+gf_status gf_field_box(const gf_gimage *img, float box_min[3], float box_max[3],
+                       gf_error *err) {
+  double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
+  size_t count = (size_t)img->size * img->size;
+  for (size_t i = 0; i < count; i++)
+    for (int k = 0; k < 3; k++) {
+      float v = img->positions[3 * i + k];
+      if (!isfinite(v))
+        return gf_error_set(err, GF_ERR_INVALID,
+                            "pixel (%zu, %zu) of the geometry image has a non-finite position",
+                            i % img->size, i / img->size);
+      if (v < lo[k]) lo[k] = v;
+      if (v > hi[k]) hi[k] = v;
+    }
+  double ext = 0;
+  for (int k = 0; k < 3; k++)
+    if (hi[k] - lo[k] > ext) ext = hi[k] - lo[k];
+  if (!(ext > 0))
+    return gf_error_set(err, GF_ERR_INVALID,
+                        "all positions of the geometry image coincide: it has no extent");
+  double m = GF_FIELD_MARGIN * ext;
+  for (int k = 0; k < 3; k++) {
+    box_min[k] = round_down(lo[k] - m);
+    box_max[k] = round_up(hi[k] + m);
+  }
+  return GF_OK;
+}
+
+/* The two axes of a face other than its normal axis, in x, y, z order. */
+static void face_axes(int face, int *a, int *b0, int *b1) {
+  *a = face >> 1;
+  *b0 = *a == 0 ? 1 : 0;
+  *b1 = *a == 2 ? 1 : 2;
+}
+
+void gf_field_sample_position(uint32_t n, const float box_min[3], const float box_max[3],
+                              uint32_t i, float p[3]) {
+  uint32_t nn = n * n;
+  int face = (int)(i / nn);
+  uint32_t rc = i % nn, r = rc / n, c = rc % n;
+  int a, b0, b1;
+  face_axes(face, &a, &b0, &b1);
+  p[a] = (face & 1) ? box_max[a] : box_min[a];
+  const uint32_t idx[2] = {c, r};
+  const int ax[2] = {b0, b1};
+  for (int q = 0; q < 2; q++) {
+    int k = ax[q];
+    double s = (2.0 * idx[q] + 1.0) / (2.0 * n);
+    double lo = box_min[k], hi = box_max[k];
+    p[k] = (float)(lo + s * (hi - lo));
+  }
+}
+
+uint64_t gf_field_gimage_hash(const gf_gimage *img) {
+  uint64_t h = 1469598103934665603ull;
+  const uint64_t prime = 1099511628211ull;
+  uint32_t size = img->size;
+  for (int k = 0; k < 4; k++) {
+    h ^= (size >> (8 * k)) & 0xff;
+    h *= prime;
+  }
+  size_t count = (size_t)img->size * img->size * 3;
+  for (size_t i = 0; i < count; i++) {
+    uint32_t bits;
+    memcpy(&bits, &img->positions[i], 4);
+    for (int k = 0; k < 4; k++) {
+      h ^= (bits >> (8 * k)) & 0xff;
+      h *= prime;
+    }
+  }
+  return h;
+}
+
+void gf_field_free(gf_field *f) {
+  if (!f) return;
+  free(f->uv);
+  free(f);
+}
+
+/* ---- The uv of a hit --------------------------------------------------- */
+
+/* Triangle id of the geometry image's mesh and the barycentrics (b1, b2) of
+ * its second and third corners -> uv in the image's convention. */
+static void hit_uv(uint32_t id, float b1, float b2, uint32_t size, float *u, float *v) {
+  uint32_t m = size - 1, quad = id >> 1, x = quad % m, y = quad / m;
+  double s = (double)b1 + (double)b2, X, Y;
+  if ((id & 1) == 0) { /* (p00, p10, p11) */
+    X = (double)x + s;
+    Y = (double)y + (double)b2;
+  } else { /* (p00, p11, p01) */
+    X = (double)x + (double)b1;
+    Y = (double)y + s;
+  }
+  double uu = X / m, vv = Y / m;
+  *u = (float)(uu < 0 ? 0 : uu > 1 ? 1 : uu);
+  *v = (float)(vv < 0 ? 0 : vv > 1 ? 1 : vv);
+}
+
+/* ---- One row ------------------------------------------------------------ */
+
+typedef struct build_ctx {
+  const gf_gimage *img;
+  const bvh_grid *bvh;
+  const float *samples; /* 3 floats per sample */
+  uint32_t n, S;
+  uint32_t row_begin, row_end;
+  gf_field_method method;
+  float *uv;
+  atomic_uint next_row;
+  atomic_uint rows_done;
+} build_ctx;
+
+typedef struct worker_stats {
+  uint64_t culled, traced, hits;
+} worker_stats;
+
+/* A pending ray of a fan. */
+typedef struct fan_ray {
+  uint32_t j;
+  uint8_t key; /* stream: 8 kz + octant */
+  float sx, sy, sz;
+  float inv[3];
+} fan_ray;
+
+/* Fills fan lanes from pending rays (unused lanes can never hit). */
+static void fill_fan(bvh_fan *fan, const float org[3], int kz, const fan_ray *rays, int count) {
+  fan->org[0] = org[0];
+  fan->org[1] = org[1];
+  fan->org[2] = org[2];
+  fan->kz = kz;
+  fan->kx = kz == 2 ? 0 : kz + 1;
+  fan->ky = fan->kx == 2 ? 0 : fan->kx + 1;
+  fan->count = count;
+  for (int l = 0; l < BVH_FAN_LANES; l++) {
+    int g = l >> 2, q = l & 3;
+    if (l < count) {
+      const fan_ray *r = &rays[l];
+      fan->sx[g][q] = r->sx;
+      fan->sy[g][q] = r->sy;
+      fan->sz[g][q] = r->sz;
+      for (int k = 0; k < 3; k++) fan->inv[k][g][q] = r->inv[k];
+      fan->tmax[g][q] = 1.0f;
+    } else {
+      fan->sx[g][q] = fan->sy[g][q] = fan->sz[g][q] = 0;
+      for (int k = 0; k < 3; k++) fan->inv[k][g][q] = 0;
+      fan->tmax[g][q] = -1.0f;
+    }
+  }
+}
+
+/* Per-worker buffers. */
+typedef struct scratch {
+  uint32_t *order;   /* a face's samples in tile order */
+  fan_ray *pending;  /* n^2: the rays of one face, in tile order */
+  fan_ray *buckets;  /* n^2: the same, sorted by stream */
+  bvh_fan *fans;    /* n^2 / BVH_FAN_LANES + 1 */
+  uint16_t *lists;
+} scratch;
+
+/* All pending rays of one origin, face and kz, traced as one stream. */
+static void trace_stream(const build_ctx *c, const float org[3], int kz, const fan_ray *rays,
+                         int count, float *row, scratch *sc, worker_stats *ws) {
+  int nf = 0;
+  for (int s = 0; s < count; s += BVH_FAN_LANES, nf++)
+    fill_fan(&sc->fans[nf], org, kz, rays + s,
+             count - s < BVH_FAN_LANES ? count - s : BVH_FAN_LANES);
+  bvh_grid_stream_first_hit(c->bvh, sc->fans, nf, sc->lists);
+  for (int l = 0; l < count; l++) {
+    const bvh_fan *fan = &sc->fans[l / BVH_FAN_LANES];
+    int g = (l % BVH_FAN_LANES) >> 2, q = l & 3;
+    float *e = &row[2 * (size_t)rays[l].j];
+    if (fan->prim[g][q] == INT32_MAX) {
+      e[0] = e[1] = GF_FIELD_MISS;
+    } else {
+      hit_uv((uint32_t)fan->prim[g][q], fan->b1[g][q], fan->b2[g][q], c->img->size, &e[0],
+             &e[1]);
+      ws->hits++;
+    }
+  }
+  ws->traced += (uint64_t)count;
+}
+
+/* The reference: every triangle of the image, in index order. */
+static void trace_brute(const build_ctx *c, const float org[3], const float dir[3], float *e,
+                        worker_stats *ws) {
+  rt_ray r;
+  e[0] = e[1] = GF_FIELD_MISS;
+  ws->traced++;
+  if (!rt_ray_setup(&r, org, dir)) return;
+  const uint32_t N = c->img->size, m = N - 1;
+  const float *P = c->img->positions;
+  float best = 1.0f, bb1 = 0, bb2 = 0;
+  uint32_t best_id = UINT32_MAX;
+  for (uint32_t y = 0; y < m; y++)
+    for (uint32_t x = 0; x < m; x++) {
+      const float *p00 = &P[3 * ((size_t)y * N + x)], *p10 = p00 + 3;
+      const float *p01 = &P[3 * ((size_t)(y + 1) * N + x)], *p11 = p01 + 3;
+      const float *tri[2][3] = {{p00, p10, p11}, {p00, p11, p01}};
+      for (int k = 0; k < 2; k++) {
+        float t, b1, b2;
+        uint32_t id = 2 * (y * m + x) + (uint32_t)k;
+        if (!rt_intersect(&r, tri[k][0], tri[k][1], tri[k][2], 0.0f, 1.0f, &t, &b1, &b2))
+          continue;
+        if (t < best || (t == best && id < best_id)) {
+          best = t;
+          bb1 = b1;
+          bb2 = b2;
+          best_id = id;
+        }
+      }
+    }
+  if (best_id != UINT32_MAX) {
+    hit_uv(best_id, bb1, bb2, N, &e[0], &e[1]);
+    ws->hits++;
+  }
+}
+
+/* Targets of a face in 4 x 2 tiles, so that consecutive rays are close. */
+static void tile_order(uint32_t n, uint32_t *order) {
+  size_t k = 0;
+  for (uint32_t r0 = 0; r0 < n; r0 += 2)
+    for (uint32_t c0 = 0; c0 < n; c0 += 4)
+      for (uint32_t r = r0; r < r0 + 2 && r < n; r++)
+        for (uint32_t cc = c0; cc < c0 + 4 && cc < n; cc++) order[k++] = r * n + cc;
+}
+
+/* Streams are grouped by the watertight test's axis kz (the lanes of a fan
+ * share its permutation) and by the direction's octant (all fans of a stream
+ * then agree on the near child of every node). */
+#define STREAM_KEYS 24
+
+static void trace_row(const build_ctx *c, uint32_t i, scratch *sc, worker_stats *ws) {
+  const uint32_t n = c->n, nn = n * n, S = c->S;
+  const uint32_t face_i = i / nn;
+  float *row = &c->uv[2 * (size_t)(i - c->row_begin) * S];
+  const float *org = &c->samples[3 * (size_t)i];
+  for (uint32_t j = face_i * nn; j < (face_i + 1) * nn; j++)
+    row[2 * (size_t)j] = row[2 * (size_t)j + 1] = GF_FIELD_MISS;
+  for (uint32_t g = 0; g < 6; g++) {
+    if (g == face_i) continue;
+    int counts[STREAM_KEYS] = {0};
+    int pending = 0;
+    for (uint32_t k = 0; k < nn; k++) {
+      uint32_t j = g * nn + sc->order[k];
+      const float *p = &c->samples[3 * (size_t)j];
+      const float dir[3] = {p[0] - org[0], p[1] - org[1], p[2] - org[2]};
+      if (c->method == GF_FIELD_BRUTE_FORCE) {
+        trace_brute(c, org, dir, &row[2 * (size_t)j], ws);
+        continue;
+      }
+      float inv[3] = {bvh_box_inverse(dir[0]), bvh_box_inverse(dir[1]),
+                      bvh_box_inverse(dir[2])};
+      rt_ray r;
+      if (!bvh_grid_reaches(c->bvh, org, inv, 1.0f) || !rt_ray_setup(&r, org, dir)) {
+        row[2 * (size_t)j] = row[2 * (size_t)j + 1] = GF_FIELD_MISS;
+        ws->culled++;
+        continue;
+      }
+      fan_ray *fr = &sc->pending[pending++];
+      fr->j = j;
+      fr->key = (uint8_t)(8 * r.kz + (inv[0] < 0) + 2 * (inv[1] < 0) + 4 * (inv[2] < 0));
+      fr->sx = r.sx;
+      fr->sy = r.sy;
+      fr->sz = r.sz;
+      memcpy(fr->inv, inv, sizeof inv);
+      counts[fr->key]++;
+    }
+    int start[STREAM_KEYS], at[STREAM_KEYS], sum = 0;
+    for (int k = 0; k < STREAM_KEYS; k++) {
+      start[k] = at[k] = sum;
+      sum += counts[k];
+    }
+    for (int q = 0; q < pending; q++) sc->buckets[at[sc->pending[q].key]++] = sc->pending[q];
+    for (int k = 0; k < STREAM_KEYS; k++)
+      if (counts[k])
+        trace_stream(c, org, k / 8, &sc->buckets[start[k]], counts[k], row, sc, ws);
+  }
+}
+
+typedef struct worker {
+  build_ctx *ctx;
+  worker_stats stats;
+  int ok;
+  int is_caller;
+  gf_progress_fn progress;
+  void *progress_user;
+} worker;
+
+static void *worker_run(void *arg) {
+  worker *w = arg;
+  build_ctx *c = w->ctx;
+  const uint32_t n = c->n, nn = n * n;
+  scratch sc;
+  size_t max_fans = nn / BVH_FAN_LANES + 1;
+  sc.order = malloc(nn * sizeof *sc.order);
+  sc.pending = malloc((size_t)nn * sizeof *sc.pending);
+  sc.buckets = malloc((size_t)nn * sizeof *sc.buckets);
+  sc.fans = malloc(max_fans * sizeof *sc.fans);
+  sc.lists = c->bvh ? malloc(bvh_grid_scratch_size(c->bvh, (int)max_fans) * sizeof(uint16_t))
+                    : malloc(1);
+  w->ok = sc.order && sc.pending && sc.buckets && sc.fans && sc.lists;
+  if (w->ok) {
+    tile_order(n, sc.order);
+    const uint32_t total = c->row_end - c->row_begin;
+    for (;;) {
+      uint32_t k = atomic_fetch_add(&c->next_row, 1u);
+      if (k >= total) break;
+      trace_row(c, c->row_begin + k, &sc, &w->stats);
+      uint32_t done = atomic_fetch_add(&c->rows_done, 1u) + 1;
+      if (w->is_caller && w->progress) w->progress(w->progress_user, (double)done / total);
+    }
+  }
+  free(sc.order);
+  free(sc.pending);
+  free(sc.buckets);
+  free(sc.fans);
+  free(sc.lists);
+  return NULL;
+}
+
+static int online_cores(void) {
+  long n = sysconf(_SC_NPROCESSORS_ONLN);
+  return n < 1 ? 1 : n > 256 ? 256 : (int)n;
+}
+
+gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_field **out,
+                         gf_field_stats *stats, gf_error *err) {
+  *out = NULL;
+  gf_field_options o = {0};
+  if (opt) o = *opt;
+  if (stats) memset(stats, 0, sizeof *stats);
+  uint32_t n = o.n ? o.n : GF_FIELD_DEFAULT_N;
+  if (n < GF_FIELD_MIN_N || n > GF_FIELD_MAX_N)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "n = %u is out of range [%d, %d]", n,
+                        GF_FIELD_MIN_N, GF_FIELD_MAX_N);
+  if (!img || img->size < 2 || !img->positions)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_field_build: no geometry image");
+  const uint32_t S = 6 * n * n;
+  uint32_t rb = o.row_begin, re = o.row_end;
+  if (rb == 0 && re == 0) re = S;
+  if (rb >= re || re > S)
+    return gf_error_set(err, GF_ERR_ARGUMENT,
+                        "rows %u:%u are not a non-empty range within [0, %u] (6n^2 for n = %u)",
+                        rb, re, S, n);
+  size_t max_bytes = o.max_bytes ? o.max_bytes : DEFAULT_MAX_BYTES;
+  size_t bytes = gf_field_table_bytes(n, re - rb);
+  if (bytes > max_bytes)
+    return gf_error_set(err, GF_ERR_LIMIT,
+                        "the table of rows %u:%u for n = %u needs %.1f MB, above the limit of "
+                        "%.1f MB: build it in bands (--rows A:B or --tile K/N) and merge them",
+                        rb, re, n, bytes / 1e6, max_bytes / 1e6);
+  int threads = o.threads > 0 ? o.threads : online_cores();
+  if (threads > 256) threads = 256;
+
+  gf_field *f = calloc(1, sizeof *f);
+  if (!f) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  f->n = n;
+  f->samples = S;
+  f->row_begin = rb;
+  f->row_end = re;
+  f->gimage_size = img->size;
+  gf_status st = gf_field_box(img, f->box_min, f->box_max, err);
+  if (st != GF_OK) {
+    gf_field_free(f);
+    return st;
+  }
+  f->gimage_hash = gf_field_gimage_hash(img);
+  f->uv = malloc(bytes);
+  float *samples = malloc((size_t)S * 3 * sizeof(float));
+  if (!f->uv || !samples) {
+    free(samples);
+    gf_field_free(f);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a field table of %.1f MB",
+                        bytes / 1e6);
+  }
+  for (uint32_t i = 0; i < S; i++)
+    gf_field_sample_position(n, f->box_min, f->box_max, i, &samples[3 * (size_t)i]);
+
+  /* The geometry image's mesh, in gf/gimage.h's triangle order. */
+  const uint32_t N = img->size, m = N - 1;
+  bvh_grid *bvh = NULL;
+  double t0 = now_seconds();
+  if (o.method != GF_FIELD_BRUTE_FORCE) {
+    st = bvh_grid_build(img->positions, N, threads, &bvh, err);
+    if (st != GF_OK) {
+      free(samples);
+      gf_field_free(f);
+      return st;
+    }
+  }
+  double t1 = now_seconds();
+
+  build_ctx ctx;
+  ctx.img = img;
+  ctx.bvh = bvh;
+  ctx.samples = samples;
+  ctx.n = n;
+  ctx.S = S;
+  ctx.row_begin = rb;
+  ctx.row_end = re;
+  ctx.method = o.method;
+  ctx.uv = f->uv;
+  atomic_init(&ctx.next_row, 0u);
+  atomic_init(&ctx.rows_done, 0u);
+  worker *ws = calloc((size_t)threads, sizeof *ws);
+  pthread_t *th = calloc((size_t)threads, sizeof *th);
+  int *started = calloc((size_t)threads, sizeof *started);
+  if (!ws || !th || !started) {
+    free(ws);
+    free(th);
+    free(started);
+    bvh_grid_free(bvh);
+    free(samples);
+    gf_field_free(f);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  }
+  for (int k = 0; k < threads; k++) {
+    ws[k].ctx = &ctx;
+    ws[k].is_caller = k == 0;
+    ws[k].progress = o.progress;
+    ws[k].progress_user = o.progress_user;
+  }
+  for (int k = 1; k < threads; k++)
+    started[k] = pthread_create(&th[k], NULL, worker_run, &ws[k]) == 0;
+  worker_run(&ws[0]);
+  for (int k = 1; k < threads; k++)
+    if (started[k]) pthread_join(th[k], NULL);
+  /* A worker that could not get its buffers takes no rows; the others do. */
+  int ok = atomic_load(&ctx.rows_done) == re - rb;
+  double t2 = now_seconds();
+  gf_field_stats s = {0};
+  s.entries = (uint64_t)(re - rb) * S;
+  s.same_face = (uint64_t)(re - rb) * n * n; /* every row has n^2 columns on its face */
+  for (int k = 0; k < threads; k++) {
+    s.culled += ws[k].stats.culled;
+    s.traced += ws[k].stats.traced;
+    s.hits += ws[k].stats.hits;
+  }
+  s.triangles = bvh ? bvh->triangles : 2 * (size_t)m * m;
+  s.table_bytes = bytes;
+  s.bvh_bytes = bvh ? bvh_grid_memory(bvh) : 0;
+  s.bvh_seconds = t1 - t0;
+  s.trace_seconds = t2 - t1;
+  s.threads = threads;
+  free(ws);
+  free(th);
+  free(started);
+  bvh_grid_free(bvh);
+  free(samples);
+  if (!ok) {
+    gf_field_free(f);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the workers' buffers");
+  }
+  if (stats) *stats = s;
+  *out = f;
+  return GF_OK;
+}

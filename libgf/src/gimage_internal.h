@@ -1,0 +1,99 @@
+/* Internal helpers shared by the gimage_*.c files: a deterministic parallel
+ * loop, position welding, the closest-point BVH and the seam analysis. Not
+ * part of the public API. */
+#ifndef GF_GIMAGE_INTERNAL_H
+#define GF_GIMAGE_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "gf/gimage.h"
+
+/* ---- Threads -------------------------------------------------------------- */
+
+/* 0 means every online core; the result is clamped to [1, 256]. */
+int gimage_thread_count(int requested);
+
+/* Calls fn(ctx, i) once for every i in [0, count), spread over `threads`
+ * threads (the caller's included). Items are handed out in order from a
+ * shared counter, so each fn must write only what belongs to item i; any
+ * reduction is then done by the caller in item order, which keeps results
+ * independent of the thread count. Returns 0, or -1 when a thread could not
+ * be started (the work is then done on the calling thread). */
+int gimage_parallel_for(int threads, size_t count, void (*fn)(void *ctx, size_t item),
+                        void *ctx);
+
+/* ---- Welding -------------------------------------------------------------- */
+
+/* ids[i] = the lowest index j with bytes [j*stride, j*stride+elem) equal to
+ * those of i (bitwise). elem <= 32. Returns 0, or -1 when out of memory. */
+int gimage_weld(const void *data, size_t count, size_t stride, size_t elem, uint32_t *ids);
+
+/* ---- Closest-point BVH over triangles ------------------------------------- */
+
+typedef struct gimage_bvh_node {
+  float lo[3], hi[3]; /* rounded outwards: a conservative box */
+  uint32_t index;     /* leaf: first entry of order[]; inner: the right child */
+  uint32_t count;     /* leaf: triangle count; inner: 0 (the left child is next) */
+} gimage_bvh_node;
+
+typedef struct gimage_bvh {
+  const double *positions; /* 3 per vertex, not owned */
+  const uint32_t *faces;   /* 3 per triangle, not owned */
+  uint32_t *order;         /* triangles in leaf order */
+  gimage_bvh_node *nodes;
+  size_t node_count;
+  size_t tri_count;
+} gimage_bvh;
+
+typedef struct gimage_hit {
+  double d2;       /* squared distance */
+  double point[3]; /* the closest point */
+  double bary[3];  /* its barycentrics in the triangle */
+  uint32_t tri;    /* UINT32_MAX when nothing was closer than the bound */
+} gimage_hit;
+
+/* Builds a median-split BVH (leaves of at most 4 triangles) over the given
+ * triangles; positions and faces must outlive it. Returns 0 or -1 (memory). */
+int gimage_bvh_build(gimage_bvh *bvh, const double *positions, const uint32_t *faces,
+                     size_t tri_count);
+void gimage_bvh_free(gimage_bvh *bvh);
+
+/* The closest point of the triangles to p, if nearer than sqrt(max_d2)
+ * (pass INFINITY for no bound). Deterministic: ties go to the first found in
+ * a fixed traversal order. */
+void gimage_bvh_closest(const gimage_bvh *bvh, const double p[3], double max_d2,
+                        gimage_hit *hit);
+
+/* The closest point of triangle (a, b, c) to p, with barycentrics. */
+double gimage_closest_on_triangle(const double p[3], const double a[3], const double b[3],
+                                  const double c[3], double out[3], double bary[3]);
+
+/* ---- Seams ---------------------------------------------------------------- */
+
+typedef struct gimage_seam_segment {
+  double s0, s1;   /* sigma range of the copy that comes first (s1 > s0, may pass 4) */
+  double t0, t1;   /* sigma range of its mate, walked in the opposite direction */
+  double max_edge; /* longest 3D boundary edge in either copy */
+} gimage_seam_segment;
+
+typedef struct gimage_seam {
+  size_t boundary_edges, open_edges;
+  int on_border;   /* every boundary vertex lies on the square's border, in one loop */
+  uint32_t step;   /* L, or 0 */
+  size_t segment_count;
+  gimage_seam_segment *segments;
+} gimage_seam;
+
+/* Finds the uv mesh's boundary, mates its edges by bitwise-equal positions
+ * and groups them into mated maximal segments. The mesh must have uv and
+ * valid indices. Returns GF_OK or GF_ERR_NOMEM. */
+gf_status gimage_seam_analyze(const gf_mesh *mesh, gimage_seam *seam, gf_error *err);
+void gimage_seam_free(gimage_seam *seam);
+
+/* Makes mated border pixels of image bitwise equal; fills the seam fields of
+ * report (which must not be NULL). */
+gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *image, gf_gimage_report *report,
+                            gf_error *err);
+
+#endif

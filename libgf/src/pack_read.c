@@ -1,0 +1,467 @@
+/* Reading .gfp files (formats/gfp.md), safe on untrusted input: the header
+ * and table are checked completely (every size against the file's size,
+ * the format's own limits and the caller's byte budget) before anything is
+ * allocated; each section's stored bytes are checksummed before zstd sees
+ * them, and its decoded bytes after. Also the CRC-32C every checksum uses. */
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zstd.h>
+
+#include "gf/io.h"
+#include "gf/pack.h"
+#include "pack_internal.h"
+
+/* ---- CRC-32C (Castagnoli), slicing by 8 ------------------------------------ */
+
+static uint32_t crc_table[8][256];
+static pthread_once_t crc_once = PTHREAD_ONCE_INIT;
+
+static void crc_init(void) {
+  for (uint32_t i = 0; i < 256; i++) {
+    uint32_t c = i;
+    for (int k = 0; k < 8; k++) c = c & 1 ? (c >> 1) ^ 0x82F63B78u : c >> 1;
+    crc_table[0][i] = c;
+  }
+  for (uint32_t i = 0; i < 256; i++)
+    for (int t = 1; t < 8; t++)
+      crc_table[t][i] = (crc_table[t - 1][i] >> 8) ^ crc_table[0][crc_table[t - 1][i] & 0xFF];
+}
+
+uint32_t gf_crc32c(uint32_t crc, const void *data, size_t size) {
+  pthread_once(&crc_once, crc_init);
+  const unsigned char *p = data;
+  uint32_t c = ~crc;
+  while (size >= 8) {
+    uint32_t lo = c ^ gfp_get32(p), hi = gfp_get32(p + 4);
+    c = crc_table[7][lo & 0xFF] ^ crc_table[6][(lo >> 8) & 0xFF] ^
+        crc_table[5][(lo >> 16) & 0xFF] ^ crc_table[4][lo >> 24] ^ crc_table[3][hi & 0xFF] ^
+        crc_table[2][(hi >> 8) & 0xFF] ^ crc_table[1][(hi >> 16) & 0xFF] ^
+        crc_table[0][hi >> 24];
+    p += 8;
+    size -= 8;
+  }
+  while (size--) c = (c >> 8) ^ crc_table[0][(c ^ *p++) & 0xFF];
+  return ~c;
+}
+
+/* ---- Names ---------------------------------------------------------------- */
+
+const char *gf_pack_kind_name(uint32_t kind) {
+  switch (kind) {
+  case GF_PACK_FIELD_UV: return "field_uv";
+  case GF_PACK_POSITIONS: return "positions";
+  case GF_PACK_NORMALS: return "normals";
+  case GF_PACK_COLORS: return "colors";
+  default: return "unknown";
+  }
+}
+
+const char *gf_pack_encoding_name(uint32_t encoding) {
+  switch (encoding) {
+  case GF_PACK_FLOAT32: return "float32";
+  case GF_PACK_UNORM16: return "unorm16";
+  case GF_PACK_OCT16: return "oct16";
+  case GF_PACK_UV16: return "uv16";
+  default: return "unknown";
+  }
+}
+
+/* ---- Reading ------------------------------------------------------------- */
+
+void gf_pack_free(gf_pack *pack) {
+  if (!pack) return;
+  for (uint32_t i = 0; i < pack->section_count; i++) free(pack->sections[i].data);
+  free(pack);
+}
+
+const gf_pack_section *gf_pack_find(const gf_pack *pack, gf_pack_kind kind) {
+  for (uint32_t i = 0; i < pack->section_count; i++)
+    if (pack->sections[i].kind == (uint32_t)kind) return &pack->sections[i];
+  return NULL;
+}
+
+/* The one encoding list of formats/gfp.md: components and bytes per
+ * component of each (kind, encoding) a 1.x file may use; 0 if not allowed. */
+static int layout_of(uint32_t kind, uint32_t encoding, uint32_t *components, uint32_t *bytes) {
+  switch (kind) {
+  case GF_PACK_FIELD_UV:
+    *components = 2;
+    if (encoding == GF_PACK_FLOAT32) return *bytes = 4, 1;
+    if (encoding == GF_PACK_UV16) return *bytes = 2, 1;
+    return 0;
+  case GF_PACK_POSITIONS:
+  case GF_PACK_COLORS:
+    *components = 3;
+    if (encoding == GF_PACK_FLOAT32) return *bytes = 4, 1;
+    if (encoding == GF_PACK_UNORM16) return *bytes = 2, 1;
+    return 0;
+  case GF_PACK_NORMALS:
+    if (encoding == GF_PACK_FLOAT32) return *components = 3, *bytes = 4, 1;
+    if (encoding == GF_PACK_OCT16) return *components = 2, *bytes = 2, 1;
+    return 0;
+  default: return 0;
+  }
+}
+
+static float get_f32(const unsigned char *p) {
+  uint32_t u = gfp_get32(p);
+  float f;
+  memcpy(&f, &u, 4);
+  return f;
+}
+
+/* Values the spec forbids: non-finite floats, field entries that are
+ * neither a miss nor in [0,1]^2, half-miss uv16 codes. */
+static gf_status check_values(const gf_pack_section *s, const char *name, gf_error *err) {
+  const unsigned char *d = s->data;
+  size_t texels = (size_t)s->width * s->height;
+  const char *kind = gf_pack_kind_name(s->kind);
+  if (s->encoding == GF_PACK_FLOAT32) {
+    size_t count = texels * s->components;
+    for (size_t i = 0; i < count; i++)
+      if (!isfinite(get_f32(d + 4 * i)))
+        return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: value %zu is not finite", name,
+                            kind, i);
+    if (s->kind == GF_PACK_FIELD_UV)
+      for (size_t i = 0; i < texels; i++) {
+        float u = get_f32(d + 8 * i), v = get_f32(d + 8 * i + 4);
+        if (u == -1.0f && v == -1.0f) continue;
+        if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1))
+          return gf_error_set(err, GF_ERR_FORMAT,
+                              "%s: field entry (%zu, %zu) holds uv (%g, %g): neither a miss nor "
+                              "in [0,1]^2",
+                              name, i / s->width, i % s->width, u, v);
+      }
+  } else if (s->encoding == GF_PACK_UV16) {
+    for (size_t i = 0; i < texels; i++) {
+      uint32_t u = gfp_get16(d + 4 * i), v = gfp_get16(d + 4 * i + 2);
+      if ((u == GFP_UV16_MISS) != (v == GFP_UV16_MISS))
+        return gf_error_set(err, GF_ERR_FORMAT,
+                            "%s: field entry (%zu, %zu) has one 65535 (miss) code of two", name,
+                            i / s->width, i % s->width);
+    }
+  }
+  return GF_OK;
+}
+
+static gf_status decode_section(const unsigned char *file, gf_pack_section *s, const char *name,
+                                gf_error *err) {
+  const unsigned char *stored = file + s->offset;
+  const char *kind = gf_pack_kind_name(s->kind);
+  if (gf_crc32c(0, stored, s->stored_size) != s->stored_crc)
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: %s section (bytes %llu..%llu): checksum mismatch: the file is "
+                        "corrupt",
+                        name, kind, (unsigned long long)s->offset,
+                        (unsigned long long)(s->offset + s->stored_size));
+  s->data = malloc(s->raw_size ? s->raw_size : 1);
+  if (!s->data)
+    return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory for a %llu-byte %s section", name,
+                        (unsigned long long)s->raw_size, kind);
+  if (s->compression == GF_PACK_STORED) {
+    memcpy(s->data, stored, s->raw_size);
+  } else {
+    unsigned long long fcs = ZSTD_getFrameContentSize(stored, s->stored_size);
+    if (fcs != s->raw_size)
+      return gf_error_set(err, GF_ERR_FORMAT,
+                          "%s: %s section: the zstd frame does not declare the table's size "
+                          "of %llu bytes",
+                          name, kind, (unsigned long long)s->raw_size);
+    size_t n = ZSTD_decompress(s->data, s->raw_size, stored, s->stored_size);
+    if (ZSTD_isError(n))
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: zstd: %s", name, kind,
+                          ZSTD_getErrorName(n));
+    if (n != s->raw_size)
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section decodes to %zu bytes, not %llu",
+                          name, kind, n, (unsigned long long)s->raw_size);
+  }
+  if (gf_crc32c(0, s->data, s->raw_size) != s->raw_crc)
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: %s section: checksum of the decoded data mismatches", name, kind);
+  return check_values(s, name, err);
+}
+
+static int finite3(const double v[3]) {
+  return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
+
+gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
+                              const gf_pack_read_options *options, gf_pack **out,
+                              gf_error *err) {
+  *out = NULL;
+  if (!name) name = "(memory)";
+  gf_pack_read_options opt = {0};
+  if (options) opt = *options;
+  uint64_t budget = opt.max_bytes ? opt.max_bytes : (uint64_t)4 << 30;
+  const unsigned char *p = data;
+  if (size < 4 && memcmp(p, "GFPK", size) == 0)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: truncated: %zu bytes", name, size);
+  if (size < 4 || memcmp(p, "GFPK", 4) != 0)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: not a .gfp file (no GFPK magic)", name);
+  if (size < GF_PACK_HEADER_SIZE)
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: truncated: %zu bytes, the .gfp header alone is %d", name, size,
+                        GF_PACK_HEADER_SIZE);
+  uint32_t major = gfp_get16(p + 4), minor = gfp_get16(p + 6);
+  if (major != GF_PACK_VERSION_MAJOR)
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "%s: .gfp version %u.%u; this libgf reads version %d.x", name, major,
+                        minor, GF_PACK_VERSION_MAJOR);
+  uint32_t header_size = gfp_get32(p + 8), count = gfp_get32(p + 12),
+           entry_size = gfp_get32(p + 16);
+  if (header_size != GF_PACK_HEADER_SIZE || entry_size != GF_PACK_SECTION_ENTRY_SIZE)
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: header size %u and table entry size %u must be %d and %d", name,
+                        header_size, entry_size, GF_PACK_HEADER_SIZE, GF_PACK_SECTION_ENTRY_SIZE);
+  if (count < 2 || count > GF_PACK_MAX_SECTIONS)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: section count %u is out of range [2, %d]", name,
+                        count, GF_PACK_MAX_SECTIONS);
+  uint64_t declared = gfp_get64(p + 136);
+  if (declared != size)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: %s: the header gives %llu bytes, the file has %zu",
+                        name, declared > size ? "truncated" : "trailing data",
+                        (unsigned long long)declared, size);
+  size_t table_end = GF_PACK_HEADER_SIZE + (size_t)count * GF_PACK_SECTION_ENTRY_SIZE;
+  if (table_end > size)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: truncated in the section table", name);
+  uint32_t crc = gf_crc32c(0, p, 156);
+  crc = gf_crc32c(crc, p + GF_PACK_HEADER_SIZE, table_end - GF_PACK_HEADER_SIZE);
+  if (crc != gfp_get32(p + 156))
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: header checksum mismatch: the header or section table is corrupt",
+                        name);
+  if (gfp_get32(p + 20) != 0)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: reserved flags 0x%x must be zero", name,
+                        gfp_get32(p + 20));
+  for (int k = 144; k < 156; k++)
+    if (p[k])
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: reserved header byte %d must be zero", name,
+                          k);
+
+  gf_pack hdr;
+  memset(&hdr, 0, sizeof hdr);
+  hdr.version_major = major;
+  hdr.version_minor = minor;
+  hdr.n = gfp_get32(p + 24);
+  hdr.gimage_size = gfp_get32(p + 28);
+  for (int k = 0; k < 3; k++) {
+    hdr.box_min[k] = gfp_getf64(p + 32 + 8 * k);
+    hdr.box_max[k] = gfp_getf64(p + 56 + 8 * k);
+    hdr.bounds_min[k] = gfp_getf64(p + 80 + 8 * k);
+    hdr.bounds_max[k] = gfp_getf64(p + 104 + 8 * k);
+  }
+  hdr.source_hash = gfp_get64(p + 128);
+  hdr.file_size = size;
+  if (hdr.n < 1 || hdr.n > GF_PACK_MAX_N)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: field n = %u is out of range [1, %d]", name,
+                        hdr.n, GF_PACK_MAX_N);
+  if (hdr.gimage_size < GF_GIMAGE_MIN_SIZE || hdr.gimage_size > GF_GIMAGE_MAX_SIZE)
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: geometry image size %u is out of range [%d, %d]", name,
+                        hdr.gimage_size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+  if (!finite3(hdr.box_min) || !finite3(hdr.box_max) || !finite3(hdr.bounds_min) ||
+      !finite3(hdr.bounds_max))
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: the box or bounds are not finite", name);
+  for (int k = 0; k < 3; k++)
+    if (!(hdr.box_max[k] > hdr.box_min[k]) || hdr.bounds_max[k] < hdr.bounds_min[k])
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: the box is empty on axis %c", name, "xyz"[k]);
+
+  uint32_t S = 6 * hdr.n * hdr.n, N = hdr.gimage_size;
+  uint64_t total_raw = 0;
+  hdr.section_count = count;
+  for (uint32_t i = 0; i < count; i++) {
+    const unsigned char *e = p + GF_PACK_HEADER_SIZE + (size_t)i * GF_PACK_SECTION_ENTRY_SIZE;
+    gf_pack_section *s = &hdr.sections[i];
+    s->kind = gfp_get32(e + 0);
+    s->encoding = gfp_get32(e + 4);
+    s->compression = gfp_get32(e + 8);
+    s->width = gfp_get32(e + 12);
+    s->height = gfp_get32(e + 16);
+    s->components = gfp_get32(e + 20);
+    s->component_bytes = gfp_get32(e + 24);
+    s->offset = gfp_get64(e + 32);
+    s->stored_size = gfp_get64(e + 40);
+    s->raw_size = gfp_get64(e + 48);
+    s->stored_crc = gfp_get32(e + 56);
+    s->raw_crc = gfp_get32(e + 60);
+    const char *kind = gf_pack_kind_name(s->kind);
+    if (gfp_get32(e + 28) != 0)
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: section %u: reserved field must be zero", name,
+                          i);
+    if (s->offset < table_end || s->offset % GFP_ALIGN != 0 || s->offset > size ||
+        s->stored_size > size - s->offset)
+      return gf_error_set(err, GF_ERR_FORMAT,
+                          "%s: section %u (%s): bytes %llu + %llu do not lie within the file "
+                          "after the table, at a multiple of %d",
+                          name, i, kind, (unsigned long long)s->offset,
+                          (unsigned long long)s->stored_size, GFP_ALIGN);
+    for (uint32_t j = 0; j < i; j++) {
+      const gf_pack_section *o = &hdr.sections[j];
+      if (o->kind == s->kind)
+        return gf_error_set(err, GF_ERR_FORMAT, "%s: two %s sections", name, kind);
+      if (s->offset < o->offset + o->stored_size && o->offset < s->offset + s->stored_size)
+        return gf_error_set(err, GF_ERR_FORMAT, "%s: sections %u and %u overlap", name, j, i);
+    }
+    if (s->compression != GF_PACK_STORED && s->compression != GF_PACK_ZSTD)
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: section %u: unknown compression %u", name, i,
+                          s->compression);
+    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_COLORS) continue; /* skipped */
+    uint32_t comps, bytes;
+    if (!layout_of(s->kind, s->encoding, &comps, &bytes))
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: encoding %u is not allowed", name,
+                          kind, s->encoding);
+    uint32_t side = s->kind == GF_PACK_FIELD_UV ? S : N;
+    if (s->components != comps || s->component_bytes != bytes || s->width != side ||
+        s->height != side)
+      return gf_error_set(err, GF_ERR_FORMAT,
+                          "%s: %s section: %ux%u texels of %ux%u bytes; the header and encoding "
+                          "require %ux%u of %ux%u",
+                          name, kind, s->width, s->height, s->components, s->component_bytes,
+                          side, side, comps, bytes);
+    uint64_t raw = (uint64_t)side * side * comps * bytes;
+    if (s->raw_size != raw)
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: raw size %llu, expected %llu",
+                          name, kind, (unsigned long long)s->raw_size, (unsigned long long)raw);
+    if (s->compression == GF_PACK_STORED && s->stored_size != raw)
+      return gf_error_set(err, GF_ERR_FORMAT,
+                          "%s: %s section: truncated: %llu stored bytes for %llu",
+                          name, kind, (unsigned long long)s->stored_size,
+                          (unsigned long long)raw);
+    if (s->compression == GF_PACK_ZSTD && raw > s->stored_size * GFP_MAX_RATIO)
+      return gf_error_set(err, GF_ERR_FORMAT,
+                          "%s: %s section: %llu compressed bytes cannot hold %llu (zstd expands "
+                          "at most %ux): truncated or corrupt",
+                          name, kind, (unsigned long long)s->stored_size,
+                          (unsigned long long)raw, GFP_MAX_RATIO);
+    total_raw += raw;
+  }
+  /* Every byte outside the sections is padding and must be zero, so that no
+   * byte of a file escapes both the checksums and a check. */
+  uint32_t order[GF_PACK_MAX_SECTIONS];
+  for (uint32_t i = 0; i < count; i++) {
+    uint32_t j = i;
+    for (; j > 0 && hdr.sections[order[j - 1]].offset > hdr.sections[i].offset; j--)
+      order[j] = order[j - 1];
+    order[j] = i;
+  }
+  uint64_t at = table_end;
+  for (uint32_t i = 0; i <= count; i++) {
+    uint64_t end = i < count ? hdr.sections[order[i]].offset : size;
+    for (uint64_t b = at; b < end; b++)
+      if (p[b])
+        return gf_error_set(err, GF_ERR_FORMAT, "%s: padding byte %llu must be zero", name,
+                            (unsigned long long)b);
+    if (i < count) at = end + hdr.sections[order[i]].stored_size;
+  }
+  if (!gf_pack_find(&hdr, GF_PACK_FIELD_UV) || !gf_pack_find(&hdr, GF_PACK_POSITIONS))
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: a .gfp needs a field_uv and a positions section",
+                        name);
+  if (total_raw > budget)
+    return gf_error_set(err, GF_ERR_LIMIT,
+                        "%s: decoding needs %llu bytes, above the limit of %llu", name,
+                        (unsigned long long)total_raw, (unsigned long long)budget);
+
+  gf_pack *pack = malloc(sizeof *pack);
+  if (!pack) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  *pack = hdr;
+  if (!opt.header_only)
+    for (uint32_t i = 0; i < count; i++) {
+      gf_pack_section *s = &pack->sections[i];
+      if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_COLORS) continue;
+      gf_status st = decode_section(p, s, name, err);
+      if (st) {
+        gf_pack_free(pack);
+        return st;
+      }
+    }
+  *out = pack;
+  return GF_OK;
+}
+
+gf_status gf_pack_read(const char *path, const gf_pack_read_options *options, gf_pack **out,
+                       gf_error *err) {
+  *out = NULL;
+  void *data;
+  size_t size;
+  /* The file itself may not exceed the decode budget plus its own headers. */
+  size_t max = options && options->max_bytes ? (size_t)options->max_bytes + 65536 : 0;
+  gf_status st = gf_read_file(path, max, &data, &size, err);
+  if (st) return st;
+  st = gf_pack_read_memory(data, size, path, options, out, err);
+  free(data);
+  return st;
+}
+
+/* ---- Decoding to float ------------------------------------------------------- */
+
+gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *err) {
+  *out = NULL;
+  const gf_pack_section *ps = gf_pack_find(pack, GF_PACK_POSITIONS);
+  const gf_pack_section *ns = gf_pack_find(pack, GF_PACK_NORMALS);
+  const gf_pack_section *cs = gf_pack_find(pack, GF_PACK_COLORS);
+  if (!ps || !ps->data)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_pack_decode_gimage: no decoded positions");
+  unsigned attrs = (ns && ns->data ? GF_MESH_NORMAL : 0) | (cs && cs->data ? GF_MESH_COLOR : 0);
+  gf_gimage *g;
+  gf_status st = gf_gimage_create(pack->gimage_size, attrs, &g, err);
+  if (st) return st;
+  size_t pixels = (size_t)pack->gimage_size * pack->gimage_size;
+  const unsigned char *d = ps->data;
+  for (size_t i = 0; i < pixels; i++) {
+    if (ps->encoding == GF_PACK_FLOAT32) {
+      for (int k = 0; k < 3; k++) g->positions[3 * i + k] = get_f32(d + 12 * i + 4 * k);
+    } else {
+      uint16_t q[3] = {(uint16_t)gfp_get16(d + 6 * i), (uint16_t)gfp_get16(d + 6 * i + 2),
+                       (uint16_t)gfp_get16(d + 6 * i + 4)};
+      gfq_position_decode(q, pack->box_min, pack->box_max, g->positions + 3 * i);
+    }
+  }
+  if (g->normals) {
+    d = ns->data;
+    for (size_t i = 0; i < pixels; i++) {
+      if (ns->encoding == GF_PACK_FLOAT32) {
+        for (int k = 0; k < 3; k++) g->normals[3 * i + k] = get_f32(d + 12 * i + 4 * k);
+      } else {
+        uint16_t q[2] = {(uint16_t)gfp_get16(d + 4 * i), (uint16_t)gfp_get16(d + 4 * i + 2)};
+        gfq_oct_decode(q, g->normals + 3 * i);
+      }
+    }
+  }
+  if (g->colors) {
+    d = cs->data;
+    for (size_t i = 0; i < 3 * pixels; i++)
+      g->colors[i] = cs->encoding == GF_PACK_FLOAT32 ? get_f32(d + 4 * i)
+                                                     : (float)(gfp_get16(d + 2 * i) / 65535.0);
+  }
+  for (int k = 0; k < 3; k++) {
+    g->bbox_min[k] = pack->bounds_min[k];
+    g->bbox_max[k] = pack->bounds_max[k];
+  }
+  g->source_hash = pack->source_hash;
+  *out = g;
+  return GF_OK;
+}
+
+gf_status gf_pack_decode_field(const gf_pack *pack, float **uv, gf_error *err) {
+  *uv = NULL;
+  const gf_pack_section *fs = gf_pack_find(pack, GF_PACK_FIELD_UV);
+  if (!fs || !fs->data)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_pack_decode_field: no decoded field");
+  size_t entries = (size_t)fs->width * fs->height;
+  float *out = malloc(entries * 2 * sizeof(float));
+  if (!out) return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the field");
+  const unsigned char *d = fs->data;
+  for (size_t e = 0; e < entries; e++) {
+    if (fs->encoding == GF_PACK_FLOAT32) {
+      out[2 * e] = get_f32(d + 8 * e);
+      out[2 * e + 1] = get_f32(d + 8 * e + 4);
+    } else {
+      uint16_t q[2] = {(uint16_t)gfp_get16(d + 4 * e), (uint16_t)gfp_get16(d + 4 * e + 2)};
+      if (!gfq_uv_decode(q, &out[2 * e], &out[2 * e + 1])) out[2 * e] = out[2 * e + 1] = -1.0f;
+    }
+  }
+  *uv = out;
+  return GF_OK;
+}

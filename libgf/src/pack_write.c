@@ -1,0 +1,532 @@
+/* Writing .gfp files (formats/gfp.md): encode each section for the GPU,
+ * measure what the encoding loses, compress with zstd, lay out and checksum.
+ *
+ * Determinism: zstd's multithreaded mode cuts the input into jobs whose size
+ * depends on the level and the window, not on the number of workers, so for
+ * any nbWorkers >= 1 the frame is the same (tested in test_pack.c). The
+ * single-threaded mode (nbWorkers = 0) makes different bytes, so it is never
+ * used: one thread means one worker. */
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zstd.h>
+
+#include "gf/io.h"
+#include "gf/pack.h"
+#include "pack_internal.h"
+
+typedef struct section_out {
+  uint32_t kind, encoding, components, component_bytes, width, height;
+  unsigned char *raw;
+  size_t raw_size;
+  unsigned char *stored; /* == raw when not compressed */
+  size_t stored_size;
+  uint32_t compression;
+} section_out;
+
+static int host_is_little_endian(void) {
+  const uint16_t one = 1;
+  unsigned char b;
+  memcpy(&b, &one, 1);
+  return b == 1;
+}
+
+/* Floats to little-endian bytes. */
+static void put_floats(unsigned char *dst, const float *src, size_t count) {
+  if (host_is_little_endian()) {
+    memcpy(dst, src, count * 4);
+    return;
+  }
+  for (size_t i = 0; i < count; i++) {
+    uint32_t u;
+    memcpy(&u, &src[i], 4);
+    gfp_put32(dst + 4 * i, u);
+  }
+}
+
+static void put_u16s(unsigned char *dst, const uint16_t *src, size_t count) {
+  for (size_t i = 0; i < count; i++) gfp_put16(dst + 2 * i, src[i]);
+}
+
+static int all_finite(const float *v, size_t count) {
+  for (size_t i = 0; i < count; i++)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+static double dist3(const double a[3], const double b[3]) {
+  return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+              (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+/* gf_field_gimage_hash() as gf/field.h defines it (FNV-1a 64 over N as 4
+ * bytes and the positions as float32, little-endian), computed here so that
+ * the writer needs only the field's type. */
+static uint64_t gimage_hash(const gf_gimage *g) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  unsigned char b[4];
+  gfp_put32(b, g->size);
+  for (int k = 0; k < 4; k++) h = (h ^ b[k]) * 0x100000001b3ull;
+  size_t count = (size_t)g->size * g->size * 3;
+  for (size_t i = 0; i < count; i++) {
+    uint32_t u;
+    memcpy(&u, &g->positions[i], 4);
+    gfp_put32(b, u);
+    for (int k = 0; k < 4; k++) h = (h ^ b[k]) * 0x100000001b3ull;
+  }
+  return h;
+}
+
+static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *err) {
+  if (!g || !f || !f->uv || !g->positions)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_pack: missing geometry image or field");
+  uint32_t N = g->size;
+  if (N < GF_GIMAGE_MIN_SIZE || N > GF_GIMAGE_MAX_SIZE)
+    return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]", N,
+                        GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+  if (f->n < GF_FIELD_MIN_N || f->n > GF_PACK_MAX_N)
+    return gf_error_set(err, GF_ERR_LIMIT, "field n = %u is out of range [%d, %d] for a .gfp",
+                        f->n, GF_FIELD_MIN_N, GF_PACK_MAX_N);
+  if (f->samples != 6 * f->n * f->n || f->row_begin != 0 || f->row_end != f->samples)
+    return gf_error_set(err, GF_ERR_INVALID,
+                        "the field holds rows [%u, %u) of %u: a .gfp needs the whole field "
+                        "(merge the bands first)",
+                        f->row_begin, f->row_end, 6 * f->n * f->n);
+  if (f->gimage_size != N)
+    return gf_error_set(err, GF_ERR_INVALID,
+                        "the field was built from a %ux%u geometry image, this one is %ux%u",
+                        f->gimage_size, f->gimage_size, N, N);
+  if (f->gimage_hash != 0 && f->gimage_hash != gimage_hash(g))
+    return gf_error_set(err, GF_ERR_INVALID,
+                        "the field was built from another geometry image (hash %016llx, this "
+                        "image's is %016llx)",
+                        (unsigned long long)f->gimage_hash, (unsigned long long)gimage_hash(g));
+  size_t pixels = (size_t)N * N;
+  if (!all_finite(g->positions, 3 * pixels))
+    return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite position");
+  if (g->normals && !all_finite(g->normals, 3 * pixels))
+    return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite normal");
+  if (g->colors && !all_finite(g->colors, 3 * pixels))
+    return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite color");
+  for (int k = 0; k < 3; k++) {
+    if (!isfinite(f->box_min[k]) || !isfinite(f->box_max[k]) || !(f->box_max[k] > f->box_min[k]))
+      return gf_error_set(err, GF_ERR_INVALID,
+                          "field box is empty or not finite on axis %c: [%g, %g]", "xyz"[k],
+                          f->box_min[k], f->box_max[k]);
+  }
+  for (size_t i = 0; i < pixels; i++)
+    for (int k = 0; k < 3; k++) {
+      double p = g->positions[3 * i + k];
+      double slack = 1e-6 * (f->box_max[k] - f->box_min[k]);
+      if (p < f->box_min[k] - slack || p > f->box_max[k] + slack)
+        return gf_error_set(err, GF_ERR_INVALID,
+                            "pixel (%zu, %zu) lies outside the field's box on axis %c (%.9g not "
+                            "in [%.9g, %.9g]): the field was not built from this geometry image",
+                            i % N, i / N, "xyz"[k], p, f->box_min[k], f->box_max[k]);
+    }
+  size_t S = (size_t)6 * f->n * f->n;
+  size_t entries = S * S;
+  for (size_t e = 0; e < entries; e++) {
+    float u = f->uv[2 * e], v = f->uv[2 * e + 1];
+    if (u == -1.0f && v == -1.0f) continue;
+    if (!(u >= -1e-5f && u <= 1 + 1e-5f && v >= -1e-5f && v <= 1 + 1e-5f))
+      return gf_error_set(err, GF_ERR_INVALID,
+                          "field entry (%zu, %zu) has uv (%g, %g): neither a miss (-1, -1) nor "
+                          "in [0,1]^2",
+                          e / S, e % S, u, v);
+  }
+  return GF_OK;
+}
+
+static gf_status alloc_raw(section_out *s, uint32_t kind, uint32_t encoding, uint32_t components,
+                           uint32_t component_bytes, uint32_t width, uint32_t height,
+                           gf_error *err) {
+  s->kind = kind;
+  s->encoding = encoding;
+  s->components = components;
+  s->component_bytes = component_bytes;
+  s->width = width;
+  s->height = height;
+  s->raw_size = (size_t)width * height * components * component_bytes;
+  s->raw = malloc(s->raw_size ? s->raw_size : 1);
+  if (!s->raw)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %zu-byte %s section", s->raw_size,
+                        gf_pack_kind_name(kind));
+  return GF_OK;
+}
+
+/* The longest edge of any image triangle (quad sides and p00-p11
+ * diagonals): moving the uv by (du, dv) moves the surface point by at most
+ * (|du| + |dv|) (N - 1) times this. */
+static double longest_edge(const gf_gimage *g) {
+  uint32_t N = g->size;
+  double m = 0;
+  for (uint32_t y = 0; y + 1 < N; y++)
+    for (uint32_t x = 0; x + 1 < N; x++) {
+      const float *p00 = g->positions + 3 * ((size_t)y * N + x);
+      const float *p10 = p00 + 3, *p01 = p00 + 3 * (size_t)N, *p11 = p01 + 3;
+      const float *pairs[4][2] = {{p00, p10}, {p00, p01}, {p00, p11}, {p10, p11}};
+      for (int e = 0; e < 4; e++) {
+        double a[3] = {pairs[e][0][0], pairs[e][0][1], pairs[e][0][2]};
+        double b[3] = {pairs[e][1][0], pairs[e][1][1], pairs[e][1][2]};
+        double d = dist3(a, b);
+        if (d > m) m = d;
+      }
+      if (x + 2 == N) {
+        double a[3] = {p10[0], p10[1], p10[2]}, b[3] = {p11[0], p11[1], p11[2]};
+        double d = dist3(a, b);
+        if (d > m) m = d;
+      }
+      if (y + 2 == N) {
+        double a[3] = {p01[0], p01[1], p01[2]}, b[3] = {p11[0], p11[1], p11[2]};
+        double d = dist3(a, b);
+        if (d > m) m = d;
+      }
+    }
+  return m;
+}
+
+static double image_diagonal(const gf_gimage *g) {
+  uint32_t N = g->size;
+  double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
+  for (size_t i = 0; i < (size_t)N * N; i++)
+    for (int k = 0; k < 3; k++) {
+      double p = g->positions[3 * i + k];
+      if (p < lo[k]) lo[k] = p;
+      if (p > hi[k]) hi[k] = p;
+    }
+  double d = dist3(lo, hi);
+  return d > 0 ? d : 1;
+}
+
+static gf_status encode_field(const gf_gimage *g, const gf_field *f, int lossless,
+                              section_out *s, gf_pack_report *r, gf_error *err) {
+  uint32_t S = 6 * f->n * f->n;
+  size_t entries = (size_t)S * S;
+  gf_status st = alloc_raw(s, GF_PACK_FIELD_UV, lossless ? GF_PACK_FLOAT32 : GF_PACK_UV16, 2,
+                           lossless ? 4 : 2, S, S, err);
+  if (st) return st;
+  size_t hits = 0;
+  double uv_err = 0, pos_err = 0;
+  uint32_t N = g->size;
+  for (size_t e = 0; e < entries; e++) {
+    float u = f->uv[2 * e], v = f->uv[2 * e + 1];
+    int hit = !(u == -1.0f && v == -1.0f);
+    hits += hit;
+    if (lossless) {
+      put_floats(s->raw + 8 * e, f->uv + 2 * e, 2);
+      continue;
+    }
+    uint16_t q[2];
+    gfq_uv_encode(hit ? u : -1.0f, hit ? v : -1.0f, q);
+    put_u16s(s->raw + 4 * e, q, 2);
+    if (!hit) continue;
+    float du, dv;
+    gfq_uv_decode(q, &du, &dv);
+    double eu = fabs((double)du - u), ev = fabs((double)dv - v);
+    if (eu > uv_err) uv_err = eu;
+    if (ev > uv_err) uv_err = ev;
+    double a[3], b[3];
+    gfp_gimage_eval(g->positions, N, u, v, a);
+    gfp_gimage_eval(g->positions, N, du, dv, b);
+    double d = dist3(a, b);
+    if (d > pos_err) pos_err = d;
+  }
+  r->field_hits = hits;
+  r->uv_error = uv_err;
+  r->uv_position_error = pos_err;
+  return GF_OK;
+}
+
+static gf_status encode_positions(const gf_gimage *g, const double lo[3], const double hi[3],
+                                  int lossless,
+                                  section_out *s, gf_pack_report *r, gf_error *err) {
+  uint32_t N = g->size;
+  size_t pixels = (size_t)N * N;
+  gf_status st = alloc_raw(s, GF_PACK_POSITIONS, lossless ? GF_PACK_FLOAT32 : GF_PACK_UNORM16, 3,
+                           lossless ? 4 : 2, N, N, err);
+  if (st) return st;
+  if (lossless) {
+    put_floats(s->raw, g->positions, 3 * pixels);
+    return GF_OK;
+  }
+  double worst = 0;
+  for (size_t i = 0; i < pixels; i++) {
+    uint16_t q[3];
+    float p[3];
+    gfq_position_encode(g->positions + 3 * i, lo, hi, q);
+    put_u16s(s->raw + 6 * i, q, 3);
+    gfq_position_decode(q, lo, hi, p);
+    double a[3] = {g->positions[3 * i], g->positions[3 * i + 1], g->positions[3 * i + 2]};
+    double b[3] = {p[0], p[1], p[2]};
+    double d = dist3(a, b);
+    if (d > worst) worst = d;
+  }
+  r->position_error = worst;
+  return GF_OK;
+}
+
+static gf_status encode_normals(const gf_gimage *g, int lossless, section_out *s,
+                                gf_pack_report *r, gf_error *err) {
+  uint32_t N = g->size;
+  size_t pixels = (size_t)N * N;
+  gf_status st = alloc_raw(s, GF_PACK_NORMALS, lossless ? GF_PACK_FLOAT32 : GF_PACK_OCT16,
+                           lossless ? 3 : 2, lossless ? 4 : 2, N, N, err);
+  if (st) return st;
+  if (lossless) {
+    put_floats(s->raw, g->normals, 3 * pixels);
+    return GF_OK;
+  }
+  double worst = 0;
+  for (size_t i = 0; i < pixels; i++) {
+    const float *n = g->normals + 3 * i;
+    uint16_t q[2];
+    float d[3];
+    gfq_oct_encode(n, q);
+    put_u16s(s->raw + 4 * i, q, 2);
+    gfq_oct_decode(q, d);
+    double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+    if (!(len > 0)) continue; /* a zero normal has no direction to lose */
+    double c = (d[0] * (double)n[0] + d[1] * (double)n[1] + d[2] * (double)n[2]) / len;
+    double cross[3] = {d[1] * (double)n[2] - d[2] * (double)n[1],
+                       d[2] * (double)n[0] - d[0] * (double)n[2],
+                       d[0] * (double)n[1] - d[1] * (double)n[0]};
+    double sn = sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]) / len;
+    double a = atan2(sn, c) * (180.0 / 3.14159265358979323846);
+    if (a > worst) worst = a;
+  }
+  r->normal_error_deg = worst;
+  return GF_OK;
+}
+
+static gf_status encode_colors(const gf_gimage *g, int lossless, section_out *s,
+                               gf_pack_report *r, gf_error *err) {
+  uint32_t N = g->size;
+  size_t count = (size_t)N * N * 3;
+  int in_unit = 1;
+  for (size_t i = 0; i < count && in_unit; i++) in_unit = g->colors[i] >= 0 && g->colors[i] <= 1;
+  int f32 = lossless || !in_unit;
+  gf_status st = alloc_raw(s, GF_PACK_COLORS, f32 ? GF_PACK_FLOAT32 : GF_PACK_UNORM16, 3,
+                           f32 ? 4 : 2, N, N, err);
+  if (st) return st;
+  if (f32) {
+    put_floats(s->raw, g->colors, count);
+    return GF_OK;
+  }
+  double worst = 0;
+  for (size_t i = 0; i < count; i++) {
+    uint16_t q = gfq_unorm16(g->colors[i]);
+    gfp_put16(s->raw + 2 * i, q);
+    double d = fabs((float)(q / 65535.0) - (double)g->colors[i]);
+    if (d > worst) worst = d;
+  }
+  r->color_error = worst;
+  return GF_OK;
+}
+
+static gf_status compress_section(section_out *s, int level, int threads, gf_error *err) {
+  s->stored = s->raw;
+  s->stored_size = s->raw_size;
+  s->compression = GF_PACK_STORED;
+  if (level < 0 || s->raw_size == 0) return GF_OK;
+  size_t cap = ZSTD_compressBound(s->raw_size);
+  unsigned char *buf = malloc(cap);
+  if (!buf) return gf_error_set(err, GF_ERR_NOMEM, "out of memory for compression");
+  ZSTD_CCtx *cctx = ZSTD_createCCtx();
+  if (!cctx) {
+    free(buf);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a zstd context");
+  }
+  ZSTD_CCtx_setParameter(cctx, ZSTD_c_compressionLevel, level);
+  ZSTD_CCtx_setParameter(cctx, ZSTD_c_checksumFlag, 1);
+  ZSTD_CCtx_setParameter(cctx, ZSTD_c_contentSizeFlag, 1);
+  /* Workers >= 1 always (see the top of this file); a zstd built without
+   * threads refuses the parameter and compresses the same single-job way
+   * for every thread count. */
+  ZSTD_CCtx_setParameter(cctx, ZSTD_c_nbWorkers, threads);
+  size_t n = ZSTD_compress2(cctx, buf, cap, s->raw, s->raw_size);
+  ZSTD_freeCCtx(cctx);
+  if (ZSTD_isError(n)) {
+    free(buf);
+    return gf_error_set(err, GF_ERR_INTERNAL, "zstd compression failed: %s",
+                        ZSTD_getErrorName(n));
+  }
+  if (n >= s->raw_size) { /* incompressible: store it */
+    free(buf);
+    return GF_OK;
+  }
+  s->stored = buf;
+  s->stored_size = n;
+  s->compression = GF_PACK_ZSTD;
+  return GF_OK;
+}
+
+static size_t align_up(size_t x) { return (x + GFP_ALIGN - 1) / GFP_ALIGN * GFP_ALIGN; }
+
+gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
+                         const gf_pack_options *options, void **data, size_t *size,
+                         gf_pack_report *report, gf_error *err) {
+  *data = NULL;
+  *size = 0;
+  gf_pack_options opt = {0};
+  if (options) opt = *options;
+  gf_pack_report rep;
+  memset(&rep, 0, sizeof rep);
+  gf_status st = check_inputs(gimage, field, err);
+  if (st) return st;
+  double box_lo[3], box_hi[3];
+  for (int k = 0; k < 3; k++) {
+    box_lo[k] = field->box_min[k];
+    box_hi[k] = field->box_max[k];
+  }
+  int level = opt.level == 0 ? 3 : opt.level;
+  if (level > 19) level = 19;
+  int threads = opt.threads > 0 ? opt.threads : 2;
+  if (threads > 64) threads = 64;
+
+  section_out sec[4];
+  memset(sec, 0, sizeof sec);
+  int count = 0;
+  double frac_done = 0;
+#define PROGRESS(f)                                                                            \
+  do {                                                                                         \
+    frac_done = (f);                                                                           \
+    if (opt.progress) opt.progress(opt.progress_user, frac_done);                              \
+  } while (0)
+  PROGRESS(0);
+  st = encode_field(gimage, field, opt.lossless, &sec[count++], &rep, err);
+  if (!st) st = encode_positions(gimage, box_lo, box_hi, opt.lossless, &sec[count++], &rep, err);
+  if (!st && gimage->normals && !(opt.omit & GF_PACK_OMIT_NORMALS))
+    st = encode_normals(gimage, opt.lossless, &sec[count++], &rep, err);
+  if (!st && gimage->colors && !(opt.omit & GF_PACK_OMIT_COLORS))
+    st = encode_colors(gimage, opt.lossless, &sec[count++], &rep, err);
+  PROGRESS(0.3);
+  for (int i = 0; i < count && !st; i++) {
+    st = compress_section(&sec[i], level, threads, err);
+    PROGRESS(0.3 + 0.6 * (i + 1) / count);
+  }
+
+  unsigned char *out = NULL;
+  size_t total = 0;
+  if (!st) {
+    size_t table_end = GF_PACK_HEADER_SIZE + (size_t)count * GF_PACK_SECTION_ENTRY_SIZE;
+    size_t offsets[4];
+    total = align_up(table_end);
+    for (int i = 0; i < count; i++) {
+      offsets[i] = total;
+      total = i + 1 < count ? align_up(total + sec[i].stored_size) : total + sec[i].stored_size;
+    }
+    out = calloc(1, total);
+    if (!out) st = gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %zu-byte .gfp", total);
+    if (!st) {
+      unsigned char *h = out;
+      memcpy(h, "GFPK", 4);
+      gfp_put16(h + 4, GF_PACK_VERSION_MAJOR);
+      gfp_put16(h + 6, GF_PACK_VERSION_MINOR);
+      gfp_put32(h + 8, GF_PACK_HEADER_SIZE);
+      gfp_put32(h + 12, (uint32_t)count);
+      gfp_put32(h + 16, GF_PACK_SECTION_ENTRY_SIZE);
+      gfp_put32(h + 20, 0); /* flags */
+      gfp_put32(h + 24, field->n);
+      gfp_put32(h + 28, gimage->size);
+      double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
+      size_t pixels = (size_t)gimage->size * gimage->size;
+      for (size_t i = 0; i < pixels; i++)
+        for (int k = 0; k < 3; k++) {
+          double p = gimage->positions[3 * i + k];
+          if (p < lo[k]) lo[k] = p;
+          if (p > hi[k]) hi[k] = p;
+        }
+      for (int k = 0; k < 3; k++) {
+        gfp_putf64(h + 32 + 8 * k, box_lo[k]);
+        gfp_putf64(h + 56 + 8 * k, box_hi[k]);
+        gfp_putf64(h + 80 + 8 * k, lo[k]);
+        gfp_putf64(h + 104 + 8 * k, hi[k]);
+      }
+      gfp_put64(h + 128, gimage->source_hash);
+      gfp_put64(h + 136, total);
+      /* 144..155 reserved, zero */
+      for (int i = 0; i < count; i++) {
+        unsigned char *e = out + GF_PACK_HEADER_SIZE + (size_t)i * GF_PACK_SECTION_ENTRY_SIZE;
+        gfp_put32(e + 0, sec[i].kind);
+        gfp_put32(e + 4, sec[i].encoding);
+        gfp_put32(e + 8, sec[i].compression);
+        gfp_put32(e + 12, sec[i].width);
+        gfp_put32(e + 16, sec[i].height);
+        gfp_put32(e + 20, sec[i].components);
+        gfp_put32(e + 24, sec[i].component_bytes);
+        gfp_put32(e + 28, 0);
+        gfp_put64(e + 32, offsets[i]);
+        gfp_put64(e + 40, sec[i].stored_size);
+        gfp_put64(e + 48, sec[i].raw_size);
+        gfp_put32(e + 56, gf_crc32c(0, sec[i].stored, sec[i].stored_size));
+        gfp_put32(e + 60, sec[i].stored == sec[i].raw
+                              ? gfp_get32(e + 56)
+                              : gf_crc32c(0, sec[i].raw, sec[i].raw_size));
+        memcpy(out + offsets[i], sec[i].stored, sec[i].stored_size);
+      }
+      uint32_t crc = gf_crc32c(0, out, 156);
+      crc = gf_crc32c(crc, out + GF_PACK_HEADER_SIZE,
+                      (size_t)count * GF_PACK_SECTION_ENTRY_SIZE);
+      gfp_put32(h + 156, crc);
+
+      double diag = image_diagonal(gimage);
+      double box_diag = dist3(box_lo, box_hi);
+      rep.uv_position_error /= diag;
+      rep.position_error /= diag;
+      if (!opt.lossless) {
+        /* Half a code step of uv plus the float rounding of the decoded uv,
+         * through the steepest triangle; half a code step of each box side. */
+        double duv = 0.5 / GFP_UV16_SCALE + 1.2e-7;
+        rep.uv_position_bound = 2 * duv * (gimage->size - 1) * longest_edge(gimage) / diag;
+        rep.position_bound = (0.5 / 65535.0 * box_diag + 6e-8 * box_diag) / diag;
+      }
+      rep.bytes = total;
+      rep.section_count = (uint32_t)count;
+      for (int i = 0; i < count; i++) {
+        rep.sections[i].kind = sec[i].kind;
+        rep.sections[i].encoding = sec[i].encoding;
+        rep.sections[i].compression = sec[i].compression;
+        rep.sections[i].stored_size = sec[i].stored_size;
+        rep.sections[i].raw_size = sec[i].raw_size;
+      }
+    }
+  }
+  for (int i = 0; i < 4; i++) {
+    if (sec[i].stored != sec[i].raw) free(sec[i].stored);
+    free(sec[i].raw);
+  }
+  if (st) {
+    free(out);
+    return st;
+  }
+  PROGRESS(1);
+#undef PROGRESS
+  *data = out;
+  *size = total;
+  if (report) *report = rep;
+  return GF_OK;
+}
+
+gf_status gf_pack_write(const char *path, const gf_gimage *gimage, const gf_field *field,
+                        const gf_pack_options *options, gf_pack_report *report, gf_error *err) {
+  void *data;
+  size_t size;
+  gf_status st = gf_pack_encode(gimage, field, options, &data, &size, report, err);
+  if (st) return st;
+  gf_atomic_file *f;
+  FILE *fp;
+  st = gf_atomic_open(path, &f, &fp, err);
+  if (st) {
+    free(data);
+    return st;
+  }
+  if (fwrite(data, 1, size, fp) != size) {
+    free(data);
+    gf_atomic_abort(f);
+    return gf_error_set(err, GF_ERR_IO, "%s: write failed", path);
+  }
+  free(data);
+  return gf_atomic_commit(f, err);
+}

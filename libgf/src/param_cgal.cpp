@@ -1,0 +1,271 @@
+// CGAL's Surface_mesh_parameterization behind a C interface (param_cgal.h).
+//
+// gf-param cuts and lays out the border itself (formats/mesh-uv.md), so CGAL
+// sees a disk whose border uv are already fixed: a small border
+// parameterizer hands those values over. The linear systems are solved with
+// Eigen's SparseLU and COLAMD ordering, measurably faster than CGAL's default
+// BiCGSTAB + IncompleteLUT at the same result. This is the only translation
+// unit of gf that includes CGAL: it is slow to compile.
+#include "param_cgal.h"
+
+#include <cstdio>
+#include <chrono>
+#include <cstdlib>
+#include <exception>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Eigen_solver_traits.h>
+#include <CGAL/Surface_mesh_parameterization/Barycentric_mapping_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/Discrete_authalic_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/Discrete_conformal_map_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/Error_code.h>
+#include <CGAL/Surface_mesh_parameterization/Iterative_authalic_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/LSCM_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseLU>
+
+namespace {
+
+typedef CGAL::Simple_cartesian<double> Kernel;
+typedef Kernel::Point_2 Point_2;
+typedef Kernel::Point_3 Point_3;
+typedef CGAL::Surface_mesh<Point_3> Mesh;
+typedef boost::graph_traits<Mesh>::vertex_descriptor vertex_descriptor;
+typedef boost::graph_traits<Mesh>::halfedge_descriptor halfedge_descriptor;
+namespace SMP = CGAL::Surface_mesh_parameterization;
+
+typedef CGAL::Eigen_solver_traits<
+    Eigen::SparseLU<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::COLAMDOrdering<int> > >
+    Solver;
+
+// A border parameterizer that copies uv gf-param has already chosen.
+class Given_border {
+public:
+  Given_border(const double *uv = nullptr, const uint8_t *fixed = nullptr)
+      : uv_(uv), fixed_(fixed) {}
+
+  template <typename VertexUVMap, typename VertexIndexMap, typename VertexParameterizedMap>
+  SMP::Error_code parameterize(const Mesh &mesh, halfedge_descriptor bhd, VertexUVMap uvmap,
+                               VertexIndexMap, VertexParameterizedMap vpmap) {
+    for (halfedge_descriptor h : CGAL::halfedges_around_face(bhd, mesh)) {
+      vertex_descriptor v = CGAL::source(h, mesh);
+      std::size_t i = v.idx();
+      if (!fixed_[i]) return SMP::ERROR_NON_CONVEX_BORDER;
+      put(uvmap, v, Point_2(uv_[2 * i], uv_[2 * i + 1]));
+      put(vpmap, v, true);
+    }
+    return SMP::OK;
+  }
+
+  bool is_border_convex() const { return true; }
+
+private:
+  const double *uv_;
+  const uint8_t *fixed_;
+};
+
+template <class Parameterizer>
+SMP::Error_code run(Parameterizer &p, Mesh &mesh, halfedge_descriptor bhd) {
+  auto uvmap = mesh.property_map<vertex_descriptor, Point_2>("v:uv").first;
+  auto vimap = mesh.property_map<vertex_descriptor, int>("v:index").first;
+  auto vpmap = mesh.property_map<vertex_descriptor, bool>("v:fixed").first;
+  return p.parameterize(mesh, bhd, uvmap, vimap, vpmap);
+}
+
+int solve(gf_param_method method, std::size_t nv, const double *pos, std::size_t nf,
+          const uint32_t *faces, const uint8_t *fixed, double *uv, unsigned iterations,
+          char *msg, std::size_t msg_size) {
+  Mesh mesh;
+  mesh.reserve(nv, 3 * nf / 2 + nv, nf);
+  for (std::size_t v = 0; v < nv; v++)
+    mesh.add_vertex(Point_3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]));
+  for (std::size_t f = 0; f < nf; f++) {
+    Mesh::Face_index fi =
+        mesh.add_face(Mesh::Vertex_index(faces[3 * f]), Mesh::Vertex_index(faces[3 * f + 1]),
+                      Mesh::Vertex_index(faces[3 * f + 2]));
+    if (fi == Mesh::null_face()) {
+      std::snprintf(msg, msg_size, "CGAL refused face %zu of the cut mesh", f);
+      return 1;
+    }
+  }
+  halfedge_descriptor bhd;
+  bool found = false;
+  for (halfedge_descriptor h : mesh.halfedges())
+    if (mesh.is_border(h)) {
+      bhd = h;
+      found = true;
+      break;
+    }
+  if (!found) {
+    std::snprintf(msg, msg_size, "the cut mesh has no border");
+    return 1;
+  }
+  auto uvmap = mesh.add_property_map<vertex_descriptor, Point_2>("v:uv").first;
+  auto vimap = mesh.add_property_map<vertex_descriptor, int>("v:index").first;
+  mesh.add_property_map<vertex_descriptor, bool>("v:fixed", false);
+  for (vertex_descriptor v : mesh.vertices()) put(vimap, v, static_cast<int>(v.idx()));
+
+  Given_border border(uv, fixed);
+  SMP::Error_code status = SMP::OK;
+  switch (method) {
+  case GF_PARAM_CONFORMAL: {
+    SMP::Discrete_conformal_map_parameterizer_3<Mesh, Given_border, Solver> p(border);
+    status = run(p, mesh, bhd);
+    break;
+  }
+  case GF_PARAM_MEAN_VALUE: {
+    SMP::Mean_value_coordinates_parameterizer_3<Mesh, Given_border, Solver> p(border);
+    status = run(p, mesh, bhd);
+    break;
+  }
+  case GF_PARAM_TUTTE: {
+    SMP::Barycentric_mapping_parameterizer_3<Mesh, Given_border, Solver> p(border);
+    status = run(p, mesh, bhd);
+    break;
+  }
+  case GF_PARAM_AUTHALIC: {
+    SMP::Discrete_authalic_parameterizer_3<Mesh, Given_border, Solver> p(border);
+    status = run(p, mesh, bhd);
+    break;
+  }
+  case GF_PARAM_ITERATIVE_AUTHALIC: {
+    SMP::Iterative_authalic_parameterizer_3<Mesh, Given_border, Solver> p(border);
+    auto vpmap = mesh.property_map<vertex_descriptor, bool>("v:fixed").first;
+    unsigned it = iterations ? iterations : 15;
+    double error = 0;
+    status = p.parameterize(mesh, bhd, uvmap, vimap, vpmap, it, error);
+    break;
+  }
+  case GF_PARAM_LSCM: {
+    SMP::LSCM_parameterizer_3<Mesh, Given_border> p(border);
+    status = run(p, mesh, bhd);
+    break;
+  }
+  default:
+    std::snprintf(msg, msg_size, "method %d is not one of CGAL's", static_cast<int>(method));
+    return 1;
+  }
+  if (status != SMP::OK) {
+    std::snprintf(msg, msg_size, "CGAL parameterization failed: %s",
+                  SMP::get_error_message(status));
+    return 1;
+  }
+  for (vertex_descriptor v : mesh.vertices()) {
+    std::size_t i = v.idx();
+    if (fixed[i]) continue;
+    const Point_2 &p = get(uvmap, v);
+    uv[2 * i] = p.x();
+    uv[2 * i + 1] = p.y();
+  }
+  return 0;
+}
+
+} // namespace
+
+extern "C" int pm_cgal_solve(gf_param_method method, size_t nv, const double *pos, size_t nf,
+                             const uint32_t *faces, const uint8_t *fixed, double *uv,
+                             unsigned iterations, char *msg, size_t msg_size) {
+  try {
+    return solve(method, nv, pos, nf, faces, fixed, uv, iterations, msg, msg_size);
+  } catch (const std::bad_alloc &) {
+    std::snprintf(msg, msg_size, "out of memory in CGAL's parameterization");
+  } catch (const std::exception &e) {
+    std::snprintf(msg, msg_size, "CGAL's parameterization failed: %s", e.what());
+  } catch (...) {
+    std::snprintf(msg, msg_size, "CGAL's parameterization failed");
+  }
+  return 1;
+}
+
+// ---- A reusable sparse solver ---------------------------------------------
+
+typedef Eigen::SparseMatrix<double, Eigen::ColMajor, int> SpMat;
+
+struct pm_lsolver {
+  int n = 0;
+  bool symmetric = false;
+  bool analyzed = false;
+  SpMat A;
+  std::vector<int> slot; // pattern entry -> index into A's value array, or -1
+  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int> > ldlt;
+  Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int> > lu;
+};
+
+extern "C" pm_lsolver *pm_lsolver_create(uint32_t n, const uint32_t *rowptr,
+                                         const uint32_t *cols, int symmetric) {
+  try {
+    std::unique_ptr<pm_lsolver> s(new pm_lsolver);
+    s->n = static_cast<int>(n);
+    s->symmetric = symmetric != 0;
+    std::vector<Eigen::Triplet<double> > trip;
+    trip.reserve(rowptr[n]);
+    for (uint32_t r = 0; r < n; r++)
+      for (uint32_t k = rowptr[r]; k < rowptr[r + 1]; k++)
+        if (!s->symmetric || cols[k] <= r)
+          trip.emplace_back(static_cast<int>(r), static_cast<int>(cols[k]), 1.0);
+    s->A.resize(s->n, s->n);
+    s->A.setFromTriplets(trip.begin(), trip.end());
+    s->A.makeCompressed();
+    // Where each pattern entry lives in the compressed column storage.
+    s->slot.assign(rowptr[n], -1);
+    for (uint32_t r = 0; r < n; r++)
+      for (uint32_t k = rowptr[r]; k < rowptr[r + 1]; k++) {
+        uint32_t c = cols[k];
+        if (s->symmetric && c > r) continue;
+        int begin = s->A.outerIndexPtr()[c], end = s->A.outerIndexPtr()[c + 1];
+        const int *rows = s->A.innerIndexPtr();
+        int lo = begin, hi = end;
+        while (lo < hi) {
+          int mid = (lo + hi) / 2;
+          if (rows[mid] < static_cast<int>(r)) lo = mid + 1;
+          else hi = mid;
+        }
+        s->slot[k] = lo;
+      }
+    return s.release();
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+extern "C" int pm_lsolver_solve(pm_lsolver *s, const double *values, const double *b,
+                                double *x) {
+  try {
+    double *val = s->A.valuePtr();
+    for (int k = 0; k < s->A.nonZeros(); k++) val[k] = 0;
+    for (std::size_t k = 0; k < s->slot.size(); k++)
+      if (s->slot[k] >= 0) val[s->slot[k]] += values[k];
+    Eigen::Map<const Eigen::MatrixXd> B(b, s->n, 2);
+    Eigen::Map<Eigen::MatrixXd> X(x, s->n, 2);
+    if (s->symmetric) {
+      auto T0 = std::chrono::steady_clock::now();
+      if (!s->analyzed) s->ldlt.analyzePattern(s->A);
+      s->analyzed = true;
+      auto T1 = std::chrono::steady_clock::now();
+      s->ldlt.factorize(s->A);
+      auto T2 = std::chrono::steady_clock::now();
+      if (getenv("PM_DEBUG")) fprintf(stderr, "n %d nnzA %ld nnzL %ld analyze %.3f factor %.3f\n", s->n, (long)s->A.nonZeros(), (long)s->ldlt.matrixL().nestedExpression().nonZeros(), std::chrono::duration<double>(T1-T0).count(), std::chrono::duration<double>(T2-T1).count());
+      if (s->ldlt.info() != Eigen::Success) return 1;
+      X = s->ldlt.solve(B);
+    } else {
+      if (!s->analyzed) s->lu.analyzePattern(s->A);
+      s->analyzed = true;
+      s->lu.factorize(s->A);
+      if (s->lu.info() != Eigen::Success) return 1;
+      X = s->lu.solve(B);
+    }
+    for (int i = 0; i < 2 * s->n; i++)
+      if (!std::isfinite(x[i])) return 1;
+    return 0;
+  } catch (...) {
+    return 1;
+  }
+}
+
+extern "C" void pm_lsolver_free(pm_lsolver *s) { delete s; }

@@ -1,0 +1,116 @@
+/* Private to libgf: the tracer shared by the lookup (trace_lookup.c) and the
+ * local refinement (trace_refine.c). */
+#ifndef GF_TRACE_INTERNAL_H
+#define GF_TRACE_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "gf/trace.h"
+
+struct gf_tracer {
+  uint32_t n, N, S;            /* field n, image size, samples 6 n^2 */
+  double lo[3], hi[3], ext[3]; /* the field's box */
+  double box_diagonal;
+  double diagonal;             /* of the image's positions */
+  float *uvf;                  /* 2 S^2 floats (-1 miss), or NULL */
+  uint16_t *uvq;               /* 2 S^2 uv16 codes, or NULL */
+  float *pos;                  /* 3 N^2 */
+  float *nrm;                  /* 3 N^2, or NULL */
+  /* Seams: the border pixels in perimeter order (tr_border_pixel), each
+   * linked to the next one holding bitwise the same position (itself when
+   * none): the cut's two sides, which the walk crosses. */
+  uint32_t *mate;              /* 4 (N - 1) */
+  /* Min-max boxes of the quads, a square level at a time (level 0: one per
+   * quad; each next level halves the side, rounding up, to 1 x 1): refine's
+   * exact fallback (tr_refine_exact). 6 floats per node: lo xyz, hi xyz. */
+  float *tree;
+  uint32_t levels;
+  uint32_t level_side[16];
+  size_t level_offset[16];
+  size_t bytes;
+};
+
+/* A starting point for the refinement: continuous pixel coordinates of a
+ * looked-up uv and the ray parameter of its surface point's projection. */
+typedef struct tr_seed {
+  double x, y, t;
+} tr_seed;
+
+/* The local refinement (trace_refine.c): begin, walk from one group of
+ * seeds or more (each group only while nothing is found), end. */
+enum {
+  TR_MAX_WALKS = 4,  /* distinct seeds walked from, per group */
+  TR_MAX_STEPS = 12, /* Newton steps per walk */
+  TR_MAX_VISITED = 3 * TR_MAX_WALKS * (TR_MAX_STEPS + 1)
+};
+
+typedef struct tr_wray { /* the ray in the watertight test's sheared frame */
+  double o[3];
+  int kx, ky, kz;
+  double sx, sy, sz;
+  double tmin, tmax;
+} tr_wray;
+
+typedef struct tr_whit {
+  double t, b1, b2;
+  uint32_t qx, qy;
+  int upper; /* 0: (p00, p10, p11); 1: (p00, p11, p01) */
+  int found;
+} tr_whit;
+
+typedef struct tr_visited { /* quads whose 3 x 3 window was tested */
+  uint32_t x[TR_MAX_VISITED], y[TR_MAX_VISITED];
+  int count;
+} tr_visited;
+
+typedef struct tr_refine_state {
+  const gf_tracer *tr;
+  double o[3], d[3];
+  double slack; /* how far behind tmin a seed may lie, in t */
+  tr_wray r;
+  tr_visited vis;
+  tr_whit best;
+} tr_refine_state;
+
+void tr_refine_begin(tr_refine_state *st, const gf_tracer *tr, const double o[3],
+                     const double d[3], double tmin, double tmax);
+/* Walks from the seeds (sorted in place); 1 once a hit is found. */
+int tr_refine_walk(tr_refine_state *st, tr_seed *seeds, int count);
+/* The exact first hit by the box hierarchy, for when the walks find none. */
+int tr_refine_exact(tr_refine_state *st);
+/* Fills hit (t, position, normal, uv) from the hit found. */
+void tr_refine_end(const tr_refine_state *st, gf_trace_hit *hit);
+
+/* Border pixel k in [0, 4 (N-1)) counter-clockwise from (0, 0): the bottom
+ * row, the right column, the top row backwards, the left column upwards. */
+static inline void tr_border_pixel(uint32_t N, uint32_t k, uint32_t *x, uint32_t *y) {
+  uint32_t m = N - 1, side = k / m, s = k % m;
+  switch (side) {
+  case 0: *x = s, *y = 0; break;
+  case 1: *x = m, *y = s; break;
+  case 2: *x = m - s, *y = m; break;
+  default: *x = 0, *y = m - s; break;
+  }
+}
+
+/* The perimeter index of a border pixel (x, y). */
+static inline uint32_t tr_border_index(uint32_t N, uint32_t x, uint32_t y) {
+  uint32_t m = N - 1;
+  if (y == 0 && x < m) return x;
+  if (x == m && y < m) return m + y;
+  if (y == m && x > 0) return 2 * m + (m - x);
+  return 3 * m + (m - y);
+}
+
+/* Links tr->mate and builds tr->tree (trace_refine.c). Returns 0 when out
+ * of memory. */
+int tr_build_structures(gf_tracer *tr);
+
+/* The unit normal at pixel coordinates (x, y) within triangle `upper` (0:
+ * (p00, p10, p11), 1: (p00, p11, p01)) of quad (qx, qy): the normal map's
+ * when there is one, else the triangle's. */
+void tr_normal_at(const gf_tracer *tr, uint32_t qx, uint32_t qy, int upper, double x, double y,
+                  double n[3]);
+
+#endif

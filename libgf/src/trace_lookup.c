@@ -1,0 +1,487 @@
+/* The runtime lookup of a geometry field (gf/trace.h), step for step as
+ * gf-view's fragment shader runs it: the paper's TraceRay (Yuan et al.,
+ * Eurographics 2006): into the box frame, entry and exit on the cube, the
+ * sample indices on the cube's faces, the field entry, the surface point of
+ * the geometry image. Sample layout: formats/field.md. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gf/pack.h"
+#include "gf/trace.h"
+#include "pack_internal.h"
+#include "trace_internal.h"
+
+const char *gf_lookup_name(gf_lookup mode) {
+  switch (mode) {
+  case GF_LOOKUP_NEAREST: return "nearest";
+  case GF_LOOKUP_LINEAR: return "linear";
+  case GF_LOOKUP_REFINE: return "refine";
+  }
+  return "unknown";
+}
+
+int gf_lookup_from_name(const char *name, gf_lookup *mode) {
+  static const gf_lookup all[] = {GF_LOOKUP_NEAREST, GF_LOOKUP_LINEAR, GF_LOOKUP_REFINE};
+  for (int i = 0; i < 3; i++)
+    if (name && strcmp(name, gf_lookup_name(all[i])) == 0) {
+      *mode = all[i];
+      return 1;
+    }
+  return 0;
+}
+
+/* ---- Making a tracer -------------------------------------------------------- */
+
+void gf_tracer_free(gf_tracer *tr) {
+  if (!tr) return;
+  free(tr->uvf);
+  free(tr->uvq);
+  free(tr->pos);
+  free(tr->nrm);
+  free(tr->mate);
+  free(tr->tree);
+  free(tr);
+}
+
+static double dist3(const double a[3], const double b[3]) {
+  double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
+  return sqrt(x * x + y * y + z * z);
+}
+
+/* Everything but the field entries; the caller fills uvf or uvq. */
+static gf_status tracer_alloc(uint32_t n, uint32_t N, const double lo[3], const double hi[3],
+                              int normals, gf_tracer **out, gf_error *err) {
+  *out = NULL;
+  gf_tracer *tr = calloc(1, sizeof *tr);
+  if (!tr) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  tr->n = n;
+  tr->N = N;
+  tr->S = 6 * n * n;
+  for (int k = 0; k < 3; k++) {
+    tr->lo[k] = lo[k];
+    tr->hi[k] = hi[k];
+    tr->ext[k] = hi[k] - lo[k];
+  }
+  tr->box_diagonal = dist3(lo, hi);
+  size_t pixels = (size_t)N * N;
+  tr->pos = malloc(pixels * 3 * sizeof(float));
+  tr->nrm = normals ? malloc(pixels * 3 * sizeof(float)) : NULL;
+  if (!tr->pos || (normals && !tr->nrm)) {
+    gf_tracer_free(tr);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %ux%u geometry image", N, N);
+  }
+  tr->bytes = sizeof *tr + pixels * 3 * sizeof(float) * (normals ? 2 : 1);
+  *out = tr;
+  return GF_OK;
+}
+
+static gf_status finish(gf_tracer *tr, gf_error *err) {
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < (size_t)tr->N * tr->N; i++)
+    for (int k = 0; k < 3; k++) {
+      double p = tr->pos[3 * i + k];
+      if (p < lo[k]) lo[k] = p;
+      if (p > hi[k]) hi[k] = p;
+    }
+  tr->diagonal = dist3(lo, hi);
+  if (!(tr->diagonal > 0)) tr->diagonal = tr->box_diagonal;
+  if (!tr_build_structures(tr))
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the seams and box hierarchy");
+  return GF_OK;
+}
+
+gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **out,
+                           gf_error *err) {
+  *out = NULL;
+  /* The checks of the writer, on a throwaway zero-size encode would cost a
+   * copy; repeat the few that the lookup relies on instead. */
+  if (!g || !f || !f->uv || !g->positions)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_tracer_create: missing image or field");
+  if (g->size < GF_GIMAGE_MIN_SIZE || g->size > GF_GIMAGE_MAX_SIZE)
+    return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]",
+                        g->size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+  if (f->n < GF_FIELD_MIN_N || f->n > GF_PACK_MAX_N)
+    return gf_error_set(err, GF_ERR_LIMIT, "field n = %u is out of range [%d, %d]", f->n,
+                        GF_FIELD_MIN_N, GF_PACK_MAX_N);
+  if (f->samples != 6 * f->n * f->n || f->row_begin != 0 || f->row_end != f->samples)
+    return gf_error_set(err, GF_ERR_INVALID, "the tracer needs the whole field, not a band");
+  for (int k = 0; k < 3; k++)
+    if (!isfinite(f->box_min[k]) || !isfinite(f->box_max[k]) || !(f->box_max[k] > f->box_min[k]))
+      return gf_error_set(err, GF_ERR_INVALID, "field box is empty or not finite on axis %c",
+                          "xyz"[k]);
+  size_t pixels = (size_t)g->size * g->size;
+  for (size_t i = 0; i < 3 * pixels; i++)
+    if (!isfinite(g->positions[i]) || (g->normals && !isfinite(g->normals[i])))
+      return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite value");
+  uint32_t S = 6 * f->n * f->n;
+  size_t entries = (size_t)S * S;
+  for (size_t e = 0; e < entries; e++) {
+    float u = f->uv[2 * e], v = f->uv[2 * e + 1];
+    if (u == -1.0f && v == -1.0f) continue;
+    if (!(u >= -1e-5f && u <= 1 + 1e-5f && v >= -1e-5f && v <= 1 + 1e-5f))
+      return gf_error_set(err, GF_ERR_INVALID,
+                          "field entry (%zu, %zu) has uv (%g, %g): neither a miss nor in [0,1]^2",
+                          e / S, e % S, u, v);
+  }
+  double lo[3] = {f->box_min[0], f->box_min[1], f->box_min[2]};
+  double hi[3] = {f->box_max[0], f->box_max[1], f->box_max[2]};
+  gf_tracer *tr;
+  gf_status st = tracer_alloc(f->n, g->size, lo, hi, g->normals != NULL, &tr, err);
+  if (st) return st;
+  tr->uvf = malloc(entries * 2 * sizeof(float));
+  if (!tr->uvf) {
+    gf_tracer_free(tr);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a field of n = %u", f->n);
+  }
+  tr->bytes += entries * 2 * sizeof(float);
+  for (size_t e = 0; e < 2 * entries; e++) {
+    float u = f->uv[e];
+    tr->uvf[e] = u == -1.0f ? u : u < 0 ? 0 : u > 1 ? 1 : u;
+  }
+  memcpy(tr->pos, g->positions, pixels * 3 * sizeof(float));
+  if (tr->nrm) memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
+  st = finish(tr, err);
+  if (st) {
+    gf_tracer_free(tr);
+    return st;
+  }
+  *out = tr;
+  return GF_OK;
+}
+
+gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *err) {
+  *out = NULL;
+  const gf_pack_section *fs = gf_pack_find(pack, GF_PACK_FIELD_UV);
+  if (!fs || !fs->data)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_tracer_from_pack: the field was not decoded");
+  gf_gimage *g;
+  gf_status st = gf_pack_decode_gimage(pack, &g, err);
+  if (st) return st;
+  gf_tracer *tr;
+  st = tracer_alloc(pack->n, pack->gimage_size, pack->box_min, pack->box_max, g->normals != NULL,
+                    &tr, err);
+  if (st) {
+    gf_gimage_free(g);
+    return st;
+  }
+  size_t pixels = (size_t)g->size * g->size;
+  memcpy(tr->pos, g->positions, pixels * 3 * sizeof(float));
+  if (tr->nrm) memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
+  gf_gimage_free(g);
+  size_t entries = (size_t)tr->S * tr->S;
+  const unsigned char *d = fs->data;
+  if (fs->encoding == GF_PACK_UV16) {
+    tr->uvq = malloc(entries * 2 * sizeof(uint16_t));
+    if (tr->uvq)
+      for (size_t e = 0; e < 2 * entries; e++) tr->uvq[e] = (uint16_t)gfp_get16(d + 2 * e);
+    tr->bytes += entries * 2 * sizeof(uint16_t);
+  } else {
+    tr->uvf = malloc(entries * 2 * sizeof(float));
+    if (tr->uvf)
+      for (size_t e = 0; e < 2 * entries; e++) {
+        uint32_t u = gfp_get32(d + 4 * e);
+        memcpy(&tr->uvf[e], &u, 4);
+      }
+    tr->bytes += entries * 2 * sizeof(float);
+  }
+  if (!tr->uvq && !tr->uvf) {
+    gf_tracer_free(tr);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a field of n = %u", pack->n);
+  }
+  st = finish(tr, err);
+  if (st) {
+    gf_tracer_free(tr);
+    return st;
+  }
+  *out = tr;
+  return GF_OK;
+}
+
+gf_status gf_tracer_load(const char *path, gf_tracer **out, gf_error *err) {
+  *out = NULL;
+  gf_pack *pack;
+  gf_status st = gf_pack_read(path, NULL, &pack, err);
+  if (st) return st;
+  st = gf_tracer_from_pack(pack, out, err);
+  gf_pack_free(pack);
+  return st;
+}
+
+void gf_tracer_get_info(const gf_tracer *tr, gf_tracer_info *info) {
+  memset(info, 0, sizeof *info);
+  info->n = tr->n;
+  info->gimage_size = tr->N;
+  info->samples = tr->S;
+  for (int k = 0; k < 3; k++) {
+    info->box_min[k] = tr->lo[k];
+    info->box_max[k] = tr->hi[k];
+  }
+  info->diagonal = tr->diagonal;
+  info->has_normals = tr->nrm != NULL;
+  info->quantized_field = tr->uvq != NULL;
+  info->bytes = tr->bytes;
+}
+
+/* ---- Samples ------------------------------------------------------------- */
+
+/* The axes a face's two coordinates run along, in x, y, z order. */
+static void face_axes(int face, int *a, int *b) {
+  int k = face / 2;
+  *a = k == 0 ? 1 : 0;
+  *b = k == 2 ? 1 : 2;
+}
+
+int gf_tracer_sample_position(const gf_tracer *tr, uint32_t i, double p[3]) {
+  if (i >= tr->S) return 0;
+  uint32_t nn = tr->n * tr->n;
+  int face = (int)(i / nn);
+  uint32_t r = i % nn / tr->n, c = i % tr->n;
+  int a, b, k = face / 2;
+  face_axes(face, &a, &b);
+  double q[3];
+  q[k] = face & 1;
+  q[a] = (c + 0.5) / tr->n;
+  q[b] = (r + 0.5) / tr->n;
+  for (int m = 0; m < 3; m++) p[m] = tr->lo[m] + q[m] * tr->ext[m];
+  return 1;
+}
+
+/* The field entry (i, j): 1 and its uv on a hit, 0 on a miss. */
+static inline int fetch(const gf_tracer *tr, uint32_t i, uint32_t j, double *u, double *v) {
+  size_t e = 2 * ((size_t)i * tr->S + j);
+  if (tr->uvq) {
+    float fu, fv;
+    if (!gfq_uv_decode(tr->uvq + e, &fu, &fv)) return 0;
+    *u = fu;
+    *v = fv;
+    return 1;
+  }
+  float fu = tr->uvf[e], fv = tr->uvf[e + 1];
+  if (fu < 0) return 0;
+  *u = fu;
+  *v = fv;
+  return 1;
+}
+
+/* A face point's 2 x 2 kernel: samples and bilinear weights. At the face's
+ * border the kernel clamps onto the border samples (weights stay in [0,1]). */
+typedef struct kernel {
+  uint32_t index[4];
+  double weight[4];
+  uint32_t nearest;
+} kernel;
+
+static void face_kernel(const gf_tracer *tr, int face, const double q[3], kernel *K) {
+  int a, b;
+  face_axes(face, &a, &b);
+  int n = (int)tr->n;
+  double sa = q[a] * n - 0.5, sb = q[b] * n - 0.5;
+  int c0 = (int)floor(sa), r0 = (int)floor(sb);
+  double wc = sa - c0, wr = sb - r0;
+  if (n == 1) {
+    c0 = r0 = 0;
+    wc = wr = 0;
+  }
+  if (c0 < 0) c0 = 0, wc = 0;
+  if (r0 < 0) r0 = 0, wr = 0;
+  if (n > 1 && c0 > n - 2) c0 = n - 2, wc = 1;
+  if (n > 1 && r0 > n - 2) r0 = n - 2, wr = 1;
+  int c1 = n > 1 ? c0 + 1 : c0, r1 = n > 1 ? r0 + 1 : r0;
+  uint32_t base = (uint32_t)face * tr->n * tr->n;
+  K->index[0] = base + (uint32_t)(r0 * n + c0);
+  K->index[1] = base + (uint32_t)(r0 * n + c1);
+  K->index[2] = base + (uint32_t)(r1 * n + c0);
+  K->index[3] = base + (uint32_t)(r1 * n + c1);
+  K->weight[0] = (1 - wc) * (1 - wr);
+  K->weight[1] = wc * (1 - wr);
+  K->weight[2] = (1 - wc) * wr;
+  K->weight[3] = wc * wr;
+  int cn = (int)floor(q[a] * n), rn = (int)floor(q[b] * n);
+  cn = cn < 0 ? 0 : cn >= n ? n - 1 : cn;
+  rn = rn < 0 ? 0 : rn >= n ? n - 1 : rn;
+  K->nearest = base + (uint32_t)(rn * n + cn);
+}
+
+void tr_normal_at(const gf_tracer *tr, uint32_t qx, uint32_t qy, int upper, double x, double y,
+                  double n[3]) {
+  uint32_t N = tr->N;
+  if (tr->nrm) {
+    gfp_gimage_eval(tr->nrm, N, x / (N - 1), y / (N - 1), n);
+  } else {
+    const float *p00 = tr->pos + 3 * ((size_t)qy * N + qx), *p10 = p00 + 3,
+                *p01 = p00 + 3 * (size_t)N, *p11 = p01 + 3;
+    const float *b = upper ? p11 : p10, *c = upper ? p01 : p11;
+    double e1[3], e2[3];
+    for (int k = 0; k < 3; k++) {
+      e1[k] = (double)b[k] - p00[k];
+      e2[k] = (double)c[k] - p00[k];
+    }
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  }
+  double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (len > 0)
+    for (int k = 0; k < 3; k++) n[k] /= len;
+}
+
+/* The surface point and normal at a looked-up uv. */
+static void surface_at(const gf_tracer *tr, double u, double v, double p[3], double nrm[3]) {
+  uint32_t N = tr->N;
+  gfp_gimage_eval(tr->pos, N, u, v, p);
+  double x = u * (N - 1), y = v * (N - 1);
+  long qx = (long)x, qy = (long)y;
+  if (qx > (long)N - 2) qx = (long)N - 2;
+  if (qy > (long)N - 2) qy = (long)N - 2;
+  if (qx < 0) qx = 0;
+  if (qy < 0) qy = 0;
+  tr_normal_at(tr, (uint32_t)qx, (uint32_t)qy, (x - qx) < (y - qy), x, y, nrm);
+}
+
+static double project_t(const double o[3], const double d[3], double dd, const double p[3]) {
+  return ((p[0] - o[0]) * d[0] + (p[1] - o[1]) * d[1] + (p[2] - o[2]) * d[2]) / dd;
+}
+
+/* One chord's lookup from the `from` side to the `to` side, nearest or
+ * linear. Returns 1 with the candidate in *h (t not yet range-checked). */
+static int lookup_chord(const gf_tracer *tr, gf_lookup mode, const kernel *from,
+                        const kernel *to, const double o[3], const double d[3], double dd,
+                        gf_trace_hit *h) {
+  double u, v;
+  if (mode == GF_LOOKUP_NEAREST) {
+    if (!fetch(tr, from->nearest, to->nearest, &u, &v)) return 0;
+    surface_at(tr, u, v, h->position, h->normal);
+    h->uv[0] = u;
+    h->uv[1] = v;
+    h->t = project_t(o, d, dd, h->position);
+    return 1;
+  }
+  double wsum = 0, best = -1, p[3] = {0, 0, 0}, nr[3] = {0, 0, 0};
+  for (int a = 0; a < 4; a++)
+    for (int b = 0; b < 4; b++) {
+      double w = from->weight[a] * to->weight[b];
+      if (!(w > 0)) continue;
+      if (!fetch(tr, from->index[a], to->index[b], &u, &v)) continue;
+      double q[3], m[3];
+      surface_at(tr, u, v, q, m);
+      for (int k = 0; k < 3; k++) {
+        p[k] += w * q[k];
+        nr[k] += w * m[k];
+      }
+      wsum += w;
+      if (w > best) {
+        best = w;
+        h->uv[0] = u;
+        h->uv[1] = v;
+      }
+    }
+  if (!(wsum >= 0.5)) return 0;
+  double len = sqrt(nr[0] * nr[0] + nr[1] * nr[1] + nr[2] * nr[2]);
+  for (int k = 0; k < 3; k++) {
+    h->position[k] = p[k] / wsum;
+    h->normal[k] = len > 0 ? nr[k] / len : 0;
+  }
+  h->t = project_t(o, d, dd, h->position);
+  return 1;
+}
+
+/* The 16 entries of a chord as refinement seeds. */
+static int add_seeds(const gf_tracer *tr, const kernel *from, const kernel *to,
+                     const double o[3], const double d[3], double dd, tr_seed *seeds, int count) {
+  for (int a = 0; a < 4; a++)
+    for (int b = 0; b < 4; b++) {
+      double u, v;
+      if (!fetch(tr, from->index[a], to->index[b], &u, &v)) continue;
+      double p[3];
+      gfp_gimage_eval(tr->pos, tr->N, u, v, p);
+      seeds[count].x = u * (tr->N - 1);
+      seeds[count].y = v * (tr->N - 1);
+      seeds[count].t = project_t(o, d, dd, p);
+      count++;
+    }
+  return count;
+}
+
+int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode,
+                    gf_trace_hit *hit) {
+  memset(hit, 0, sizeof *hit);
+  hit->entry = hit->exit = UINT32_MAX;
+  const double *o = ray->origin, *d = ray->direction;
+  double tmin = ray->tmin, tmax = ray->tmax > 0 ? ray->tmax : INFINITY;
+  double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  if (!(dd > 0) || !isfinite(dd) || !isfinite(o[0]) || !isfinite(o[1]) || !isfinite(o[2]) ||
+      !(tmin == tmin) || !(tmax > tmin))
+    return 0;
+
+  /* Box frame, and the slabs of [0,1]^3. */
+  double q[3], dq[3], t0 = -INFINITY, t1 = INFINITY;
+  int ax0 = -1, ax1 = -1;
+  for (int k = 0; k < 3; k++) {
+    q[k] = (o[k] - tr->lo[k]) / tr->ext[k];
+    dq[k] = d[k] / tr->ext[k];
+    if (dq[k] != 0) {
+      double ta = -q[k] / dq[k], tb = (1 - q[k]) / dq[k];
+      if (ta > tb) {
+        double s = ta;
+        ta = tb;
+        tb = s;
+      }
+      if (ta > t0) t0 = ta, ax0 = k;
+      if (tb < t1) t1 = tb, ax1 = k;
+    } else if (q[k] < 0 || q[k] > 1) {
+      return 0;
+    }
+  }
+  if (ax0 < 0 || ax1 < 0 || !(t0 < t1) || t1 <= tmin || t0 > tmax) return 0;
+  int f0 = 2 * ax0 + (dq[ax0] < 0), f1 = 2 * ax1 + (dq[ax1] > 0);
+  if (f0 == f1) return 0;
+  double pe[3], px[3];
+  for (int k = 0; k < 3; k++) {
+    pe[k] = q[k] + t0 * dq[k];
+    px[k] = q[k] + t1 * dq[k];
+  }
+  kernel ke, kx;
+  face_kernel(tr, f0, pe, &ke);
+  face_kernel(tr, f1, px, &kx);
+  /* The origin lies past the chord's entry: inside the box (or tmin beyond it). */
+  int inside = t0 <= tmin;
+
+  if (mode == GF_LOOKUP_REFINE) {
+    /* The entry side's seeds; from inside, the exit side's too (the line's
+     * first hit may lie behind). When their walks find nothing although
+     * some chord near the ray hits - the ray slips past the surface those
+     * chords hit, or passes it by - the exact fallback decides. When no
+     * chord near the ray hits, the ray misses. */
+    tr_seed seeds[32];
+    tr_refine_state st;
+    tr_refine_begin(&st, tr, o, d, tmin, tmax);
+    int count = add_seeds(tr, &ke, &kx, o, d, dd, seeds, 0);
+    if (inside) count = add_seeds(tr, &kx, &ke, o, d, dd, seeds, count);
+    if (count == 0) return 0;
+    if (!tr_refine_walk(&st, seeds, count) && !tr_refine_exact(&st)) return 0;
+    tr_refine_end(&st, hit);
+    hit->entry = ke.nearest;
+    hit->exit = kx.nearest;
+    return 1;
+  }
+
+  gf_trace_hit h;
+  memset(&h, 0, sizeof h);
+  if (!lookup_chord(tr, mode, &ke, &kx, o, d, dd, &h)) return 0;
+  if (h.t > tmin) {
+    if (h.t > tmax) return 0;
+    h.entry = ke.nearest;
+    h.exit = kx.nearest;
+  } else {
+    /* The line's first hit lies behind the origin: look from the exit side. */
+    if (!inside || !lookup_chord(tr, mode, &kx, &ke, o, d, dd, &h)) return 0;
+    if (!(h.t > tmin && h.t <= tmax)) return 0;
+    h.entry = ke.nearest;
+    h.exit = kx.nearest;
+    h.reverse = 1;
+  }
+  h.hit = 1;
+  *hit = h;
+  return 1;
+}

@@ -1,0 +1,473 @@
+/* Refinement of a field lookup into the exact ray / geometry-image hit.
+ *
+ * The field gives, for the chords around a ray, the uv where they first hit
+ * the surface; the ray's own hit lies near one of them on the image. From
+ * each such seed (nearest along the ray first) a walk runs on the image:
+ * test the triangles of the 3 x 3 quads around the current point exactly,
+ * and when none is hit, take a Newton step on the current quad's bilinear
+ * patch S(x, y) - the point where the ray meets the patch's tangent plane,
+ * S + a S_x + b S_y = o + t d - and move there. On a smooth surface Newton
+ * converges quadratically, so from a seed a few pixels off the walk reaches
+ * the hit in one or two steps; the exact test then decides, so the answer is
+ * the triangle mesh's own hit (the surface gf-view rasterizes), independent
+ * of n wherever the walk gets there. A walk stops when Newton's point stays
+ * in the current quad (the ray passes the surface by: a local miss), when it
+ * comes back to a quad already tested (a cycle, or another seed's ground),
+ * or after a bounded number of steps; then the next seed is tried.
+ *
+ * Seams: where Newton's step leaves the square, the walk goes on from the
+ * border pixel's mate - the pixel on the cut's other side that holds
+ * bitwise the same position, as gf-gimage makes them (gf/gimage.h) - so
+ * that a hit just across the cut is found from a seed on this side. The
+ * next Newton step, taken in the mate's own quad, finds the way on.
+ *
+ * The triangle test is the watertight one of Woop, Benthin and Wald
+ * ("Watertight Ray/Triangle Intersection", JCGT 2(1), 2013) in double
+ * precision: each vertex is sheared into the ray's frame once per window,
+ * shared edges get exactly opposite edge functions, so a ray through an
+ * edge between two tested triangles cannot slip through. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "trace_internal.h"
+
+static void wray_setup(tr_wray *r, const double o[3], const double d[3], double tmin, double tmax) {
+  int kz = 0;
+  if (fabs(d[1]) > fabs(d[kz])) kz = 1;
+  if (fabs(d[2]) > fabs(d[kz])) kz = 2;
+  r->kz = kz;
+  r->kx = kz == 2 ? 0 : kz + 1;
+  r->ky = r->kx == 2 ? 0 : r->kx + 1;
+  r->sx = d[r->kx] / d[kz];
+  r->sy = d[r->ky] / d[kz];
+  r->sz = 1.0 / d[kz];
+  memcpy(r->o, o, sizeof r->o);
+  r->tmin = tmin;
+  r->tmax = tmax;
+}
+
+/* A vertex in the ray's sheared frame. */
+typedef struct wv {
+  double x, y, z;
+} wv;
+
+static inline wv shear(const tr_wray *r, const float *p) {
+  double a[3] = {p[0] - r->o[0], p[1] - r->o[1], p[2] - r->o[2]};
+  wv v = {a[r->kx] - r->sx * a[r->kz], a[r->ky] - r->sy * a[r->kz], r->sz * a[r->kz]};
+  return v;
+}
+
+/* Two-sided: every crossing counts, as in the field. */
+static inline int tri_hit(const tr_wray *r, wv A, wv B, wv C, double *t, double *b1, double *b2) {
+  double U = C.x * B.y - C.y * B.x;
+  double V = A.x * C.y - A.y * C.x;
+  double W = B.x * A.y - B.y * A.x;
+  if ((U < 0 || V < 0 || W < 0) && (U > 0 || V > 0 || W > 0)) return 0;
+  double det = U + V + W;
+  if (det == 0) return 0;
+  double tt = (U * A.z + V * B.z + W * C.z) / det;
+  if (!(tt > r->tmin && tt <= r->tmax)) return 0;
+  *t = tt;
+  *b1 = V / det;
+  *b2 = W / det;
+  return 1;
+}
+
+/* The nearest hit among the triangles of quads [x0, x1] x [y0, y1]; ties go
+ * to the lower triangle index (gimage.h's order), so the result does not
+ * depend on the path that led here. */
+static void test_window(const gf_tracer *tr, const tr_wray *r, long x0, long x1, long y0, long y1,
+                        tr_whit *best) {
+  uint32_t N = tr->N;
+  if (x0 < 0) x0 = 0;
+  if (y0 < 0) y0 = 0;
+  if (x1 > (long)N - 2) x1 = (long)N - 2;
+  if (y1 > (long)N - 2) y1 = (long)N - 2;
+  wv grid[4][4];
+  for (long y = y0; y <= y1 + 1; y++)
+    for (long x = x0; x <= x1 + 1; x++)
+      grid[y - y0][x - x0] = shear(r, tr->pos + 3 * ((size_t)y * N + x));
+  for (long y = y0; y <= y1; y++)
+    for (long x = x0; x <= x1; x++) {
+      wv p00 = grid[y - y0][x - x0], p10 = grid[y - y0][x - x0 + 1];
+      wv p01 = grid[y - y0 + 1][x - x0], p11 = grid[y - y0 + 1][x - x0 + 1];
+      double t, b1, b2;
+      for (int upper = 0; upper < 2; upper++) {
+        int ok = upper ? tri_hit(r, p00, p11, p01, &t, &b1, &b2)
+                       : tri_hit(r, p00, p10, p11, &t, &b1, &b2);
+        if (!ok) continue;
+        int better = !best->found || t < best->t;
+        if (!better && t == best->t) {
+          uint64_t mine = 2 * ((uint64_t)y * (N - 1) + x) + upper;
+          uint64_t theirs = 2 * ((uint64_t)best->qy * (N - 1) + best->qx) + best->upper;
+          better = mine < theirs;
+        }
+        if (better) {
+          best->found = 1;
+          best->t = t;
+          best->b1 = b1;
+          best->b2 = b2;
+          best->qx = (uint32_t)x;
+          best->qy = (uint32_t)y;
+          best->upper = upper;
+        }
+      }
+    }
+}
+
+/* Newton's step on the bilinear patch of quad (qx, qy) at (fx, fy) in it:
+ * solves a S_x + b S_y - t d = o - S. Returns 0 when the ray is parallel to
+ * the tangent plane (or the patch is degenerate there). */
+static int newton_step(const gf_tracer *tr, uint32_t qx, uint32_t qy, double fx, double fy,
+                       const double o[3], const double d[3], double *a, double *b,
+                       double *dist) {
+  uint32_t N = tr->N;
+  const float *p00 = tr->pos + 3 * ((size_t)qy * N + qx), *p10 = p00 + 3,
+              *p01 = p00 + 3 * (size_t)N, *p11 = p01 + 3;
+  double S[3], Sx[3], Sy[3], rhs[3];
+  for (int k = 0; k < 3; k++) {
+    double e0 = (double)p10[k] - p00[k], e1 = (double)p11[k] - p01[k];
+    double f0 = (double)p01[k] - p00[k], f1 = (double)p11[k] - p10[k];
+    S[k] = p00[k] + fx * e0 + fy * f0 + fx * fy * (e1 - e0);
+    Sx[k] = (1 - fy) * e0 + fy * e1;
+    Sy[k] = (1 - fx) * f0 + fx * f1;
+    rhs[k] = o[k] - S[k];
+  }
+  double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  double along = (rhs[0] * d[0] + rhs[1] * d[1] + rhs[2] * d[2]) / dd;
+  double perp[3] = {rhs[0] - along * d[0], rhs[1] - along * d[1], rhs[2] - along * d[2]};
+  *dist = sqrt(perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2]);
+  /* Cramer's rule on the columns (Sx, Sy, -d). */
+  double m[3] = {-d[0], -d[1], -d[2]};
+  double c_ym[3] = {Sy[1] * m[2] - Sy[2] * m[1], Sy[2] * m[0] - Sy[0] * m[2],
+                    Sy[0] * m[1] - Sy[1] * m[0]};
+  double det = Sx[0] * c_ym[0] + Sx[1] * c_ym[1] + Sx[2] * c_ym[2];
+  double scale = sqrt((Sx[0] * Sx[0] + Sx[1] * Sx[1] + Sx[2] * Sx[2]) *
+                      (Sy[0] * Sy[0] + Sy[1] * Sy[1] + Sy[2] * Sy[2]) *
+                      (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
+  if (!(fabs(det) > 1e-9 * scale)) return 0;
+  double c_rm[3] = {rhs[1] * m[2] - rhs[2] * m[1], rhs[2] * m[0] - rhs[0] * m[2],
+                    rhs[0] * m[1] - rhs[1] * m[0]};
+  *a = (rhs[0] * c_ym[0] + rhs[1] * c_ym[1] + rhs[2] * c_ym[2]) / det;
+  *b = (Sx[0] * c_rm[0] + Sx[1] * c_rm[1] + Sx[2] * c_rm[2]) / det;
+  return isfinite(*a) && isfinite(*b);
+}
+
+static int was_visited(const tr_visited *v, uint32_t x, uint32_t y) {
+  for (int i = 0; i < v->count; i++)
+    if (v->x[i] == x && v->y[i] == y) return 1;
+  return 0;
+}
+
+static uint32_t clamp_quad(double c, uint32_t N) {
+  if (!(c > 0)) return 0;
+  if (c >= N - 2) return N - 2;
+  return (uint32_t)c;
+}
+
+typedef struct border_key {
+  uint32_t bits[3];
+  uint32_t index;
+} border_key;
+
+static int border_key_cmp(const void *pa, const void *pb) {
+  const border_key *a = pa, *b = pb;
+  for (int k = 0; k < 3; k++)
+    if (a->bits[k] != b->bits[k]) return a->bits[k] < b->bits[k] ? -1 : 1;
+  return a->index < b->index ? -1 : a->index > b->index;
+}
+
+static int build_tree(gf_tracer *tr) {
+  uint32_t N = tr->N, side = N - 1;
+  size_t total = 0;
+  tr->levels = 0;
+  for (;;) {
+    tr->level_side[tr->levels] = side;
+    tr->level_offset[tr->levels] = total;
+    total += (size_t)side * side;
+    tr->levels++;
+    if (side == 1) break;
+    side = (side + 1) / 2;
+  }
+  tr->tree = malloc(total * 6 * sizeof(float));
+  if (!tr->tree) return 0;
+  tr->bytes += total * 6 * sizeof(float);
+  for (uint32_t y = 0; y + 1 < N; y++)
+    for (uint32_t x = 0; x + 1 < N; x++) {
+      float *box = tr->tree + 6 * ((size_t)y * (N - 1) + x);
+      const float *p[4] = {tr->pos + 3 * ((size_t)y * N + x), tr->pos + 3 * ((size_t)y * N + x + 1),
+                           tr->pos + 3 * ((size_t)(y + 1) * N + x),
+                           tr->pos + 3 * ((size_t)(y + 1) * N + x + 1)};
+      for (int k = 0; k < 3; k++) {
+        box[k] = fminf(fminf(p[0][k], p[1][k]), fminf(p[2][k], p[3][k]));
+        box[3 + k] = fmaxf(fmaxf(p[0][k], p[1][k]), fmaxf(p[2][k], p[3][k]));
+      }
+    }
+  for (uint32_t l = 1; l < tr->levels; l++) {
+    uint32_t cs = tr->level_side[l - 1], ps = tr->level_side[l];
+    const float *child = tr->tree + 6 * tr->level_offset[l - 1];
+    float *parent = tr->tree + 6 * tr->level_offset[l];
+    for (uint32_t y = 0; y < ps; y++)
+      for (uint32_t x = 0; x < ps; x++) {
+        float *box = parent + 6 * ((size_t)y * ps + x);
+        for (int k = 0; k < 3; k++) {
+          box[k] = INFINITY;
+          box[3 + k] = -INFINITY;
+        }
+        for (uint32_t cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
+          for (uint32_t cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {
+            const float *c = child + 6 * ((size_t)cy * cs + cx);
+            for (int k = 0; k < 3; k++) {
+              box[k] = fminf(box[k], c[k]);
+              box[3 + k] = fmaxf(box[3 + k], c[3 + k]);
+            }
+          }
+      }
+  }
+  return 1;
+}
+
+int tr_build_structures(gf_tracer *tr) {
+  if (!build_tree(tr)) return 0;
+  uint32_t N = tr->N, M = 4 * (N - 1);
+  tr->bytes += M * sizeof(uint32_t);
+  tr->mate = malloc(M * sizeof(uint32_t));
+  border_key *keys = malloc(M * sizeof *keys);
+  if (!tr->mate || !keys) {
+    free(keys);
+    return 0;
+  }
+  for (uint32_t k = 0; k < M; k++) {
+    uint32_t x, y;
+    tr_border_pixel(N, k, &x, &y);
+    memcpy(keys[k].bits, tr->pos + 3 * ((size_t)y * N + x), 12);
+    /* +0 and -0 are one point. */
+    for (int c = 0; c < 3; c++)
+      if (keys[k].bits[c] == 0x80000000u) keys[k].bits[c] = 0;
+    keys[k].index = k;
+  }
+  qsort(keys, M, sizeof *keys, border_key_cmp);
+  for (uint32_t a = 0; a < M;) {
+    uint32_t b = a + 1;
+    while (b < M && memcmp(keys[b].bits, keys[a].bits, 12) == 0) b++;
+    for (uint32_t i = a; i < b; i++) tr->mate[keys[i].index] = keys[i + 1 < b ? i + 1 : a].index;
+    a = b;
+  }
+  free(keys);
+  return 1;
+}
+
+/* Where the step from (x, y) by (a, b) leaves the square [0, N-1]^2: the
+ * border pixel nearest the exit point, or 0 when the step stays inside. */
+static int exit_pixel(uint32_t N, double x, double y, double a, double b, uint32_t *px,
+                      uint32_t *py) {
+  double m = N - 1, s = 1;
+  if (x + a < 0) s = fmin(s, -x / a);
+  if (x + a > m) s = fmin(s, (m - x) / a);
+  if (y + b < 0) s = fmin(s, -y / b);
+  if (y + b > m) s = fmin(s, (m - y) / b);
+  if (s >= 1) return 0;
+  double ex = x + s * a, ey = y + s * b;
+  long ix = lround(ex), iy = lround(ey);
+  ix = ix < 0 ? 0 : ix > (long)m ? (long)m : ix;
+  iy = iy < 0 ? 0 : iy > (long)m ? (long)m : iy;
+  /* Snap the exit side exactly onto the border. */
+  if (x + a < 0 && s == -x / a) ix = 0;
+  if (x + a > m && s == (m - x) / a) ix = (long)m;
+  if (y + b < 0 && s == -y / b) iy = 0;
+  if (y + b > m && s == (m - y) / b) iy = (long)m;
+  if (ix != 0 && ix != (long)m && iy != 0 && iy != (long)m) return 0;
+  *px = (uint32_t)ix;
+  *py = (uint32_t)iy;
+  return 1;
+}
+
+static int walk(const gf_tracer *tr, const tr_wray *r, const double o[3], const double d[3],
+                double x, double y, tr_visited *vis, tr_whit *best) {
+  uint32_t N = tr->N;
+  double max_step = (N - 1) / 8.0 > 4 ? (N - 1) / 8.0 : 4;
+  double closest = INFINITY;
+  int stalls = 0;
+  for (int step = 0; step <= TR_MAX_STEPS; step++) {
+    uint32_t qx = clamp_quad(x, N), qy = clamp_quad(y, N);
+    if (was_visited(vis, qx, qy) || vis->count >= TR_MAX_VISITED) return 0;
+    vis->x[vis->count] = qx;
+    vis->y[vis->count] = qy;
+    vis->count++;
+    test_window(tr, r, (long)qx - 1, (long)qx + 1, (long)qy - 1, (long)qy + 1, best);
+
+    if (best->found) return 1;
+    double fx = x - qx, fy = y - qy;
+    fx = fx < 0 ? 0 : fx > 1 ? 1 : fx;
+    fy = fy < 0 ? 0 : fy > 1 ? 1 : fy;
+    double a, b;
+    double dist;
+    if (!newton_step(tr, qx, qy, fx, fy, o, d, &a, &b, &dist)) return 0;
+    /* Newton closes in on a hit fast; a ray that passes the surface by
+     * makes it wander instead. */
+    if (dist < 0.7 * closest)
+      stalls = 0;
+    else if (++stalls >= 2)
+      return 0;
+    if (dist < closest) closest = dist;
+    double len = fabs(a) > fabs(b) ? fabs(a) : fabs(b);
+    if (len > max_step) {
+      a *= max_step / len;
+      b *= max_step / len;
+    }
+    uint32_t bx, by;
+    if (exit_pixel(N, qx + fx, qy + fy, a, b, &bx, &by)) {
+      /* Across the seam: the first mate whose quad is still untested. */
+      uint32_t k = tr_border_index(N, bx, by), m = tr->mate[k];
+      int jumped = 0;
+      for (; m != k; m = tr->mate[m]) {
+        uint32_t mx, my;
+        tr_border_pixel(N, m, &mx, &my);
+        if (was_visited(vis, clamp_quad(mx, N), clamp_quad(my, N))) continue;
+        x = mx;
+        y = my;
+        jumped = 1;
+        break;
+      }
+      if (jumped) continue;
+    }
+    x = qx + fx + a;
+    y = qy + fy + b;
+    x = x < 0 ? 0 : x > N - 1 ? N - 1 : x;
+    y = y < 0 ? 0 : y > N - 1 ? N - 1 : y;
+    if (clamp_quad(x, N) == qx && clamp_quad(y, N) == qy) return 0;
+  }
+  return 0;
+}
+
+static int seed_before(const tr_seed *a, const tr_seed *b, double tmin) {
+  int ta = !(a->t > tmin), tb = !(b->t > tmin);
+  if (ta != tb) return ta < tb;
+  return ta ? a->t > b->t : a->t < b->t;
+}
+
+void tr_refine_begin(tr_refine_state *st, const gf_tracer *tr, const double o[3],
+                     const double d[3], double tmin, double tmax) {
+  memset(st, 0, sizeof *st);
+  st->tr = tr;
+  memcpy(st->o, o, sizeof st->o);
+  memcpy(st->d, d, sizeof st->d);
+  wray_setup(&st->r, o, d, tmin, tmax);
+  double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  st->slack = 2 * tr->box_diagonal / tr->n / len;
+}
+
+int tr_refine_walk(tr_refine_state *st, tr_seed *seeds, int count) {
+  const gf_tracer *tr = st->tr;
+  double tmin = st->r.tmin, tmax = st->r.tmax;
+  /* Seeds ahead of tmin first, nearest first: the front surface is tried
+   * before what it hides. Then those a little behind tmin (their surface
+   * may still cross the ray just ahead), nearest to tmin first. */
+  for (int i = 1; i < count; i++) {
+    tr_seed s = seeds[i];
+    int j = i;
+    for (; j > 0 && seed_before(&s, &seeds[j - 1], tmin); j--) seeds[j] = seeds[j - 1];
+    seeds[j] = s;
+  }
+  int walks = 0;
+  for (int i = 0; i < count && walks < TR_MAX_WALKS && !st->best.found; i++) {
+    /* Seeds farther than two cells behind tmin (or beyond tmax) cannot lead
+     * to a hit in range any sooner than the others. */
+    if (seeds[i].t < tmin - st->slack || seeds[i].t > tmax + st->slack) continue;
+    if (was_visited(&st->vis, clamp_quad(seeds[i].x, tr->N), clamp_quad(seeds[i].y, tr->N)))
+      continue;
+    walks++;
+    walk(tr, &st->r, st->o, st->d, seeds[i].x, seeds[i].y, &st->vis, &st->best);
+  }
+  return st->best.found;
+}
+
+/* The slab test of a node box padded by a hair (the triangle test runs in
+ * double on the same floats, so a hit can lie only rounding-close outside
+ * its quad's box): the entry t, or INFINITY when the box is missed within
+ * (tmin, tmax]. */
+static double box_entry(const tr_refine_state *st, const double inv[3], const float *box,
+                        double pad, double tmax) {
+  double t0 = st->r.tmin, t1 = tmax;
+  for (int k = 0; k < 3; k++) {
+    double lo = (box[k] - pad - st->o[k]) * inv[k], hi = (box[3 + k] + pad - st->o[k]) * inv[k];
+    if (inv[k] < 0) {
+      double s = lo;
+      lo = hi;
+      hi = s;
+    }
+    if (st->d[k] == 0) {
+      if (st->o[k] < box[k] - pad || st->o[k] > box[3 + k] + pad) return INFINITY;
+      continue;
+    }
+    if (lo > t0) t0 = lo;
+    if (hi < t1) t1 = hi;
+  }
+  return t0 <= t1 ? t0 : INFINITY;
+}
+
+int tr_refine_exact(tr_refine_state *st) {
+  const gf_tracer *tr = st->tr;
+  double inv[3];
+  for (int k = 0; k < 3; k++) inv[k] = st->d[k] != 0 ? 1.0 / st->d[k] : 0;
+  double pad = 1e-7 * tr->box_diagonal;
+  struct {
+    uint32_t level, x, y;
+    double t;
+  } stack[4 * 16 + 4];
+  int top = 0;
+  uint32_t L = tr->levels - 1;
+  double t = box_entry(st, inv, tr->tree + 6 * tr->level_offset[L], pad, st->r.tmax);
+  if (t == INFINITY) return st->best.found;
+  stack[top].level = L;
+  stack[top].x = stack[top].y = 0;
+  stack[top].t = t;
+  top++;
+  while (top > 0) {
+    top--;
+    uint32_t level = stack[top].level, x = stack[top].x, y = stack[top].y;
+    double limit = st->best.found ? st->best.t : st->r.tmax;
+    if (stack[top].t > limit) continue;
+    if (level == 0) {
+      test_window(tr, &st->r, x, x, y, y, &st->best);
+      continue;
+    }
+    /* Children nearest last on the stack, so that they are taken first. */
+    uint32_t cs = tr->level_side[level - 1];
+    const float *child = tr->tree + 6 * tr->level_offset[level - 1];
+    int first = top;
+    for (uint32_t cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
+      for (uint32_t cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {
+        double ct = box_entry(st, inv, child + 6 * ((size_t)cy * cs + cx), pad, limit);
+        if (ct == INFINITY) continue;
+        int j = top++;
+        for (; j > first && stack[j - 1].t < ct; j--) stack[j] = stack[j - 1];
+        stack[j].level = level - 1;
+        stack[j].x = cx;
+        stack[j].y = cy;
+        stack[j].t = ct;
+      }
+  }
+  return st->best.found;
+}
+
+void tr_refine_end(const tr_refine_state *st, gf_trace_hit *hit) {
+  const gf_tracer *tr = st->tr;
+  const tr_whit *best = &st->best;
+  uint32_t N = tr->N;
+  double x, y;
+  if (best->upper) {
+    x = best->qx + best->b1;
+    y = best->qy + best->b1 + best->b2;
+  } else {
+    x = best->qx + best->b1 + best->b2;
+    y = best->qy + best->b2;
+  }
+  hit->hit = 1;
+  hit->t = best->t;
+  for (int k = 0; k < 3; k++) hit->position[k] = st->o[k] + best->t * st->d[k];
+  hit->uv[0] = x / (N - 1);
+  hit->uv[1] = y / (N - 1);
+  tr_normal_at(tr, best->qx, best->qy, best->upper, x, y, hit->normal);
+}

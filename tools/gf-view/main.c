@@ -1,0 +1,429 @@
+/* gf-view: renders a scene of geometry-field objects with mirror and glass
+ * inter-reflections, in a window or headless (--snapshot), and checks the GL
+ * image against an exact CPU ray tracer of the original meshes (--reference,
+ * --compare). Scene format: formats/scene.md. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gf/io.h"
+#include "gf/pack.h"
+#include "png_write.h"
+#include "reference.h"
+#include "render_gl.h"
+#include "scene.h"
+#include "tool.h"
+#include "window.h"
+
+enum {
+  OPT_SNAPSHOT = 100,
+  OPT_SIZE,
+  OPT_REFERENCE,
+  OPT_COMPARE,
+  OPT_SAVE_REFERENCE,
+  OPT_SAVE_DIFF,
+  OPT_LOOKUP,
+  OPT_DEPTH,
+  OPT_FRAMES,
+  OPT_MIN_PSNR,
+  OPT_MIN_REFLECTION_PSNR,
+  OPT_EXIT_AFTER
+};
+
+static const tool_option options[] = {
+    TOOL_OPT_HELP,
+    TOOL_OPT_VERSION,
+    TOOL_OPT_QUIET,
+    TOOL_OPT_VERBOSE,
+    {OPT_SNAPSHOT, 0, "snapshot", "OUT.png", "render one frame without a window and write it as PNG"},
+    TOOL_OPT_OUTPUT("the same as --snapshot"),
+    {OPT_SIZE, 0, "size", "WxH", "image or window size (default: the scene's, else 512x512)"},
+    {OPT_REFERENCE, 0, "reference", NULL, "render with the exact CPU ray tracer of the original meshes"},
+    {OPT_COMPARE, 0, "compare", NULL, "render with both and print the GL image's PSNR against the reference"},
+    {OPT_SAVE_REFERENCE, 0, "save-reference", "FILE", "with --compare: write the reference image too"},
+    {OPT_SAVE_DIFF, 0, "save-diff", "FILE", "with --compare: write 4 x |GL - reference| as PNG"},
+    {OPT_LOOKUP, 0, "lookup", "MODE", "field lookup: nearest, linear or refine (default: the scene's)"},
+    {OPT_DEPTH, 0, "depth", "N", "bounces of reflection and refraction, 0 to 8 (default: the scene's)"},
+    {OPT_FRAMES, 0, "frames", "N", "headless: draw N frames and report the median frame time"},
+    {OPT_MIN_PSNR, 0, "min-psnr", "DB", "with --compare: fail (exit 1) when the image's PSNR is lower"},
+    {OPT_MIN_REFLECTION_PSNR, 0, "min-reflection-psnr", "DB",
+     "with --compare: fail when the PSNR over the reflection pixels is lower"},
+    {OPT_EXIT_AFTER, 0, "exit-after", "N", "window: close after N drawn frames (for tests)"},
+    TOOL_OPT_JSON("print what was rendered and measured as one JSON object on stdout"),
+    TOOL_OPT_THREADS,
+    {0, 0, NULL, NULL, NULL}};
+
+static const tool_info info = {
+    "gf-view", "[OPTIONS] SCENE",
+    "Render a scene of geometry-field objects (.gfp) with mirror and glass inter-reflections.",
+    "Without --snapshot, --reference or --compare, opens a window: drag with the left button to\n"
+    "orbit, wheel to zoom, Tab to select an instance, arrows / PageUp / PageDown to move it,\n"
+    "R / Shift-R to rotate it, L to switch the lookup, 0-8 to set the depth, Esc to quit.\n"
+    "Headless rendering uses EGL (Mesa's llvmpipe where there is no GPU). The reference ray\n"
+    "traces each object's original mesh (the scene's 'mesh' clause) exactly, on the CPU, with\n"
+    "the same camera and shading: the ground truth for the GL image. --compare prints the PSNR\n"
+    "of the GL image over all pixels and over the reflection pixels (those both renderers see\n"
+    "on a mirror or glass surface).",
+    options};
+
+/* ---- Objects ------------------------------------------------------------------ */
+
+typedef struct loaded {
+  gf_pack *pack[SCENE_MAX_OBJECTS];
+  gf_gimage *gimage[SCENE_MAX_OBJECTS];
+  float *uvf[SCENE_MAX_OBJECTS];
+  view_object view[SCENE_MAX_OBJECTS];
+  int count;
+} loaded;
+
+static void loaded_free(loaded *l) {
+  for (int i = 0; i < l->count; i++) {
+    gf_pack_free(l->pack[i]);
+    gf_gimage_free(l->gimage[i]);
+    gf_free(l->uvf[i]);
+  }
+  l->count = 0;
+}
+
+static int little_endian(void) {
+  const uint16_t one = 1;
+  return *(const unsigned char *)&one == 1;
+}
+
+static gf_status load_objects(const scene *s, loaded *l, gf_error *err) {
+  memset(l, 0, sizeof *l);
+  for (int i = 0; i < s->object_count; i++) {
+    const char *path = s->objects[i].gfp;
+    l->count = i + 1;
+    gf_status st = gf_pack_read(path, NULL, &l->pack[i], err);
+    if (!st) st = gf_pack_decode_gimage(l->pack[i], &l->gimage[i], err);
+    if (st) return st;
+    const gf_pack *p = l->pack[i];
+    const gf_pack_section *fs = gf_pack_find(p, GF_PACK_FIELD_UV);
+    if (!fs || !fs->data)
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: the file has no field section", path);
+    view_object *v = &l->view[i];
+    v->gimage_n = l->gimage[i]->size;
+    v->positions = l->gimage[i]->positions;
+    v->normals = l->gimage[i]->normals;
+    v->colors = l->gimage[i]->colors;
+    v->field_n = p->n;
+    if (fs->encoding == GF_PACK_UV16 && little_endian()) {
+      /* The section's payload is the texture: uint16 pairs, 65535 a miss. */
+      v->field_uv16 = fs->data;
+      v->field_miss16 = 65535;
+    } else {
+      st = gf_pack_decode_field(p, &l->uvf[i], err);
+      if (st) return st;
+      v->field_uv = l->uvf[i];
+    }
+    memcpy(v->box_min, p->box_min, sizeof v->box_min);
+    memcpy(v->box_max, p->box_max, sizeof v->box_max);
+  }
+  return GF_OK;
+}
+
+/* ---- Images ------------------------------------------------------------------- */
+
+static gf_status write_rgb(const char *path, int w, int h, const uint8_t *rgba, gf_error *err) {
+  size_t n = (size_t)w * h;
+  uint8_t *rgb = malloc(n * 3);
+  if (!rgb) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  for (size_t i = 0; i < n; i++) memcpy(rgb + 3 * i, rgba + 4 * i, 3);
+  gf_status st = tool_png_write(path, (uint32_t)w, (uint32_t)h, 3, rgb, (size_t)w * 3, err);
+  free(rgb);
+  return st;
+}
+
+typedef struct comparison {
+  double psnr, psnr_reflection, psnr_diffuse;
+  size_t reflection_pixels, diffuse_pixels;
+  double kind_agreement; /* fraction of pixels whose first surface is of the same kind */
+} comparison;
+
+static double psnr_of(double sq, size_t samples) {
+  if (samples == 0) return NAN;
+  double mse = sq / samples;
+  /* Identical images: report 100 dB rather than infinity. */
+  return mse > 0 ? fmin(100.0, 10 * log10(255.0 * 255.0 / mse)) : 100.0;
+}
+
+static void compare_images(const uint8_t *a, const uint8_t *b, size_t n, comparison *c) {
+  double sq = 0, sq_r = 0, sq_d = 0;
+  size_t nr = 0, nd = 0, agree = 0;
+  for (size_t i = 0; i < n; i++) {
+    double e = 0;
+    for (int k = 0; k < 3; k++) {
+      double d = (double)a[4 * i + k] - b[4 * i + k];
+      e += d * d;
+    }
+    sq += e;
+    /* Alpha: 0 background, 128 diffuse, 255 mirror or glass (both renderers). */
+    int ka = a[4 * i + 3] > 192 ? 2 : a[4 * i + 3] > 64 ? 1 : 0;
+    int kb = b[4 * i + 3] > 192 ? 2 : b[4 * i + 3] > 64 ? 1 : 0;
+    agree += ka == kb;
+    if (ka == 2 && kb == 2) sq_r += e, nr++;
+    if (ka == 1 && kb == 1) sq_d += e, nd++;
+  }
+  c->psnr = psnr_of(sq, 3 * n);
+  c->psnr_reflection = psnr_of(sq_r, 3 * nr);
+  c->psnr_diffuse = psnr_of(sq_d, 3 * nd);
+  c->reflection_pixels = nr;
+  c->diffuse_pixels = nd;
+  c->kind_agreement = n ? (double)agree / n : 1;
+}
+
+static gf_status write_diff(const char *path, int w, int h, const uint8_t *a, const uint8_t *b,
+                            gf_error *err) {
+  size_t n = (size_t)w * h;
+  uint8_t *d = malloc(n * 4);
+  if (!d) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  for (size_t i = 0; i < n; i++) {
+    for (int k = 0; k < 3; k++) {
+      int v = 4 * abs((int)a[4 * i + k] - (int)b[4 * i + k]);
+      d[4 * i + k] = (uint8_t)(v > 255 ? 255 : v);
+    }
+    d[4 * i + 3] = 255;
+  }
+  gf_status st = write_rgb(path, w, h, d, err);
+  free(d);
+  return st;
+}
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
+/* ---- main ------------------------------------------------------------------------ */
+
+typedef struct run_options {
+  const char *snapshot, *save_reference, *save_diff;
+  int width, height;
+  int reference, compare, frames, exit_after;
+  double min_psnr, min_reflection_psnr;
+} run_options;
+
+static void parse_size(const char *v, int *w, int *h) {
+  char *end;
+  long a = strtol(v, &end, 10);
+  if (end == v || (*end != 'x' && *end != 'X')) tool_usage_error("--size: '%s' is not WxH", v);
+  const char *hs = end + 1;
+  long b = strtol(hs, &end, 10);
+  if (end == hs || *end) tool_usage_error("--size: '%s' is not WxH", v);
+  if (a < 1 || b < 1 || a > SCENE_MAX_SIZE || b > SCENE_MAX_SIZE)
+    tool_usage_error("--size: width and height must be in [1, %d]", SCENE_MAX_SIZE);
+  *w = (int)a, *h = (int)b;
+}
+
+static int run(tool_args *args, const run_options *o, scene *s) {
+  gf_error err = {0};
+  size_t npix = (size_t)o->width * o->height;
+  uint8_t *gl_img = NULL, *ref_img = NULL;
+  int rc = TOOL_EXIT_OK;
+  double gl_seconds = NAN, ref_seconds = NAN, median = NAN;
+  size_t gpu_bytes = 0;
+  gl_info gi;
+  memset(&gi, 0, sizeof gi);
+  comparison cmp;
+  memset(&cmp, 0, sizeof cmp);
+  int want_gl = !o->reference || o->compare;
+  int want_ref = o->reference || o->compare;
+  double frame_times[1000];
+  int frames = 0;
+
+  if (want_gl) {
+    loaded l;
+    gl_headless *ctx = NULL;
+    gl_renderer *r = NULL;
+    gf_status st = load_objects(s, &l, &err);
+    if (!st) st = gl_headless_create(&ctx, &err);
+    if (!st) st = gl_renderer_create(s, l.view, &r, &err);
+    loaded_free(&l); /* the GL has its copy */
+    if (!st && !(gl_img = malloc(npix * 4))) st = gf_error_set(&err, GF_ERR_NOMEM, "out of memory");
+    for (int f = 0; !st && f < o->frames; f++) {
+      st = gl_renderer_snapshot(r, s, o->width, o->height, gl_img, &frame_times[f], &err);
+      frames = f + 1;
+    }
+    if (!st) {
+      gpu_bytes = gl_renderer_memory(r);
+      gi = *gl_renderer_info(r);
+      gl_seconds = frame_times[0];
+      qsort(frame_times, (size_t)frames, sizeof(double), cmp_double);
+      median = frame_times[frames / 2];
+    }
+    gl_renderer_free(r);
+    gl_headless_free(ctx);
+    if (st) {
+      free(gl_img);
+      return tool_fail(&err);
+    }
+    tool_note(args, "GL (%s): %dx%d, lookup %s, depth %d: %.1f ms (median of %d), %.1f MB of textures",
+              gi.renderer, o->width, o->height, scene_lookup_name(s->lookup), s->depth,
+              median * 1e3, frames, gpu_bytes / 1e6);
+  }
+  if (want_ref) {
+    ref_scene *rs = NULL;
+    double t0 = tool_seconds();
+    gf_status st = ref_scene_create(s, &rs, &err);
+    if (!st && !(ref_img = malloc(npix * 4))) st = gf_error_set(&err, GF_ERR_NOMEM, "out of memory");
+    if (!st) st = ref_render(rs, s, o->width, o->height, tool_threads(args), ref_img, &err);
+    ref_seconds = tool_seconds() - t0;
+    if (!st) tool_note(args, "reference: %zu triangles, %.2f s", ref_scene_triangles(rs), ref_seconds);
+    ref_scene_free(rs);
+    if (st) {
+      free(gl_img);
+      free(ref_img);
+      return tool_fail(&err);
+    }
+  }
+  gf_status st = GF_OK;
+  const uint8_t *shown = o->reference && !o->compare ? ref_img : gl_img;
+  if (o->snapshot) st = write_rgb(o->snapshot, o->width, o->height, shown, &err);
+  if (!st && o->compare && o->save_reference)
+    st = write_rgb(o->save_reference, o->width, o->height, ref_img, &err);
+  if (!st && o->compare) {
+    compare_images(gl_img, ref_img, npix, &cmp);
+    if (o->save_diff) st = write_diff(o->save_diff, o->width, o->height, gl_img, ref_img, &err);
+  }
+  if (st) rc = tool_fail(&err);
+  if (rc == TOOL_EXIT_OK && args->json) {
+    tool_json j;
+    json_begin(&j, stdout, 0);
+    json_object_begin(&j);
+    json_key(&j, "scene");
+    json_string(&j, s->path);
+    json_key(&j, "width");
+    json_int(&j, o->width);
+    json_key(&j, "height");
+    json_int(&j, o->height);
+    json_key(&j, "lookup");
+    json_string(&j, scene_lookup_name(s->lookup));
+    json_key(&j, "depth");
+    json_int(&j, s->depth);
+    if (want_gl) {
+      json_key(&j, "renderer");
+      json_string(&j, gi.renderer);
+      json_key(&j, "frames");
+      json_int(&j, frames);
+      json_key(&j, "frame_ms");
+      json_double(&j, median * 1e3);
+      json_key(&j, "first_frame_ms");
+      json_double(&j, gl_seconds * 1e3);
+      json_key(&j, "fps");
+      json_double(&j, 1.0 / median);
+      json_key(&j, "gpu_bytes");
+      json_uint(&j, gpu_bytes);
+    }
+    if (want_ref) {
+      json_key(&j, "reference_seconds");
+      json_double(&j, ref_seconds);
+    }
+    if (o->compare) {
+      json_key(&j, "psnr");
+      json_double(&j, cmp.psnr);
+      json_key(&j, "psnr_reflection");
+      json_double(&j, cmp.psnr_reflection);
+      json_key(&j, "psnr_diffuse");
+      json_double(&j, cmp.psnr_diffuse);
+      json_key(&j, "reflection_pixels");
+      json_uint(&j, cmp.reflection_pixels);
+      json_key(&j, "diffuse_pixels");
+      json_uint(&j, cmp.diffuse_pixels);
+      json_key(&j, "kind_agreement");
+      json_double(&j, cmp.kind_agreement);
+    }
+    json_object_end(&j);
+    json_end(&j);
+  } else if (rc == TOOL_EXIT_OK && o->compare && !args->quiet) {
+    printf("psnr %.2f dB, reflection pixels %.2f dB (%zu), diffuse pixels %.2f dB (%zu), "
+           "first surface agrees on %.2f%%\n",
+           cmp.psnr, cmp.psnr_reflection, cmp.reflection_pixels, cmp.psnr_diffuse,
+           cmp.diffuse_pixels, 100 * cmp.kind_agreement);
+  }
+  if (rc == TOOL_EXIT_OK && o->compare) {
+    if (o->min_psnr > 0 && !(cmp.psnr >= o->min_psnr)) {
+      tool_error("%s: PSNR %.2f dB is below --min-psnr %.2f", s->path, cmp.psnr, o->min_psnr);
+      rc = TOOL_EXIT_FAILURE;
+    }
+    if (o->min_reflection_psnr > 0 && cmp.reflection_pixels > 0 &&
+        !(cmp.psnr_reflection >= o->min_reflection_psnr)) {
+      tool_error("%s: reflection PSNR %.2f dB is below --min-reflection-psnr %.2f", s->path,
+                 cmp.psnr_reflection, o->min_reflection_psnr);
+      rc = TOOL_EXIT_FAILURE;
+    }
+  }
+  free(gl_img);
+  free(ref_img);
+  return rc;
+}
+
+int main(int argc, char **argv) {
+  tool_args args;
+  tool_init(&args, &info, argc, argv);
+  run_options o;
+  memset(&o, 0, sizeof o);
+  o.frames = 1;
+  const char *value, *lookup = NULL;
+  int depth = -1, id;
+  while ((id = tool_next_option(&args, &value))) {
+    switch (id) {
+    case OPT_SNAPSHOT:
+    case OPT_OUTPUT: o.snapshot = value; break;
+    case OPT_SIZE: parse_size(value, &o.width, &o.height); break;
+    case OPT_REFERENCE: o.reference = 1; break;
+    case OPT_COMPARE: o.compare = 1; break;
+    case OPT_SAVE_REFERENCE: o.save_reference = value; break;
+    case OPT_SAVE_DIFF: o.save_diff = value; break;
+    case OPT_LOOKUP: {
+      scene_lookup m;
+      if (scene_lookup_parse(value, &m)) tool_usage_error("--lookup: '%s' is not nearest, linear or refine", value);
+      lookup = value;
+      break;
+    }
+    case OPT_DEPTH: depth = (int)tool_parse_long("--depth", value, 0, SCENE_MAX_DEPTH); break;
+    case OPT_FRAMES: o.frames = (int)tool_parse_long("--frames", value, 1, 1000); break;
+    case OPT_MIN_PSNR: o.min_psnr = tool_parse_double("--min-psnr", value, 0, 200); break;
+    case OPT_MIN_REFLECTION_PSNR:
+      o.min_reflection_psnr = tool_parse_double("--min-reflection-psnr", value, 0, 200);
+      break;
+    case OPT_EXIT_AFTER: o.exit_after = (int)tool_parse_long("--exit-after", value, 1, 1000000); break;
+    default: break;
+    }
+  }
+  if (args.operand_count != 1) tool_usage_error("give exactly one scene file");
+  if ((o.save_reference || o.save_diff || o.min_psnr > 0 || o.min_reflection_psnr > 0) && !o.compare)
+    tool_usage_error("--save-reference, --save-diff and --min-*psnr need --compare");
+  if (o.reference && !o.compare && !o.snapshot)
+    tool_usage_error("--reference needs --snapshot OUT.png (or --compare)");
+  const char *path = args.operands[0];
+  scene *s = NULL;
+  gf_error err = {0};
+  if (scene_read(path, &s, &err) != GF_OK) {
+    free(args.operands);
+    return tool_fail(&err);
+  }
+  if (lookup) scene_lookup_parse(lookup, &s->lookup);
+  if (depth >= 0) s->depth = depth;
+  if (!o.width) {
+    o.width = s->width ? s->width : 512;
+    o.height = s->height ? s->height : 512;
+  }
+  int rc;
+  if (o.snapshot || o.reference || o.compare || o.frames > 1) {
+    rc = run(&args, &o, s);
+  } else if (!window_available()) {
+    tool_error("this gf-view was built without GLFW: use --snapshot");
+    rc = TOOL_EXIT_FAILURE;
+  } else {
+    loaded l;
+    gf_status st = load_objects(s, &l, &err);
+    if (!st) st = window_run(s, l.view, o.width, o.height, o.exit_after, args.quiet, &err);
+    loaded_free(&l);
+    rc = st ? tool_fail(&err) : TOOL_EXIT_OK;
+  }
+  scene_free(s);
+  free(args.operands);
+  return rc;
+}

@@ -1,0 +1,587 @@
+/* The reference renderer (reference.h): exact ray casting of the original
+ * meshes through a bounding volume hierarchy built with the binned surface
+ * area heuristic (Wald 2007, "On fast construction of SAH-based bounding
+ * volume hierarchies"), double precision Moller-Trumbore triangle tests, and
+ * the shading of trace.glsl ported line by line. */
+#include "reference.h"
+
+#include <float.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gf/mesh.h"
+
+#define BINS 16
+#define LEAF_SIZE 4
+#define STACK_SIZE (SCENE_MAX_DEPTH + 2)
+
+typedef struct bvh_node {
+  float lo[3], hi[3];
+  uint32_t first; /* leaf: first triangle in order[]; inner: left child (right = first + 1) */
+  uint32_t count; /* triangles in a leaf, 0 for an inner node */
+} bvh_node;
+
+typedef struct ref_object {
+  gf_mesh *mesh;
+  float *normals;     /* 3 per vertex, unit */
+  bvh_node *nodes;
+  uint32_t node_count;
+  uint32_t *order;    /* triangle indices, leaves point into it */
+} ref_object;
+
+struct ref_scene {
+  int object_count;
+  ref_object objects[SCENE_MAX_OBJECTS];
+  size_t triangles;
+};
+
+/* ---- BVH construction ------------------------------------------------------- */
+
+typedef struct build_ctx {
+  const gf_mesh *m;
+  float *centroid; /* 3 per triangle */
+  float *tlo, *thi;  /* triangle boxes */
+  uint32_t *order;
+  bvh_node *nodes;
+  uint32_t node_count;
+} build_ctx;
+
+static void box_empty(float lo[3], float hi[3]) {
+  for (int i = 0; i < 3; i++) lo[i] = FLT_MAX, hi[i] = -FLT_MAX;
+}
+
+static void box_grow(float lo[3], float hi[3], const float plo[3], const float phi[3]) {
+  for (int i = 0; i < 3; i++) {
+    if (plo[i] < lo[i]) lo[i] = plo[i];
+    if (phi[i] > hi[i]) hi[i] = phi[i];
+  }
+}
+
+static double box_area(const float lo[3], const float hi[3]) {
+  double d[3];
+  for (int i = 0; i < 3; i++) d[i] = hi[i] > lo[i] ? (double)hi[i] - lo[i] : 0.0;
+  return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
+}
+
+/* Builds the subtree over order[first, first + count) into node `ni`. Uses
+ * an explicit stack so that deep trees cannot overflow the C stack. */
+static void build(build_ctx *c, uint32_t root_first, uint32_t root_count) {
+  struct item { uint32_t node, first, count; } stack[128];
+  int sp = 0;
+  c->node_count = 1;
+  stack[sp++] = (struct item){0, root_first, root_count};
+  while (sp > 0) {
+    struct item it = stack[--sp];
+    bvh_node *n = &c->nodes[it.node];
+    float clo[3], chi[3];
+    box_empty(n->lo, n->hi);
+    box_empty(clo, chi);
+    for (uint32_t k = 0; k < it.count; k++) {
+      uint32_t t = c->order[it.first + k];
+      box_grow(n->lo, n->hi, c->tlo + 3 * t, c->thi + 3 * t);
+      box_grow(clo, chi, c->centroid + 3 * t, c->centroid + 3 * t);
+    }
+    int axis = -1;
+    double best = (double)it.count * box_area(n->lo, n->hi); /* cost of a leaf */
+    int split_bin = 0;
+    if (it.count > LEAF_SIZE && sp < 126) {
+      for (int a = 0; a < 3; a++) {
+        float ext = chi[a] - clo[a];
+        if (!(ext > 0)) continue;
+        uint32_t cnt[BINS] = {0};
+        float blo[BINS][3], bhi[BINS][3];
+        for (int b = 0; b < BINS; b++) box_empty(blo[b], bhi[b]);
+        for (uint32_t k = 0; k < it.count; k++) {
+          uint32_t t = c->order[it.first + k];
+          int b = (int)((c->centroid[3 * t + a] - clo[a]) / ext * BINS);
+          if (b >= BINS) b = BINS - 1;
+          if (b < 0) b = 0;
+          cnt[b]++;
+          box_grow(blo[b], bhi[b], c->tlo + 3 * t, c->thi + 3 * t);
+        }
+        double right_area[BINS];
+        uint32_t right_cnt[BINS];
+        float rlo[3], rhi[3];
+        box_empty(rlo, rhi);
+        uint32_t rc = 0;
+        for (int b = BINS - 1; b > 0; b--) {
+          box_grow(rlo, rhi, blo[b], bhi[b]);
+          rc += cnt[b];
+          right_area[b] = box_area(rlo, rhi);
+          right_cnt[b] = rc;
+        }
+        float llo[3], lhi[3];
+        box_empty(llo, lhi);
+        uint32_t lc = 0;
+        for (int b = 0; b < BINS - 1; b++) {
+          box_grow(llo, lhi, blo[b], bhi[b]);
+          lc += cnt[b];
+          if (lc == 0 || right_cnt[b + 1] == 0) continue;
+          /* Traversal cost of one box test per child against one triangle. */
+          double cost = 0.5 * box_area(n->lo, n->hi) + lc * box_area(llo, lhi) +
+                        right_cnt[b + 1] * right_area[b + 1];
+          if (cost < best) {
+            best = cost;
+            axis = a;
+            split_bin = b + 1;
+          }
+        }
+      }
+    }
+    if (axis < 0) {
+      n->first = it.first;
+      n->count = it.count;
+      continue;
+    }
+    /* Partition by bin, computed exactly as when binning. */
+    uint32_t i = it.first, j = it.first + it.count;
+    float ext = chi[axis] - clo[axis];
+    while (i < j) {
+      uint32_t t = c->order[i];
+      int b = (int)((c->centroid[3 * t + axis] - clo[axis]) / ext * BINS);
+      if (b >= BINS) b = BINS - 1;
+      if (b < 0) b = 0;
+      if (b < split_bin) {
+        i++;
+      } else {
+        c->order[i] = c->order[--j];
+        c->order[j] = t;
+      }
+    }
+    uint32_t left = i - it.first;
+    if (left == 0 || left == it.count) {
+      n->first = it.first;
+      n->count = it.count;
+      continue;
+    }
+    uint32_t l = c->node_count;
+    c->node_count += 2;
+    n->first = l;
+    n->count = 0;
+    stack[sp++] = (struct item){l + 1, i, it.count - left};
+    stack[sp++] = (struct item){l, it.first, left};
+  }
+}
+
+static gf_status object_build(ref_object *o, const char *name, gf_error *err) {
+  const gf_mesh *m = o->mesh;
+  size_t nt = m->face_count;
+  build_ctx c = {m, malloc(nt * 3 * sizeof(float)), malloc(nt * 3 * sizeof(float)),
+                 malloc(nt * 3 * sizeof(float)), malloc(nt * sizeof(uint32_t)),
+                 malloc((2 * nt + 1) * sizeof(bvh_node)), 0};
+  o->normals = calloc(m->vertex_count * 3, sizeof(float));
+  if (!c.centroid || !c.tlo || !c.thi || !c.order || !c.nodes || !o->normals) {
+    free(c.centroid), free(c.tlo), free(c.thi), free(c.order), free(c.nodes);
+    return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory for the BVH", name);
+  }
+  for (size_t t = 0; t < nt; t++) {
+    const uint32_t *f = m->faces + 3 * t;
+    double e1[3], e2[3], fn[3];
+    for (int i = 0; i < 3; i++) {
+      double lo = INFINITY, hi = -INFINITY, sum = 0;
+      for (int k = 0; k < 3; k++) {
+        double v = m->positions[3 * f[k] + i];
+        lo = v < lo ? v : lo, hi = v > hi ? v : hi, sum += v;
+      }
+      /* Round the box outward so float boxes still contain the double triangle. */
+      c.tlo[3 * t + i] = nextafterf((float)lo, -INFINITY);
+      c.thi[3 * t + i] = nextafterf((float)hi, INFINITY);
+      c.centroid[3 * t + i] = (float)(sum / 3);
+      e1[i] = m->positions[3 * f[1] + i] - m->positions[3 * f[0] + i];
+      e2[i] = m->positions[3 * f[2] + i] - m->positions[3 * f[0] + i];
+    }
+    c.order[t] = (uint32_t)t;
+    if (!m->normals) {
+      fn[0] = e1[1] * e2[2] - e1[2] * e2[1];
+      fn[1] = e1[2] * e2[0] - e1[0] * e2[2];
+      fn[2] = e1[0] * e2[1] - e1[1] * e2[0];
+      for (int k = 0; k < 3; k++)
+        for (int i = 0; i < 3; i++) o->normals[3 * f[k] + i] += (float)fn[i];
+    }
+  }
+  if (m->normals) memcpy(o->normals, m->normals, m->vertex_count * 3 * sizeof(float));
+  for (size_t v = 0; v < m->vertex_count; v++) {
+    float *n = o->normals + 3 * v;
+    float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (l > 0) n[0] /= l, n[1] /= l, n[2] /= l;
+  }
+  build(&c, 0, (uint32_t)nt);
+  free(c.centroid), free(c.tlo), free(c.thi);
+  o->nodes = c.nodes;
+  o->node_count = c.node_count;
+  o->order = c.order;
+  return GF_OK;
+}
+
+gf_status ref_scene_create(const scene *s, ref_scene **out, gf_error *err) {
+  *out = NULL;
+  ref_scene *r = calloc(1, sizeof *r);
+  if (!r) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  for (int i = 0; i < s->object_count; i++) {
+    const scene_object *so = &s->objects[i];
+    if (!so->mesh) {
+      ref_scene_free(r);
+      return gf_error_set(err, GF_ERR_ARGUMENT,
+                          "%s: object '%s' has no 'mesh' clause: the reference renderer traces "
+                          "the original mesh",
+                          s->path, so->name);
+    }
+    ref_object *o = &r->objects[i];
+    r->object_count = i + 1;
+    gf_status st = gf_mesh_read(so->mesh, NULL, &o->mesh, err);
+    if (!st) st = gf_mesh_require(o->mesh, GF_REQUIRE_BASIC, so->mesh, err);
+    if (!st && o->mesh->face_count == 0)
+      st = gf_error_set(err, GF_ERR_INVALID, "%s: the mesh has no faces", so->mesh);
+    if (!st && o->mesh->face_count > UINT32_MAX / 2)
+      st = gf_error_set(err, GF_ERR_LIMIT, "%s: too many faces", so->mesh);
+    if (!st) st = object_build(o, so->mesh, err);
+    if (st) {
+      ref_scene_free(r);
+      return st;
+    }
+    r->triangles += o->mesh->face_count;
+  }
+  *out = r;
+  return GF_OK;
+}
+
+void ref_scene_free(ref_scene *r) {
+  if (!r) return;
+  for (int i = 0; i < r->object_count; i++) {
+    gf_mesh_free(r->objects[i].mesh);
+    free(r->objects[i].normals);
+    free(r->objects[i].nodes);
+    free(r->objects[i].order);
+  }
+  free(r);
+}
+
+size_t ref_scene_triangles(const ref_scene *r) { return r->triangles; }
+
+/* ---- Ray casting ---------------------------------------------------------------- */
+
+typedef struct vec3 {
+  double x, y, z;
+} vec3;
+
+static vec3 v3(double x, double y, double z) { return (vec3){x, y, z}; }
+static vec3 add(vec3 a, vec3 b) { return v3(a.x + b.x, a.y + b.y, a.z + b.z); }
+static vec3 sub(vec3 a, vec3 b) { return v3(a.x - b.x, a.y - b.y, a.z - b.z); }
+static vec3 mul(vec3 a, double k) { return v3(a.x * k, a.y * k, a.z * k); }
+static vec3 mulv(vec3 a, vec3 b) { return v3(a.x * b.x, a.y * b.y, a.z * b.z); }
+static double dot(vec3 a, vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static vec3 cross(vec3 a, vec3 b) {
+  return v3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+static vec3 normalize(vec3 a) {
+  double l = sqrt(dot(a, a));
+  return l > 0 ? mul(a, 1.0 / l) : a;
+}
+static vec3 reflect(vec3 d, vec3 n) { return sub(d, mul(n, 2.0 * dot(n, d))); }
+/* GLSL's refract(): zero on total internal reflection. */
+static vec3 refract(vec3 d, vec3 n, double eta) {
+  double c = dot(n, d);
+  double k = 1.0 - eta * eta * (1.0 - c * c);
+  if (k < 0) return v3(0, 0, 0);
+  return sub(mul(d, eta), mul(n, eta * c + sqrt(k)));
+}
+static vec3 xform_p(const double m[12], vec3 p) {
+  return v3(m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3], m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
+            m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]);
+}
+static vec3 xform_v(const double m[12], vec3 p) {
+  return v3(m[0] * p.x + m[1] * p.y + m[2] * p.z, m[4] * p.x + m[5] * p.y + m[6] * p.z,
+            m[8] * p.x + m[9] * p.y + m[10] * p.z);
+}
+
+typedef struct ref_hit {
+  double t;
+  int inst;
+  uint32_t tri;
+  double b1, b2; /* barycentrics of vertices 1 and 2 */
+} ref_hit;
+
+static int box_test(const bvh_node *n, vec3 o, vec3 inv, double tmin, double tmax, double *tnear) {
+  double lo[3] = {n->lo[0], n->lo[1], n->lo[2]}, hi[3] = {n->hi[0], n->hi[1], n->hi[2]};
+  double oo[3] = {o.x, o.y, o.z}, ii[3] = {inv.x, inv.y, inv.z};
+  for (int a = 0; a < 3; a++) {
+    double t0 = (lo[a] - oo[a]) * ii[a], t1 = (hi[a] - oo[a]) * ii[a];
+    if (t0 > t1) {
+      double t = t0;
+      t0 = t1, t1 = t;
+    }
+    /* NaN (0 * inf on a box face) keeps the bound: conservative. */
+    if (t0 > tmin) tmin = t0;
+    if (t1 < tmax) tmax = t1;
+  }
+  *tnear = tmin;
+  return tmin <= tmax;
+}
+
+/* Nearest hit with tmin < t < best->t in object space; updates best. */
+static void object_cast(const ref_object *ob, int inst, vec3 o, vec3 d, double tmin, ref_hit *best) {
+  vec3 inv = v3(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+  uint32_t stack[128];
+  int sp = 0;
+  double tn;
+  if (!box_test(&ob->nodes[0], o, inv, tmin, best->t, &tn)) return;
+  stack[sp++] = 0;
+  const double *P = ob->mesh->positions;
+  while (sp > 0) {
+    const bvh_node *n = &ob->nodes[stack[--sp]];
+    if (n->count == 0) {
+      double ta, tb;
+      int ha = box_test(&ob->nodes[n->first], o, inv, tmin, best->t, &ta);
+      int hb = box_test(&ob->nodes[n->first + 1], o, inv, tmin, best->t, &tb);
+      if (ha && hb) {
+        /* Nearer child on top. */
+        uint32_t nearc = ta <= tb ? n->first : n->first + 1;
+        stack[sp++] = nearc == n->first ? n->first + 1 : n->first;
+        stack[sp++] = nearc;
+      } else if (ha) {
+        stack[sp++] = n->first;
+      } else if (hb) {
+        stack[sp++] = n->first + 1;
+      }
+      continue;
+    }
+    for (uint32_t k = 0; k < n->count; k++) {
+      uint32_t t = ob->order[n->first + k];
+      const uint32_t *f = ob->mesh->faces + 3 * t;
+      vec3 a = v3(P[3 * f[0]], P[3 * f[0] + 1], P[3 * f[0] + 2]);
+      vec3 e1 = sub(v3(P[3 * f[1]], P[3 * f[1] + 1], P[3 * f[1] + 2]), a);
+      vec3 e2 = sub(v3(P[3 * f[2]], P[3 * f[2] + 1], P[3 * f[2] + 2]), a);
+      vec3 pv = cross(d, e2);
+      double det = dot(e1, pv);
+      if (det == 0) continue;
+      double id = 1.0 / det;
+      vec3 tv = sub(o, a);
+      double u = dot(tv, pv) * id;
+      if (u < 0 || u > 1) continue;
+      vec3 qv = cross(tv, e1);
+      double v = dot(d, qv) * id;
+      if (v < 0 || u + v > 1) continue;
+      double th = dot(e2, qv) * id;
+      if (th > tmin && th < best->t) {
+        best->t = th;
+        best->inst = inst;
+        best->tri = t;
+        best->b1 = u;
+        best->b2 = v;
+      }
+    }
+  }
+}
+
+typedef struct inst_cache {
+  double m[SCENE_MAX_INSTANCES][12], inv[SCENE_MAX_INSTANCES][12];
+} inst_cache;
+
+static void cast_instance(const ref_scene *r, const scene *s, const inst_cache *ic, int k, vec3 o,
+                          vec3 d, double tmin, ref_hit *best) {
+  const ref_object *ob = &r->objects[s->instances[k].object];
+  /* Affine: the ray parameter is the same in both frames. */
+  object_cast(ob, k, xform_p(ic->inv[k], o), xform_v(ic->inv[k], d), tmin, best);
+}
+
+typedef struct pray {
+  vec3 o, d, w;
+  int level, from, inside;
+} pray;
+
+typedef struct shade_state {
+  pray stk[STACK_SIZE];
+  int sp;
+  vec3 radiance;
+} shade_state;
+
+static void push(shade_state *st, const scene *s, vec3 o, vec3 d, vec3 w, int level, int from,
+                 int inside) {
+  vec3 bg = v3(s->background[0], s->background[1], s->background[2]);
+  if (level > s->depth || st->sp >= STACK_SIZE) {
+    st->radiance = add(st->radiance, mulv(w, bg));
+    return;
+  }
+  st->stk[st->sp++] = (pray){o, d, w, level, from, inside};
+}
+
+static double schlick(double cosi, double ior) {
+  double r0 = (1.0 - ior) / (1.0 + ior);
+  r0 *= r0;
+  double m = 1.0 - (cosi < 0 ? 0 : cosi > 1 ? 1 : cosi);
+  return r0 + (1.0 - r0) * m * m * m * m * m;
+}
+
+/* The hit's world position, outward unit normal, and albedo. */
+static void hit_surface(const ref_scene *r, const scene *s, const inst_cache *ic, const ref_hit *h,
+                        vec3 o, vec3 d, vec3 *p, vec3 *n, vec3 *albedo) {
+  const scene_instance *in = &s->instances[h->inst];
+  const ref_object *ob = &r->objects[in->object];
+  const scene_material *m = &s->materials[in->material];
+  const uint32_t *f = ob->mesh->faces + 3 * h->tri;
+  double w0 = 1.0 - h->b1 - h->b2, w[3] = {w0, h->b1, h->b2};
+  vec3 nl = v3(0, 0, 0), c = v3(0, 0, 0);
+  for (int k = 0; k < 3; k++) {
+    const float *nv = ob->normals + 3 * f[k];
+    nl = add(nl, mul(v3(nv[0], nv[1], nv[2]), w[k]));
+    if (ob->mesh->colors) {
+      const float *cv = ob->mesh->colors + 3 * f[k];
+      c = add(c, mul(v3(cv[0], cv[1], cv[2]), w[k]));
+    }
+  }
+  *p = add(o, mul(d, h->t));
+  *n = normalize(xform_v(ic->m[h->inst], nl));
+  if (dot(*n, *n) == 0) *n = v3(0, 0, 1);
+  *albedo = m->colormap && ob->mesh->colors ? c : v3(m->diffuse[0], m->diffuse[1], m->diffuse[2]);
+}
+
+static void shade_hit(shade_state *st, const scene *s, const pray *ray, int inst, vec3 p, vec3 n,
+                      vec3 albedo) {
+  const scene_material *m = &s->materials[s->instances[inst].material];
+  int back = dot(n, ray->d) > 0;
+  vec3 nf = back ? mul(n, -1) : n;
+  double eps = scene_epsilon(s);
+  if (m->ior > 0) {
+    double ior = m->ior;
+    if (ray->inside < 0) {
+      double f = schlick(-dot(ray->d, nf), ior);
+      push(st, s, add(p, mul(nf, eps)), reflect(ray->d, nf), mul(ray->w, f), ray->level + 1, inst,
+           -1);
+      vec3 tint = v3(m->tint[0], m->tint[1], m->tint[2]);
+      push(st, s, sub(p, mul(nf, eps)), refract(ray->d, nf, 1.0 / ior),
+           mulv(mul(ray->w, 1.0 - f), tint), ray->level + 1, inst, inst);
+    } else {
+      vec3 tr = refract(ray->d, nf, ior);
+      if (dot(tr, tr) == 0)
+        push(st, s, add(p, mul(nf, eps)), reflect(ray->d, nf), ray->w, ray->level + 1, inst, inst);
+      else
+        push(st, s, sub(p, mul(nf, eps)), tr, ray->w, ray->level + 1, inst, -1);
+    }
+    return;
+  }
+  vec3 light = v3(s->ambient[0], s->ambient[1], s->ambient[2]);
+  for (int i = 0; i < s->light_count; i++) {
+    const scene_light *L = &s->lights[i];
+    vec3 l = L->point ? normalize(sub(v3(L->pos[0], L->pos[1], L->pos[2]), p))
+                      : v3(L->pos[0], L->pos[1], L->pos[2]);
+    double c = dot(nf, l);
+    if (c > 0) light = add(light, mul(v3(L->color[0], L->color[1], L->color[2]), c));
+  }
+  double mr = m->mirror;
+  st->radiance = add(st->radiance, mul(mulv(mulv(ray->w, albedo), light), 1.0 - mr));
+  if (mr > 0) push(st, s, add(p, mul(nf, eps)), reflect(ray->d, nf), mul(ray->w, mr), ray->level + 1, inst, -1);
+}
+
+static void trace_ray(const ref_scene *r, const scene *s, const inst_cache *ic, const pray *q,
+                      ref_hit *best) {
+  double eps = scene_epsilon(s);
+  if (q->inside >= 0) {
+    cast_instance(r, s, ic, q->inside, q->o, q->d, eps, best);
+    return;
+  }
+  for (int k = 0; k < s->instance_count; k++) {
+    if (k == q->from && !s->materials[s->instances[k].material].self) continue;
+    cast_instance(r, s, ic, k, q->o, q->d, eps, best);
+  }
+}
+
+/* One pixel: returns linear RGB and the kind of the first hit. */
+static vec3 shade_pixel(const ref_scene *r, const scene *s, const inst_cache *ic, vec3 eye, vec3 dir,
+                        int *kind) {
+  shade_state st;
+  st.sp = 0;
+  st.radiance = v3(0, 0, 0);
+  vec3 bg = v3(s->background[0], s->background[1], s->background[2]);
+  ref_hit h = {INFINITY, -1, 0, 0, 0};
+  for (int k = 0; k < s->instance_count; k++) cast_instance(r, s, ic, k, eye, dir, 0.0, &h);
+  if (h.inst < 0) {
+    *kind = 0;
+    return bg;
+  }
+  const scene_material *m = &s->materials[s->instances[h.inst].material];
+  *kind = m->ior > 0 || m->mirror > 0 ? 2 : 1;
+  pray first = {eye, dir, v3(1, 1, 1), 0, -1, -1};
+  vec3 p, n, albedo;
+  hit_surface(r, s, ic, &h, eye, dir, &p, &n, &albedo);
+  shade_hit(&st, s, &first, h.inst, p, n, albedo);
+  for (int guard = 0; guard < 1024 && st.sp > 0; guard++) {
+    pray q = st.stk[--st.sp];
+    ref_hit b = {INFINITY, -1, 0, 0, 0};
+    trace_ray(r, s, ic, &q, &b);
+    if (b.inst < 0) {
+      st.radiance = add(st.radiance, mulv(q.w, bg));
+      continue;
+    }
+    hit_surface(r, s, ic, &b, q.o, q.d, &p, &n, &albedo);
+    shade_hit(&st, s, &q, b.inst, p, n, albedo);
+  }
+  return st.radiance;
+}
+
+double ref_trace(const ref_scene *r, const scene *s, const double origin[3], const double dir[3]) {
+  inst_cache ic;
+  for (int k = 0; k < s->instance_count; k++) {
+    scene_instance_matrix(&s->instances[k], ic.m[k]);
+    scene_instance_inverse(&s->instances[k], ic.inv[k]);
+  }
+  ref_hit h = {INFINITY, -1, 0, 0, 0};
+  vec3 o = v3(origin[0], origin[1], origin[2]), d = v3(dir[0], dir[1], dir[2]);
+  for (int k = 0; k < s->instance_count; k++) cast_instance(r, s, &ic, k, o, d, 0.0, &h);
+  return h.inst < 0 ? -1.0 : h.t;
+}
+
+typedef struct render_job {
+  const ref_scene *r;
+  const scene *s;
+  const inst_cache *ic;
+  int width, height, threads, index;
+  uint8_t *rgba;
+} render_job;
+
+static void *render_rows(void *arg) {
+  const render_job *j = arg;
+  vec3 eye = v3(j->s->camera.eye[0], j->s->camera.eye[1], j->s->camera.eye[2]);
+  /* Interleaved rows balance the load; each pixel depends on nothing else. */
+  for (int y = j->index; y < j->height; y += j->threads)
+    for (int x = 0; x < j->width; x++) {
+      double d[3];
+      scene_camera_ray(j->s, j->width, j->height, x, y, d);
+      int kind;
+      vec3 c = shade_pixel(j->r, j->s, j->ic, eye, v3(d[0], d[1], d[2]), &kind);
+      uint8_t *px = j->rgba + 4 * ((size_t)y * j->width + x);
+      px[0] = scene_srgb8(c.x);
+      px[1] = scene_srgb8(c.y);
+      px[2] = scene_srgb8(c.z);
+      px[3] = kind == 0 ? 0 : kind == 1 ? 128 : 255;
+    }
+  return NULL;
+}
+
+gf_status ref_render(const ref_scene *r, const scene *s, int width, int height, int threads,
+                     uint8_t *rgba, gf_error *err) {
+  if (threads < 1) threads = 1;
+  if (threads > 64) threads = 64;
+  inst_cache ic;
+  for (int k = 0; k < s->instance_count; k++) {
+    scene_instance_matrix(&s->instances[k], ic.m[k]);
+    scene_instance_inverse(&s->instances[k], ic.inv[k]);
+  }
+  render_job jobs[64];
+  pthread_t tid[64];
+  int running[64] = {0};
+  for (int i = 0; i < threads; i++) jobs[i] = (render_job){r, s, &ic, width, height, threads, i, rgba};
+  for (int i = 1; i < threads; i++)
+    running[i] = pthread_create(&tid[i], NULL, render_rows, &jobs[i]) == 0;
+  render_rows(&jobs[0]);
+  /* The rows of a thread that could not start are done here. */
+  for (int i = 1; i < threads; i++) {
+    if (running[i])
+      pthread_join(tid[i], NULL);
+    else
+      render_rows(&jobs[i]);
+  }
+  (void)err;
+  return GF_OK;
+}

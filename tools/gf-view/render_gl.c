@@ -1,0 +1,667 @@
+/* The OpenGL renderer of gf-view (render_gl.h): headless EGL contexts,
+ * texture upload of the scene's geometry images and fields, the scene block,
+ * and the two-pass draw (depth pre-pass, then one tracing fragment per pixel). */
+#define GL_GLEXT_PROTOTYPES 1
+#include "render_gl.h"
+
+#include <EGL/egl.h>
+#include <EGL/eglext.h>
+#include <GL/glcorearb.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+/* The GLSL sources, embedded at build time by extra.cmake. */
+extern const char gfv_glsl_common[];
+extern const char gfv_glsl_raster_vert[];
+extern const char gfv_glsl_raster_frag[];
+extern const char gfv_glsl_depth_frag[];
+extern const char gfv_glsl_trace[];
+
+#define STACK_SIZE (SCENE_MAX_DEPTH + 2)
+#define REFINE_STEPS 12
+#define REFINE_JUMP 64
+
+/* ---- Headless context ------------------------------------------------------ */
+
+struct gl_headless {
+  EGLDisplay display;
+  EGLContext context;
+};
+
+static const char *egl_error_string(EGLint e) {
+  switch (e) {
+  case EGL_SUCCESS: return "success";
+  case EGL_NOT_INITIALIZED: return "EGL not initialized";
+  case EGL_BAD_ALLOC: return "out of memory";
+  case EGL_BAD_CONFIG: return "no matching configuration";
+  case EGL_BAD_MATCH: return "bad match (no OpenGL 3.3 core context?)";
+  case EGL_BAD_ATTRIBUTE: return "bad attribute";
+  case EGL_BAD_DISPLAY: return "bad display";
+  default: return "EGL error";
+  }
+}
+
+gf_status gl_headless_create(gl_headless **out, gf_error *err) {
+  *out = NULL;
+  gl_headless *h = calloc(1, sizeof *h);
+  if (!h) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  PFNEGLGETPLATFORMDISPLAYEXTPROC get_platform_display =
+      (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
+  const char *client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  h->display = EGL_NO_DISPLAY;
+  /* Surfaceless first: it needs no X server, GPU device or DRM node. */
+  if (get_platform_display && client && strstr(client, "EGL_MESA_platform_surfaceless"))
+    h->display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
+  EGLint major = 0, minor = 0;
+  if (h->display == EGL_NO_DISPLAY || !eglInitialize(h->display, &major, &minor)) {
+    h->display = eglGetDisplay(EGL_DEFAULT_DISPLAY);
+    if (h->display == EGL_NO_DISPLAY || !eglInitialize(h->display, &major, &minor)) {
+      free(h);
+      return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                          "cannot open an EGL display for headless rendering (%s)",
+                          egl_error_string(eglGetError()));
+    }
+  }
+  if (!eglBindAPI(EGL_OPENGL_API)) {
+    eglTerminate(h->display);
+    free(h);
+    return gf_error_set(err, GF_ERR_UNSUPPORTED, "EGL has no desktop OpenGL");
+  }
+  static const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
+                                          EGL_OPENGL_BIT, EGL_NONE};
+  EGLConfig config = NULL;
+  EGLint count = 0;
+  if (!eglChooseConfig(h->display, config_attribs, &config, 1, &count)) count = 0;
+  static const EGLint context_attribs[] = {
+      EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
+      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  /* Without a pbuffer config, EGL_KHR_no_config_context still gives one. */
+  h->context = eglCreateContext(h->display, count > 0 ? config : (EGLConfig)0, EGL_NO_CONTEXT,
+                                context_attribs);
+  if (h->context == EGL_NO_CONTEXT) {
+    EGLint e = eglGetError();
+    eglTerminate(h->display);
+    free(h);
+    return gf_error_set(err, GF_ERR_UNSUPPORTED, "cannot create an OpenGL 3.3 core context: %s",
+                        egl_error_string(e));
+  }
+  if (!eglMakeCurrent(h->display, EGL_NO_SURFACE, EGL_NO_SURFACE, h->context)) {
+    EGLint e = eglGetError();
+    gl_headless_free(h);
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "cannot make a surfaceless OpenGL context current: %s",
+                        egl_error_string(e));
+  }
+  *out = h;
+  return GF_OK;
+}
+
+void gl_headless_free(gl_headless *h) {
+  if (!h) return;
+  eglMakeCurrent(h->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  if (h->context != EGL_NO_CONTEXT) eglDestroyContext(h->display, h->context);
+  eglTerminate(h->display);
+  eglReleaseThread();
+  free(h);
+}
+
+/* ---- The scene block (common.glsl's SceneBlock, std140) ---------------------- */
+
+typedef struct scene_block {
+  float inst_m[3 * SCENE_MAX_INSTANCES][4];
+  float inst_inv[3 * SCENE_MAX_INSTANCES][4];
+  int32_t inst_info[SCENE_MAX_INSTANCES][4];
+  float obj_min[SCENE_MAX_OBJECTS][4];
+  float obj_max[SCENE_MAX_OBJECTS][4];
+  int32_t obj_info[SCENE_MAX_OBJECTS][4];
+  int32_t obj_flags[SCENE_MAX_OBJECTS][4];
+  float mat_diffuse[SCENE_MAX_MATERIALS][4];
+  float mat_glass[SCENE_MAX_MATERIALS][4];
+  int32_t mat_info[SCENE_MAX_MATERIALS][4];
+  float light_pos[SCENE_MAX_LIGHTS][4];
+  float light_color[SCENE_MAX_LIGHTS][4];
+  float ambient[4];
+  float background[4];
+  int32_t counts[4];
+} scene_block;
+
+typedef struct index_buffer {
+  uint32_t n;
+  GLuint ebo;
+  GLsizei count;
+} index_buffer;
+
+struct gl_renderer {
+  gl_info info;
+  GLuint prog_shade, prog_depth;
+  GLuint vao, ubo;
+  GLuint tex_pos, tex_nrm, tex_col, tex_field;
+  int tex_shift, field_shift;
+  int field_unorm;
+  index_buffer ib[SCENE_MAX_OBJECTS];
+  int ib_count;
+  int object_ib[SCENE_MAX_OBJECTS];
+  uint32_t gimage_n[SCENE_MAX_OBJECTS];
+  int32_t gimage_base[SCENE_MAX_OBJECTS];
+  uint32_t field_n[SCENE_MAX_OBJECTS];
+  int32_t field_base[SCENE_MAX_OBJECTS];
+  int has_color[SCENE_MAX_OBJECTS];
+  double box_min[SCENE_MAX_OBJECTS][3], box_max[SCENE_MAX_OBJECTS][3];
+  size_t memory;
+  /* Off-screen target for snapshots. */
+  GLuint fbo, rb_color, rb_depth;
+  int fbo_w, fbo_h;
+};
+
+/* ---- Shaders ---------------------------------------------------------------- */
+
+static gf_status compile(GLenum kind, const char **parts, int count, GLuint *out, gf_error *err) {
+  GLuint s = glCreateShader(kind);
+  glShaderSource(s, count, parts, NULL);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = "";
+    glGetShaderInfoLog(s, sizeof log, NULL, log);
+    glDeleteShader(s);
+    for (char *c = log; *c; c++)
+      if (*c == '\n') *c = ' ';
+    return gf_error_set(err, GF_ERR_INTERNAL, "the %s shader does not compile: %s",
+                        kind == GL_VERTEX_SHADER ? "vertex" : "fragment", log);
+  }
+  *out = s;
+  return GF_OK;
+}
+
+static gf_status link_program(GLuint vs, GLuint fs, GLuint *out, gf_error *err) {
+  GLuint p = glCreateProgram();
+  glAttachShader(p, vs);
+  glAttachShader(p, fs);
+  glLinkProgram(p);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = "";
+    glGetProgramInfoLog(p, sizeof log, NULL, log);
+    glDeleteProgram(p);
+    return gf_error_set(err, GF_ERR_INTERNAL, "the shaders do not link: %s", log);
+  }
+  *out = p;
+  return GF_OK;
+}
+
+static void bind_program_slots(GLuint p, int has_field) {
+  glUseProgram(p);
+  GLuint block = glGetUniformBlockIndex(p, "SceneBlock");
+  if (block != GL_INVALID_INDEX) glUniformBlockBinding(p, block, 0);
+  glUniform1i(glGetUniformLocation(p, "uPos"), 0);
+  glUniform1i(glGetUniformLocation(p, "uNrm"), 1);
+  glUniform1i(glGetUniformLocation(p, "uCol"), 2);
+  if (has_field) glUniform1i(glGetUniformLocation(p, "uField"), 3);
+}
+
+static gf_status build_programs(gl_renderer *r, uint16_t miss16, gf_error *err) {
+  char defines[512];
+  snprintf(defines, sizeof defines,
+           "#version 330 core\n"
+           "#define MAXI %d\n#define MAXO %d\n#define MAXM %d\n#define MAXL %d\n"
+           "#define STACK %d\n#define REFINE_STEPS %d\n#define REFINE_JUMP %d\n"
+           "#define FIELD_UNORM %d\n#define FIELD_MISS16 %uu\n",
+           SCENE_MAX_INSTANCES, SCENE_MAX_OBJECTS, SCENE_MAX_MATERIALS, SCENE_MAX_LIGHTS,
+           STACK_SIZE, REFINE_STEPS, REFINE_JUMP, r->field_unorm, (unsigned)miss16);
+  const char *vparts[] = {defines, gfv_glsl_common, gfv_glsl_raster_vert};
+  const char *fparts[] = {defines, gfv_glsl_common, gfv_glsl_trace, gfv_glsl_raster_frag};
+  const char *dparts[] = {defines, gfv_glsl_common, gfv_glsl_depth_frag};
+  GLuint vs = 0, fs = 0, ds = 0;
+  gf_status st = compile(GL_VERTEX_SHADER, vparts, 3, &vs, err);
+  if (!st) st = compile(GL_FRAGMENT_SHADER, fparts, 4, &fs, err);
+  if (!st) st = compile(GL_FRAGMENT_SHADER, dparts, 3, &ds, err);
+  if (!st) st = link_program(vs, fs, &r->prog_shade, err);
+  if (!st) st = link_program(vs, ds, &r->prog_depth, err);
+  if (vs) glDeleteShader(vs);
+  if (fs) glDeleteShader(fs);
+  if (ds) glDeleteShader(ds);
+  if (st) return st;
+  bind_program_slots(r->prog_shade, 1);
+  bind_program_slots(r->prog_depth, 0);
+  glUseProgram(0);
+  return GF_OK;
+}
+
+/* ---- Linearly addressed textures --------------------------------------------- */
+
+/* Chooses a power-of-two width for `texels` texels: the smallest whose square
+ * holds them, so that both sides stay within the limit as long as possible. */
+static int pick_layout(size_t texels, int max_size, int *shift, int *height) {
+  int s = 0;
+  while (((size_t)1 << (2 * s)) < texels && (1 << (s + 1)) <= max_size) s++;
+  size_t w = (size_t)1 << s;
+  size_t h = (texels + w - 1) / w;
+  if (h == 0) h = 1;
+  if (h > (size_t)max_size) return -1;
+  *shift = s;
+  *height = (int)h;
+  return 0;
+}
+
+/* Uploads `count` texels of `data` (texel_bytes each) to texels [start,
+ * start + count) of a linearly addressed texture of width 1 << shift: a
+ * partial first row, the full rows in one call, a partial last row. */
+static void upload_linear(int shift, size_t start, const void *data, size_t count,
+                          size_t texel_bytes, GLenum format, GLenum type) {
+  const unsigned char *p = data;
+  size_t w = (size_t)1 << shift;
+  while (count > 0) {
+    size_t x = start & (w - 1), y = start >> shift;
+    size_t n;
+    if (x != 0 || count < w) {
+      n = w - x < count ? w - x : count;
+      glTexSubImage2D(GL_TEXTURE_2D, 0, (GLint)x, (GLint)y, (GLsizei)n, 1, format, type, p);
+    } else {
+      size_t rows = count / w;
+      n = rows * w;
+      glTexSubImage2D(GL_TEXTURE_2D, 0, 0, (GLint)y, (GLsizei)w, (GLsizei)rows, format, type, p);
+    }
+    p += n * texel_bytes;
+    start += n;
+    count -= n;
+  }
+}
+
+static GLuint new_texture(int shift, int height, GLenum internal, GLenum format, GLenum type) {
+  GLuint t;
+  glGenTextures(1, &t);
+  glBindTexture(GL_TEXTURE_2D, t);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+  glTexImage2D(GL_TEXTURE_2D, 0, (GLint)internal, 1 << shift, height, 0, format, type, NULL);
+  return t;
+}
+
+/* Vertex normals of the geometry-image mesh, for objects stored without a
+ * normal map: the sum of the adjacent triangles' area-weighted normals. */
+static float *normals_from_positions(uint32_t n, const float *p) {
+  float *nr = calloc((size_t)3 * n * n, sizeof *nr);
+  if (!nr) return NULL;
+  for (uint32_t y = 0; y + 1 < n; y++)
+    for (uint32_t x = 0; x + 1 < n; x++) {
+      uint32_t q[4] = {y * n + x, y * n + x + 1, (y + 1) * n + x + 1, (y + 1) * n + x};
+      uint32_t tri[2][3] = {{q[0], q[1], q[2]}, {q[0], q[2], q[3]}};
+      for (int t = 0; t < 2; t++) {
+        const float *a = p + 3 * tri[t][0], *b = p + 3 * tri[t][1], *c = p + 3 * tri[t][2];
+        float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+        float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        float fn[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                       e1[0] * e2[1] - e1[1] * e2[0]};
+        for (int k = 0; k < 3; k++)
+          for (int i = 0; i < 3; i++) nr[3 * tri[t][k] + i] += fn[i];
+      }
+    }
+  for (size_t i = 0; i < (size_t)n * n; i++) {
+    float *v = nr + 3 * i;
+    float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0) v[0] /= l, v[1] /= l, v[2] /= l;
+  }
+  return nr;
+}
+
+static gf_status upload_objects(gl_renderer *r, const scene *s, const view_object *objs,
+                                gf_error *err) {
+  int maxsz = r->info.max_texture_size;
+  size_t pix_total = 0, field_total = 0;
+  int any_float = 0, any_color = 0;
+  uint16_t miss16 = 0;
+  int have_miss16 = 0;
+  for (int i = 0; i < s->object_count; i++) {
+    const view_object *o = &objs[i];
+    if (o->gimage_n < 2 || o->field_n < 1 || !o->positions || (!o->field_uv && !o->field_uv16))
+      return gf_error_set(err, GF_ERR_ARGUMENT, "%s: incomplete object data", s->objects[i].gfp);
+    size_t pix = (size_t)o->gimage_n * o->gimage_n;
+    size_t m = (size_t)6 * o->field_n * o->field_n;
+    if (pix_total + pix > INT32_MAX || field_total + m * m > INT32_MAX)
+      return gf_error_set(err, GF_ERR_LIMIT,
+                          "%s: the scene's geometry images or fields exceed 2^31 texels",
+                          s->objects[i].gfp);
+    r->gimage_n[i] = o->gimage_n;
+    r->gimage_base[i] = (int32_t)pix_total;
+    r->field_n[i] = o->field_n;
+    r->field_base[i] = (int32_t)field_total;
+    r->has_color[i] = o->colors != NULL;
+    memcpy(r->box_min[i], o->box_min, sizeof o->box_min);
+    memcpy(r->box_max[i], o->box_max, sizeof o->box_max);
+    pix_total += pix;
+    field_total += m * m;
+    if (o->field_uv) any_float = 1;
+    if (o->colors) any_color = 1;
+    if (o->field_uv16) {
+      if (have_miss16 && o->field_miss16 != miss16) any_float = 1;
+      miss16 = o->field_miss16, have_miss16 = 1;
+    }
+  }
+  r->field_unorm = !any_float;
+  int pix_h, field_h;
+  if (pick_layout(pix_total, maxsz, &r->tex_shift, &pix_h))
+    return gf_error_set(err, GF_ERR_LIMIT,
+                        "the scene's geometry images (%zu pixels) do not fit a %dx%d texture",
+                        pix_total, maxsz, maxsz);
+  if (pick_layout(field_total, maxsz, &r->field_shift, &field_h))
+    return gf_error_set(err, GF_ERR_LIMIT,
+                        "the scene's fields (%zu entries) do not fit a %dx%d texture (GL_MAX_TEXTURE_SIZE): "
+                        "use a smaller n",
+                        field_total, maxsz, maxsz);
+  size_t wpix = (size_t)1 << r->tex_shift, wfield = (size_t)1 << r->field_shift;
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  r->tex_pos = new_texture(r->tex_shift, pix_h, GL_RGB32F, GL_RGB, GL_FLOAT);
+  r->tex_nrm = new_texture(r->tex_shift, pix_h, GL_RGB32F, GL_RGB, GL_FLOAT);
+  r->tex_col = new_texture(any_color ? r->tex_shift : 0, any_color ? pix_h : 1, GL_RGB16F,
+                           GL_RGB, GL_FLOAT);
+  r->memory += wpix * pix_h * 24 + (any_color ? wpix * pix_h * 6 : 6);
+  if (r->field_unorm)
+    r->tex_field = new_texture(r->field_shift, field_h, GL_RG16UI, GL_RG_INTEGER, GL_UNSIGNED_SHORT);
+  else
+    r->tex_field = new_texture(r->field_shift, field_h, GL_RG32F, GL_RG, GL_FLOAT);
+  r->memory += wfield * field_h * (r->field_unorm ? 4 : 8);
+  if (glGetError() == GL_OUT_OF_MEMORY)
+    return gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
+  for (int i = 0; i < s->object_count; i++) {
+    const view_object *o = &objs[i];
+    size_t pix = (size_t)o->gimage_n * o->gimage_n;
+    glBindTexture(GL_TEXTURE_2D, r->tex_pos);
+    upload_linear(r->tex_shift, r->gimage_base[i], o->positions, pix, 12, GL_RGB, GL_FLOAT);
+    float *computed = NULL;
+    if (!o->normals && !(computed = normals_from_positions(o->gimage_n, o->positions)))
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    glBindTexture(GL_TEXTURE_2D, r->tex_nrm);
+    upload_linear(r->tex_shift, r->gimage_base[i], o->normals ? o->normals : computed, pix, 12,
+                  GL_RGB, GL_FLOAT);
+    free(computed);
+    if (o->colors) {
+      glBindTexture(GL_TEXTURE_2D, r->tex_col);
+      upload_linear(r->tex_shift, r->gimage_base[i], o->colors, pix, 12, GL_RGB, GL_FLOAT);
+    }
+    size_t m = (size_t)6 * o->field_n * o->field_n, entries = m * m;
+    glBindTexture(GL_TEXTURE_2D, r->tex_field);
+    if (r->field_unorm) {
+      upload_linear(r->field_shift, r->field_base[i], o->field_uv16, entries, 4, GL_RG_INTEGER,
+                    GL_UNSIGNED_SHORT);
+    } else if (o->field_uv) {
+      upload_linear(r->field_shift, r->field_base[i], o->field_uv, entries, 8, GL_RG, GL_FLOAT);
+    } else {
+      /* Mixed encodings: widen this object's unorm16 entries, one row of the
+       * field at a time. */
+      float *row = malloc(m * 2 * sizeof *row);
+      if (!row) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+      for (size_t a = 0; a < m; a++) {
+        const uint16_t *src = o->field_uv16 + 2 * a * m;
+        for (size_t b = 0; b < m; b++) {
+          int miss = src[2 * b] == o->field_miss16;
+          row[2 * b] = miss ? -1.0f : src[2 * b] / 65535.0f;
+          row[2 * b + 1] = miss ? -1.0f : src[2 * b + 1] / 65535.0f;
+        }
+        upload_linear(r->field_shift, r->field_base[i] + a * m, row, m, 8, GL_RG, GL_FLOAT);
+      }
+      free(row);
+    }
+  }
+  GLenum e = glGetError();
+  if (e == GL_OUT_OF_MEMORY)
+    return gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
+  if (e != GL_NO_ERROR)
+    return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x while uploading the scene", e);
+  return build_programs(r, miss16, err);
+}
+
+static gf_status build_index_buffers(gl_renderer *r, const scene *s, gf_error *err) {
+  for (int i = 0; i < s->object_count; i++) {
+    uint32_t n = r->gimage_n[i];
+    int found = -1;
+    for (int k = 0; k < r->ib_count; k++)
+      if (r->ib[k].n == n) found = k;
+    if (found < 0) {
+      size_t quads = (size_t)(n - 1) * (n - 1);
+      uint32_t *idx = malloc(quads * 6 * sizeof *idx);
+      if (!idx) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+      size_t k = 0;
+      for (uint32_t y = 0; y + 1 < n; y++)
+        for (uint32_t x = 0; x + 1 < n; x++) {
+          uint32_t p00 = y * n + x, p10 = p00 + 1, p01 = p00 + n, p11 = p01 + 1;
+          idx[k++] = p00, idx[k++] = p10, idx[k++] = p11;
+          idx[k++] = p00, idx[k++] = p11, idx[k++] = p01;
+        }
+      index_buffer *b = &r->ib[found = r->ib_count++];
+      b->n = n;
+      b->count = (GLsizei)k;
+      glGenBuffers(1, &b->ebo);
+      glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, b->ebo);
+      glBufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(k * sizeof *idx), idx, GL_STATIC_DRAW);
+      r->memory += k * sizeof *idx;
+      free(idx);
+    }
+    r->object_ib[i] = found;
+  }
+  return GF_OK;
+}
+
+gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_renderer **out,
+                             gf_error *err) {
+  *out = NULL;
+  gl_renderer *r = calloc(1, sizeof *r);
+  if (!r) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  const char *rs = (const char *)glGetString(GL_RENDERER);
+  const char *vs = (const char *)glGetString(GL_VERSION);
+  snprintf(r->info.renderer, sizeof r->info.renderer, "%s", rs ? rs : "?");
+  snprintf(r->info.version, sizeof r->info.version, "%s", vs ? vs : "?");
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &r->info.max_texture_size);
+  GLint ublock = 0;
+  glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &ublock);
+  if (ublock < (GLint)sizeof(scene_block)) {
+    free(r);
+    return gf_error_set(err, GF_ERR_UNSUPPORTED, "the GL's uniform blocks (%d bytes) are too small",
+                        ublock);
+  }
+  glGenVertexArrays(1, &r->vao);
+  glGenBuffers(1, &r->ubo);
+  glBindBuffer(GL_UNIFORM_BUFFER, r->ubo);
+  glBufferData(GL_UNIFORM_BUFFER, sizeof(scene_block), NULL, GL_DYNAMIC_DRAW);
+  r->memory += sizeof(scene_block);
+  gf_status st = upload_objects(r, s, objects, err);
+  if (!st) st = build_index_buffers(r, s, err);
+  if (st) {
+    gl_renderer_free(r);
+    return st;
+  }
+  *out = r;
+  return GF_OK;
+}
+
+void gl_renderer_free(gl_renderer *r) {
+  if (!r) return;
+  if (r->prog_shade) glDeleteProgram(r->prog_shade);
+  if (r->prog_depth) glDeleteProgram(r->prog_depth);
+  GLuint tex[4] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field};
+  glDeleteTextures(4, tex);
+  for (int i = 0; i < r->ib_count; i++) glDeleteBuffers(1, &r->ib[i].ebo);
+  if (r->ubo) glDeleteBuffers(1, &r->ubo);
+  if (r->vao) glDeleteVertexArrays(1, &r->vao);
+  if (r->fbo) glDeleteFramebuffers(1, &r->fbo);
+  if (r->rb_color) glDeleteRenderbuffers(1, &r->rb_color);
+  if (r->rb_depth) glDeleteRenderbuffers(1, &r->rb_depth);
+  free(r);
+}
+
+size_t gl_renderer_memory(const gl_renderer *r) { return r->memory; }
+const gl_info *gl_renderer_info(const gl_renderer *r) { return &r->info; }
+
+/* ---- Drawing ---------------------------------------------------------------------- */
+
+static void fill_block(const gl_renderer *r, const scene *s, scene_block *b) {
+  memset(b, 0, sizeof *b);
+  for (int k = 0; k < s->instance_count; k++) {
+    double m[12], inv[12];
+    scene_instance_matrix(&s->instances[k], m);
+    scene_instance_inverse(&s->instances[k], inv);
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 4; j++) {
+        b->inst_m[3 * k + i][j] = (float)m[4 * i + j];
+        b->inst_inv[3 * k + i][j] = (float)inv[4 * i + j];
+      }
+    b->inst_info[k][0] = s->instances[k].object;
+    b->inst_info[k][1] = s->instances[k].material;
+  }
+  for (int i = 0; i < s->object_count; i++) {
+    for (int j = 0; j < 3; j++) {
+      b->obj_min[i][j] = (float)r->box_min[i][j];
+      b->obj_max[i][j] = (float)r->box_max[i][j];
+    }
+    b->obj_info[i][0] = (int32_t)r->gimage_n[i];
+    b->obj_info[i][1] = r->gimage_base[i];
+    b->obj_info[i][2] = (int32_t)r->field_n[i];
+    b->obj_info[i][3] = r->field_base[i];
+    b->obj_flags[i][0] = r->has_color[i];
+  }
+  for (int i = 0; i < s->material_count; i++) {
+    const scene_material *m = &s->materials[i];
+    for (int j = 0; j < 3; j++) {
+      b->mat_diffuse[i][j] = m->diffuse[j];
+      b->mat_glass[i][j] = m->tint[j];
+    }
+    b->mat_diffuse[i][3] = m->ior > 0 ? 0.0f : m->mirror;
+    b->mat_glass[i][3] = m->ior;
+    b->mat_info[i][0] = m->colormap;
+    b->mat_info[i][1] = m->self;
+  }
+  for (int i = 0; i < s->light_count; i++) {
+    for (int j = 0; j < 3; j++) {
+      b->light_pos[i][j] = s->lights[i].pos[j];
+      b->light_color[i][j] = s->lights[i].color[j];
+    }
+    b->light_pos[i][3] = s->lights[i].point ? 1.0f : 0.0f;
+  }
+  for (int j = 0; j < 3; j++) {
+    b->ambient[j] = s->ambient[j];
+    b->background[j] = s->background[j];
+  }
+  b->background[3] = (float)scene_epsilon(s);
+  b->counts[0] = s->instance_count;
+  b->counts[1] = s->light_count;
+  b->counts[2] = s->depth;
+  b->counts[3] = (int32_t)s->lookup;
+}
+
+static void mat4_mul(const float a[16], const float b[16], float out[16]) {
+  for (int c = 0; c < 4; c++)
+    for (int rr = 0; rr < 4; rr++) {
+      float v = 0;
+      for (int k = 0; k < 4; k++) v += a[k * 4 + rr] * b[c * 4 + k];
+      out[c * 4 + rr] = v;
+    }
+}
+
+static void draw_instances(const gl_renderer *r, const scene *s, GLuint prog, const float vp[16]) {
+  glUseProgram(prog);
+  glUniformMatrix4fv(glGetUniformLocation(prog, "uViewProj"), 1, GL_FALSE, vp);
+  glUniform1i(glGetUniformLocation(prog, "uTexShift"), r->tex_shift);
+  glUniform1i(glGetUniformLocation(prog, "uFieldShift"), r->field_shift);
+  GLint eye = glGetUniformLocation(prog, "uEye");
+  if (eye >= 0)
+    glUniform3f(eye, (float)s->camera.eye[0], (float)s->camera.eye[1], (float)s->camera.eye[2]);
+  GLint inst = glGetUniformLocation(prog, "uInst");
+  for (int k = 0; k < s->instance_count; k++) {
+    const index_buffer *b = &r->ib[r->object_ib[s->instances[k].object]];
+    glUniform1i(inst, k);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, b->ebo);
+    glDrawElements(GL_TRIANGLES, b->count, GL_UNSIGNED_INT, NULL);
+  }
+}
+
+void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, int height) {
+  scene_block block;
+  fill_block(r, s, &block);
+  glBindBuffer(GL_UNIFORM_BUFFER, r->ubo);
+  glBufferSubData(GL_UNIFORM_BUFFER, 0, sizeof block, &block);
+  glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo);
+  GLuint tex[4] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field};
+  for (int i = 0; i < 4; i++) {
+    glActiveTexture(GL_TEXTURE0 + i);
+    glBindTexture(GL_TEXTURE_2D, tex[i]);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glViewport(0, 0, width, height);
+  glBindVertexArray(r->vao);
+  glDisable(GL_CULL_FACE); /* two-sided: open meshes show their back */
+  glEnable(GL_DEPTH_TEST);
+  glDepthMask(GL_TRUE);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glClearColor(scene_srgb8(s->background[0]) / 255.0f, scene_srgb8(s->background[1]) / 255.0f,
+               scene_srgb8(s->background[2]) / 255.0f, 0.0f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  float view[16], proj[16], vp[16];
+  scene_camera_matrices(s, (double)width / height, view, proj);
+  mat4_mul(proj, view, vp);
+  /* Depth first, so that the expensive fragment shader runs once per pixel. */
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  glDepthFunc(GL_LESS);
+  draw_instances(r, s, r->prog_depth, vp);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthMask(GL_FALSE);
+  glDepthFunc(GL_EQUAL);
+  draw_instances(r, s, r->prog_shade, vp);
+  glDepthMask(GL_TRUE);
+  glDepthFunc(GL_LESS);
+  glBindVertexArray(0);
+}
+
+static double now_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int height,
+                               uint8_t *rgba, double *seconds, gf_error *err) {
+  if (width > r->info.max_texture_size || height > r->info.max_texture_size)
+    return gf_error_set(err, GF_ERR_LIMIT, "%dx%d is larger than the GL's %d", width, height,
+                        r->info.max_texture_size);
+  if (!r->fbo || r->fbo_w != width || r->fbo_h != height) {
+    if (!r->fbo) {
+      glGenFramebuffers(1, &r->fbo);
+      glGenRenderbuffers(1, &r->rb_color);
+      glGenRenderbuffers(1, &r->rb_depth);
+    }
+    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_color);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->rb_depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->rb_color);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->rb_depth);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+      return gf_error_set(err, GF_ERR_UNSUPPORTED, "cannot make a %dx%d off-screen framebuffer",
+                          width, height);
+    r->fbo_w = width, r->fbo_h = height;
+  }
+  glFinish();
+  double t0 = now_seconds();
+  gl_renderer_draw(r, s, r->fbo, width, height);
+  glFinish();
+  if (seconds) *seconds = now_seconds() - t0;
+  glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  size_t row = (size_t)width * 4;
+  uint8_t *tmp = malloc(row * height);
+  if (!tmp) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, tmp);
+  /* GL's row 0 is the bottom one. */
+  for (int y = 0; y < height; y++) memcpy(rgba + (size_t)y * row, tmp + (size_t)(height - 1 - y) * row, row);
+  free(tmp);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  GLenum e = glGetError();
+  if (e != GL_NO_ERROR) return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x while drawing", e);
+  return GF_OK;
+}

@@ -1,0 +1,131 @@
+/* tools/gf-view/scene.h - the gf-view scene: objects (a .gfp each, and the
+ * original mesh the reference renderer traces), instances with transforms,
+ * materials, lights, camera and bounce depth. The text format is specified in
+ * formats/scene.md; this parser follows it exactly. Safe on untrusted input:
+ * every count has a limit below, every number must be finite, and a bad line
+ * is reported as "FILE:LINE: what is wrong". */
+#ifndef GF_VIEW_SCENE_H
+#define GF_VIEW_SCENE_H
+
+#include <stddef.h>
+
+#include "gf/status.h"
+
+#define SCENE_MAX_OBJECTS 16
+#define SCENE_MAX_INSTANCES 32
+#define SCENE_MAX_MATERIALS 32
+#define SCENE_MAX_LIGHTS 8
+#define SCENE_MAX_DEPTH 8
+#define SCENE_MAX_NAME 63
+#define SCENE_MAX_LINE 4096
+#define SCENE_MAX_BYTES (1u << 20)
+#define SCENE_MAX_SIZE 8192 /* image width and height */
+
+typedef enum scene_lookup {
+  SCENE_LOOKUP_NEAREST = 0,
+  SCENE_LOOKUP_LINEAR = 1,
+  SCENE_LOOKUP_REFINE = 2
+} scene_lookup;
+
+/* "nearest", "linear", "refine". */
+const char *scene_lookup_name(scene_lookup mode);
+/* Returns 0 and sets *mode for a known name, -1 otherwise. */
+int scene_lookup_parse(const char *name, scene_lookup *mode);
+
+typedef struct scene_material {
+  char name[SCENE_MAX_NAME + 1];
+  float diffuse[3]; /* linear RGB albedo */
+  int colormap;     /* 1: albedo from the object's color map where it has one */
+  float mirror;     /* reflectivity in [0,1] */
+  float ior;        /* > 0: glass with this index of refraction (mirror is then ignored) */
+  float tint[3];    /* glass: transmitted color, default 1 1 1 */
+  int self;         /* 1: reflection/refraction rays may hit the instance itself */
+} scene_material;
+
+typedef struct scene_light {
+  int point;       /* 0: directional (pos is the direction towards the light), 1: point */
+  float pos[3];
+  float color[3];
+} scene_light;
+
+typedef struct scene_object {
+  char name[SCENE_MAX_NAME + 1];
+  char *gfp;  /* path, resolved against the scene's folder */
+  char *mesh; /* original mesh for the reference renderer, or NULL */
+} scene_object;
+
+typedef struct scene_instance {
+  int object;
+  int material;
+  double translate[3];
+  double rotate[9]; /* row-major rotation, accumulated from the rotate clauses */
+  double scale;     /* uniform, > 0 */
+} scene_instance;
+
+typedef struct scene_camera {
+  double eye[3], target[3], up[3];
+  double fov;       /* vertical, degrees, in (0, 180) */
+  double near, far; /* 0: chosen from the scene's bounds */
+} scene_camera;
+
+typedef struct scene {
+  char *path; /* as given */
+  int width, height; /* 0: not given */
+  scene_camera camera;
+  int depth;
+  scene_lookup lookup;
+  float background[3];
+  float ambient[3];
+  double epsilon; /* 0: 1e-4 |eye - target| */
+  int light_count, material_count, object_count, instance_count;
+  scene_light lights[SCENE_MAX_LIGHTS];
+  scene_material materials[SCENE_MAX_MATERIALS];
+  scene_object objects[SCENE_MAX_OBJECTS];
+  scene_instance instances[SCENE_MAX_INSTANCES];
+} scene;
+
+/* Parses scene text (size bytes; need not be NUL-terminated). `path` names the
+ * file in messages and is the base that relative paths in the scene are
+ * resolved against. Free with scene_free(). */
+gf_status scene_parse(const char *text, size_t size, const char *path, scene **out,
+                      gf_error *err);
+
+/* Reads and parses a scene file (at most SCENE_MAX_BYTES). */
+gf_status scene_read(const char *path, scene **out, gf_error *err);
+
+void scene_free(scene *s);
+
+/* ---- Conventions both renderers share (formats/scene.md, "Rendering") ---- */
+
+/* The distance secondary rays start off their surface, and below which a hit
+ * counts as the origin itself: s->epsilon, or 1e-4 |eye - target|. */
+double scene_epsilon(const scene *s);
+
+/* Near and far planes: the camera's, or 0.01 and 100 times |eye - target|. */
+void scene_camera_planes(const scene *s, double *near_plane, double *far_plane);
+
+/* The camera's orthonormal frame: right, up, and forward (toward the target). */
+void scene_camera_frame(const scene *s, double right[3], double up[3], double forward[3]);
+
+/* The primary ray through pixel centre (px + 0.5, py + 0.5) of a width x height
+ * image, row 0 at the top: origin the eye, direction unit length. */
+void scene_camera_ray(const scene *s, int width, int height, int px, int py, double dir[3]);
+
+/* Column-major view and projection matrices (OpenGL's convention) for the
+ * camera at aspect ratio width / height. */
+void scene_camera_matrices(const scene *s, double aspect, float view[16], float proj[16]);
+
+/* Linear RGB in [0,1] (clamped) to an 8-bit sRGB value, rounded to nearest. */
+unsigned char scene_srgb8(double linear);
+
+/* The 3x4 row-major object-to-world matrix of an instance: T * R * S. */
+void scene_instance_matrix(const scene_instance *inst, double m[12]);
+
+/* Its inverse (world-to-object), also 3x4 row-major. */
+void scene_instance_inverse(const scene_instance *inst, double m[12]);
+
+/* Left-multiplies the instance's rotation by a rotation of `degrees` about
+ * `axis` (need not be unit; zero axis: no change). */
+void scene_instance_rotate(scene_instance *inst, const double axis[3], double degrees);
+
+#endif

@@ -1,0 +1,54 @@
+// common.glsl: what the vertex and fragment stages share. render_gl.c puts
+// "#version 330 core" and the #defines (MAXI, MAXO, MAXM, MAXL, STACK,
+// REFINE_STEPS, REFINE_JUMP, FIELD_UNORM, FIELD_MISS16) in front of it.
+//
+// The scene block mirrors struct scene_block in render_gl.c (std140, every
+// member an array of 16-byte vec4/ivec4).
+layout(std140) uniform SceneBlock {
+  vec4 instM[3 * MAXI];   // object-to-world rows (3x4)
+  vec4 instInv[3 * MAXI]; // world-to-object rows
+  ivec4 instInfo[MAXI];   // x object, y material
+  vec4 objMin[MAXO];      // xyz: the field's cube, lower corner
+  vec4 objMax[MAXO];      // xyz: upper corner
+  ivec4 objInfo[MAXO];    // x gimage N, y first texel of its pixels, z field n, w first field entry
+  ivec4 objFlags[MAXO];   // x has a color map
+  vec4 matDiffuse[MAXM];  // rgb albedo, w mirror reflectivity
+  vec4 matGlass[MAXM];    // rgb tint, w index of refraction (0: not glass)
+  ivec4 matInfo[MAXM];    // x use the color map, y rays may hit their own instance
+  vec4 lightPos[MAXL];    // xyz, w 1: point light, 0: direction towards the light
+  vec4 lightColor[MAXL];
+  vec4 ambient;           // rgb
+  vec4 background;        // rgb, w epsilon (scene_epsilon)
+  ivec4 counts;           // x instances, y lights, z depth, w lookup mode
+};
+
+// The geometry images, normal maps and color maps of all objects, one after
+// the other, and all fields: 2D textures addressed linearly (render_gl.h).
+uniform sampler2D uPos;
+uniform sampler2D uNrm;
+uniform sampler2D uCol;
+uniform int uTexShift;   // log2 of the width of uPos, uNrm, uCol
+uniform int uFieldShift; // log2 of the width of uField
+
+ivec2 texAddr(int e) { return ivec2(e & ((1 << uTexShift) - 1), e >> uTexShift); }
+ivec2 fieldAddr(int e) { return ivec2(e & ((1 << uFieldShift) - 1), e >> uFieldShift); }
+
+vec3 pixPos(int e) { return texelFetch(uPos, texAddr(e), 0).xyz; }
+vec3 pixNrm(int e) { return texelFetch(uNrm, texAddr(e), 0).xyz; }
+vec3 pixCol(int e) { return texelFetch(uCol, texAddr(e), 0).xyz; }
+
+vec3 toWorldP(int k, vec3 p) {
+  vec4 h = vec4(p, 1.0);
+  return vec3(dot(instM[3 * k], h), dot(instM[3 * k + 1], h), dot(instM[3 * k + 2], h));
+}
+vec3 toWorldV(int k, vec3 v) {
+  return vec3(dot(instM[3 * k].xyz, v), dot(instM[3 * k + 1].xyz, v), dot(instM[3 * k + 2].xyz, v));
+}
+vec3 toLocalP(int k, vec3 p) {
+  vec4 h = vec4(p, 1.0);
+  return vec3(dot(instInv[3 * k], h), dot(instInv[3 * k + 1], h), dot(instInv[3 * k + 2], h));
+}
+vec3 toLocalV(int k, vec3 v) {
+  return vec3(dot(instInv[3 * k].xyz, v), dot(instInv[3 * k + 1].xyz, v),
+              dot(instInv[3 * k + 2].xyz, v));
+}

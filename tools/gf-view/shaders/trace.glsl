@@ -1,0 +1,516 @@
+// trace.glsl: TraceRay through geometry fields (the paper's algorithm, with
+// the refinements of formats/scene.md, "Rendering"), and the shading of one
+// pixel's tree of reflection and refraction rays. reference.c computes the
+// same shading with exact ray casting of the original meshes; keep them in
+// step.
+
+#define LOOKUP_NEAREST 0
+#define LOOKUP_LINEAR 1
+#define LOOKUP_REFINE 2
+#define INF 1e30
+
+#if FIELD_UNORM
+uniform usampler2D uField; // RG16UI: u, v as value / 65535; u == FIELD_MISS16 is a miss
+#else
+uniform sampler2D uField; // RG32F: u < 0 is a miss
+#endif
+
+// ---- The geometry image as a surface --------------------------------------
+
+struct Surf {
+  vec3 p;  // object space
+  vec3 n;  // object space, unit
+  vec2 uv;
+};
+
+// The point of the geometry-image mesh at uv: the pixel quad holding uv is
+// split along its p00-p11 diagonal, and the point is the barycentric
+// combination of its triangle's three pixels (the same surface gf-field
+// intersected, so a field entry's uv maps back to the exact hit).
+void gimageTri(int obj, vec2 uv, out int i0, out int i1, out int i2, out vec3 w) {
+  int n = objInfo[obj].x;
+  float fn = float(n - 1);
+  vec2 f = clamp(uv, 0.0, 1.0) * fn;
+  int x = min(int(f.x), n - 2), y = min(int(f.y), n - 2);
+  float s = f.x - float(x), t = f.y - float(y);
+  i0 = objInfo[obj].y + y * n + x;
+  if (s >= t) {
+    i1 = i0 + 1;
+    i2 = i0 + n + 1;
+    w = vec3(1.0 - s, s - t, t);
+  } else {
+    i1 = i0 + n + 1;
+    i2 = i0 + n;
+    w = vec3(1.0 - t, s, t - s);
+  }
+}
+
+Surf gimageAt(int obj, vec2 uv) {
+  int i0, i1, i2;
+  vec3 w;
+  gimageTri(obj, uv, i0, i1, i2, w);
+  Surf s;
+  s.p = w.x * pixPos(i0) + w.y * pixPos(i1) + w.z * pixPos(i2);
+  vec3 n = w.x * pixNrm(i0) + w.y * pixNrm(i1) + w.z * pixNrm(i2);
+  s.n = dot(n, n) > 0.0 ? normalize(n) : vec3(0.0, 0.0, 1.0);
+  s.uv = uv;
+  return s;
+}
+
+vec3 gimageColor(int obj, vec2 uv) {
+  int i0, i1, i2;
+  vec3 w;
+  gimageTri(obj, uv, i0, i1, i2, w);
+  return w.x * pixCol(i0) + w.y * pixCol(i1) + w.z * pixCol(i2);
+}
+
+// ---- The field ------------------------------------------------------------
+// A port of libgf's gf_tracer_trace (trace_lookup.c, trace_refine.c) step
+// for step, in single precision: gf-inspect --trace answers what a pixel
+// should show.
+
+bool fieldUV(int obj, int i, int j, out vec2 uv) {
+  int n = objInfo[obj].z;
+  int e = objInfo[obj].w + i * (6 * n * n) + j;
+#if FIELD_UNORM
+  uvec2 raw = texelFetch(uField, fieldAddr(e), 0).rg;
+  uv = vec2(raw) / 65534.0; // formats/gfp.md: uv16 code q is q / 65534
+  return raw.x != uint(FIELD_MISS16) && raw.y != uint(FIELD_MISS16);
+#else
+  uv = texelFetch(uField, fieldAddr(e), 0).rg;
+  return uv.x >= 0.0;
+#endif
+}
+
+// A face point's 2 x 2 kernel: samples, bilinear weights (clamped onto the
+// border samples at the face's border) and the nearest sample.
+struct Kernel {
+  int idx[4];
+  float w[4];
+  int nearest;
+};
+
+Kernel faceKernel(int f, vec3 q, int n) {
+  // The face's two coordinates, in x, y, z order (formats/field.md).
+  int k = f / 2;
+  vec2 c = k == 0 ? q.yz : (k == 1 ? q.xz : q.xy);
+  vec2 s = c * float(n) - 0.5;
+  ivec2 g0 = ivec2(floor(s));
+  vec2 w = s - vec2(g0);
+  if (g0.x < 0) g0.x = 0, w.x = 0.0;
+  if (g0.y < 0) g0.y = 0, w.y = 0.0;
+  if (g0.x > n - 2) g0.x = n - 2, w.x = 1.0;
+  if (g0.y > n - 2) g0.y = n - 2, w.y = 1.0;
+  int base = f * n * n;
+  Kernel K;
+  K.idx[0] = base + g0.y * n + g0.x;
+  K.idx[1] = base + g0.y * n + g0.x + 1;
+  K.idx[2] = base + (g0.y + 1) * n + g0.x;
+  K.idx[3] = base + (g0.y + 1) * n + g0.x + 1;
+  K.w[0] = (1.0 - w.x) * (1.0 - w.y);
+  K.w[1] = w.x * (1.0 - w.y);
+  K.w[2] = (1.0 - w.x) * w.y;
+  K.w[3] = w.x * w.y;
+  ivec2 cn = clamp(ivec2(floor(c * float(n))), ivec2(0), ivec2(n - 1));
+  K.nearest = base + cn.y * n + cn.x;
+  return K;
+}
+
+// One chord's lookup, from the kernel `a` side to the `b` side: nearest (one
+// entry) or linear (the paper's 16 entries, misses left out, a hit when the
+// hits weigh at least 1/2; positions and normals blend, uv is the heaviest
+// hit's). t is the projection of the surface point onto the ray.
+bool lookupChord(int obj, int mode, Kernel a, Kernel b, vec3 o, vec3 d, out Surf s, out float t) {
+  vec2 uv;
+  if (mode == LOOKUP_NEAREST) {
+    if (!fieldUV(obj, a.nearest, b.nearest, uv)) return false;
+    s = gimageAt(obj, uv);
+  } else {
+    vec3 P = vec3(0.0), N = vec3(0.0);
+    float W = 0.0, wbest = -1.0;
+    vec2 uvbest = vec2(0.0);
+    for (int i = 0; i < 4; i++)
+      for (int j = 0; j < 4; j++) {
+        float w = a.w[i] * b.w[j];
+        if (!(w > 0.0) || !fieldUV(obj, a.idx[i], b.idx[j], uv)) continue;
+        Surf q = gimageAt(obj, uv);
+        P += w * q.p;
+        N += w * q.n;
+        W += w;
+        if (w > wbest) wbest = w, uvbest = uv;
+      }
+    if (!(W >= 0.5)) return false;
+    s.p = P / W;
+    s.n = dot(N, N) > 0.0 ? normalize(N) : vec3(0.0, 0.0, 1.0);
+    s.uv = uvbest;
+  }
+  t = dot(s.p - o, d) / dot(d, d);
+  return true;
+}
+
+// ---- refine: the exact ray / geometry-image hit near the looked-up uv ------
+// From each seed (the 16 entries' uv, nearest along the ray first), a walk
+// tests the triangles of the 3 x 3 quads around the current point with the
+// watertight test (Woop, Benthin and Wald 2013) and, when none is hit, takes
+// a Newton step on the current quad's bilinear patch (trace_refine.c).
+
+#define MAX_WALKS 4
+#define MAX_STEPS 12
+#define MAX_VISITED 52
+
+struct Seed {
+  vec2 xy; // continuous pixel coordinates
+  float t;
+};
+Seed seeds[32];
+int nseeds;
+ivec2 visited[MAX_VISITED];
+int nvisited;
+
+struct WRay {
+  vec3 o;
+  int kx, ky, kz;
+  vec3 sh; // sx, sy, sz
+  float tmin, tmax;
+};
+
+struct WHit {
+  float t, b1, b2;
+  int qx, qy, upper;
+  bool found;
+};
+
+WRay wraySetup(vec3 o, vec3 d, float tmin, float tmax) {
+  WRay r;
+  int kz = 0;
+  if (abs(d.y) > abs(d[kz])) kz = 1;
+  if (abs(d.z) > abs(d[kz])) kz = 2;
+  r.kz = kz;
+  r.kx = kz == 2 ? 0 : kz + 1;
+  r.ky = r.kx == 2 ? 0 : r.kx + 1;
+  r.sh = vec3(d[r.kx] / d[kz], d[r.ky] / d[kz], 1.0 / d[kz]);
+  r.o = o;
+  r.tmin = tmin;
+  r.tmax = tmax;
+  return r;
+}
+
+vec3 shearP(WRay r, vec3 p) {
+  vec3 a = p - r.o;
+  return vec3(a[r.kx] - r.sh.x * a[r.kz], a[r.ky] - r.sh.y * a[r.kz], r.sh.z * a[r.kz]);
+}
+
+bool triHit(WRay r, vec3 A, vec3 B, vec3 C, out float t, out float b1, out float b2) {
+  float U = C.x * B.y - C.y * B.x;
+  float V = A.x * C.y - A.y * C.x;
+  float W = B.x * A.y - B.y * A.x;
+  t = 0.0, b1 = 0.0, b2 = 0.0;
+  if ((U < 0.0 || V < 0.0 || W < 0.0) && (U > 0.0 || V > 0.0 || W > 0.0)) return false;
+  float det = U + V + W;
+  if (det == 0.0) return false;
+  float tt = (U * A.z + V * B.z + W * C.z) / det;
+  if (!(tt > r.tmin && tt <= r.tmax)) return false;
+  t = tt;
+  b1 = V / det;
+  b2 = W / det;
+  return true;
+}
+
+void testWindow(int obj, WRay r, int x0, int x1, int y0, int y1, inout WHit best) {
+  int n = objInfo[obj].x, base = objInfo[obj].y;
+  x0 = max(x0, 0);
+  y0 = max(y0, 0);
+  x1 = min(x1, n - 2);
+  y1 = min(y1, n - 2);
+  vec3 g[16];
+  for (int y = y0; y <= y1 + 1; y++)
+    for (int x = x0; x <= x1 + 1; x++) g[(y - y0) * 4 + (x - x0)] = shearP(r, pixPos(base + y * n + x));
+  for (int y = y0; y <= y1; y++)
+    for (int x = x0; x <= x1; x++) {
+      int c = (y - y0) * 4 + (x - x0);
+      vec3 p00 = g[c], p10 = g[c + 1], p01 = g[c + 4], p11 = g[c + 5];
+      for (int upper = 0; upper < 2; upper++) {
+        float t, b1, b2;
+        bool ok = upper == 1 ? triHit(r, p00, p11, p01, t, b1, b2) : triHit(r, p00, p10, p11, t, b1, b2);
+        if (!ok) continue;
+        bool better = !best.found || t < best.t;
+        if (!better && t == best.t)
+          better = 2 * (y * (n - 1) + x) + upper < 2 * (best.qy * (n - 1) + best.qx) + best.upper;
+        if (better) {
+          best.found = true;
+          best.t = t;
+          best.b1 = b1;
+          best.b2 = b2;
+          best.qx = x;
+          best.qy = y;
+          best.upper = upper;
+        }
+      }
+    }
+}
+
+// Newton's step on the bilinear patch of quad (qx, qy) at (fx, fy): solves
+// a S_x + b S_y - t d = o - S by Cramer's rule.
+bool newtonStep(int obj, int qx, int qy, float fx, float fy, vec3 o, vec3 d, out vec2 ab) {
+  int n = objInfo[obj].x;
+  int i00 = objInfo[obj].y + qy * n + qx;
+  vec3 p00 = pixPos(i00), p10 = pixPos(i00 + 1), p01 = pixPos(i00 + n), p11 = pixPos(i00 + n + 1);
+  vec3 e0 = p10 - p00, e1 = p11 - p01, f0 = p01 - p00, f1 = p11 - p10;
+  vec3 S = p00 + fx * e0 + fy * f0 + fx * fy * (e1 - e0);
+  vec3 Sx = (1.0 - fy) * e0 + fy * e1;
+  vec3 Sy = (1.0 - fx) * f0 + fx * f1;
+  vec3 rhs = o - S, m = -d;
+  vec3 cym = cross(Sy, m);
+  float det = dot(Sx, cym);
+  float scale = sqrt(dot(Sx, Sx) * dot(Sy, Sy) * dot(d, d));
+  ab = vec2(0.0);
+  if (!(abs(det) > 1e-9 * scale)) return false;
+  ab = vec2(dot(rhs, cym), dot(Sx, cross(rhs, m))) / det;
+  return !(isinf(ab.x) || isinf(ab.y) || isnan(ab.x) || isnan(ab.y));
+}
+
+bool wasVisited(ivec2 q) {
+  for (int i = 0; i < nvisited; i++)
+    if (visited[i] == q) return true;
+  return false;
+}
+
+int clampQuad(float c, int n) {
+  if (!(c > 0.0)) return 0;
+  if (c >= float(n - 2)) return n - 2;
+  return int(c);
+}
+
+bool walk(int obj, WRay r, vec3 o, vec3 d, vec2 xy, inout WHit best) {
+  int n = objInfo[obj].x;
+  float maxStep = max(float(n - 1) / 8.0, 4.0);
+  for (int step = 0; step <= MAX_STEPS; step++) {
+    ivec2 q = ivec2(clampQuad(xy.x, n), clampQuad(xy.y, n));
+    if (wasVisited(q) || nvisited >= MAX_VISITED) return false;
+    visited[nvisited++] = q;
+    testWindow(obj, r, q.x - 1, q.x + 1, q.y - 1, q.y + 1, best);
+    if (best.found) return true;
+    vec2 f = clamp(xy - vec2(q), 0.0, 1.0);
+    vec2 ab;
+    if (!newtonStep(obj, q.x, q.y, f.x, f.y, o, d, ab)) return false;
+    float len = max(abs(ab.x), abs(ab.y));
+    if (len > maxStep) ab *= maxStep / len;
+    xy = clamp(vec2(q) + f + ab, vec2(0.0), vec2(float(n - 1)));
+    if (clampQuad(xy.x, n) == q.x && clampQuad(xy.y, n) == q.y) return false;
+  }
+  return false;
+}
+
+void addSeeds(int obj, Kernel a, Kernel b, vec3 o, vec3 d) {
+  float fn = float(objInfo[obj].x - 1);
+  for (int i = 0; i < 4; i++)
+    for (int j = 0; j < 4; j++) {
+      vec2 uv;
+      if (!fieldUV(obj, a.idx[i], b.idx[j], uv)) continue;
+      Surf s = gimageAt(obj, uv);
+      seeds[nseeds++] = Seed(uv * fn, dot(s.p - o, d) / dot(d, d));
+    }
+}
+
+bool refine(int obj, vec3 o, vec3 d, float tmin, float tmax, out Surf s, out float t) {
+  for (int i = 1; i < nseeds; i++) { // insertion sort, nearest first
+    Seed x = seeds[i];
+    int j = i;
+    for (; j > 0 && seeds[j - 1].t > x.t; j--) seeds[j] = seeds[j - 1];
+    seeds[j] = x;
+  }
+  int n = objInfo[obj].x;
+  vec3 ext = objMax[obj].xyz - objMin[obj].xyz;
+  float slack = 2.0 * length(ext) / float(objInfo[obj].z) / length(d);
+  WRay r = wraySetup(o, d, tmin, tmax);
+  nvisited = 0;
+  WHit best;
+  best.found = false;
+  best.t = 0.0, best.b1 = 0.0, best.b2 = 0.0;
+  best.qx = 0, best.qy = 0, best.upper = 0;
+  int walks = 0;
+  for (int i = 0; i < nseeds && walks < MAX_WALKS; i++) {
+    if (seeds[i].t < tmin - slack || seeds[i].t > tmax + slack) continue;
+    if (wasVisited(ivec2(clampQuad(seeds[i].xy.x, n), clampQuad(seeds[i].xy.y, n)))) continue;
+    walks++;
+    if (walk(obj, r, o, d, seeds[i].xy, best)) break;
+  }
+  if (!best.found) return false;
+  vec2 xy = best.upper == 1 ? vec2(best.qx + best.b1, best.qy + best.b1 + best.b2)
+                            : vec2(best.qx + best.b1 + best.b2, best.qy + best.b2);
+  s = gimageAt(obj, xy / float(n - 1));
+  s.p = o + best.t * d;
+  t = best.t;
+  return true;
+}
+
+struct Hit {
+  float t;
+  int inst;
+  vec3 p; // world
+  vec3 n; // world, unit, outward
+  vec2 uv;
+};
+
+// TraceRay against one instance (gf/trace.h): into the box frame, clip to
+// the cube, the entry and exit kernels, the lookup. A field stores only the
+// first hit of a chord counted from its entry; when that lies behind the
+// origin (an origin inside the box: a mirror inside another's box, a ray
+// leaving its own surface, a ray inside glass), the chord is looked up from
+// the exit side, which gives the line's last hit: exact whenever at most
+// one hit lies ahead. Hits need tmin < t <= best.t.
+void traceInstance(int k, vec3 ow, vec3 dw, bool self, inout Hit best) {
+  int obj = instInfo[k].x;
+  int n = objInfo[obj].z;
+  vec3 o = toLocalP(k, ow), d = toLocalV(k, dw);
+  vec3 lo = objMin[obj].xyz, ext = objMax[obj].xyz - lo;
+  vec3 q = (o - lo) / ext, dq = d / ext;
+  float t0 = -INF, t1 = INF;
+  int ax0 = -1, ax1 = -1;
+  for (int a = 0; a < 3; a++) {
+    if (dq[a] != 0.0) {
+      float ta = -q[a] / dq[a], tb = (1.0 - q[a]) / dq[a];
+      if (ta > tb) {
+        float x = ta;
+        ta = tb;
+        tb = x;
+      }
+      if (ta > t0) t0 = ta, ax0 = a;
+      if (tb < t1) t1 = tb, ax1 = a;
+    } else if (q[a] < 0.0 || q[a] > 1.0) {
+      return;
+    }
+  }
+  int mode = counts.w;
+  float tmin = background.w, tmax = best.t;
+  // Without refinement the looked-up point of a ray leaving the surface can
+  // be that surface itself, up to a field cell off: such rays start one cell
+  // further out.
+  if (self && mode != LOOKUP_REFINE) tmin += length(toWorldV(k, ext)) / float(n);
+  if (ax0 < 0 || ax1 < 0 || !(t0 < t1) || t1 <= tmin || t0 > tmax) return;
+  int f0 = 2 * ax0 + (dq[ax0] < 0.0 ? 1 : 0), f1 = 2 * ax1 + (dq[ax1] > 0.0 ? 1 : 0);
+  if (f0 == f1) return;
+  Kernel ke = faceKernel(f0, q + t0 * dq, n), kx = faceKernel(f1, q + t1 * dq, n);
+  bool inside = t0 <= tmin;
+  Surf s;
+  float t;
+  if (mode == LOOKUP_REFINE) {
+    nseeds = 0;
+    addSeeds(obj, ke, kx, o, d);
+    if (inside) addSeeds(obj, kx, ke, o, d);
+    if (nseeds == 0 || !refine(obj, o, d, tmin, tmax, s, t)) return;
+  } else {
+    if (!lookupChord(obj, mode, ke, kx, o, d, s, t)) return;
+    if (t > tmin) {
+      if (t > tmax) return;
+    } else {
+      if (!inside || !lookupChord(obj, mode, kx, ke, o, d, s, t)) return;
+      if (!(t > tmin && t <= tmax)) return;
+    }
+  }
+  best.t = t;
+  best.inst = k;
+  best.p = toWorldP(k, s.p);
+  best.n = normalize(toWorldV(k, s.n));
+  best.uv = s.uv;
+}
+
+// ---- Shading: formats/scene.md, "Rendering" ---------------------------------
+
+struct PRay {
+  vec3 o;
+  vec3 d;
+  vec3 w;     // throughput
+  int level;  // 0: camera ray
+  int from;   // instance the ray leaves, or -1
+  int inside; // instance whose glass the ray travels inside, or -1
+};
+
+PRay stk[STACK];
+int sp;
+vec3 radiance;
+
+void traceRay(PRay r, inout Hit best) {
+  if (r.inside >= 0) {
+    traceInstance(r.inside, r.o, r.d, true, best);
+    return;
+  }
+  for (int k = 0; k < counts.x; k++) {
+    bool self = k == r.from;
+    if (self && matInfo[instInfo[k].y].y == 0) continue;
+    traceInstance(k, r.o, r.d, self, best);
+  }
+}
+
+void push(vec3 o, vec3 d, vec3 w, int level, int from, int inside) {
+  if (level > counts.z || sp >= STACK) {
+    radiance += w * background.rgb;
+    return;
+  }
+  stk[sp++] = PRay(o, d, w, level, from, inside);
+}
+
+float schlick(float cosi, float ior) {
+  float r0 = (1.0 - ior) / (1.0 + ior);
+  r0 *= r0;
+  float m = 1.0 - clamp(cosi, 0.0, 1.0);
+  return r0 + (1.0 - r0) * m * m * m * m * m;
+}
+
+void shadeHit(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
+  int mat = instInfo[inst].y, obj = instInfo[inst].x;
+  bool back = dot(n, r.d) > 0.0;
+  vec3 nf = back ? -n : n; // faces the incoming ray
+  float eps = background.w;
+  float ior = matGlass[mat].w;
+  if (ior > 0.0) {
+    if (r.inside < 0) {
+      float f = schlick(-dot(r.d, nf), ior);
+      push(p + nf * eps, reflect(r.d, nf), r.w * f, r.level + 1, inst, -1);
+      push(p - nf * eps, refract(r.d, nf, 1.0 / ior), r.w * (1.0 - f) * matGlass[mat].rgb,
+           r.level + 1, inst, inst);
+    } else {
+      vec3 tr = refract(r.d, nf, ior);
+      if (dot(tr, tr) == 0.0) // total internal reflection
+        push(p + nf * eps, reflect(r.d, nf), r.w, r.level + 1, inst, inst);
+      else
+        push(p - nf * eps, tr, r.w, r.level + 1, inst, -1);
+    }
+    return;
+  }
+  vec3 albedo = matDiffuse[mat].rgb;
+  if (matInfo[mat].x != 0 && objFlags[obj].x != 0) albedo = gimageColor(obj, uv);
+  vec3 light = ambient.rgb;
+  for (int i = 0; i < counts.y; i++) {
+    vec3 l = lightPos[i].w > 0.5 ? normalize(lightPos[i].xyz - p) : lightPos[i].xyz;
+    light += lightColor[i].rgb * max(dot(nf, l), 0.0);
+  }
+  float m = matDiffuse[mat].w;
+  radiance += r.w * (1.0 - m) * albedo * light;
+  if (m > 0.0) push(p + nf * eps, reflect(r.d, nf), r.w * m, r.level + 1, inst, -1);
+}
+
+// The color of the camera ray r whose first hit (p, n, uv on instance inst)
+// the rasterizer found.
+vec3 shadePixel(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
+  radiance = vec3(0.0);
+  sp = 0;
+  shadeHit(r, inst, p, n, uv);
+  for (int guard = 0; guard < 1024 && sp > 0; guard++) {
+    PRay q = stk[--sp];
+    Hit h;
+    h.t = INF;
+    h.inst = -1;
+    traceRay(q, h);
+    if (h.inst < 0)
+      radiance += q.w * background.rgb;
+    else
+      shadeHit(q, h.inst, h.p, h.n, h.uv);
+  }
+  return radiance;
+}
+
+float srgbEncode(float c) {
+  c = clamp(c, 0.0, 1.0);
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+}
