@@ -17,6 +17,7 @@ option(GF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(GF_BUILD_TESTS "Build the test suite" ON)
 option(GF_BUILD_BENCH "Build the benchmarks in bench/" OFF)
 option(GF_WERROR "Treat warnings as errors" OFF)
+option(GF_FUZZ "Build the libFuzzer targets (clang; make fuzz)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -40,6 +41,14 @@ if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
   if(GF_WERROR)
     add_compile_options(-Werror)
   endif()
+endif()
+
+if(GF_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GF_FUZZ needs clang: configure with CC=clang CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 if(GF_SANITIZE)

@@ -3,7 +3,7 @@
 #   make demo   - build, run the whole pipeline on a bundled mesh, results in build/demo/
 #   make test   - build and run the test suite, then again under ASan+UBSan
 #   make bench  - build and run every benchmark, tables/CSV/plots in build/bench/
-#   make fuzz   - (later) run the libFuzzer targets for a bounded time
+#   make fuzz   - run each libFuzzer target for FUZZ_SECONDS (clang)
 #   make install PREFIX=/usr/local
 
 BUILD ?= build
@@ -12,7 +12,7 @@ JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 PREFIX ?= /usr/local
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test test-release test-sanitize demo bench install clean format
+.PHONY: all deps configure build test test-release test-sanitize demo bench fuzz install clean format
 
 all: build
 
@@ -47,6 +47,10 @@ bench: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DGF_BUILD_BENCH=ON $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j $(JOBS)
 	sh bench/run-all.sh $(BUILD) $(BUILD)/bench
+
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	sh scripts/fuzz.sh build-fuzz $(FUZZ_SECONDS)
 
 install: build
 	cmake --install $(BUILD) --prefix $(PREFIX)

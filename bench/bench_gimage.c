@@ -58,8 +58,7 @@ static void run(const char *name, const gf_mesh *m, const unsigned *sizes, int n
     }
     double te = now() - t0;
     printf("%s,%zu,%u,%.6f,%.4f,%.6g,%.6g,%.3f,%.4f,%d\n", name, m->face_count, sizes[s],
-           t[repeat / 2], te, st.hausdorff, st.rms, st.psnr, st.normal_error_deg,
-           rep.seam_aligned);
+           t[repeat / 2], te, st.hausdorff, st.rms, st.psnr, st.normal_error_deg, rep.seam_aligned);
     fflush(stdout);
     gf_gimage_free(g);
   }
@@ -71,27 +70,38 @@ int main(int argc, char **argv) {
   int nsizes = 6;
   int i = 1;
   for (; i < argc; i++) {
-    if (strcmp(argv[i], "-r") == 0 && i + 1 < argc) repeat = atoi(argv[++i]);
-    else if (strcmp(argv[i], "-j") == 0 && i + 1 < argc) threads = atoi(argv[++i]);
-    else if (strcmp(argv[i], "--no-synthetic") == 0) synthetic = 0;
+    if (strcmp(argv[i], "-r") == 0 && i + 1 < argc)
+      repeat = atoi(argv[++i]);
+    else if (strcmp(argv[i], "-j") == 0 && i + 1 < argc)
+      threads = atoi(argv[++i]);
+    else if (strcmp(argv[i], "--no-synthetic") == 0)
+      synthetic = 0;
     else if (strcmp(argv[i], "-s") == 0 && i + 1 < argc) {
       nsizes = 0;
       for (char *p = strtok(argv[++i], ","); p && nsizes < 32; p = strtok(NULL, ","))
         sizes[nsizes++] = (unsigned)atoi(p);
-    } else break;
+    } else
+      break;
   }
-  if (repeat < 1) repeat = 1;
-  if (repeat > 64) repeat = 64;
-  printf("mesh,faces,size,seconds,error_seconds,hausdorff,rms,psnr,normal_error_deg,watertight_seam\n");
+  if (repeat < 1)
+    repeat = 1;
+  if (repeat > 64)
+    repeat = 64;
+  printf("mesh,faces,size,seconds,error_seconds,hausdorff,rms,psnr,normal_error_deg,watertight_"
+         "seam\n");
   if (synthetic) {
-    struct { const char *name; gf_mesh *m; } syn[] = {
-        {"torus-2k", gimage_synth_torus(32, 0)},
+    struct {
+      const char *name;
+      gf_mesh *m;
+    } syn[] = {
+        {"torus-2k", gimage_synth_torus(31, 0)},
         {"torus-20k", gimage_synth_torus(100, 0)},
         {"torus-100k", gimage_synth_torus(224, 0)},
         {"sphere-100k", gimage_synth_sphere(224)},
     };
     for (size_t k = 0; k < sizeof syn / sizeof *syn; k++) {
-      if (syn[k].m) run(syn[k].name, syn[k].m, sizes, nsizes, repeat, threads);
+      if (syn[k].m)
+        run(syn[k].name, syn[k].m, sizes, nsizes, repeat, threads);
       gf_mesh_free(syn[k].m);
     }
   }
@@ -102,8 +112,14 @@ int main(int argc, char **argv) {
       fprintf(stderr, "bench_gimage: %s\n", err.message);
       continue;
     }
+    /* "dir/closed-bunny.uv.obj" is reported as "closed-bunny" */
     const char *base = strrchr(argv[i], '/');
-    run(base ? base + 1 : argv[i], m, sizes, nsizes, repeat, threads);
+    char name[128];
+    snprintf(name, sizeof name, "%s", base ? base + 1 : argv[i]);
+    char *dot = strchr(name, '.');
+    if (dot && dot != name)
+      *dot = 0;
+    run(name, m, sizes, nsizes, repeat, threads);
     gf_mesh_free(m);
   }
   return 0;

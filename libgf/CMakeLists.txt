@@ -34,6 +34,12 @@ set(GF_SOURCES
   src/gimage_texture.c
   # gimage - end
   # field (gf-field) - begin
+  src/ray_triangle.c
+  src/bvh.c
+  src/bvh_stream.c
+  src/bvh_stream_avx2.c
+  src/field_build.c
+  src/field_io.c
   # field - end
   # pack (gf-pack, trace) - begin
   src/quantize.c

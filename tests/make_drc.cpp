@@ -17,7 +17,8 @@
 
 static bool save(const std::string &path, const draco::EncoderBuffer &buf) {
   FILE *f = std::fopen(path.c_str(), "wb");
-  if (!f) return false;
+  if (!f)
+    return false;
   bool ok = std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
   return std::fclose(f) == 0 && ok;
 }
@@ -65,7 +66,8 @@ int main(int argc, char **argv) {
       }
     }
   std::unique_ptr<draco::Mesh> grid_mesh = grid.Finalize();
-  if (!grid_mesh || !encode_mesh(*grid_mesh, dir + "/grid.drc")) return 1;
+  if (!grid_mesh || !encode_mesh(*grid_mesh, dir + "/grid.drc"))
+    return 1;
 
   /* The shared edge (0,0,0)-(1,1,0) has uv 0 in one triangle, 0.5 in the other. */
   draco::TriangleSoupMeshBuilder seam;
@@ -79,7 +81,8 @@ int main(int argc, char **argv) {
   seam.SetAttributeValuesForFace(pos, draco::FaceIndex(1), a, c, d);
   seam.SetAttributeValuesForFace(tex, draco::FaceIndex(1), t2, t2, t1);
   std::unique_ptr<draco::Mesh> seam_mesh = seam.Finalize();
-  if (!seam_mesh || !encode_mesh(*seam_mesh, dir + "/seam.drc")) return 1;
+  if (!seam_mesh || !encode_mesh(*seam_mesh, dir + "/seam.drc"))
+    return 1;
 
   draco::PointCloudBuilder points;
   points.Start(10);
@@ -89,9 +92,11 @@ int main(int argc, char **argv) {
     points.SetAttributeValueForPoint(pos, draco::PointIndex(i), p);
   }
   std::unique_ptr<draco::PointCloud> cloud = points.Finalize(false);
-  if (!cloud) return 1;
+  if (!cloud)
+    return 1;
   draco::Encoder enc;
   draco::EncoderBuffer buf;
-  if (!enc.EncodePointCloudToBuffer(*cloud, &buf).ok() || !save(dir + "/points.drc", buf)) return 1;
+  if (!enc.EncodePointCloudToBuffer(*cloud, &buf).ok() || !save(dir + "/points.drc", buf))
+    return 1;
   return 0;
 }

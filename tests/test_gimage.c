@@ -44,7 +44,8 @@ static void test_vertices_exact(void) {
     for (int i = 0; i <= 16; i++) {
       size_t v = (size_t)j * 17 + i, p = (size_t)(2 * j) * 33 + 2 * i;
       for (int k = 0; k < 3; k++)
-        if (g->positions[3 * p + k] != (float)m->positions[3 * v + k]) exact = 0;
+        if (g->positions[3 * p + k] != (float)m->positions[3 * v + k])
+          exact = 0;
     }
   CHECK(exact);
   CHECK_INT(rep.snapped_pixels, 17 * 17);
@@ -60,7 +61,8 @@ static void test_vertices_exact(void) {
   for (size_t i = 0; i < 33 * 33; i++) {
     const float *q = g->normals + 3 * i;
     double l = sqrt((double)q[0] * q[0] + (double)q[1] * q[1] + (double)q[2] * q[2]);
-    if (fabs(l - 1) > worst) worst = fabs(l - 1);
+    if (fabs(l - 1) > worst)
+      worst = fabs(l - 1);
   }
   CHECK(worst < 1e-6);
   gf_gimage_free(g);
@@ -83,7 +85,8 @@ static void test_watertight(void) {
   check_topology(g, 1, "torus 33");
   /* The four corners are one point. */
   size_t c[4] = {0, 32, 32 * 33, 32 * 33 + 32};
-  for (int i = 1; i < 4; i++) CHECK(memcmp(g->positions + 3 * c[0], g->positions + 3 * c[i], 12) == 0);
+  for (int i = 1; i < 4; i++)
+    CHECK(memcmp(g->positions + 3 * c[0], g->positions + 3 * c[i], 12) == 0);
   gf_gimage_free(g);
   gf_mesh_free(m);
 
@@ -191,7 +194,8 @@ static void test_error_falls(void) {
   gf_mesh_free(m);
   /* A plane resamples to itself at any N. */
   m = gimage_synth_disk(8);
-  for (int k = 0; k < (int)m->vertex_count; k++) m->positions[3 * k + 2] = 0;
+  for (int k = 0; k < (int)m->vertex_count; k++)
+    m->positions[3 * k + 2] = 0;
   gf_gimage *g = make(m, 21, 0, NULL);
   gf_gimage_error_stats st;
   gf_error err = {0};
@@ -266,7 +270,8 @@ static void test_colors(void) {
   gf_mesh *m = gimage_synth_disk(4);
   m->colors = malloc(3 * m->vertex_count * sizeof(float));
   for (size_t v = 0; v < m->vertex_count; v++)
-    for (int k = 0; k < 3; k++) m->colors[3 * v + k] = (float)m->uv[2 * v] * (k + 1) / 3.0f;
+    for (int k = 0; k < 3; k++)
+      m->colors[3 * v + k] = (float)m->uv[2 * v] * (k + 1) / 3.0f;
   gf_gimage *g = make(m, 9, 0, NULL);
   CHECK(g->colors != NULL);
   CHECK_NEAR(g->colors[3 * (4 * 9 + 6) + 2], 6.0 / 8.0, 1e-6);

@@ -32,7 +32,8 @@ static gf_gimage *sample_image(uint32_t n, int colors) {
   gf_mesh *m = gimage_synth_torus(10, 0);
   if (colors) {
     m->colors = malloc(3 * m->vertex_count * sizeof(float));
-    for (size_t i = 0; i < 3 * m->vertex_count; i++) m->colors[i] = (float)(i % 7) / 7;
+    for (size_t i = 0; i < 3 * m->vertex_count; i++)
+      m->colors[i] = (float)(i % 7) / 7;
   }
   gf_gimage_options o = {0};
   o.size = n;
@@ -45,10 +46,14 @@ static gf_gimage *sample_image(uint32_t n, int colors) {
 
 static int same_image(const gf_gimage *a, const gf_gimage *b) {
   size_t bytes = 3 * (size_t)a->size * a->size * sizeof(float);
-  if (a->size != b->size) return 0;
-  if (memcmp(a->positions, b->positions, bytes)) return 0;
-  if (!a->normals != !b->normals || (a->normals && memcmp(a->normals, b->normals, bytes))) return 0;
-  if (!a->colors != !b->colors || (a->colors && memcmp(a->colors, b->colors, bytes))) return 0;
+  if (a->size != b->size)
+    return 0;
+  if (memcmp(a->positions, b->positions, bytes))
+    return 0;
+  if (!a->normals != !b->normals || (a->normals && memcmp(a->normals, b->normals, bytes)))
+    return 0;
+  if (!a->colors != !b->colors || (a->colors && memcmp(a->colors, b->colors, bytes)))
+    return 0;
   return a->source_hash == b->source_hash;
 }
 
@@ -120,7 +125,8 @@ static void expect_read_fails(const void *data, size_t size, const char *what) {
   gf_error err = {0};
   gf_status s = gf_gimage_read_memory(data, size, what, &g, &err);
   gf_test_checks++;
-  if (s == GF_OK) gf_test_fail(__FILE__, __LINE__, "%s: read succeeded", what);
+  if (s == GF_OK)
+    gf_test_fail(__FILE__, __LINE__, "%s: read succeeded", what);
   CHECK(g == NULL);
   CHECK(err.message[0] != 0);
   gf_gimage_free(s == GF_OK ? g : NULL);
@@ -137,7 +143,8 @@ static void test_truncated_and_corrupt(void) {
   int before = gf_test_failed;
   for (size_t len = 0; len < size; len++) {
     expect_read_fails(d, len, "truncated");
-    if (gf_test_failed > before + 3) break; /* one report is enough */
+    if (gf_test_failed > before + 3)
+      break; /* one report is enough */
   }
   /* Flip each byte in turn: either a clean error, or an image whose
    * values are all finite. */
@@ -174,9 +181,12 @@ static int64_t raw_write(exr_const_context_t ctxt, void *user, const void *buf, 
                          uint64_t off, exr_stream_error_func_ptr_t ecb) {
   FILE *fp = user;
   (void)ctxt, (void)ecb;
-  if (fseek(fp, (long)off, SEEK_SET)) return -1;
+  if (fseek(fp, (long)off, SEEK_SET))
+    return -1;
   return (int64_t)fwrite(buf, 1, sz, fp);
 }
+
+static exr_pixel_type_t plain_type = EXR_PIXEL_FLOAT;
 
 static void write_plain_exr(const char *path, int w, int h, const char **names, int nch,
                             int field_n) {
@@ -188,10 +198,12 @@ static void write_plain_exr(const char *path, int w, int h, const char **names, 
   int part = 0;
   CHECK(exr_start_write(&ctx, path, EXR_WRITE_FILE_DIRECTLY, &init) == EXR_ERR_SUCCESS);
   CHECK(exr_add_part(ctx, "x", EXR_STORAGE_SCANLINE, &part) == EXR_ERR_SUCCESS);
-  CHECK(exr_initialize_required_attr_simple(ctx, part, w, h, EXR_COMPRESSION_NONE) == EXR_ERR_SUCCESS);
+  CHECK(exr_initialize_required_attr_simple(ctx, part, w, h, EXR_COMPRESSION_NONE) ==
+        EXR_ERR_SUCCESS);
   for (int c = 0; c < nch; c++)
-    exr_add_channel(ctx, part, names[c], EXR_PIXEL_FLOAT, EXR_PERCEPTUALLY_LINEAR, 1, 1);
-  if (field_n > 0) exr_attr_set_int(ctx, part, "gfFieldN", field_n);
+    exr_add_channel(ctx, part, names[c], plain_type, EXR_PERCEPTUALLY_LINEAR, 1, 1);
+  if (field_n > 0)
+    exr_attr_set_int(ctx, part, "gfFieldN", field_n);
   CHECK(exr_write_header(ctx) == EXR_ERR_SUCCESS);
   float *buf = calloc((size_t)w * h, sizeof(float));
   int32_t lines = 1;
@@ -208,10 +220,12 @@ static void write_plain_exr(const char *path, int w, int h, const char **names, 
       enc.channels[c].encode_from_ptr = (const uint8_t *)(buf + (size_t)y * w);
       enc.channels[c].user_pixel_stride = 4;
       enc.channels[c].user_line_stride = 4 * w;
-      enc.channels[c].user_data_type = EXR_PIXEL_FLOAT;
+      enc.channels[c].user_data_type =
+          plain_type == EXR_PIXEL_UINT ? EXR_PIXEL_UINT : EXR_PIXEL_FLOAT;
       enc.channels[c].user_bytes_per_element = 4;
     }
-    if (y == 0) exr_encoding_choose_default_routines(ctx, part, &enc);
+    if (y == 0)
+      exr_encoding_choose_default_routines(ctx, part, &enc);
     exr_encoding_run(ctx, part, &enc);
   }
   exr_encoding_destroy(ctx, &enc);
@@ -246,6 +260,18 @@ static void test_other_files(void) {
   CHECK(g && g->size == 5 && g->source_hash == 0);
   gf_gimage_free(g);
   g = NULL;
+  /* HALF channels widen to float; UINT ones are refused. */
+  plain_type = EXR_PIXEL_HALF;
+  write_plain_exr(scratch("half.exr"), 6, 6, p, 3, 0);
+  CHECK_OK(gf_gimage_read(scratch("half.exr"), &g, &err), &err);
+  CHECK(g && g->size == 6);
+  gf_gimage_free(g);
+  g = NULL;
+  plain_type = EXR_PIXEL_UINT;
+  write_plain_exr(scratch("uint.exr"), 6, 6, p, 3, 0);
+  CHECK_STATUS(gf_gimage_read(scratch("uint.exr"), &g, &err), GF_ERR_FORMAT);
+  CHECK(strstr(err.message, "not FLOAT or HALF") != NULL);
+  plain_type = EXR_PIXEL_FLOAT;
   /* Only N.X of the normals. */
   const char *pn[4] = {"N.X", "P.X", "P.Y", "P.Z"};
   write_plain_exr(scratch("partial.exr"), 5, 5, pn, 4, 0);
@@ -270,10 +296,13 @@ static void test_absurd_sizes(void) {
   /* dataWindow: "dataWindow\0box2i\0" then a 4-byte size and 4 int32 */
   unsigned char *at = NULL;
   for (size_t i = 0; i + 17 < size; i++)
-    if (memcmp(d + i, "dataWindow\0box2i\0", 17) == 0) at = d + i + 17 + 4;
+    if (memcmp(d + i, "dataWindow\0box2i\0", 17) == 0)
+      at = d + i + 17 + 4;
   CHECK(at != NULL);
   if (at) {
-    int32_t big[4][4] = {{0, 0, 8191, 8191}, {0, 0, 99999, 99999}, {0, 0, 8, 2000000000},
+    int32_t big[4][4] = {{0, 0, 8191, 8191},
+                         {0, 0, 99999, 99999},
+                         {0, 0, 8, 2000000000},
                          {-2000000000, 0, 2000000000, 8}};
     for (int k = 0; k < 4; k++) {
       unsigned char *c = malloc(size);
@@ -282,7 +311,8 @@ static void test_absurd_sizes(void) {
       gf_gimage *r = NULL;
       gf_status s = gf_gimage_read_memory(c, size, "absurd", &r, &err);
       gf_test_checks++;
-      if (s == GF_OK) gf_test_fail(__FILE__, __LINE__, "absurd window %d accepted", k);
+      if (s == GF_OK)
+        gf_test_fail(__FILE__, __LINE__, "absurd window %d accepted", k);
       gf_gimage_free(r);
       free(c);
     }

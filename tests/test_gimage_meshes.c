@@ -15,7 +15,8 @@
 static gf_mesh *grid_mesh(int m) {
   gf_mesh *g = NULL;
   size_t nv = (size_t)(m + 1) * (m + 1), nf = 2 * (size_t)m * m;
-  if (gf_mesh_create(nv, nf, GF_MESH_UV, &g, NULL) != GF_OK) return NULL;
+  if (gf_mesh_create(nv, nf, GF_MESH_UV, &g, NULL) != GF_OK)
+    return NULL;
   for (int j = 0; j <= m; j++)
     for (int i = 0; i <= m; i++) {
       size_t v = (size_t)j * (m + 1) + i;
@@ -46,7 +47,8 @@ static void orient_outwards(gf_mesh *g) {
            a[2] * (b[0] * c[1] - b[1] * c[0]);
   }
   if (vol < 0)
-    for (size_t v = 0; v < g->vertex_count; v++) g->positions[3 * v] = -g->positions[3 * v];
+    for (size_t v = 0; v < g->vertex_count; v++)
+      g->positions[3 * v] = -g->positions[3 * v];
 }
 
 /* The border slide of shift 1: the square mapped onto itself radially so
@@ -65,7 +67,8 @@ static void torus_point(double a, double b, double *p) {
 
 gf_mesh *gimage_synth_torus(int m, int shift) {
   gf_mesh *g = grid_mesh(m);
-  if (!g) return NULL;
+  if (!g)
+    return NULL;
   for (long j = 0; j <= m; j++)
     for (long i = 0; i <= m; i++) {
       double *p = g->positions + 3 * ((size_t)j * (m + 1) + (size_t)i);
@@ -91,10 +94,14 @@ gf_mesh *gimage_synth_torus(int m, int shift) {
  * coordinates over m. */
 static void border_point(long k, long m, long *a, long *b) {
   k = ((k % (4 * m)) + 4 * m) % (4 * m);
-  if (k < m) *a = k, *b = 0;
-  else if (k < 2 * m) *a = m, *b = k - m;
-  else if (k < 3 * m) *a = 3 * m - k, *b = m;
-  else *a = 0, *b = 4 * m - k;
+  if (k < m)
+    *a = k, *b = 0;
+  else if (k < 2 * m)
+    *a = m, *b = k - m;
+  else if (k < 3 * m)
+    *a = 3 * m - k, *b = m;
+  else
+    *a = 0, *b = 4 * m - k;
 }
 
 static int slide(long i, long j, long m, long *ia, long *ib, double *a, double *b) {
@@ -102,10 +109,14 @@ static int slide(long i, long j, long m, long *ia, long *ib, double *a, double *
   long t = labs(qx) > labs(qy) ? labs(qx) : labs(qy);
   if (t == m) {
     long k;
-    if (j == 0) k = i;
-    else if (i == m) k = m + j;
-    else if (j == m) k = 3 * m - i;
-    else k = 4 * m - j;
+    if (j == 0)
+      k = i;
+    else if (i == m)
+      k = m + j;
+    else if (j == m)
+      k = 3 * m - i;
+    else
+      k = 4 * m - j;
     border_point(k - m / 2, m, ia, ib);
     return 1;
   }
@@ -117,17 +128,26 @@ static int slide(long i, long j, long m, long *ia, long *ib, double *a, double *
    * by half a side, pulled back by the same square radius */
   double bx = 0.5 + 0.5 * qx / (double)t, by = 0.5 + 0.5 * qy / (double)t;
   double sigma;
-  if (by <= 0) sigma = bx;
-  else if (bx >= 1) sigma = 1 + by;
-  else if (by >= 1) sigma = 3 - bx;
-  else sigma = 4 - by;
+  if (by <= 0)
+    sigma = bx;
+  else if (bx >= 1)
+    sigma = 1 + by;
+  else if (by >= 1)
+    sigma = 3 - bx;
+  else
+    sigma = 4 - by;
   sigma -= 0.5;
-  if (sigma < 0) sigma += 4;
+  if (sigma < 0)
+    sigma += 4;
   double ex, ey;
-  if (sigma < 1) ex = sigma, ey = 0;
-  else if (sigma < 2) ex = 1, ey = sigma - 1;
-  else if (sigma < 3) ex = 3 - sigma, ey = 1;
-  else ex = 0, ey = 4 - sigma;
+  if (sigma < 1)
+    ex = sigma, ey = 0;
+  else if (sigma < 2)
+    ex = 1, ey = sigma - 1;
+  else if (sigma < 3)
+    ex = 3 - sigma, ey = 1;
+  else
+    ex = 0, ey = 4 - sigma;
   double r = (double)t / m;
   *a = 0.5 + r * (ex - 0.5);
   *b = 0.5 + r * (ey - 0.5);
@@ -144,7 +164,8 @@ static void flip_quad(gf_mesh *g, int m, int i, int j) {
 
 gf_mesh *gimage_synth_sphere(int m) {
   gf_mesh *g = grid_mesh(m);
-  if (!g) return NULL;
+  if (!g)
+    return NULL;
   /* The octahedral map: on [-1,1]^2 the diamond |x|+|y| <= 1 is the upper
    * hemisphere, the four corner triangles fold over to the lower one.
    * Coordinates are (2i - m) / m, exact, and only |x|, |y| enter on the
@@ -168,7 +189,8 @@ gf_mesh *gimage_synth_sphere(int m) {
 
 gf_mesh *gimage_synth_disk(int m) {
   gf_mesh *g = grid_mesh(m);
-  if (!g) return NULL;
+  if (!g)
+    return NULL;
   for (int j = 0; j <= m; j++)
     for (int i = 0; i <= m; i++) {
       double u = (double)i / m, v = (double)j / m;

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,12 +23,15 @@
 
 static char scratch[4096];
 
-static const char *tmp_path(const char *name) { return gf_test_path(scratch, name); }
+static const char *tmp_path(const char *name) {
+  return gf_test_path(scratch, name);
+}
 
 static void *read_bytes(const char *path, size_t *n) {
   void *d = NULL;
   gf_error err = {0};
-  if (gf_read_file(path, 0, &d, n, &err) != GF_OK) return NULL;
+  if (gf_read_file(path, 0, &d, n, &err) != GF_OK)
+    return NULL;
   return d;
 }
 
@@ -38,7 +42,9 @@ static gf_status read_text(const char *text, gf_mesh_format format, gf_mesh **m,
   return gf_mesh_read_memory(text, strlen(text), "t", &o, m, err);
 }
 
-static int contains(const char *s, const char *frag) { return strstr(s, frag) != NULL; }
+static int contains(const char *s, const char *frag) {
+  return strstr(s, frag) != NULL;
+}
 
 /* ---- names and sniffing ------------------------------------------------ */
 
@@ -103,7 +109,8 @@ static void test_sniff(void) {
   memcpy(stl, "xolid", 5);
   CHECK_INT(gf_mesh_format_sniff(stl, sizeof stl), GF_MESH_FORMAT_AUTO);
   unsigned char bin[300];
-  for (int i = 0; i < 300; i++) bin[i] = (unsigned char)(i * 7);
+  for (int i = 0; i < 300; i++)
+    bin[i] = (unsigned char)(i * 7);
   CHECK_INT(gf_mesh_format_sniff(bin, sizeof bin), GF_MESH_FORMAT_AUTO);
 }
 
@@ -115,21 +122,26 @@ static int first_vertex(const char *text, int off, float p[3]) {
   const char *s = text;
   if (off) {
     s = strchr(s, '\n'); /* OFF */
-    if (!s) return 0;
+    if (!s)
+      return 0;
     s = strchr(s + 1, '\n'); /* counts */
-    if (!s) return 0;
+    if (!s)
+      return 0;
   } else {
     while (s && strncmp(s, "v ", 2) != 0) {
       s = strchr(s, '\n');
-      if (s) s++;
+      if (s)
+        s++;
     }
-    if (!s) return 0;
+    if (!s)
+      return 0;
     s += 1;
   }
   char *e;
   for (int k = 0; k < 3; k++) {
     p[k] = strtof(s, &e);
-    if (e == s) return 0;
+    if (e == s)
+      return 0;
     s = e;
   }
   return 1;
@@ -139,14 +151,16 @@ static void check_mesh_file(const char *path, size_t vertices, size_t faces, int
   gf_mesh *m = NULL;
   gf_error err = {0};
   CHECK_OK(gf_mesh_read(path, NULL, &m, &err), &err);
-  if (!m) return;
+  if (!m)
+    return;
   if (m->vertex_count != vertices || m->face_count != faces)
     gf_test_fail(__FILE__, __LINE__, "%s: %zu vertices, %zu faces; expected %zu, %zu", path,
                  m->vertex_count, m->face_count, vertices, faces);
   gf_test_checks++;
   CHECK_INT(m->uv != NULL, uv);
   size_t bad = 0;
-  for (size_t i = 0; i < 3 * m->face_count; i++) bad += m->faces[i] >= m->vertex_count;
+  for (size_t i = 0; i < 3 * m->face_count; i++)
+    bad += m->faces[i] >= m->vertex_count;
   CHECK_INT(bad, 0);
   size_t n;
   char *text = read_bytes(path, &n);
@@ -165,17 +179,23 @@ static void test_real_meshes(void) {
     size_t vertices, faces; /* vertices as stored (v lines), faces */
     int uv, in_repo;
   } meshes[] = {
-      {"closed-spot.obj", 11533, 23062, 0, 1},      {"dirty-spider.obj", 762, 1368, 1, 1},
-      {"dirty-wuson.obj", 2117, 3732, 1, 1},        {"disk-mountain.obj", 25600, 50562, 0, 1},
-      {"genus-bob.obj", 5344, 10688, 1, 1},         {"disk-mannequin-devil.off", 12977, 25888, 0, 1},
-      {"holes-face-mask.off", 4291, 8288, 0, 1},    {"closed-bunny.obj", 29834, 59664, 0, 0},
-      {"closed-armadillo.obj", 14587, 29170, 0, 0}, {"dirty-bunny-raw.obj", 35947, 69451, 0, 0},
+      {"closed-spot.obj", 11533, 23062, 0, 1},
+      {"dirty-spider.obj", 762, 1368, 1, 1},
+      {"dirty-wuson.obj", 2117, 3732, 1, 1},
+      {"disk-mountain.obj", 25600, 50562, 0, 1},
+      {"genus-bob.obj", 5344, 10688, 1, 1},
+      {"disk-mannequin-devil.off", 12977, 25888, 0, 1},
+      {"holes-face-mask.off", 4291, 8288, 0, 1},
+      {"closed-bunny.obj", 29834, 59664, 0, 0},
+      {"closed-armadillo.obj", 14587, 29170, 0, 0},
+      {"dirty-bunny-raw.obj", 35947, 69451, 0, 0},
       {"genus-fertility.off", 9994, 20000, 0, 0},
   };
   for (size_t i = 0; i < sizeof meshes / sizeof meshes[0]; i++) {
-    const char *path = gf_test_path(meshes[i].in_repo ? GF_TEST_DATA : GF_SHARED_MESHES,
-                                    meshes[i].name);
-    if (!meshes[i].in_repo && !gf_test_exists(path)) continue;
+    const char *path =
+        gf_test_path(meshes[i].in_repo ? GF_TEST_DATA : GF_SHARED_MESHES, meshes[i].name);
+    if (!meshes[i].in_repo && !gf_test_exists(path))
+      continue;
     check_mesh_file(path, meshes[i].vertices, meshes[i].faces, meshes[i].uv);
   }
   /* Bob's texture seams split vt, not v: vertices get conflicting uv. */
@@ -187,8 +207,10 @@ static void test_real_meshes(void) {
     CHECK(m->normals != NULL);
     double lo = 1, hi = 0;
     for (size_t v = 0; v < 2 * m->vertex_count; v++) {
-      if (m->uv[v] < lo) lo = m->uv[v];
-      if (m->uv[v] > hi) hi = m->uv[v];
+      if (m->uv[v] < lo)
+        lo = m->uv[v];
+      if (m->uv[v] > hi)
+        hi = m->uv[v];
     }
     CHECK(lo >= 0 && hi <= 1 && hi > lo);
   }
@@ -219,9 +241,9 @@ static void test_obj_details(void) {
   gf_mesh_free(m);
 
   /* Faces that repeat a vertex are kept as stored, in order. */
-  CHECK_OK(read_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 2 3\nf 3 3 3\nf 3 2 1\n", 0, &m,
-                     &err),
-           &err);
+  CHECK_OK(
+      read_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 2 3\nf 3 3 3\nf 3 2 1\n", 0, &m, &err),
+      &err);
   if (m) {
     CHECK_INT(m->face_count, 5);
     const uint32_t want[15] = {0, 1, 2, 0, 1, 1, 0, 1, 2, 2, 2, 2, 2, 1, 0};
@@ -237,22 +259,38 @@ static void test_obj_details(void) {
   if (m) {
     CHECK_INT(m->vertex_count, 4);
     CHECK(m->colors != NULL && m->normals != NULL);
-    if (m->colors) CHECK(m->colors[0] == 1 && m->colors[4] == 1 && m->colors[8] == 1);
-    if (m->normals) CHECK(m->normals[2] == 1 && m->normals[5] == 1);
+    if (m->colors)
+      CHECK(m->colors[0] == 1 && m->colors[4] == 1 && m->colors[8] == 1);
+    if (m->normals)
+      CHECK(m->normals[2] == 1 && m->normals[5] == 1);
   }
   gf_mesh_free(m);
 
   /* mtllib is never opened (OpenMesh would read it, relative to the working
    * directory); /dev/zero would never end. */
-  CHECK_OK(read_text("mtllib /dev/zero\nusemtl x\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", 0, &m,
-                     &err),
-           &err);
+  CHECK_OK(
+      read_text("mtllib /dev/zero\nusemtl x\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", 0, &m, &err),
+      &err);
   CHECK(m && m->face_count == 1);
+  gf_mesh_free(m);
+
+  /* CR LF line ends and tabs. */
+  CHECK_OK(read_text("v\t0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n", 0, &m, &err), &err);
+  CHECK(m && m->vertex_count == 3 && m->face_count == 1);
+  gf_mesh_free(m);
+  CHECK_OK(read_text("ply\r\nformat ascii 1.0\r\nelement vertex 3\r\nproperty float x\r\n"
+                     "property float y\r\nproperty float z\r\nelement face 1\r\n"
+                     "property list uchar int vertex_indices\r\nend_header\r\n"
+                     "0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n",
+                     0, &m, &err),
+           &err);
+  CHECK(m && m->vertex_count == 3 && m->face_count == 1);
   gf_mesh_free(m);
 
   /* Positions are float32, as OpenMesh parses them. */
   CHECK_OK(read_text("v 0.1 0.2 0.3\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", 0, &m, &err), &err);
-  if (m) CHECK(m->positions[0] == (double)0.1f && m->positions[2] == (double)0.3f);
+  if (m)
+    CHECK(m->positions[0] == (double)0.1f && m->positions[2] == (double)0.3f);
   gf_mesh_free(m);
 
   /* Non-finite coordinates are kept (validation counts them). */
@@ -287,8 +325,7 @@ static void test_obj_details(void) {
     m = NULL;
     if (bad[i].fragment ? (s != GF_ERR_FORMAT || !contains(err.message, bad[i].fragment))
                         : s != GF_OK)
-      gf_test_fail(__FILE__, __LINE__, "OBJ case %zu: %s: %s", i, gf_status_string(s),
-                   err.message);
+      gf_test_fail(__FILE__, __LINE__, "OBJ case %zu: %s: %s", i, gf_status_string(s), err.message);
     gf_test_checks++;
   }
 }
@@ -320,8 +357,10 @@ static void test_ply_details(void) {
     CHECK_INT(m->vertex_count, 4);
     CHECK_INT(m->face_count, 2);
     CHECK(m->uv && m->normals && m->colors);
-    if (m->uv) CHECK(m->uv[2] == 1 && m->uv[5] == 1 && m->uv[6] == 0);
-    if (m->normals) CHECK(m->normals[2] == 1);
+    if (m->uv)
+      CHECK(m->uv[2] == 1 && m->uv[5] == 1 && m->uv[6] == 0);
+    if (m->normals)
+      CHECK(m->normals[2] == 1);
     if (m->colors) {
       CHECK(m->colors[0] == 1 && m->colors[4] == 1 && m->colors[8] == 1);
       CHECK_NEAR(m->colors[9], 0.2, 1e-6);
@@ -343,10 +382,12 @@ static void test_ply_details(void) {
   for (int i = 0; i < 9; i++) {
     uint64_t u;
     memcpy(&u, &xyz[i], 8);
-    for (int b = 0; b < 8; b++) buf[n++] = (unsigned char)(u >> (56 - 8 * b));
+    for (int b = 0; b < 8; b++)
+      buf[n++] = (unsigned char)(u >> (56 - 8 * b));
   }
   buf[n++] = 3;
-  for (int i = 0; i < 3; i++) buf[n++] = 0, buf[n++] = (unsigned char)(2 - i);
+  for (int i = 0; i < 3; i++)
+    buf[n++] = 0, buf[n++] = (unsigned char)(2 - i);
   gf_mesh_read_options o = {0};
   CHECK_OK(gf_mesh_read_memory(buf, n, "be.ply", &o, &m, &err), &err);
   if (m) {
@@ -390,8 +431,7 @@ static void test_ply_details(void) {
     gf_mesh_free(m);
     m = NULL;
     if (s != bad[i].status || !contains(err.message, bad[i].fragment))
-      gf_test_fail(__FILE__, __LINE__, "PLY case %zu: %s: %s", i, gf_status_string(s),
-                   err.message);
+      gf_test_fail(__FILE__, __LINE__, "PLY case %zu: %s: %s", i, gf_status_string(s), err.message);
     gf_test_checks++;
   }
 }
@@ -442,7 +482,8 @@ static void test_off_stl_details(void) {
   if (d) {
     gf_mesh_read_options o = {GF_MESH_FORMAT_STL, 0, 0};
     CHECK_STATUS(gf_mesh_read_memory(d, n, "c.stl", &o, &m, &err), GF_ERR_FORMAT);
-    CHECK(contains(err.message, "c.stl: byte 80: binary STL of 1000 triangles must be 50084 bytes"));
+    CHECK(
+        contains(err.message, "c.stl: byte 80: binary STL of 1000 triangles must be 50084 bytes"));
   }
   gf_free(d);
 }
@@ -451,7 +492,8 @@ static void test_off_stl_details(void) {
 
 static gf_mesh *attributed_grid(int n, int attr) {
   gf_mesh *g = gf_synth_grid(n, n), *m = NULL;
-  if (!g) return NULL;
+  if (!g)
+    return NULL;
   if (gf_mesh_create(g->vertex_count, g->face_count, (unsigned)attr, &m, NULL) != GF_OK) {
     gf_mesh_free(g);
     return NULL;
@@ -461,10 +503,13 @@ static gf_mesh *attributed_grid(int n, int attr) {
   for (size_t v = 0; v < m->vertex_count; v++) {
     double *p = m->positions + 3 * v;
     p[2] = p[0] * p[1]; /* a dyadic rational: exact in float */
-    if (m->uv) m->uv[2 * v] = p[0], m->uv[2 * v + 1] = 1 - p[1];
-    if (m->normals) m->normals[3 * v + 2] = 1, m->normals[3 * v] = (float)(v % 3) * 0.25f;
+    if (m->uv)
+      m->uv[2 * v] = p[0], m->uv[2 * v + 1] = 1 - p[1];
+    if (m->normals)
+      m->normals[3 * v + 2] = 1, m->normals[3 * v] = (float)(v % 3) * 0.25f;
     if (m->colors)
-      for (int k = 0; k < 3; k++) m->colors[3 * v + k] = (float)((v * 37 + (size_t)k * 11) % 256) / 255;
+      for (int k = 0; k < 3; k++)
+        m->colors[3 * v + k] = (float)((v * 37 + (size_t)k * 11) % 256) / 255;
   }
   gf_mesh_free(g);
   return m;
@@ -487,7 +532,8 @@ static void check_round_trip(const gf_mesh *m, const char *name, gf_mesh_format 
   CHECK_OK(gf_mesh_write(path, m, &wo, &err), &err);
   gf_mesh *r = NULL;
   CHECK_OK(gf_mesh_read(path, NULL, &r, &err), &err);
-  if (!r) return;
+  if (!r)
+    return;
   CHECK_INT(r->vertex_count, m->vertex_count);
   CHECK_INT(r->face_count, m->face_count);
   CHECK(memcmp(r->faces, m->faces, 3 * m->face_count * sizeof(uint32_t)) == 0);
@@ -495,7 +541,8 @@ static void check_round_trip(const gf_mesh *m, const char *name, gf_mesh_format 
   CHECK((r->uv != NULL) == (m->uv != NULL));
   CHECK((r->normals != NULL) == (m->normals != NULL));
   CHECK((r->colors != NULL) == (m->colors != NULL));
-  if (r->uv && m->uv) CHECK(memcmp(r->uv, m->uv, 2 * m->vertex_count * sizeof(double)) == 0);
+  if (r->uv && m->uv)
+    CHECK(memcmp(r->uv, m->uv, 2 * m->vertex_count * sizeof(double)) == 0);
   if (r->normals && m->normals)
     CHECK(memcmp(r->normals, m->normals, 3 * m->vertex_count * sizeof(float)) == 0);
   if (r->colors && m->colors) {
@@ -520,7 +567,8 @@ static void test_write(void) {
   for (size_t a = 0; a < sizeof attrs / sizeof attrs[0]; a++) {
     gf_mesh *m = attributed_grid(8, attrs[a]);
     CHECK(m != NULL);
-    if (!m) continue;
+    if (!m)
+      continue;
     char name[64];
     snprintf(name, sizeof name, "rt%zu.obj", a);
     check_round_trip(m, name, GF_MESH_FORMAT_AUTO, 0);
@@ -641,16 +689,19 @@ static gf_status status_named(const char *s) {
                {"LIMIT", GF_ERR_LIMIT},
                {"UNSUPPORTED", GF_ERR_UNSUPPORTED}};
   for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
-    if (strcmp(s, names[i].name) == 0) return names[i].status;
+    if (strcmp(s, names[i].name) == 0)
+      return names[i].status;
   return GF_ERR_INTERNAL;
 }
 
 /* Copies the text between backquotes of a table cell. */
 static int cell(const char *from, const char *to, char *out, size_t cap) {
   const char *a = memchr(from, '`', (size_t)(to - from));
-  if (!a) return 0;
+  if (!a)
+    return 0;
   const char *b = memchr(a + 1, '`', (size_t)(to - a - 1));
-  if (!b || (size_t)(b - a - 1) >= cap) return 0;
+  if (!b || (size_t)(b - a - 1) >= cap)
+    return 0;
   memcpy(out, a + 1, (size_t)(b - a - 1));
   out[b - a - 1] = 0;
   return 1;
@@ -661,16 +712,19 @@ static void test_bad_corpus(void) {
   size_t n;
   char *readme = read_bytes(gf_test_path(GF_TEST_BAD, "README.md"), &n);
   CHECK(readme != NULL);
-  if (!readme) return;
+  if (!readme)
+    return;
   int cases = 0;
   for (char *line = readme; line && *line;) {
     char *eol = strchr(line, '\n');
-    if (!eol) eol = line + strlen(line);
+    if (!eol)
+      eol = line + strlen(line);
     if (strncmp(line, "| `", 3) == 0) {
       char *bars[6];
       int nb = 0;
       for (char *c = line; c < eol && nb < 6; c++)
-        if (*c == '|') bars[nb++] = c;
+        if (*c == '|')
+          bars[nb++] = c;
       char file[128], status[32], fragment[256];
       if (nb < 6 || !cell(bars[0], bars[1], file, sizeof file) ||
           !cell(bars[2], bars[3], status, sizeof status) ||
@@ -693,8 +747,10 @@ static void test_bad_corpus(void) {
           /* Read, so its defect is for validation to count. */
           gf_mesh_defects d;
           CHECK_OK(gf_mesh_validate(m, &d, &err), &err);
-          if (strcmp(fragment, "nonfinite_vertices") == 0) CHECK(d.nonfinite_vertices > 0);
-          if (strcmp(fragment, "nonmanifold_edges") == 0) CHECK(d.nonmanifold_edges > 0);
+          if (strcmp(fragment, "nonfinite_vertices") == 0)
+            CHECK(d.nonfinite_vertices > 0);
+          if (strcmp(fragment, "nonmanifold_edges") == 0)
+            CHECK(d.nonmanifold_edges > 0);
         }
         gf_mesh_free(m);
         cases++;
@@ -713,7 +769,8 @@ static void test_bad_corpus(void) {
 static void read_untrusted(const unsigned char *data, size_t n, gf_mesh_format format,
                            const char *what, size_t at) {
   unsigned char *copy = malloc(n ? n : 1);
-  if (!copy) return;
+  if (!copy)
+    return;
   memcpy(copy, data, n);
   gf_mesh *m = NULL;
   gf_error err = {0};
@@ -722,7 +779,8 @@ static void read_untrusted(const unsigned char *data, size_t n, gf_mesh_format f
   int fine;
   if (s == GF_OK) {
     fine = m != NULL;
-    for (size_t i = 0; fine && i < 3 * m->face_count; i++) fine = m->faces[i] < m->vertex_count;
+    for (size_t i = 0; fine && i < 3 * m->face_count; i++)
+      fine = m->faces[i] < m->vertex_count;
   } else {
     fine = m == NULL && (s == GF_ERR_FORMAT || s == GF_ERR_LIMIT || s == GF_ERR_UNSUPPORTED) &&
            strncmp(err.message, "u: ", 3) == 0 && !strchr(err.message, '\n');
@@ -742,11 +800,13 @@ static void fuzz(const unsigned char *data, size_t n, gf_mesh_format format, con
   }
   static const unsigned char values[] = {0x00, 0xff, 0x7f, '9', '-', ' ', '\n', '/', '#', 'n'};
   unsigned char *copy = malloc(n);
-  if (!copy) return;
+  if (!copy)
+    return;
   for (size_t i = 0; i < n; i++)
     for (size_t k = 0; k < sizeof values; k++) {
       memcpy(copy, data, n);
-      if (copy[i] == values[k]) continue;
+      if (copy[i] == values[k])
+        continue;
       copy[i] = values[k];
       read_untrusted(copy, n, format, what, i);
     }
@@ -776,18 +836,22 @@ static void test_untrusted(void) {
   gf_mesh_free(m);
   size_t n;
   unsigned char *d = read_bytes(tmp_path("fuzz.ply"), &n);
-  if (d) fuzz(d, n, GF_MESH_FORMAT_PLY, "PLY binary");
+  if (d)
+    fuzz(d, n, GF_MESH_FORMAT_PLY, "PLY binary");
   gf_free(d);
   unsigned char bin[84 + 2 * 50] = {0};
   bin[80] = 2;
-  const float tris[2][12] = {{0, 0, 1, 0, 0, 0, 1, 0, 0, 1, 1, 0}, {0, 0, 1, 0, 0, 0, 1, 1, 0, 0, 1, 0}};
-  for (int t = 0; t < 2; t++) memcpy(bin + 84 + 50 * t, tris[t], 48);
+  const float tris[2][12] = {{0, 0, 1, 0, 0, 0, 1, 0, 0, 1, 1, 0},
+                             {0, 0, 1, 0, 0, 0, 1, 1, 0, 0, 1, 0}};
+  for (int t = 0; t < 2; t++)
+    memcpy(bin + 84 + 50 * t, tris[t], 48);
   fuzz(bin, sizeof bin, GF_MESH_FORMAT_STL, "STL binary");
   d = read_bytes(gf_test_path(GF_DRC_DIR, "seam.drc"), &n);
   if (d) {
     /* Draco's own decoder: truncations only (its corruption handling is
      * Draco's; see formats/mesh.md). */
-    for (size_t len = 0; len <= n; len++) read_untrusted(d, len, GF_MESH_FORMAT_DRACO, "DRC", len);
+    for (size_t len = 0; len <= n; len++)
+      read_untrusted(d, len, GF_MESH_FORMAT_DRACO, "DRC", len);
   }
   gf_free(d);
 }
@@ -811,14 +875,16 @@ static void test_draco(void) {
     CHECK_INT(m->uv_conflicts, 0);
     double area = 0;
     for (size_t f = 0; f < m->face_count; f++) {
-      const double *a = m->positions + 3 * m->faces[3 * f], *b = m->positions + 3 * m->faces[3 * f + 1],
+      const double *a = m->positions + 3 * m->faces[3 * f],
+                   *b = m->positions + 3 * m->faces[3 * f + 1],
                    *c = m->positions + 3 * m->faces[3 * f + 2];
       area += 0.5 * fabs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
     }
     CHECK_NEAR(area, 1.0, 1e-12);
     gf_topology *t = NULL;
     CHECK_OK(gf_mesh_topology(m, &t, &err), &err);
-    if (t) CHECK(t->component_count == 1 && t->boundary_loops == 1 && t->manifold);
+    if (t)
+      CHECK(t->component_count == 1 && t->boundary_loops == 1 && t->manifold);
     gf_topology_free(t);
   }
   gf_mesh_free(m);
@@ -836,6 +902,41 @@ static void test_draco(void) {
   CHECK_STATUS(gf_mesh_read(grid, &o, &m, &err), GF_ERR_LIMIT);
 }
 
+/* ---- threads: OpenMesh's readers are shared singletons behind one lock -- */
+
+typedef struct reader_job {
+  const char *path;
+  size_t faces;
+  int ok;
+} reader_job;
+
+static void *read_repeatedly(void *arg) {
+  reader_job *j = arg;
+  j->ok = 1;
+  for (int i = 0; i < 8; i++) {
+    gf_mesh *m = NULL;
+    gf_error err = {0};
+    if (gf_mesh_read(j->path, NULL, &m, &err) != GF_OK || m->face_count != j->faces)
+      j->ok = 0;
+    gf_mesh_free(m);
+  }
+  return NULL;
+}
+
+static void test_threads(void) {
+  reader_job jobs[4] = {{gf_test_path(GF_TEST_DATA, "dirty-spider.obj"), 1368, 0},
+                        {gf_test_path(GF_TEST_DATA, "holes-face-mask.off"), 8288, 0},
+                        {tmp_path("rt4-binary.ply"), 128, 0},
+                        {tmp_path("rt4-ascii.ply"), 128, 0}};
+  pthread_t t[4];
+  for (int i = 0; i < 4; i++)
+    CHECK(pthread_create(&t[i], NULL, read_repeatedly, &jobs[i]) == 0);
+  for (int i = 0; i < 4; i++) {
+    pthread_join(t[i], NULL);
+    CHECK(jobs[i].ok);
+  }
+}
+
 int main(void) {
   snprintf(scratch, sizeof scratch, "test_mesh_io.scratch");
   mkdir(scratch, 0755);
@@ -849,6 +950,7 @@ int main(void) {
   test_stdin_and_limits();
   test_bad_corpus();
   test_draco();
+  test_threads();
   test_untrusted();
   return gf_test_finish("test_mesh_io");
 }

@@ -11,7 +11,8 @@
 #include "test_trace_util.h"
 
 static void put32(unsigned char *p, uint32_t v) {
-  for (int k = 0; k < 4; k++) p[k] = (unsigned char)(v >> (8 * k));
+  for (int k = 0; k < 4; k++)
+    p[k] = (unsigned char)(v >> (8 * k));
 }
 static uint32_t get32(const unsigned char *p) {
   return p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
@@ -33,7 +34,8 @@ static gf_gimage *colored_sphere(uint32_t N) {
   size_t count = (size_t)N * N * 3;
   memcpy(g->positions, src->positions, count * sizeof(float));
   memcpy(g->normals, src->normals, count * sizeof(float));
-  for (size_t i = 0; i < count; i++) g->colors[i] = 0.5f + 0.5f * src->positions[i];
+  for (size_t i = 0; i < count; i++)
+    g->colors[i] = 0.5f + 0.5f * src->positions[i];
   gf_gimage_update_bounds(g);
   g->source_hash = 0x0123456789abcdefull;
   gf_gimage_free(src);
@@ -44,7 +46,8 @@ static void test_crc(void) {
   /* The standard check value of CRC-32C. */
   CHECK_INT(gf_crc32c(0, "123456789", 9), 0xE3069283u);
   unsigned char buf[100];
-  for (int i = 0; i < 100; i++) buf[i] = (unsigned char)(i * 7);
+  for (int i = 0; i < 100; i++)
+    buf[i] = (unsigned char)(i * 7);
   CHECK_INT(gf_crc32c(gf_crc32c(0, buf, 37), buf + 37, 63), gf_crc32c(0, buf, 100));
 }
 
@@ -60,7 +63,8 @@ static void test_lossless(const gf_gimage *g, const gf_field *f) {
   CHECK_INT(rep.section_count, 4);
   gf_pack *p = NULL;
   CHECK_OK(gf_pack_read_memory(data, size, "lossless.gfp", NULL, &p, &err), &err);
-  if (!p) return;
+  if (!p)
+    return;
   CHECK_INT(p->n, f->n);
   CHECK_INT(p->gimage_size, g->size);
   CHECK_INT(p->source_hash, g->source_hash);
@@ -90,7 +94,8 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
   CHECK_OK(gf_pack_encode(g, f, NULL, &data, &size, &rep, &err), &err);
   gf_pack *p = NULL;
   CHECK_OK(gf_pack_read_memory(data, size, "q.gfp", NULL, &p, &err), &err);
-  if (!p) return;
+  if (!p)
+    return;
   CHECK_INT(gf_pack_find(p, GF_PACK_FIELD_UV)->encoding, GF_PACK_UV16);
   CHECK_INT(gf_pack_find(p, GF_PACK_POSITIONS)->encoding, GF_PACK_UNORM16);
   CHECK_INT(gf_pack_find(p, GF_PACK_NORMALS)->encoding, GF_PACK_OCT16);
@@ -99,17 +104,21 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
   float *uv = NULL;
   CHECK_OK(gf_pack_decode_gimage(p, &d, &err), &err);
   CHECK_OK(gf_pack_decode_field(p, &uv, &err), &err);
-  if (!d || !uv) return;
+  if (!d || !uv)
+    return;
   /* The documented bounds (formats/gfp.md, "Encodings"). */
   double uv_bound = 0.5 / 65534 + 1.2e-7, worst_uv = 0;
   size_t entries = (size_t)f->samples * f->samples, miss_mismatch = 0;
   for (size_t e = 0; e < entries; e++) {
     int was_miss = f->uv[2 * e] < 0, is_miss = uv[2 * e] < 0;
-    if (was_miss != is_miss) miss_mismatch++;
-    if (was_miss || is_miss) continue;
+    if (was_miss != is_miss)
+      miss_mismatch++;
+    if (was_miss || is_miss)
+      continue;
     for (int k = 0; k < 2; k++) {
       double x = fabs((double)uv[2 * e + k] - f->uv[2 * e + k]);
-      if (x > worst_uv) worst_uv = x;
+      if (x > worst_uv)
+        worst_uv = x;
     }
   }
   CHECK_INT(miss_mismatch, 0);
@@ -123,9 +132,11 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
     for (int k = 0; k < 3; k++) {
       double ext = (double)f->box_max[k] - f->box_min[k];
       double x = fabs((double)d->positions[3 * i + k] - g->positions[3 * i + k]) / ext;
-      if (x > worst_axis) worst_axis = x;
+      if (x > worst_axis)
+        worst_axis = x;
       double c = fabs((double)d->colors[3 * i + k] - g->colors[3 * i + k]);
-      if (c > worst_color) worst_color = c;
+      if (c > worst_color)
+        worst_color = c;
     }
     const float *a = g->normals + 3 * i, *b = d->normals + 3 * i;
     double dot = (double)a[0] * b[0] + (double)a[1] * b[1] + (double)a[2] * b[2];
@@ -133,7 +144,8 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
     double cy = (double)a[2] * b[0] - (double)a[0] * b[2];
     double cz = (double)a[0] * b[1] - (double)a[1] * b[0];
     double deg = atan2(sqrt(cx * cx + cy * cy + cz * cz), dot) * 180 / 3.14159265358979323846;
-    if (deg > worst_deg) worst_deg = deg;
+    if (deg > worst_deg)
+      worst_deg = deg;
   }
   CHECK(worst_axis <= 0.5 / 65535 + 1e-7);
   CHECK(worst_deg <= 0.01);
@@ -194,7 +206,8 @@ static void test_threads(void) {
   uint64_t rng = 7;
   size_t entries = (size_t)f->samples * f->samples;
   for (size_t e = 0; e < entries; e++) {
-    if (tu_rand(&rng) < 0.3) continue;
+    if (tu_rand(&rng) < 0.3)
+      continue;
     /* Compressible but not trivially so. */
     f->uv[2 * e] = (float)((e % 977) / 977.0);
     f->uv[2 * e + 1] = (float)floor(tu_rand(&rng) * 64) / 64;
@@ -238,7 +251,8 @@ static void test_corruption(const gf_gimage *g, const gf_field *f) {
       unsigned char *copy = malloc(len ? len : 1);
       memcpy(copy, data, len);
       gf_status st = gf_pack_read_memory(copy, len, "t.gfp", NULL, &p, &err);
-      if (st != GF_ERR_FORMAT || p || !strstr(err.message, "t.gfp")) bad_trunc++;
+      if (st != GF_ERR_FORMAT || p || !strstr(err.message, "t.gfp"))
+        bad_trunc++;
       gf_pack_free(p);
       p = NULL;
       free(copy);
@@ -250,7 +264,8 @@ static void test_corruption(const gf_gimage *g, const gf_field *f) {
     for (size_t i = 0; i < size; i++) {
       data[i] ^= 0x5A;
       gf_status st = gf_pack_read_memory(data, size, "f.gfp", NULL, &p, &err);
-      if (st == GF_OK) accepted++;
+      if (st == GF_OK)
+        accepted++;
       gf_pack_free(p);
       p = NULL;
       data[i] ^= 0x5A;
@@ -347,7 +362,8 @@ int main(void) {
   gf_field *f = tu_field_alloc(g, 2);
   tu_field_brute(f, g);
   size_t hits = 0;
-  for (size_t e = 0; e < (size_t)f->samples * f->samples; e++) hits += f->uv[2 * e] >= 0;
+  for (size_t e = 0; e < (size_t)f->samples * f->samples; e++)
+    hits += f->uv[2 * e] >= 0;
   CHECK(hits > 100);
   test_lossless(g, f);
   test_quantized(g, f);

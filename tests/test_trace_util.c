@@ -28,7 +28,8 @@ static void oct_point(double u, double v, double p[3]) {
 
 gf_gimage *tu_sphere_gimage(uint32_t N) {
   gf_gimage *g;
-  if (gf_gimage_create(N, GF_MESH_NORMAL, &g, NULL) != GF_OK) return NULL;
+  if (gf_gimage_create(N, GF_MESH_NORMAL, &g, NULL) != GF_OK)
+    return NULL;
   for (uint32_t y = 0; y < N; y++)
     for (uint32_t x = 0; x < N; x++) {
       double p[3];
@@ -43,7 +44,8 @@ gf_gimage *tu_sphere_gimage(uint32_t N) {
   uint32_t m = N - 1;
   for (uint32_t i = 0; i <= m; i++) {
     uint32_t j = m - i;
-    if (j >= i) continue;
+    if (j >= i)
+      continue;
     uint32_t pairs[4][4] = {{i, 0, j, 0}, {m, i, m, j}, {i, m, j, m}, {0, i, 0, j}};
     for (int q = 0; q < 4; q++) {
       size_t dst = 3 * ((size_t)pairs[q][1] * N + pairs[q][0]);
@@ -58,7 +60,8 @@ gf_gimage *tu_sphere_gimage(uint32_t N) {
 
 gf_gimage *tu_torus_gimage(uint32_t N, double R, double r) {
   gf_gimage *g;
-  if (gf_gimage_create(N, GF_MESH_NORMAL, &g, NULL) != GF_OK) return NULL;
+  if (gf_gimage_create(N, GF_MESH_NORMAL, &g, NULL) != GF_OK)
+    return NULL;
   for (uint32_t y = 0; y < N; y++)
     for (uint32_t x = 0; x < N; x++) {
       uint32_t xs = x == N - 1 ? 0 : x, ys = y == N - 1 ? 0 : y;
@@ -76,14 +79,16 @@ gf_gimage *tu_torus_gimage(uint32_t N, double R, double r) {
 
 gf_field *tu_field_alloc(const gf_gimage *g, uint32_t n) {
   gf_field *f = calloc(1, sizeof *f);
-  if (!f) return NULL;
+  if (!f)
+    return NULL;
   f->n = n;
   f->samples = 6 * n * n;
   f->row_begin = 0;
   f->row_end = f->samples;
   double ext = 0;
   for (int k = 0; k < 3; k++)
-    if (g->bbox_max[k] - g->bbox_min[k] > ext) ext = g->bbox_max[k] - g->bbox_min[k];
+    if (g->bbox_max[k] - g->bbox_min[k] > ext)
+      ext = g->bbox_max[k] - g->bbox_min[k];
   for (int k = 0; k < 3; k++) {
     f->box_min[k] = (float)(g->bbox_min[k] - 0.01 * ext);
     f->box_max[k] = (float)(g->bbox_max[k] + 0.01 * ext);
@@ -95,12 +100,14 @@ gf_field *tu_field_alloc(const gf_gimage *g, uint32_t n) {
     free(f);
     return NULL;
   }
-  for (size_t e = 0; e < 2 * entries; e++) f->uv[e] = -1.0f;
+  for (size_t e = 0; e < 2 * entries; e++)
+    f->uv[e] = -1.0f;
   return f;
 }
 
 void tu_field_free(gf_field *f) {
-  if (!f) return;
+  if (!f)
+    return;
   free(f->uv);
   free(f);
 }
@@ -116,8 +123,8 @@ void tu_sample(const gf_field *f, uint32_t i, double p[3]) {
 }
 
 /* Moller-Trumbore in double, two-sided. */
-static int tri(const double o[3], const double d[3], const float *a, const float *b,
-               const float *c, double *t, double *s1, double *s2) {
+static int tri(const double o[3], const double d[3], const float *a, const float *b, const float *c,
+               double *t, double *s1, double *s2) {
   double e1[3], e2[3], pv[3], tv[3], qv[3];
   for (int k = 0; k < 3; k++) {
     e1[k] = (double)b[k] - a[k];
@@ -128,15 +135,18 @@ static int tri(const double o[3], const double d[3], const float *a, const float
   pv[1] = d[2] * e2[0] - d[0] * e2[2];
   pv[2] = d[0] * e2[1] - d[1] * e2[0];
   double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
-  if (det == 0) return 0;
+  if (det == 0)
+    return 0;
   double inv = 1 / det;
   double u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) * inv;
-  if (u < 0 || u > 1) return 0;
+  if (u < 0 || u > 1)
+    return 0;
   qv[0] = tv[1] * e1[2] - tv[2] * e1[1];
   qv[1] = tv[2] * e1[0] - tv[0] * e1[2];
   qv[2] = tv[0] * e1[1] - tv[1] * e1[0];
   double v = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) * inv;
-  if (v < 0 || u + v > 1) return 0;
+  if (v < 0 || u + v > 1)
+    return 0;
   *t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) * inv;
   *s1 = u;
   *s2 = v;
@@ -163,7 +173,8 @@ int tu_mesh_hit(const gf_gimage *g, const double o[3], const double d[3], double
         uv[1] = (y + s1 + s2) / (N - 1);
       }
     }
-  if (best == INFINITY) return 0;
+  if (best == INFINITY)
+    return 0;
   *t = best;
   return 1;
 }
@@ -174,11 +185,13 @@ void tu_field_brute(gf_field *f, const gf_gimage *g) {
     for (uint32_t j = 0; j < S; j++) {
       float *e = &f->uv[2 * ((size_t)i * S + j)];
       e[0] = e[1] = -1.0f;
-      if (i / nn == j / nn) continue;
+      if (i / nn == j / nn)
+        continue;
       double a[3], b[3], d[3], t, uv[2];
       tu_sample(f, i, a);
       tu_sample(f, j, b);
-      for (int k = 0; k < 3; k++) d[k] = b[k] - a[k];
+      for (int k = 0; k < 3; k++)
+        d[k] = b[k] - a[k];
       if (tu_mesh_hit(g, a, d, 0, &t, uv) && t <= 1) {
         e[0] = (float)uv[0];
         e[1] = (float)uv[1];
@@ -191,11 +204,14 @@ int tu_sphere_hit(const double o[3], const double d[3], double tmin, double *t) 
   double b = o[0] * d[0] + o[1] * d[1] + o[2] * d[2];
   double c = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] - 1;
   double disc = b * b - a * c;
-  if (disc < 0) return 0;
+  if (disc < 0)
+    return 0;
   double s = sqrt(disc);
   double t0 = (-b - s) / a, t1 = (-b + s) / a;
-  if (t0 > tmin) return *t = t0, 1;
-  if (t1 > tmin) return *t = t1, 1;
+  if (t0 > tmin)
+    return *t = t0, 1;
+  if (t1 > tmin)
+    return *t = t1, 1;
   return 0;
 }
 
@@ -204,21 +220,24 @@ static double torus_f(double R, double r, const double p[3]) {
   return q * q - 4 * R * R * (p[0] * p[0] + p[1] * p[1]);
 }
 
-int tu_torus_hit(double R, double r, const double o[3], const double d[3], double tmin,
-                 double tmax, double *t) {
+int tu_torus_hit(double R, double r, const double o[3], const double d[3], double tmin, double tmax,
+                 double *t) {
   double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
   double step = r / 64 / len;
   double prev_t = tmin, p[3];
-  for (int k = 0; k < 3; k++) p[k] = o[k] + prev_t * d[k];
+  for (int k = 0; k < 3; k++)
+    p[k] = o[k] + prev_t * d[k];
   double prev = torus_f(R, r, p);
   for (double tt = tmin + step; tt <= tmax + step; tt += step) {
-    for (int k = 0; k < 3; k++) p[k] = o[k] + tt * d[k];
+    for (int k = 0; k < 3; k++)
+      p[k] = o[k] + tt * d[k];
     double cur = torus_f(R, r, p);
     if ((prev > 0) != (cur > 0)) {
       double lo = prev_t, hi = tt, flo = prev;
       for (int it = 0; it < 80; it++) {
         double mid = 0.5 * (lo + hi);
-        for (int k = 0; k < 3; k++) p[k] = o[k] + mid * d[k];
+        for (int k = 0; k < 3; k++)
+          p[k] = o[k] + mid * d[k];
         double fm = torus_f(R, r, p);
         if ((fm > 0) == (flo > 0))
           lo = mid, flo = fm;
@@ -251,8 +270,10 @@ void tu_torus_uv(double R, const double p[3], double uv[2]) {
   double ph = atan2(p[2], sqrt(p[0] * p[0] + p[1] * p[1]) - R);
   uv[0] = th < 0 ? th / (2 * TU_PI) + 1 : th / (2 * TU_PI);
   uv[1] = ph < 0 ? ph / (2 * TU_PI) + 1 : ph / (2 * TU_PI);
-  if (uv[0] >= 1) uv[0] = 0;
-  if (uv[1] >= 1) uv[1] = 0;
+  if (uv[0] >= 1)
+    uv[0] = 0;
+  if (uv[1] >= 1)
+    uv[1] = 0;
 }
 
 static void analytic_field(gf_field *f, int torus, double R, double r) {
@@ -261,14 +282,18 @@ static void analytic_field(gf_field *f, int torus, double R, double r) {
     for (uint32_t j = 0; j < S; j++) {
       float *e = &f->uv[2 * ((size_t)i * S + j)];
       e[0] = e[1] = -1.0f;
-      if (i / nn == j / nn) continue;
+      if (i / nn == j / nn)
+        continue;
       double a[3], b[3], d[3], t, uv[2], p[3];
       tu_sample(f, i, a);
       tu_sample(f, j, b);
-      for (int k = 0; k < 3; k++) d[k] = b[k] - a[k];
+      for (int k = 0; k < 3; k++)
+        d[k] = b[k] - a[k];
       int hit = torus ? tu_torus_hit(R, r, a, d, 0, 1, &t) : tu_sphere_hit(a, d, 0, &t) && t <= 1;
-      if (!hit) continue;
-      for (int k = 0; k < 3; k++) p[k] = a[k] + t * d[k];
+      if (!hit)
+        continue;
+      for (int k = 0; k < 3; k++)
+        p[k] = a[k] + t * d[k];
       if (torus)
         tu_torus_uv(R, p, uv);
       else
@@ -278,5 +303,9 @@ static void analytic_field(gf_field *f, int torus, double R, double r) {
     }
 }
 
-void tu_field_sphere(gf_field *f) { analytic_field(f, 0, 0, 0); }
-void tu_field_torus(gf_field *f, double R, double r) { analytic_field(f, 1, R, r); }
+void tu_field_sphere(gf_field *f) {
+  analytic_field(f, 0, 0, 0);
+}
+void tu_field_torus(gf_field *f, double R, double r) {
+  analytic_field(f, 1, R, r);
+}

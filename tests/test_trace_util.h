@@ -37,8 +37,8 @@ int tu_mesh_hit(const gf_gimage *g, const double o[3], const double d[3], double
 
 /* Analytic first hits with t > tmin (1 on a hit). */
 int tu_sphere_hit(const double o[3], const double d[3], double tmin, double *t);
-int tu_torus_hit(double R, double r, const double o[3], const double d[3], double tmin,
-                 double tmax, double *t);
+int tu_torus_hit(double R, double r, const double o[3], const double d[3], double tmin, double tmax,
+                 double *t);
 
 /* The uv of a point on the analytic sphere / torus (the maps above, inverted). */
 void tu_sphere_uv(const double p[3], double uv[2]);

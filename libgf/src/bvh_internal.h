@@ -1,5 +1,5 @@
-/* The BVH's layout and its packet query, shared by bvh.c and field_build.c.
- * Private to libgf. */
+/* The BVHs' layout and the stream query, shared by bvh.c, bvh_stream*.c and
+ * field_build.c. Private to libgf. */
 #ifndef GF_BVH_INTERNAL_H
 #define GF_BVH_INTERNAL_H
 
@@ -7,16 +7,9 @@
 
 #include "gf/bvh.h"
 
-/* 4-lane float and int vectors (GCC/Clang vector extensions: SSE on x86-64,
- * NEON on arm64, plain code elsewhere). Lane arithmetic is IEEE single
- * precision, operation for operation the same as the scalar test. */
-typedef float bvh_v4f __attribute__((vector_size(16)));
-typedef int32_t bvh_v4i __attribute__((vector_size(16)));
-
 /* A fan: up to BVH_FAN_LANES rays that share one origin and one kz axis of
  * the watertight test (so the shear's axis permutation is common to all). */
-#define BVH_FAN_GROUPS 2
-#define BVH_FAN_LANES (4 * BVH_FAN_GROUPS)
+#define BVH_FAN_LANES 8
 
 typedef struct bvh_node {
   float lo[3], hi[3]; /* padded bounds */
@@ -38,20 +31,20 @@ struct gf_bvh {
 };
 
 typedef struct bvh_fan {
-  /* Filled by the caller: */
+  /* Filled by the caller, per lane where an array: */
   float org[3];
   int kx, ky, kz;
-  int count;                           /* lanes in use, 1..BVH_FAN_LANES */
-  bvh_v4f sx[BVH_FAN_GROUPS];          /* rt_ray_setup's constants, per lane */
-  bvh_v4f sy[BVH_FAN_GROUPS];
-  bvh_v4f sz[BVH_FAN_GROUPS];
-  bvh_v4f inv[3][BVH_FAN_GROUPS];      /* bvh_box_inverse() of each direction component */
-  bvh_v4f tmax[BVH_FAN_GROUPS];        /* hits need 0 < t <= tmax; unused lanes: -1 */
-  /* Results: the first hit per lane, or prim == INT32_MAX for a miss. */
-  bvh_v4f t[BVH_FAN_GROUPS];
-  bvh_v4f b1[BVH_FAN_GROUPS];
-  bvh_v4f b2[BVH_FAN_GROUPS];
-  bvh_v4i prim[BVH_FAN_GROUPS];
+  int count;               /* lanes in use, 1..BVH_FAN_LANES */
+  float sx[BVH_FAN_LANES]; /* rt_ray_setup's constants */
+  float sy[BVH_FAN_LANES];
+  float sz[BVH_FAN_LANES];
+  float inv[3][BVH_FAN_LANES]; /* bvh_box_inverse() of each direction component */
+  float tmax[BVH_FAN_LANES];   /* hits need 0 < t <= tmax; unused lanes: -1 */
+  /* Results: the first hit, or prim == INT32_MAX for a miss. */
+  float t[BVH_FAN_LANES];
+  float b1[BVH_FAN_LANES];
+  float b2[BVH_FAN_LANES];
+  int32_t prim[BVH_FAN_LANES];
 } bvh_fan;
 
 /* The reciprocal the box test uses: zero components are replaced by a tiny
@@ -59,57 +52,75 @@ typedef struct bvh_fan {
  * test conservative. */
 float bvh_box_inverse(float d);
 
-/* Traces every lane of the fan to its first hit (smallest t, ties to the
- * lowest triangle index): exactly what rt_intersect over every triangle
- * gives for that lane. */
-void bvh_fan_first_hit(const gf_bvh *bvh, bvh_fan *fan);
-
-/* The same for `count` fans that share one origin and kz, traversed together
- * (a stream of packets: each node is fetched once for all fans that reach
- * it, and the packets' box tests are independent of each other). `scratch`
- * holds bvh_stream_scratch_size(bvh, count) uint16_t. */
-size_t bvh_stream_scratch_size(const gf_bvh *bvh, int count);
-void bvh_stream_first_hit(const gf_bvh *bvh, bvh_fan *fans, int count, uint16_t *scratch);
-
 /* ---- A BVH over a geometry image's blocks --------------------------------
- * The field build's tree: leaves are blocks of BVH_GRID_B x BVH_GRID_B pixel
- * quads read straight from the image (no triangle copies: the whole tree and
- * the image stay in the caches), and the leaf test computes each edge
- * function once for the two triangles that share the edge. An edge function
- * with its endpoints swapped is the exact negation, so every triangle gets
- * the very bits rt_intersect would compute for it. */
-#define BVH_GRID_B 4
+ * The field build's tree: leaves are blocks of BVH_GRID_COLUMNS x
+ * BVH_GRID_ROWS pixel quads read straight from the image (no triangle copies:
+ * the whole tree and the image stay in the caches), and the leaf test computes
+ * each edge function once for the two triangles that share the edge. An edge
+ * function with its endpoints swapped is the exact negation, so every
+ * triangle gets the very bits rt_intersect would compute for it. */
+#define BVH_GRID_COLUMNS 4 /* one SIMD lane per quad of a block row */
+#define BVH_GRID_ROWS 2
+#define BVH_GVW (BVH_GRID_COLUMNS + 1) /* vertices per block row, per column */
+#define BVH_GVR (BVH_GRID_ROWS + 1)
+/* Edge numbering within a block: horizontal H(r, c) (r <= ROWS, c < 4),
+ * vertical V(r, c) (r < ROWS, c <= 4), diagonal D(r, c) (r < ROWS, c < 4),
+ * each the edge function E(P, Q) = Px Qy - Py Qx from corner P = (c, r) to
+ * the other; four consecutive columns are consecutive bits. */
+#define BVH_EH(r, c) ((r)*BVH_GRID_COLUMNS + (c))
+#define BVH_EV(r, c) (BVH_GRID_COLUMNS * BVH_GVR + (r)*BVH_GVW + (c))
+#define BVH_ED(r, c)                                                                               \
+  (BVH_GRID_COLUMNS * BVH_GVR + BVH_GRID_ROWS * BVH_GVW + (r)*BVH_GRID_COLUMNS + (c))
+/* Triangle k of quad (c, r) of a block: 4 quads a row, rows in a run, so
+ * that the kernel takes a vector's rows with one shift. */
+#define BVH_TRI_BIT(r, k, c) (16 * (k) + 4 * (r) + (c))
 
 typedef struct bvh_grid {
   bvh_node *nodes;
   size_t node_count;
   int depth;
-  const float *positions; /* the image's, not owned: 3 floats per pixel */
-  uint32_t size;          /* N */
+  uint32_t size;   /* N */
+  uint32_t stride; /* of the planes: 4 blocks_x + 1 >= N, the last column repeated */
+  float *plane[3]; /* x, y and z of pixel (x, y) at [y * stride + x] */
   uint32_t blocks_x, blocks_y;
   uint32_t *blocks;    /* block (by * blocks_x + bx) of each leaf, in leaf order */
-  uint32_t *tri_valid; /* per block: bit 2 (r B + c) + k for a triangle with 3 distinct corners */
+  uint32_t *tri_valid; /* per block: BVH_TRI_BIT for each triangle whose 3 corners differ */
   uint64_t *edge_live; /* per block: bit per edge whose two endpoints differ */
   size_t triangles;    /* valid triangles */
   float lo[3], hi[3];
   double pad;
 } bvh_grid;
 
-/* Builds the tree over the N x N image `positions` (which must outlive it);
+/* Builds the tree over the N x N image `positions` (copied into planes);
  * threads as in gf_bvh_options. Fails on non-finite positions. */
 gf_status bvh_grid_build(const float *positions, uint32_t size, int threads, bvh_grid **out,
                          gf_error *err);
 void bvh_grid_free(bvh_grid *grid);
 size_t bvh_grid_memory(const bvh_grid *grid);
 
-/* bvh_stream_first_hit over a grid; triangle ids as in gf/gimage.h. */
-size_t bvh_grid_scratch_size(const bvh_grid *grid, int count);
-void bvh_grid_stream_first_hit(const bvh_grid *grid, bvh_fan *fans, int count,
-                               uint16_t *scratch);
-int bvh_grid_reaches(const bvh_grid *grid, const float org[3], const float inv[3], float tmax);
-
 /* Conservative test of one ray against the root box: 0 means no triangle can
  * be hit with 0 < t <= tmax. */
-int bvh_ray_reaches(const gf_bvh *bvh, const float org[3], const float inv[3], float tmax);
+int bvh_grid_reaches(const bvh_grid *grid, const float org[3], const float inv[3], float tmax);
+
+/* ---- Streams of fans (bvh_stream.c) -----------------------------------------
+ * `count` fans that share one origin, one kz and one direction octant (the
+ * sign of every inv component), traversed together: each node is fetched once
+ * for all fans that reach it, their box tests are independent, and the octant
+ * fixes each box's near and far planes. Every lane gets its first hit
+ * (smallest t, ties to the lowest triangle id, as in gf/gimage.h): exactly what
+ * rt_intersect over every triangle gives it. `scratch` holds
+ * bvh_grid_scratch_size(grid, count) uint16_t. */
+size_t bvh_grid_scratch_size(const bvh_grid *grid, int count);
+void bvh_grid_stream_first_hit(const bvh_grid *grid, bvh_fan *fans, int count, uint16_t *scratch);
+
+/* The kernels: 4 lanes (any target) and, on x86-64, 8 lanes with AVX2;
+ * bvh_grid_stream_first_hit picks the widest the processor runs. They give
+ * the same bits. */
+void bvh_grid_stream_w4(const bvh_grid *grid, bvh_fan *fans, int count, uint16_t *scratch);
+void bvh_grid_stream_w8(const bvh_grid *grid, bvh_fan *fans, int count, uint16_t *scratch);
+/* 8 when the AVX2 kernel runs, else 4; bvh_stream_set_width(4) forces the
+ * portable one (tests and benchmarks compare them), 0 restores the choice. */
+int bvh_stream_width(void);
+void bvh_stream_set_width(int width);
 
 #endif

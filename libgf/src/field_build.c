@@ -35,27 +35,44 @@ static double now_seconds(void) {
 
 size_t gf_field_table_bytes(uint32_t n, uint32_t rows) {
   uint64_t s = 6ull * n * n;
-  if (rows == 0) rows = (uint32_t)(s > UINT32_MAX ? UINT32_MAX : s);
+  if (rows == 0)
+    rows = (uint32_t)(s > UINT32_MAX ? UINT32_MAX : s);
   uint64_t entries = s * rows;
-  if (s && entries / s != rows) return SIZE_MAX;
-  if (entries > SIZE_MAX / 8) return SIZE_MAX;
+  if (s && entries / s != rows)
+    return SIZE_MAX;
+  if (entries > SIZE_MAX / 8)
+    return SIZE_MAX;
   return (size_t)entries * 8;
+}
+
+size_t gf_field_build_bytes(uint32_t n, uint32_t rows, uint32_t gimage_size) {
+  size_t table = gf_field_table_bytes(n, rows);
+  if (table == SIZE_MAX)
+    return SIZE_MAX;
+  size_t N = gimage_size;
+  size_t blocks =
+      ((N + BVH_GRID_COLUMNS - 2) / BVH_GRID_COLUMNS) * ((N + BVH_GRID_ROWS - 2) / BVH_GRID_ROWS);
+  /* Nodes (2 per block, 32 bytes), block masks, the image's three planes,
+   * the sample positions. */
+  size_t bvh = blocks * (2 * 32 + 16) + 3 * N * (N + 4) * 4 + (size_t)6 * n * n * 12;
+  return table > SIZE_MAX - bvh ? SIZE_MAX : table + bvh;
 }
 
 static float round_down(double x) {
   float f = (float)x;
-  if ((double)f > x) f = nextafterf(f, -INFINITY);
+  if ((double)f > x)
+    f = nextafterf(f, -INFINITY);
   return f;
 }
 
 static float round_up(double x) {
   float f = (float)x;
-  if ((double)f < x) f = nextafterf(f, INFINITY);
+  if ((double)f < x)
+    f = nextafterf(f, INFINITY);
   return f;
 }
 
-gf_status gf_field_box(const gf_gimage *img, float box_min[3], float box_max[3],
-                       gf_error *err) {
+gf_status gf_field_box(const gf_gimage *img, float box_min[3], float box_max[3], gf_error *err) {
   double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
   size_t count = (size_t)img->size * img->size;
   for (size_t i = 0; i < count; i++)
@@ -65,12 +82,15 @@ gf_status gf_field_box(const gf_gimage *img, float box_min[3], float box_max[3],
         return gf_error_set(err, GF_ERR_INVALID,
                             "pixel (%zu, %zu) of the geometry image has a non-finite position",
                             i % img->size, i / img->size);
-      if (v < lo[k]) lo[k] = v;
-      if (v > hi[k]) hi[k] = v;
+      if (v < lo[k])
+        lo[k] = v;
+      if (v > hi[k])
+        hi[k] = v;
     }
   double ext = 0;
   for (int k = 0; k < 3; k++)
-    if (hi[k] - lo[k] > ext) ext = hi[k] - lo[k];
+    if (hi[k] - lo[k] > ext)
+      ext = hi[k] - lo[k];
   if (!(ext > 0))
     return gf_error_set(err, GF_ERR_INVALID,
                         "all positions of the geometry image coincide: it has no extent");
@@ -128,7 +148,8 @@ uint64_t gf_field_gimage_hash(const gf_gimage *img) {
 }
 
 void gf_field_free(gf_field *f) {
-  if (!f) return;
+  if (!f)
+    return;
   free(f->uv);
   free(f);
 }
@@ -188,28 +209,33 @@ static void fill_fan(bvh_fan *fan, const float org[3], int kz, const fan_ray *ra
   fan->ky = fan->kx == 2 ? 0 : fan->kx + 1;
   fan->count = count;
   for (int l = 0; l < BVH_FAN_LANES; l++) {
-    int g = l >> 2, q = l & 3;
     if (l < count) {
       const fan_ray *r = &rays[l];
-      fan->sx[g][q] = r->sx;
-      fan->sy[g][q] = r->sy;
-      fan->sz[g][q] = r->sz;
-      for (int k = 0; k < 3; k++) fan->inv[k][g][q] = r->inv[k];
-      fan->tmax[g][q] = 1.0f;
+      fan->sx[l] = r->sx;
+      fan->sy[l] = r->sy;
+      fan->sz[l] = r->sz;
+      for (int k = 0; k < 3; k++)
+        fan->inv[k][l] = r->inv[k];
+      fan->tmax[l] = 1.0f;
     } else {
-      fan->sx[g][q] = fan->sy[g][q] = fan->sz[g][q] = 0;
-      for (int k = 0; k < 3; k++) fan->inv[k][g][q] = 0;
-      fan->tmax[g][q] = -1.0f;
+      /* Copies of lane 0 that can never hit: same octant, tmax < 0. */
+      fan->sx[l] = fan->sx[0];
+      fan->sy[l] = fan->sy[0];
+      fan->sz[l] = fan->sz[0];
+      for (int k = 0; k < 3; k++)
+        fan->inv[k][l] = fan->inv[k][0];
+      fan->tmax[l] = -1.0f;
     }
   }
 }
 
 /* Per-worker buffers. */
 typedef struct scratch {
-  uint32_t *order;   /* a face's samples in tile order */
-  fan_ray *pending;  /* n^2: the rays of one face, in tile order */
-  fan_ray *buckets;  /* n^2: the same, sorted by stream */
-  bvh_fan *fans;    /* n^2 / BVH_FAN_LANES + 1 */
+  uint32_t *order;                /* a face's samples in tile order */
+  fan_ray *pending;               /* n^2: the rays of one face, in tile order */
+  fan_ray *buckets;               /* n^2: the same, sorted by stream */
+  struct axis_table *cols, *rows; /* n each: a face's tables */
+  bvh_fan *fans;                  /* n^2 / BVH_FAN_LANES + 1 */
   uint16_t *lists;
 } scratch;
 
@@ -223,13 +249,12 @@ static void trace_stream(const build_ctx *c, const float org[3], int kz, const f
   bvh_grid_stream_first_hit(c->bvh, sc->fans, nf, sc->lists);
   for (int l = 0; l < count; l++) {
     const bvh_fan *fan = &sc->fans[l / BVH_FAN_LANES];
-    int g = (l % BVH_FAN_LANES) >> 2, q = l & 3;
+    const int q = l % BVH_FAN_LANES;
     float *e = &row[2 * (size_t)rays[l].j];
-    if (fan->prim[g][q] == INT32_MAX) {
+    if (fan->prim[q] == INT32_MAX) {
       e[0] = e[1] = GF_FIELD_MISS;
     } else {
-      hit_uv((uint32_t)fan->prim[g][q], fan->b1[g][q], fan->b2[g][q], c->img->size, &e[0],
-             &e[1]);
+      hit_uv((uint32_t)fan->prim[q], fan->b1[q], fan->b2[q], c->img->size, &e[0], &e[1]);
       ws->hits++;
     }
   }
@@ -242,7 +267,8 @@ static void trace_brute(const build_ctx *c, const float org[3], const float dir[
   rt_ray r;
   e[0] = e[1] = GF_FIELD_MISS;
   ws->traced++;
-  if (!rt_ray_setup(&r, org, dir)) return;
+  if (!rt_ray_setup(&r, org, dir))
+    return;
   const uint32_t N = c->img->size, m = N - 1;
   const float *P = c->img->positions;
   float best = 1.0f, bb1 = 0, bb2 = 0;
@@ -277,13 +303,33 @@ static void tile_order(uint32_t n, uint32_t *order) {
   for (uint32_t r0 = 0; r0 < n; r0 += 2)
     for (uint32_t c0 = 0; c0 < n; c0 += 4)
       for (uint32_t r = r0; r < r0 + 2 && r < n; r++)
-        for (uint32_t cc = c0; cc < c0 + 4 && cc < n; cc++) order[k++] = r * n + cc;
+        for (uint32_t cc = c0; cc < c0 + 4 && cc < n; cc++)
+          order[k++] = r * n + cc;
 }
 
 /* Streams are grouped by the watertight test's axis kz (the lanes of a fan
  * share its permutation) and by the direction's octant (all fans of a stream
  * then agree on the near child of every node). */
 #define STREAM_KEYS 24
+
+/* Along one target face the direction's component on the face's axis is one
+ * number, and its other two depend on the target's column c alone or on its
+ * row r alone: their reciprocals and slab intervals against the root box are
+ * tabulated per face (sx and sy still take one division each per ray, as
+ * rt_ray_setup does). */
+typedef struct axis_table {
+  float d, inv, recip; /* component, bvh_box_inverse, 1 / component */
+  float tn, tf;        /* the root box's slab along this axis */
+} axis_table;
+
+static void axis_entry(axis_table *e, float d, float o, float lo, float hi) {
+  e->d = d;
+  e->inv = bvh_box_inverse(d);
+  e->recip = 1.0f / d;
+  const float t0 = (lo - o) * e->inv, t1 = (hi - o) * e->inv;
+  e->tn = t0 < t1 ? t0 : t1;
+  e->tf = t0 < t1 ? t1 : t0;
+}
 
 static void trace_row(const build_ctx *c, uint32_t i, scratch *sc, worker_stats *ws) {
   const uint32_t n = c->n, nn = n * n, S = c->S;
@@ -292,33 +338,72 @@ static void trace_row(const build_ctx *c, uint32_t i, scratch *sc, worker_stats 
   const float *org = &c->samples[3 * (size_t)i];
   for (uint32_t j = face_i * nn; j < (face_i + 1) * nn; j++)
     row[2 * (size_t)j] = row[2 * (size_t)j + 1] = GF_FIELD_MISS;
+  if (c->method == GF_FIELD_BRUTE_FORCE) {
+    for (uint32_t j = 0; j < S; j++) {
+      if (j / nn == face_i)
+        continue;
+      const float *p = &c->samples[3 * (size_t)j];
+      const float dir[3] = {p[0] - org[0], p[1] - org[1], p[2] - org[2]};
+      trace_brute(c, org, dir, &row[2 * (size_t)j], ws);
+    }
+    return;
+  }
+  if (!c->bvh->node_count) { /* every triangle degenerate: nothing to hit */
+    for (uint32_t j = 0; j < S; j++)
+      row[2 * (size_t)j] = row[2 * (size_t)j + 1] = GF_FIELD_MISS;
+    ws->culled += (uint64_t)(S - nn);
+    return;
+  }
+  const bvh_node *root = &c->bvh->nodes[0];
   for (uint32_t g = 0; g < 6; g++) {
-    if (g == face_i) continue;
+    if (g == face_i)
+      continue;
+    int a, b0, b1;
+    face_axes((int)g, &a, &b0, &b1);
+    const float *first = &c->samples[3 * (size_t)g * nn];
+    axis_table ta, *tc = sc->cols, *tr = sc->rows;
+    axis_entry(&ta, first[a] - org[a], org[a], root->lo[a], root->hi[a]);
+    for (uint32_t q = 0; q < n; q++) {
+      const float *pc = &c->samples[3 * ((size_t)g * nn + q)];
+      const float *pr = &c->samples[3 * ((size_t)g * nn + (size_t)q * n)];
+      axis_entry(&tc[q], pc[b0] - org[b0], org[b0], root->lo[b0], root->hi[b0]);
+      axis_entry(&tr[q], pr[b1] - org[b1], org[b1], root->lo[b1], root->hi[b1]);
+    }
     int counts[STREAM_KEYS] = {0};
     int pending = 0;
     for (uint32_t k = 0; k < nn; k++) {
-      uint32_t j = g * nn + sc->order[k];
-      const float *p = &c->samples[3 * (size_t)j];
-      const float dir[3] = {p[0] - org[0], p[1] - org[1], p[2] - org[2]};
-      if (c->method == GF_FIELD_BRUTE_FORCE) {
-        trace_brute(c, org, dir, &row[2 * (size_t)j], ws);
-        continue;
-      }
-      float inv[3] = {bvh_box_inverse(dir[0]), bvh_box_inverse(dir[1]),
-                      bvh_box_inverse(dir[2])};
-      rt_ray r;
-      if (!bvh_grid_reaches(c->bvh, org, inv, 1.0f) || !rt_ray_setup(&r, org, dir)) {
+      const uint32_t rc = sc->order[k], j = g * nn + rc;
+      const axis_table *e[3];
+      e[a] = &ta;
+      e[b0] = &tc[rc % n];
+      e[b1] = &tr[rc / n];
+      float tn = e[0]->tn > e[1]->tn ? e[0]->tn : e[1]->tn;
+      float tf = e[0]->tf < e[1]->tf ? e[0]->tf : e[1]->tf;
+      if (e[2]->tn > tn)
+        tn = e[2]->tn;
+      if (e[2]->tf < tf)
+        tf = e[2]->tf;
+      if (!((tn > 0 ? tn : 0) <= (tf < 1 ? tf : 1))) {
         row[2 * (size_t)j] = row[2 * (size_t)j + 1] = GF_FIELD_MISS;
         ws->culled++;
         continue;
       }
+      /* rt_ray_setup's choice of axes and its constants, bit for bit. */
+      const float ax = fabsf(e[0]->d), ay = fabsf(e[1]->d), az = fabsf(e[2]->d);
+      int kz = 0;
+      if (ay > ax)
+        kz = 1;
+      if (az > (kz == 0 ? ax : ay))
+        kz = 2;
+      const int kx = kz == 2 ? 0 : kz + 1, ky = kx == 2 ? 0 : kx + 1;
       fan_ray *fr = &sc->pending[pending++];
       fr->j = j;
-      fr->key = (uint8_t)(8 * r.kz + (inv[0] < 0) + 2 * (inv[1] < 0) + 4 * (inv[2] < 0));
-      fr->sx = r.sx;
-      fr->sy = r.sy;
-      fr->sz = r.sz;
-      memcpy(fr->inv, inv, sizeof inv);
+      fr->key = (uint8_t)(8 * kz + (e[0]->inv < 0) + 2 * (e[1]->inv < 0) + 4 * (e[2]->inv < 0));
+      fr->sx = e[kx]->d / e[kz]->d;
+      fr->sy = e[ky]->d / e[kz]->d;
+      fr->sz = e[kz]->recip;
+      for (int q = 0; q < 3; q++)
+        fr->inv[q] = e[q]->inv;
       counts[fr->key]++;
     }
     int start[STREAM_KEYS], at[STREAM_KEYS], sum = 0;
@@ -326,7 +411,8 @@ static void trace_row(const build_ctx *c, uint32_t i, scratch *sc, worker_stats 
       start[k] = at[k] = sum;
       sum += counts[k];
     }
-    for (int q = 0; q < pending; q++) sc->buckets[at[sc->pending[q].key]++] = sc->pending[q];
+    for (int q = 0; q < pending; q++)
+      sc->buckets[at[sc->pending[q].key]++] = sc->pending[q];
     for (int k = 0; k < STREAM_KEYS; k++)
       if (counts[k])
         trace_stream(c, org, k / 8, &sc->buckets[start[k]], counts[k], row, sc, ws);
@@ -351,24 +437,30 @@ static void *worker_run(void *arg) {
   sc.order = malloc(nn * sizeof *sc.order);
   sc.pending = malloc((size_t)nn * sizeof *sc.pending);
   sc.buckets = malloc((size_t)nn * sizeof *sc.buckets);
+  sc.cols = malloc((size_t)n * sizeof *sc.cols);
+  sc.rows = malloc((size_t)n * sizeof *sc.rows);
   sc.fans = malloc(max_fans * sizeof *sc.fans);
-  sc.lists = c->bvh ? malloc(bvh_grid_scratch_size(c->bvh, (int)max_fans) * sizeof(uint16_t))
-                    : malloc(1);
-  w->ok = sc.order && sc.pending && sc.buckets && sc.fans && sc.lists;
+  sc.lists =
+      c->bvh ? malloc(bvh_grid_scratch_size(c->bvh, (int)max_fans) * sizeof(uint16_t)) : malloc(1);
+  w->ok = sc.order && sc.pending && sc.buckets && sc.cols && sc.rows && sc.fans && sc.lists;
   if (w->ok) {
     tile_order(n, sc.order);
     const uint32_t total = c->row_end - c->row_begin;
     for (;;) {
       uint32_t k = atomic_fetch_add(&c->next_row, 1u);
-      if (k >= total) break;
+      if (k >= total)
+        break;
       trace_row(c, c->row_begin + k, &sc, &w->stats);
       uint32_t done = atomic_fetch_add(&c->rows_done, 1u) + 1;
-      if (w->is_caller && w->progress) w->progress(w->progress_user, (double)done / total);
+      if (w->is_caller && w->progress)
+        w->progress(w->progress_user, (double)done / total);
     }
   }
   free(sc.order);
   free(sc.pending);
   free(sc.buckets);
+  free(sc.cols);
+  free(sc.rows);
   free(sc.fans);
   free(sc.lists);
   return NULL;
@@ -383,33 +475,39 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
                          gf_field_stats *stats, gf_error *err) {
   *out = NULL;
   gf_field_options o = {0};
-  if (opt) o = *opt;
-  if (stats) memset(stats, 0, sizeof *stats);
+  if (opt)
+    o = *opt;
+  if (stats)
+    memset(stats, 0, sizeof *stats);
   uint32_t n = o.n ? o.n : GF_FIELD_DEFAULT_N;
   if (n < GF_FIELD_MIN_N || n > GF_FIELD_MAX_N)
-    return gf_error_set(err, GF_ERR_ARGUMENT, "n = %u is out of range [%d, %d]", n,
-                        GF_FIELD_MIN_N, GF_FIELD_MAX_N);
+    return gf_error_set(err, GF_ERR_ARGUMENT, "n = %u is out of range [%d, %d]", n, GF_FIELD_MIN_N,
+                        GF_FIELD_MAX_N);
   if (!img || img->size < 2 || !img->positions)
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_field_build: no geometry image");
   const uint32_t S = 6 * n * n;
   uint32_t rb = o.row_begin, re = o.row_end;
-  if (rb == 0 && re == 0) re = S;
+  if (rb == 0 && re == 0)
+    re = S;
   if (rb >= re || re > S)
     return gf_error_set(err, GF_ERR_ARGUMENT,
-                        "rows %u:%u are not a non-empty range within [0, %u] (6n^2 for n = %u)",
-                        rb, re, S, n);
+                        "rows %u:%u are not a non-empty range within [0, %u] (6n^2 for n = %u)", rb,
+                        re, S, n);
   size_t max_bytes = o.max_bytes ? o.max_bytes : DEFAULT_MAX_BYTES;
   size_t bytes = gf_field_table_bytes(n, re - rb);
-  if (bytes > max_bytes)
+  size_t need = gf_field_build_bytes(n, re - rb, img->size);
+  if (need > max_bytes)
     return gf_error_set(err, GF_ERR_LIMIT,
-                        "the table of rows %u:%u for n = %u needs %.1f MB, above the limit of "
+                        "rows %u:%u of the field for n = %u need %.1f MB, above the limit of "
                         "%.1f MB: build it in bands (--rows A:B or --tile K/N) and merge them",
-                        rb, re, n, bytes / 1e6, max_bytes / 1e6);
+                        rb, re, n, need / 1e6, max_bytes / 1e6);
   int threads = o.threads > 0 ? o.threads : online_cores();
-  if (threads > 256) threads = 256;
+  if (threads > 256)
+    threads = 256;
 
   gf_field *f = calloc(1, sizeof *f);
-  if (!f) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!f)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   f->n = n;
   f->samples = S;
   f->row_begin = rb;
@@ -480,7 +578,8 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
     started[k] = pthread_create(&th[k], NULL, worker_run, &ws[k]) == 0;
   worker_run(&ws[0]);
   for (int k = 1; k < threads; k++)
-    if (started[k]) pthread_join(th[k], NULL);
+    if (started[k])
+      pthread_join(th[k], NULL);
   /* A worker that could not get its buffers takes no rows; the others do. */
   int ok = atomic_load(&ctx.rows_done) == re - rb;
   double t2 = now_seconds();
@@ -507,7 +606,8 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
     gf_field_free(f);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the workers' buffers");
   }
-  if (stats) *stats = s;
+  if (stats)
+    *stats = s;
   *out = f;
   return GF_OK;
 }

@@ -1,40 +1,65 @@
 /* The gf_gimage container (gf/gimage.h): allocation, bounds, the source
  * hash, the image's own mesh and its welded topology; and the small helpers
  * the other gimage_*.c files share (threads, welding). */
+/* madvise() and MADV_HUGEPAGE are not POSIX. */
+#define _DEFAULT_SOURCE
 #include <float.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include "gf/gimage.h"
 #include "gimage_internal.h"
 
+/* A zeroed array of n floats. Large ones are aligned to 2 MiB and offered
+ * to the kernel as huge pages: a 1025^2 image is 12 MiB a channel group,
+ * and first touching it 4 KiB at a time costs more than filling it. */
+static float *pixel_array(size_t n) {
+  size_t bytes = n * sizeof(float);
+  const size_t huge = (size_t)2 << 20;
+  if (bytes < 2 * huge)
+    return calloc(n, sizeof(float));
+  void *p = NULL;
+  size_t rounded = (bytes + huge - 1) / huge * huge;
+  if (posix_memalign(&p, huge, rounded))
+    return NULL;
+#ifdef MADV_HUGEPAGE
+  madvise(p, rounded, MADV_HUGEPAGE);
+#endif
+  memset(p, 0, bytes);
+  return p;
+}
+
 gf_status gf_gimage_create(uint32_t size, unsigned attributes, gf_gimage **out, gf_error *err) {
   *out = NULL;
   if (size < GF_GIMAGE_MIN_SIZE || size > GF_GIMAGE_MAX_SIZE)
-    return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]",
-                        size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+    return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]", size,
+                        GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
   gf_gimage *g = calloc(1, sizeof *g);
-  if (!g) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!g)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   size_t n = (size_t)size * size * 3;
   g->size = size;
-  g->positions = calloc(n, sizeof(float));
-  if (attributes & GF_MESH_NORMAL) g->normals = calloc(n, sizeof(float));
-  if (attributes & GF_MESH_COLOR) g->colors = calloc(n, sizeof(float));
+  g->positions = pixel_array(n);
+  if (attributes & GF_MESH_NORMAL)
+    g->normals = pixel_array(n);
+  if (attributes & GF_MESH_COLOR)
+    g->colors = pixel_array(n);
   if (!g->positions || ((attributes & GF_MESH_NORMAL) && !g->normals) ||
       ((attributes & GF_MESH_COLOR) && !g->colors)) {
     gf_gimage_free(g);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %ux%u geometry image", size,
-                        size);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %ux%u geometry image", size, size);
   }
   *out = g;
   return GF_OK;
 }
 
 void gf_gimage_free(gf_gimage *g) {
-  if (!g) return;
+  if (!g)
+    return;
   free(g->positions);
   free(g->normals);
   free(g->colors);
@@ -50,8 +75,10 @@ void gf_gimage_update_bounds(gf_gimage *g) {
   for (size_t i = 0; i < n; i++)
     for (int k = 0; k < 3; k++) {
       double v = g->positions[3 * i + k];
-      if (v < g->bbox_min[k]) g->bbox_min[k] = v;
-      if (v > g->bbox_max[k]) g->bbox_max[k] = v;
+      if (v < g->bbox_min[k])
+        g->bbox_min[k] = v;
+      if (v > g->bbox_max[k])
+        g->bbox_max[k] = v;
     }
 }
 
@@ -67,13 +94,15 @@ static uint64_t fnv_bytes(uint64_t h, uint64_t v, int n) {
 
 uint64_t gf_gimage_source_hash(const gf_mesh *m) {
   uint64_t h = 0xcbf29ce484222325ull;
-  if (!m) return h;
+  if (!m)
+    return h;
   for (size_t i = 0; i < 3 * m->vertex_count; i++) {
     uint64_t bits;
     memcpy(&bits, &m->positions[i], 8);
     h = fnv_bytes(h, bits, 8);
   }
-  for (size_t i = 0; i < 3 * m->face_count; i++) h = fnv_bytes(h, m->faces[i], 4);
+  for (size_t i = 0; i < 3 * m->face_count; i++)
+    h = fnv_bytes(h, m->faces[i], 4);
   return h;
 }
 
@@ -81,9 +110,12 @@ uint64_t gf_gimage_source_hash(const gf_mesh *m) {
 
 int gimage_thread_count(int requested) {
   long n = requested;
-  if (n <= 0) n = sysconf(_SC_NPROCESSORS_ONLN);
-  if (n < 1) n = 1;
-  if (n > 256) n = 256;
+  if (n <= 0)
+    n = sysconf(_SC_NPROCESSORS_ONLN);
+  if (n < 1)
+    n = 1;
+  if (n > 256)
+    n = 256;
   return (int)n;
 }
 
@@ -98,20 +130,21 @@ static void *parallel_worker(void *arg) {
   parallel_job *job = arg;
   for (;;) {
     size_t i = atomic_fetch_add(&job->next, 1);
-    if (i >= job->count) break;
+    if (i >= job->count)
+      break;
     job->fn(job->ctx, i);
   }
   return NULL;
 }
 
-int gimage_parallel_for(int threads, size_t count, void (*fn)(void *ctx, size_t item),
-                        void *ctx) {
+int gimage_parallel_for(int threads, size_t count, void (*fn)(void *ctx, size_t item), void *ctx) {
   parallel_job job;
   job.fn = fn;
   job.ctx = ctx;
   job.count = count;
   atomic_init(&job.next, 0);
-  if (threads > 1 && (size_t)threads > count) threads = count > 0 ? (int)count : 1;
+  if (threads > 1 && (size_t)threads > count)
+    threads = count > 0 ? (int)count : 1;
   pthread_t tid[256];
   int started = 0, rc = 0;
   for (int t = 1; t < threads && t < 256; t++) {
@@ -122,7 +155,8 @@ int gimage_parallel_for(int threads, size_t count, void (*fn)(void *ctx, size_t 
     started++;
   }
   parallel_worker(&job);
-  for (int t = 0; t < started; t++) pthread_join(tid[t], NULL);
+  for (int t = 0; t < started; t++)
+    pthread_join(tid[t], NULL);
   return rc;
 }
 
@@ -139,9 +173,11 @@ static uint64_t hash_bytes(const unsigned char *p, size_t n) {
 
 int gimage_weld(const void *data, size_t count, size_t stride, size_t elem, uint32_t *ids) {
   size_t cap = 16;
-  while (cap < 2 * count) cap <<= 1;
+  while (cap < 2 * count)
+    cap <<= 1;
   uint32_t *table = malloc(cap * sizeof *table);
-  if (!table) return -1;
+  if (!table)
+    return -1;
   memset(table, 0xff, cap * sizeof *table);
   const unsigned char *base = data;
   for (size_t i = 0; i < count; i++) {
@@ -175,22 +211,25 @@ gf_status gf_gimage_to_mesh(const gf_gimage *g, gf_mesh **out, gf_error *err) {
   unsigned attr = GF_MESH_UV | (g->normals ? GF_MESH_NORMAL : 0) | (g->colors ? GF_MESH_COLOR : 0);
   gf_mesh *m = NULL;
   gf_status s = gf_mesh_create(nv, nf, attr, &m, err);
-  if (s) return s;
+  if (s)
+    return s;
   double inv = 1.0 / (double)(n - 1);
   for (size_t y = 0; y < n; y++)
     for (size_t x = 0; x < n; x++) {
       size_t i = y * n + x;
-      for (int k = 0; k < 3; k++) m->positions[3 * i + k] = g->positions[3 * i + k];
+      for (int k = 0; k < 3; k++)
+        m->positions[3 * i + k] = g->positions[3 * i + k];
       m->uv[2 * i] = (double)x * inv;
       m->uv[2 * i + 1] = (double)y * inv;
     }
-  if (g->normals) memcpy(m->normals, g->normals, 3 * nv * sizeof(float));
-  if (g->colors) memcpy(m->colors, g->colors, 3 * nv * sizeof(float));
+  if (g->normals)
+    memcpy(m->normals, g->normals, 3 * nv * sizeof(float));
+  if (g->colors)
+    memcpy(m->colors, g->colors, 3 * nv * sizeof(float));
   size_t f = 0;
   for (size_t y = 0; y + 1 < n; y++)
     for (size_t x = 0; x + 1 < n; x++) {
-      uint32_t p00 = (uint32_t)(y * n + x), p10 = p00 + 1, p01 = p00 + (uint32_t)n,
-               p11 = p01 + 1;
+      uint32_t p00 = (uint32_t)(y * n + x), p10 = p00 + 1, p01 = p00 + (uint32_t)n, p11 = p01 + 1;
       uint32_t *t = m->faces + 3 * f;
       t[0] = p00, t[1] = p10, t[2] = p11;
       t[3] = p00, t[4] = p11, t[5] = p01;
@@ -220,7 +259,8 @@ gf_status gf_gimage_topology_of(const gf_gimage *g, gf_gimage_topology *t, gf_er
     free(keys);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory welding a %zux%zu geometry image", n, n);
   }
-  for (size_t i = 0; i < nv; i++) t->welded_vertices += ids[i] == i;
+  for (size_t i = 0; i < nv; i++)
+    t->welded_vertices += ids[i] == i;
   size_t ne = 0;
   for (size_t y = 0; y + 1 < n; y++)
     for (size_t x = 0; x + 1 < n; x++) {
@@ -243,12 +283,16 @@ gf_status gf_gimage_topology_of(const gf_gimage *g, gf_gimage_topology *t, gf_er
   qsort(keys, ne, sizeof *keys, cmp_u64);
   for (size_t i = 0; i < ne;) {
     size_t j = i, fwd = 0;
-    while (j < ne && (keys[j] >> 1) == (keys[i] >> 1)) fwd += !(keys[j++] & 1);
+    while (j < ne && (keys[j] >> 1) == (keys[i] >> 1))
+      fwd += !(keys[j++] & 1);
     size_t c = j - i;
     t->edges++;
-    if (c == 1) t->boundary_edges++;
-    else if (c > 2) t->nonmanifold_edges++;
-    else if (fwd != 1) t->inconsistent_edges++;
+    if (c == 1)
+      t->boundary_edges++;
+    else if (c > 2)
+      t->nonmanifold_edges++;
+    else if (fwd != 1)
+      t->inconsistent_edges++;
     i = j;
   }
   free(ids);

@@ -30,7 +30,8 @@ double gimage_closest_on_triangle(const double p[3], const double a[3], const do
     goto done;
   }
   double bp[3];
-  for (int k = 0; k < 3; k++) bp[k] = p[k] - b[k];
+  for (int k = 0; k < 3; k++)
+    bp[k] = p[k] - b[k];
   double d3 = DOT(ab, bp), d4 = DOT(ac, bp);
   if (d3 >= 0 && d4 <= d3) {
     wa = 0, wb = 1, wc = 0;
@@ -43,7 +44,8 @@ double gimage_closest_on_triangle(const double p[3], const double a[3], const do
     goto done;
   }
   double cp[3];
-  for (int k = 0; k < 3; k++) cp[k] = p[k] - c[k];
+  for (int k = 0; k < 3; k++)
+    cp[k] = p[k] - c[k];
   double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
   if (d6 >= 0 && d5 <= d6) {
     wa = 0, wb = 0, wc = 1;
@@ -128,7 +130,8 @@ static void select_median(const build_ctx *c, uint32_t *o, size_t lo, size_t hi,
       }
     o[hi - 1] = o[store];
     o[store] = pivot;
-    if (store == mid) return;
+    if (store == mid)
+      return;
     if (mid < store)
       hi = store;
     else
@@ -147,14 +150,18 @@ static int build_node(build_ctx *c, size_t lo, size_t hi) {
     for (int v = 0; v < 3; v++) {
       const double *p = b->positions + 3 * (size_t)b->faces[3 * (size_t)t + v];
       for (int k = 0; k < 3; k++) {
-        if (p[k] < blo[k]) blo[k] = p[k];
-        if (p[k] > bhi[k]) bhi[k] = p[k];
+        if (p[k] < blo[k])
+          blo[k] = p[k];
+        if (p[k] > bhi[k])
+          bhi[k] = p[k];
       }
     }
     for (int k = 0; k < 3; k++) {
       double q = c->centroid[3 * (size_t)t + k];
-      if (q < clo[k]) clo[k] = q;
-      if (q > chi[k]) chi[k] = q;
+      if (q < clo[k])
+        clo[k] = q;
+      if (q > chi[k])
+        chi[k] = q;
     }
   }
   for (int k = 0; k < 3; k++) {
@@ -168,7 +175,8 @@ static int build_node(build_ctx *c, size_t lo, size_t hi) {
   }
   int axis = 0;
   for (int k = 1; k < 3; k++)
-    if (chi[k] - clo[k] > chi[axis] - clo[axis]) axis = k;
+    if (chi[k] - clo[k] > chi[axis] - clo[axis])
+      axis = k;
   size_t mid = lo + (hi - lo) / 2;
   select_median(c, b->order, lo, hi, mid, axis);
   nd->count = 0;
@@ -184,7 +192,8 @@ int gimage_bvh_build(gimage_bvh *b, const double *positions, const uint32_t *fac
   b->positions = positions;
   b->faces = faces;
   b->tri_count = tri_count;
-  if (tri_count == 0) return 0;
+  if (tri_count == 0)
+    return 0;
   /* A median split of n > LEAF_SIZE items never makes more than 2n nodes. */
   b->nodes = malloc(2 * tri_count * sizeof *b->nodes + sizeof *b->nodes);
   b->order = malloc(tri_count * sizeof *b->order);
@@ -198,7 +207,8 @@ int gimage_bvh_build(gimage_bvh *b, const double *positions, const uint32_t *fac
     b->order[t] = (uint32_t)t;
     for (int k = 0; k < 3; k++) {
       double s = 0;
-      for (int v = 0; v < 3; v++) s += positions[3 * (size_t)faces[3 * t + v] + k];
+      for (int v = 0; v < 3; v++)
+        s += positions[3 * (size_t)faces[3 * t + v] + k];
       c.centroid[3 * t + k] = s / 3;
     }
   }
@@ -208,7 +218,8 @@ int gimage_bvh_build(gimage_bvh *b, const double *positions, const uint32_t *fac
 }
 
 void gimage_bvh_free(gimage_bvh *b) {
-  if (!b) return;
+  if (!b)
+    return;
   free(b->nodes);
   free(b->order);
   memset(b, 0, sizeof *b);
@@ -227,21 +238,39 @@ static double box_d2(const gimage_bvh_node *n, const double p[3]) {
   return d;
 }
 
-void gimage_bvh_closest(const gimage_bvh *b, const double p[3], double max_d2,
-                        gimage_hit *hit) {
+void gimage_bvh_closest(const gimage_bvh *b, const double p[3], double max_d2, gimage_hit *hit) {
+  uint32_t seed = hit->tri;
   hit->d2 = max_d2;
   hit->tri = UINT32_MAX;
-  if (!b->tri_count) return;
+  if (!b->tri_count)
+    return;
+  /* Neighbouring queries land on neighbouring triangles: the last answer
+   * bounds this one, and prunes most of the tree at once. */
+  if (seed < b->tri_count) {
+    const uint32_t *f = b->faces + 3 * (size_t)seed;
+    double q[3], w[3];
+    double d = gimage_closest_on_triangle(p, b->positions + 3 * (size_t)f[0],
+                                          b->positions + 3 * (size_t)f[1],
+                                          b->positions + 3 * (size_t)f[2], q, w);
+    if (d < hit->d2) {
+      hit->d2 = d;
+      hit->tri = seed;
+      memcpy(hit->point, q, sizeof q);
+      memcpy(hit->bary, w, sizeof w);
+    }
+  }
   uint32_t stack[128];
   double stack_d[128];
   int sp = 0;
   double d0 = box_d2(&b->nodes[0], p);
-  if (!(d0 < hit->d2)) return;
+  if (!(d0 < hit->d2))
+    return;
   stack[sp] = 0;
   stack_d[sp++] = d0;
   while (sp > 0) {
     sp--;
-    if (!(stack_d[sp] < hit->d2)) continue;
+    if (!(stack_d[sp] < hit->d2))
+      continue;
     const gimage_bvh_node *n = &b->nodes[stack[sp]];
     if (n->count) {
       for (uint32_t i = 0; i < n->count; i++) {
@@ -264,11 +293,97 @@ void gimage_bvh_closest(const gimage_bvh *b, const double p[3], double max_d2,
     double dl = box_d2(&b->nodes[l], p), dr = box_d2(&b->nodes[r], p);
     /* Push the farther child first so that the nearer is visited first. */
     if (dl <= dr) {
-      if (dr < hit->d2 && sp < 128) stack[sp] = r, stack_d[sp++] = dr;
-      if (dl < hit->d2 && sp < 128) stack[sp] = l, stack_d[sp++] = dl;
+      if (dr < hit->d2 && sp < 128)
+        stack[sp] = r, stack_d[sp++] = dr;
+      if (dl < hit->d2 && sp < 128)
+        stack[sp] = l, stack_d[sp++] = dl;
     } else {
-      if (dl < hit->d2 && sp < 128) stack[sp] = l, stack_d[sp++] = dl;
-      if (dr < hit->d2 && sp < 128) stack[sp] = r, stack_d[sp++] = dr;
+      if (dl < hit->d2 && sp < 128)
+        stack[sp] = l, stack_d[sp++] = dl;
+      if (dr < hit->d2 && sp < 128)
+        stack[sp] = r, stack_d[sp++] = dr;
     }
   }
+}
+
+/* ---- The same tree over a geometry image's own mesh -------------------------
+ * The image's triangles come on a grid, so the hierarchy can follow it:
+ * halve the rectangle of quads along its longer side down to one or two
+ * quads. No sorting, a tree of boxes that are tight where the surface is
+ * smooth, and a build in linear time. */
+
+typedef struct grid_ctx {
+  gimage_bvh *bvh;
+  size_t n; /* pixels per side */
+  size_t filled;
+} grid_ctx;
+
+static void grid_node(grid_ctx *g, size_t x0, size_t y0, size_t x1, size_t y1) {
+  gimage_bvh *b = g->bvh;
+  size_t self = b->node_count++;
+  size_t w = x1 - x0, h = y1 - y0;
+  if (w * h <= 2) {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t y = y0; y <= y1; y++)
+      for (size_t x = x0; x <= x1; x++) {
+        const double *p = b->positions + 3 * (y * g->n + x);
+        for (int k = 0; k < 3; k++) {
+          if (p[k] < lo[k])
+            lo[k] = p[k];
+          if (p[k] > hi[k])
+            hi[k] = p[k];
+        }
+      }
+    gimage_bvh_node *nd = &b->nodes[self];
+    for (int k = 0; k < 3; k++)
+      nd->lo[k] = round_down(lo[k]), nd->hi[k] = round_up(hi[k]);
+    nd->index = (uint32_t)g->filled;
+    nd->count = (uint32_t)(2 * w * h);
+    for (size_t y = y0; y < y1; y++)
+      for (size_t x = x0; x < x1; x++) {
+        uint32_t t = (uint32_t)(2 * (y * (g->n - 1) + x));
+        b->order[g->filled++] = t;
+        b->order[g->filled++] = t + 1;
+      }
+    return;
+  }
+  size_t right;
+  if (w >= h) {
+    size_t xm = x0 + w / 2;
+    grid_node(g, x0, y0, xm, y1);
+    right = b->node_count;
+    grid_node(g, xm, y0, x1, y1);
+  } else {
+    size_t ym = y0 + h / 2;
+    grid_node(g, x0, y0, x1, ym);
+    right = b->node_count;
+    grid_node(g, x0, ym, x1, y1);
+  }
+  gimage_bvh_node *nd = &b->nodes[self];
+  const gimage_bvh_node *l = &b->nodes[self + 1], *r = &b->nodes[right];
+  for (int k = 0; k < 3; k++) {
+    nd->lo[k] = l->lo[k] < r->lo[k] ? l->lo[k] : r->lo[k];
+    nd->hi[k] = l->hi[k] > r->hi[k] ? l->hi[k] : r->hi[k];
+  }
+  nd->index = (uint32_t)right;
+  nd->count = 0;
+}
+
+int gimage_bvh_build_grid(gimage_bvh *b, const double *positions, const uint32_t *faces, size_t n) {
+  memset(b, 0, sizeof *b);
+  b->positions = positions;
+  b->faces = faces;
+  if (n < 2)
+    return 0;
+  size_t quads = (n - 1) * (n - 1);
+  b->tri_count = 2 * quads;
+  b->nodes = malloc((2 * quads + 1) * sizeof *b->nodes);
+  b->order = malloc(2 * quads * sizeof *b->order);
+  if (!b->nodes || !b->order) {
+    gimage_bvh_free(b);
+    return -1;
+  }
+  grid_ctx g = {b, n, 0};
+  grid_node(&g, 0, 0, n - 1, n - 1);
+  return 0;
 }

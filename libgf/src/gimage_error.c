@@ -6,13 +6,12 @@
  * Both directions sample one surface and ask a closest-point BVH on the
  * other (gimage_bvh.c):
  * - image to mesh: the pixels lie on the mesh already, so the distance lives
- *   inside the image's triangles. Every edge midpoint is sampled (the RMS
+ *   inside the image's triangles. Every edge midpoint is sampled: the RMS
  *   integral then follows the edge-midpoint rule, exact for a quadratic
- *   squared distance), and every triangle centroid (for the maximum and the
- *   normal error).
+ *   squared distance.
  * - mesh to image: every vertex, and each face split into k^2 sub-triangles
- *   (k = its longest edge over the image's mean pixel spacing, capped), at
- *   the sub-triangle centroids (RMS, midpoint rule) and lattice points.
+ *   of about the image's pixel spacing (k <= 32), at their centroids (RMS by
+ *   the centroid rule).
  * Work is cut into fixed items whose partial sums are added in item order,
  * so the result does not depend on the thread count. */
 #include <math.h>
@@ -67,7 +66,9 @@ static void cross3(const double *a, const double *b, double *o) {
   o[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-static double norm3(const double *a) { return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+static double norm3(const double *a) {
+  return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
 
 /* Area and unit normal of triangle (a, b, c); the normal is 0 when degenerate. */
 static double tri_area(const double *a, const double *b, const double *c, double nrm[3]) {
@@ -77,7 +78,8 @@ static double tri_area(const double *a, const double *b, const double *c, double
   cross3(e1, e2, nrm);
   double l = norm3(nrm);
   if (l > 0)
-    for (int k = 0; k < 3; k++) nrm[k] /= l;
+    for (int k = 0; k < 3; k++)
+      nrm[k] /= l;
   else
     nrm[0] = nrm[1] = nrm[2] = 0;
   return 0.5 * l;
@@ -89,80 +91,87 @@ static void note_progress(error_ctx *c) {
     c->progress(c->progress_user, (double)d / (double)c->total);
 }
 
-static double query_mesh(const error_ctx *c, const double p[3], gimage_hit *hit) {
-  gimage_bvh_closest(&c->mesh_bvh, p, INFINITY, hit);
+static double query(const gimage_bvh *bvh, const double p[3], gimage_hit *hit) {
+  gimage_bvh_closest(bvh, p, INFINITY, hit);
   return hit->d2;
 }
 
-/* Row y of the image: its horizontal edges, and (y < n-1) the vertical edges
- * going down from it, the diagonals and centroids of its quads. */
+static void add_sample(partial *acc, double w, double d2) {
+  acc->sum_w_d2 += w * d2;
+  if (d2 > acc->max_d2)
+    acc->max_d2 = d2;
+  acc->samples++;
+}
+
+/* Row y of the image: its horizontal edges and, for y < n-1, the vertical
+ * edges going down from it and the diagonals of its quads. Each edge
+ * midpoint carries a third of the area of the triangles beside it. */
 static void image_row(void *ctx, size_t y) {
   error_ctx *c = ctx;
   size_t n = c->n;
   const double *P = c->ipos;
-#define PIX(x, yy) (P + 3 * ((size_t)(yy) * n + (size_t)(x)))
+#define PIX(x, yy) (P + 3 * ((size_t)(yy)*n + (size_t)(x)))
   partial acc = {0};
   gimage_hit hit;
-  double nrm[3];
+  hit.tri = UINT32_MAX;
+  double nrm[3], m[3];
   for (size_t x = 0; x + 1 < n; x++) {
-    /* horizontal edge (x,y)-(x+1,y): below quad (x,y-1)'s second triangle,
-     * above quad (x,y)'s first */
+    /* horizontal edge (x,y)-(x+1,y): quad (x,y-1)'s second triangle above,
+     * quad (x,y)'s first below */
     double w = 0;
-    if (y > 0) w += tri_area(PIX(x, y - 1), PIX(x + 1, y), PIX(x, y), nrm);
-    if (y + 1 < n) w += tri_area(PIX(x, y), PIX(x + 1, y), PIX(x + 1, y + 1), nrm);
-    double m[3];
-    for (int k = 0; k < 3; k++) m[k] = 0.5 * (PIX(x, y)[k] + PIX(x + 1, y)[k]);
-    double d2 = query_mesh(c, m, &hit);
-    acc.sum_w_d2 += w / 3 * d2;
-    if (d2 > acc.max_d2) acc.max_d2 = d2;
-    acc.samples++;
+    if (y > 0)
+      w += tri_area(PIX(x, y - 1), PIX(x + 1, y), PIX(x, y), nrm);
+    if (y + 1 < n)
+      w += tri_area(PIX(x, y), PIX(x + 1, y), PIX(x + 1, y + 1), nrm);
+    for (int k = 0; k < 3; k++)
+      m[k] = 0.5 * (PIX(x, y)[k] + PIX(x + 1, y)[k]);
+    add_sample(&acc, w / 3, query(&c->mesh_bvh, m, &hit));
   }
   if (y + 1 < n) {
+    hit.tri = UINT32_MAX;
     for (size_t x = 0; x < n; x++) {
       /* vertical edge (x,y)-(x,y+1): quad (x-1,y)'s first triangle, quad
        * (x,y)'s second */
       double w = 0;
-      if (x > 0) w += tri_area(PIX(x - 1, y), PIX(x, y), PIX(x, y + 1), nrm);
-      if (x + 1 < n) w += tri_area(PIX(x, y), PIX(x + 1, y + 1), PIX(x, y + 1), nrm);
-      double m[3];
-      for (int k = 0; k < 3; k++) m[k] = 0.5 * (PIX(x, y)[k] + PIX(x, y + 1)[k]);
-      double d2 = query_mesh(c, m, &hit);
-      acc.sum_w_d2 += w / 3 * d2;
-      if (d2 > acc.max_d2) acc.max_d2 = d2;
-      acc.samples++;
+      if (x > 0)
+        w += tri_area(PIX(x - 1, y), PIX(x, y), PIX(x, y + 1), nrm);
+      if (x + 1 < n)
+        w += tri_area(PIX(x, y), PIX(x + 1, y + 1), PIX(x, y + 1), nrm);
+      for (int k = 0; k < 3; k++)
+        m[k] = 0.5 * (PIX(x, y)[k] + PIX(x, y + 1)[k]);
+      add_sample(&acc, w / 3, query(&c->mesh_bvh, m, &hit));
     }
+    hit.tri = UINT32_MAX;
     for (size_t x = 0; x + 1 < n; x++) {
       const double *p00 = PIX(x, y), *p10 = PIX(x + 1, y), *p11 = PIX(x + 1, y + 1),
                    *p01 = PIX(x, y + 1);
       double n1[3], n2[3];
       double a1 = tri_area(p00, p10, p11, n1), a2 = tri_area(p00, p11, p01, n2);
-      double m[3];
-      for (int k = 0; k < 3; k++) m[k] = 0.5 * (p00[k] + p11[k]);
-      double d2 = query_mesh(c, m, &hit);
-      acc.sum_w_d2 += (a1 + a2) / 3 * d2;
-      if (d2 > acc.max_d2) acc.max_d2 = d2;
-      acc.samples++;
+      for (int k = 0; k < 3; k++)
+        m[k] = 0.5 * (p00[k] + p11[k]);
+      add_sample(&acc, (a1 + a2) / 3, query(&c->mesh_bvh, m, &hit));
       acc.sum_w += a1 + a2;
-      const double *tri[2][3] = {{p00, p10, p11}, {p00, p11, p01}};
+      /* Normal error: both triangles against the face nearest their shared
+       * diagonal's midpoint. */
+      if (hit.tri == UINT32_MAX)
+        continue;
+      const double *fn = c->fnormal + 3 * (size_t)hit.tri;
+      if (fn[0] == 0 && fn[1] == 0 && fn[2] == 0)
+        continue;
       const double *tn[2] = {n1, n2};
       double ta[2] = {a1, a2};
       for (int t = 0; t < 2; t++) {
-        double g[3];
-        for (int k = 0; k < 3; k++) g[k] = (tri[t][0][k] + tri[t][1][k] + tri[t][2][k]) / 3;
-        d2 = query_mesh(c, g, &hit);
-        if (d2 > acc.max_d2) acc.max_d2 = d2;
-        acc.samples++;
-        if (ta[t] > 0 && hit.tri != UINT32_MAX) {
-          const double *fn = c->fnormal + 3 * (size_t)hit.tri;
-          double dot = tn[t][0] * fn[0] + tn[t][1] * fn[1] + tn[t][2] * fn[2];
-          if (fn[0] != 0 || fn[1] != 0 || fn[2] != 0) {
-            if (dot > 1) dot = 1;
-            if (dot < -1) dot = -1;
-            double ang = acos(dot) * (180 / M_PI);
-            acc.sum_angle_area += ang * ta[t];
-            if (ang > acc.max_angle) acc.max_angle = ang;
-          }
-        }
+        if (!(ta[t] > 0))
+          continue;
+        double dot = tn[t][0] * fn[0] + tn[t][1] * fn[1] + tn[t][2] * fn[2];
+        if (dot > 1)
+          dot = 1;
+        if (dot < -1)
+          dot = -1;
+        double ang = acos(dot) * (180 / M_PI);
+        acc.sum_angle_area += ang * ta[t];
+        if (ang > acc.max_angle)
+          acc.max_angle = ang;
       }
     }
   }
@@ -176,21 +185,21 @@ static void mesh_item(void *ctx, size_t item) {
   const gf_mesh *m = c->mesh;
   partial acc = {0};
   gimage_hit hit;
+  hit.tri = UINT32_MAX;
   if (item >= c->face_items) {
     size_t v0 = (item - c->face_items) * VERTICES_PER_ITEM;
     size_t v1 = v0 + VERTICES_PER_ITEM;
-    if (v1 > m->vertex_count) v1 = m->vertex_count;
-    for (size_t v = v0; v < v1; v++) {
-      gimage_bvh_closest(&c->img_bvh, m->positions + 3 * v, INFINITY, &hit);
-      if (hit.d2 > acc.max_d2) acc.max_d2 = hit.d2;
-      acc.samples++;
-    }
+    if (v1 > m->vertex_count)
+      v1 = m->vertex_count;
+    for (size_t v = v0; v < v1; v++)
+      add_sample(&acc, 0, query(&c->img_bvh, m->positions + 3 * v, &hit));
     c->mesh_part[item] = acc;
     note_progress(c);
     return;
   }
   size_t f0 = item * FACES_PER_ITEM, f1 = f0 + FACES_PER_ITEM;
-  if (f1 > m->face_count) f1 = m->face_count;
+  if (f1 > m->face_count)
+    f1 = m->face_count;
   for (size_t f = f0; f < f1; f++) {
     const uint32_t *v = m->faces + 3 * f;
     const double *a = m->positions + 3 * (size_t)v[0], *b = m->positions + 3 * (size_t)v[1],
@@ -200,37 +209,29 @@ static void mesh_item(void *ctx, size_t item) {
     sub3(b, a, e1);
     sub3(cc, a, e2);
     sub3(cc, b, e3);
+    /* About one sample per pixel's worth of area: k^2 sub-triangles with
+     * legs near the pixel spacing (and slivers cut along their length). */
     double lmax = fmax(norm3(e1), fmax(norm3(e2), norm3(e3)));
-    int k = c->spacing > 0 ? (int)ceil(lmax / c->spacing) : 1;
-    if (k < 1) k = 1;
-    if (k > MAX_SUBDIVISION) k = MAX_SUBDIVISION;
+    double size = fmax(sqrt(2 * area), 0.5 * lmax);
+    int k = c->spacing > 0 ? (int)floor(size / c->spacing + 0.5) : 1;
+    if (k < 1)
+      k = 1;
+    if (k > MAX_SUBDIVISION)
+      k = MAX_SUBDIVISION;
     double inv = 1.0 / k, w = area / ((double)k * k);
     for (int i = 0; i < k; i++)
-      for (int j = 0; i + j < k; j++) {
-        /* the upward sub-triangle at (i, j) and, where it exists, the
-         * downward one beside it */
+      for (int j = 0; i + j < k; j++)
         for (int down = 0; down < 2; down++) {
-          if (down && i + j > k - 2) continue;
+          /* the upward sub-triangle at (i, j) and the downward one beside it */
+          if (down && i + j > k - 2)
+            continue;
           double s = (i + (down ? 2.0 : 1.0) / 3) * inv, t = (j + (down ? 2.0 : 1.0) / 3) * inv;
           double p[3];
-          for (int q = 0; q < 3; q++) p[q] = a[q] + s * e1[q] + t * e2[q];
-          gimage_bvh_closest(&c->img_bvh, p, INFINITY, &hit);
-          acc.sum_w_d2 += w * hit.d2;
-          if (hit.d2 > acc.max_d2) acc.max_d2 = hit.d2;
-          acc.samples++;
+          for (int q = 0; q < 3; q++)
+            p[q] = a[q] + s * e1[q] + t * e2[q];
+          add_sample(&acc, w, query(&c->img_bvh, p, &hit));
         }
-      }
     acc.sum_w += area;
-    /* lattice points other than the corners (those are the vertex items) */
-    for (int i = 0; i <= k && k > 1; i++)
-      for (int j = 0; i + j <= k; j++) {
-        if ((i == 0 && j == 0) || i == k || j == k) continue;
-        double p[3];
-        for (int q = 0; q < 3; q++) p[q] = a[q] + i * inv * e1[q] + j * inv * e2[q];
-        gimage_bvh_closest(&c->img_bvh, p, INFINITY, &hit);
-        if (hit.d2 > acc.max_d2) acc.max_d2 = hit.d2;
-        acc.samples++;
-      }
   }
   c->mesh_part[item] = acc;
   note_progress(c);
@@ -240,24 +241,31 @@ typedef struct bvh_job {
   gimage_bvh *bvh;
   const double *pos;
   const uint32_t *faces;
-  size_t count;
+  size_t count; /* triangles, or pixels per side for the image's grid tree */
+  int grid;
   int rc;
 } bvh_job;
 
 static void *build_job(void *arg) {
   bvh_job *j = arg;
-  j->rc = gimage_bvh_build(j->bvh, j->pos, j->faces, j->count);
+  j->rc = j->grid ? gimage_bvh_build_grid(j->bvh, j->pos, j->faces, j->count)
+                  : gimage_bvh_build(j->bvh, j->pos, j->faces, j->count);
   return NULL;
 }
 
 gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
-                                  const gf_gimage_error_options *options,
-                                  gf_gimage_error_stats *st, gf_error *err) {
+                                  const gf_gimage_error_options *options, gf_gimage_error_stats *st,
+                                  gf_error *err) {
   memset(st, 0, sizeof *st);
   gf_gimage_error_options opt = {0};
-  if (options) opt = *options;
+  if (options)
+    opt = *options;
   if (!img || !mesh || img->size < GF_GIMAGE_MIN_SIZE)
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_measure_error: no image or mesh");
+  if (img->size > GF_GIMAGE_MAX_MEASURED_SIZE)
+    return gf_error_set(
+        err, GF_ERR_LIMIT, "measuring the error of a %u x %u image is limited to %d x %d (memory)",
+        img->size, img->size, GF_GIMAGE_MAX_MEASURED_SIZE, GF_GIMAGE_MAX_MEASURED_SIZE);
   if (mesh->face_count == 0 || mesh->face_count >= UINT32_MAX)
     return gf_error_set(err, GF_ERR_INVALID, "the mesh has %zu faces", mesh->face_count);
   for (size_t i = 0; i < 3 * mesh->face_count; i++)
@@ -270,7 +278,8 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
   gf_mesh_bounds(mesh, lo, hi);
   double dv[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
   double diag = norm3(dv);
-  if (!(diag > 0)) return gf_error_set(err, GF_ERR_INVALID, "the mesh's bounding box is a point");
+  if (!(diag > 0))
+    return gf_error_set(err, GF_ERR_INVALID, "the mesh's bounding box is a point");
 
   size_t n = img->size, np = n * n, nt = 2 * (n - 1) * (n - 1);
   error_ctx c;
@@ -289,7 +298,8 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
     free(ipos), free(ifaces), free(fnormal), free(c.img_part), free(c.mesh_part);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory measuring a %zux%zu image", n, n);
   }
-  for (size_t i = 0; i < 3 * np; i++) ipos[i] = img->positions[i];
+  for (size_t i = 0; i < 3 * np; i++)
+    ipos[i] = img->positions[i];
   size_t t = 0;
   for (size_t y = 0; y + 1 < n; y++)
     for (size_t x = 0; x + 1 < n; x++) {
@@ -308,10 +318,11 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
   c.fnormal = fnormal;
   c.spacing = sqrt(mesh_area) / (double)(n - 1);
 
-  /* The two trees are independent: build them side by side. */
+  /* The two trees are independent: build them side by side (the image's
+   * is quick, along its grid). */
   int threads = gimage_thread_count(opt.threads);
-  bvh_job jm = {&c.mesh_bvh, mesh->positions, mesh->faces, mesh->face_count, 0};
-  bvh_job ji = {&c.img_bvh, ipos, ifaces, nt, 0};
+  bvh_job jm = {&c.mesh_bvh, mesh->positions, mesh->faces, mesh->face_count, 0, 0};
+  bvh_job ji = {&c.img_bvh, ipos, ifaces, n, 1, 0};
   pthread_t tid;
   int spawned = threads > 1 && pthread_create(&tid, NULL, build_job, &ji) == 0;
   build_job(&jm);
@@ -338,15 +349,18 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
     a.sum_w_d2 += p->sum_w_d2;
     a.sum_w += p->sum_w;
     a.sum_angle_area += p->sum_angle_area;
-    if (p->max_d2 > a.max_d2) a.max_d2 = p->max_d2;
-    if (p->max_angle > a.max_angle) a.max_angle = p->max_angle;
+    if (p->max_d2 > a.max_d2)
+      a.max_d2 = p->max_d2;
+    if (p->max_angle > a.max_angle)
+      a.max_angle = p->max_angle;
     a.samples += p->samples;
   }
   for (size_t i = 0; i < c.face_items + c.vertex_items; i++) {
     const partial *p = &c.mesh_part[i];
     b.sum_w_d2 += p->sum_w_d2;
     b.sum_w += p->sum_w;
-    if (p->max_d2 > b.max_d2) b.max_d2 = p->max_d2;
+    if (p->max_d2 > b.max_d2)
+      b.max_d2 = p->max_d2;
     b.samples += p->samples;
   }
   st->diagonal = diag;

@@ -20,8 +20,7 @@ int gimage_thread_count(int requested);
  * reduction is then done by the caller in item order, which keeps results
  * independent of the thread count. Returns 0, or -1 when a thread could not
  * be started (the work is then done on the calling thread). */
-int gimage_parallel_for(int threads, size_t count, void (*fn)(void *ctx, size_t item),
-                        void *ctx);
+int gimage_parallel_for(int threads, size_t count, void (*fn)(void *ctx, size_t item), void *ctx);
 
 /* ---- Welding -------------------------------------------------------------- */
 
@@ -59,11 +58,18 @@ int gimage_bvh_build(gimage_bvh *bvh, const double *positions, const uint32_t *f
                      size_t tri_count);
 void gimage_bvh_free(gimage_bvh *bvh);
 
+/* The same for the mesh of an n x n geometry image (positions: the n*n
+ * pixels; faces: its 2 (n-1)^2 triangles in gf/gimage.h's order), built
+ * along the pixel grid in linear time. */
+int gimage_bvh_build_grid(gimage_bvh *bvh, const double *positions, const uint32_t *faces,
+                          size_t n);
+
 /* The closest point of the triangles to p, if nearer than sqrt(max_d2)
- * (pass INFINITY for no bound). Deterministic: ties go to the first found in
- * a fixed traversal order. */
-void gimage_bvh_closest(const gimage_bvh *bvh, const double p[3], double max_d2,
-                        gimage_hit *hit);
+ * (pass INFINITY for no bound). hit->tri on entry is a seed: a triangle
+ * (the previous answer, say) tried first, or UINT32_MAX for none. The
+ * distance found does not depend on the seed; which of several equally
+ * near triangles is returned may. */
+void gimage_bvh_closest(const gimage_bvh *bvh, const double p[3], double max_d2, gimage_hit *hit);
 
 /* The closest point of triangle (a, b, c) to p, with barycentrics. */
 double gimage_closest_on_triangle(const double p[3], const double a[3], const double b[3],
@@ -79,8 +85,8 @@ typedef struct gimage_seam_segment {
 
 typedef struct gimage_seam {
   size_t boundary_edges, open_edges;
-  int on_border;   /* every boundary vertex lies on the square's border, in one loop */
-  uint32_t step;   /* L, or 0 */
+  int on_border; /* every boundary vertex lies on the square's border, in one loop */
+  uint32_t step; /* L, or 0 */
   size_t segment_count;
   gimage_seam_segment *segments;
 } gimage_seam;

@@ -29,7 +29,8 @@ static const char *exr_why(exr_result_t rv) {
 }
 
 static const char *compression_name(int c) {
-  static const char *names[] = {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"};
+  static const char *names[] = {"none",  "rle", "zips", "zip",  "piz",
+                                "pxr24", "b44", "b44a", "dwaa", "dwab"};
   return c >= 0 && c < (int)(sizeof names / sizeof *names) ? names[c] : "unknown";
 }
 
@@ -44,9 +45,11 @@ static int64_t mem_read(exr_const_context_t ctxt, void *user, void *buffer, uint
                         uint64_t offset, exr_stream_error_func_ptr_t error_cb) {
   (void)ctxt, (void)error_cb;
   const mem_in *m = user;
-  if (offset > m->size) return -1;
+  if (offset > m->size)
+    return -1;
   uint64_t n = m->size - offset;
-  if (n > sz) n = sz;
+  if (n > sz)
+    n = sz;
   memcpy(buffer, m->data + offset, (size_t)n);
   return (int64_t)n;
 }
@@ -67,18 +70,23 @@ static int64_t mem_write(exr_const_context_t ctxt, void *user, const void *buffe
   (void)ctxt, (void)error_cb;
   mem_out *m = user;
   uint64_t end = offset + sz;
-  if (end < offset || end > ((uint64_t)1 << 40)) return m->failed = 1, -1;
+  if (end < offset || end > ((uint64_t)1 << 40))
+    return m->failed = 1, -1;
   if (end > m->cap) {
     size_t cap = m->cap ? m->cap : 1 << 16;
-    while (cap < end) cap *= 2;
+    while (cap < end)
+      cap *= 2;
     uint8_t *p = realloc(m->data, cap);
-    if (!p) return m->failed = 1, -1;
-    if (cap > m->cap) memset(p + m->cap, 0, cap - m->cap);
+    if (!p)
+      return m->failed = 1, -1;
+    if (cap > m->cap)
+      memset(p + m->cap, 0, cap - m->cap);
     m->data = p;
     m->cap = cap;
   }
   memcpy(m->data + offset, buffer, (size_t)sz);
-  if (end > m->size) m->size = (size_t)end;
+  if (end > m->size)
+    m->size = (size_t)end;
   return (int64_t)sz;
 }
 
@@ -105,7 +113,8 @@ static exr_result_t open_memory(const void *data, size_t size, const char *name,
 static int find_channel(const gf_exr_info *info, const char *name) {
   int n = info->channel_count < GF_EXR_MAX_CHANNELS ? info->channel_count : GF_EXR_MAX_CHANNELS;
   for (int i = 0; i < n; i++)
-    if (strcmp(info->channels[i], name) == 0) return i;
+    if (strcmp(info->channels[i], name) == 0)
+      return i;
   return -1;
 }
 
@@ -150,8 +159,8 @@ static gf_status parse_header(exr_context_t ctx, const char *name, gf_exr_info *
                     find_channel(info, "P.Z") >= 0;
   info->has_normals = find_channel(info, "N.X") >= 0 && find_channel(info, "N.Y") >= 0 &&
                       find_channel(info, "N.Z") >= 0;
-  info->has_colors = find_channel(info, "R") >= 0 && find_channel(info, "G") >= 0 &&
-                     find_channel(info, "B") >= 0;
+  info->has_colors =
+      find_channel(info, "R") >= 0 && find_channel(info, "G") >= 0 && find_channel(info, "B") >= 0;
   info->gimage_version = get_int_attr(ctx, "gfGimageVersion");
   info->gimage_size = get_int_attr(ctx, "gfSize");
   info->field_n = get_int_attr(ctx, "gfFieldN");
@@ -161,7 +170,8 @@ static gf_status parse_header(exr_context_t ctx, const char *name, gf_exr_info *
   if (exr_attr_get_v3f(ctx, 0, "gfBoundsMin", &lo) == EXR_ERR_SUCCESS &&
       exr_attr_get_v3f(ctx, 0, "gfBoundsMax", &hi) == EXR_ERR_SUCCESS) {
     info->has_bounds = 1;
-    for (int k = 0; k < 3; k++) info->bounds_min[k] = lo.arr[k], info->bounds_max[k] = hi.arr[k];
+    for (int k = 0; k < 3; k++)
+      info->bounds_min[k] = lo.arr[k], info->bounds_max[k] = hi.arr[k];
   }
   int32_t len = 0;
   const char *str = NULL;
@@ -172,7 +182,8 @@ static gf_status parse_header(exr_context_t ctx, const char *name, gf_exr_info *
     for (int i = 0; i < 16; i++) {
       char c = str[i];
       int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
-      if (d < 0) ok = 0;
+      if (d < 0)
+        ok = 0;
       h = h << 4 | (uint64_t)(d < 0 ? 0 : d);
     }
     info->has_source_hash = ok;
@@ -186,7 +197,8 @@ static gf_status parse_header(exr_context_t ctx, const char *name, gf_exr_info *
 gf_status gf_exr_read_info(const void *data, size_t size, const char *name, gf_exr_info *info,
                            gf_error *err) {
   memset(info, 0, sizeof *info);
-  if (!name) name = "OpenEXR data";
+  if (!name)
+    name = "OpenEXR data";
   static const unsigned char magic[4] = {0x76, 0x2f, 0x31, 0x01};
   if (!data || size < 8 || memcmp(data, magic, 4) != 0)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: not an OpenEXR file", name);
@@ -218,10 +230,11 @@ static double max_ratio(int compression) {
 static const char *const channel_names[9] = {"P.X", "P.Y", "P.Z", "N.X", "N.Y",
                                              "N.Z", "R",   "G",   "B"};
 
-gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
-                                gf_gimage **out, gf_error *err) {
+gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name, gf_gimage **out,
+                                gf_error *err) {
   *out = NULL;
-  if (!name) name = "geometry image";
+  if (!name)
+    name = "geometry image";
   static const unsigned char magic[4] = {0x76, 0x2f, 0x31, 0x01};
   if (!data || size < 8 || memcmp(data, magic, 4) != 0)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: not an OpenEXR file", name);
@@ -237,11 +250,11 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
   gf_gimage *g = NULL;
   exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
   int dec_inited = 0;
-  if (s) goto fail;
+  if (s)
+    goto fail;
   if (!info.is_gimage) {
-    s = gf_error_set(err, GF_ERR_FORMAT,
-                     "%s: not a geometry image: no P.X, P.Y, P.Z channels%s", name,
-                     info.field_n >= 0 ? " (it is a geometry field)" : "");
+    s = gf_error_set(err, GF_ERR_FORMAT, "%s: not a geometry image: no P.X, P.Y, P.Z channels%s",
+                     name, info.field_n >= 0 ? " (it is a geometry field)" : "");
     goto fail;
   }
   if (info.tiled) {
@@ -250,10 +263,9 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
     goto fail;
   }
   if (info.gimage_version >= 0 && info.gimage_version / 100 != GF_GIMAGE_FORMAT_VERSION / 100) {
-    s = gf_error_set(err, GF_ERR_UNSUPPORTED,
-                     "%s: geometry image format version %d.%d; this libgf reads %d.x", name,
-                     info.gimage_version / 100, info.gimage_version % 100,
-                     GF_GIMAGE_FORMAT_VERSION / 100);
+    s = gf_error_set(
+        err, GF_ERR_UNSUPPORTED, "%s: geometry image format version %d.%d; this libgf reads %d.x",
+        name, info.gimage_version / 100, info.gimage_version % 100, GF_GIMAGE_FORMAT_VERSION / 100);
     goto fail;
   }
   if (info.width != info.height || info.width < GF_GIMAGE_MIN_SIZE ||
@@ -292,6 +304,14 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
         goto fail;
       }
       raw += (double)n * n * (ch->entries[i].pixel_type == EXR_PIXEL_HALF ? 2 : 4);
+      for (int k = 0; k < 9; k++)
+        if (ch->entries[i].name.str && strcmp(ch->entries[i].name.str, channel_names[k]) == 0 &&
+            ch->entries[i].pixel_type != EXR_PIXEL_FLOAT &&
+            ch->entries[i].pixel_type != EXR_PIXEL_HALF) {
+          s = gf_error_set(err, GF_ERR_FORMAT, "%s: channel %s is not FLOAT or HALF", name,
+                           channel_names[k]);
+          goto fail;
+        }
     }
   }
   if (raw > (double)size * max_ratio(info.compression)) {
@@ -301,9 +321,10 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
                      name, n, n, info.channel_count, size, info.compression_name);
     goto fail;
   }
-  s = gf_gimage_create(n, (info.has_normals ? GF_MESH_NORMAL : 0) | (info.has_colors ? GF_MESH_COLOR : 0),
-                       &g, err);
-  if (s) goto fail;
+  s = gf_gimage_create(
+      n, (info.has_normals ? GF_MESH_NORMAL : 0) | (info.has_colors ? GF_MESH_COLOR : 0), &g, err);
+  if (s)
+    goto fail;
   exr_attr_box2i_t dw;
   exr_get_data_window(ctx, 0, &dw);
   int32_t lines = 0;
@@ -315,7 +336,8 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
     exr_chunk_info_t ci;
     rv = exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci);
     if (rv == EXR_ERR_SUCCESS)
-      rv = dec_inited ? exr_decoding_update(ctx, 0, &ci, &dec) : exr_decoding_initialize(ctx, 0, &ci, &dec);
+      rv = dec_inited ? exr_decoding_update(ctx, 0, &ci, &dec)
+                      : exr_decoding_initialize(ctx, 0, &ci, &dec);
     if (rv != EXR_ERR_SUCCESS) {
       s = gf_error_set(err, GF_ERR_FORMAT, "%s: corrupt or truncated chunk at line %" PRId64 ": %s",
                        name, y - dw.min.y, exr_why(rv));
@@ -330,7 +352,8 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
       for (int k = 0; k < 9; k++)
         if (strcmp(cc->channel_name, channel_names[k]) == 0) {
           float *base = k < 3 ? g->positions : k < 6 ? g->normals : g->colors;
-          if (base) dst = base + 3 * row0 * n + (k % 3);
+          if (base)
+            dst = base + 3 * row0 * n + (k % 3);
         }
       cc->decode_to_ptr = (uint8_t *)dst;
       cc->user_pixel_stride = 3 * sizeof(float);
@@ -360,7 +383,8 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
     float *arrays[3] = {g->positions, g->normals, g->colors};
     static const char *what[3] = {"position", "normal", "color"};
     for (int a = 0; a < 3; a++) {
-      if (!arrays[a]) continue;
+      if (!arrays[a])
+        continue;
       for (size_t i = 0; i < 3 * np; i++)
         if (!isfinite(arrays[a][i])) {
           size_t p = i / 3;
@@ -376,7 +400,8 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
   *out = g;
   return GF_OK;
 fail:
-  if (dec_inited) exr_decoding_destroy(ctx, &dec);
+  if (dec_inited)
+    exr_decoding_destroy(ctx, &dec);
   exr_finish(&ctx);
   gf_gimage_free(g);
   return s;
@@ -389,7 +414,8 @@ gf_status gf_gimage_read(const char *path, gf_gimage **out, gf_error *err) {
   /* 36 bytes a pixel at most, uncompressed, plus the header. */
   size_t cap = (size_t)GF_GIMAGE_MAX_SIZE * GF_GIMAGE_MAX_SIZE * 36 + (1u << 20);
   gf_status s = gf_read_file(path, cap, &data, &size, err);
-  if (s) return s;
+  if (s)
+    return s;
   const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
   s = gf_gimage_read_memory(data, size, name, out, err);
   gf_free(data);
@@ -401,7 +427,8 @@ gf_status gf_gimage_read(const char *path, gf_gimage **out, gf_error *err) {
 gf_status gf_gimage_write(const char *path, const gf_gimage *g,
                           const gf_gimage_write_options *options, gf_error *err) {
   gf_gimage_write_options opt = {0};
-  if (options) opt = *options;
+  if (options)
+    opt = *options;
   if (!g || g->size < GF_GIMAGE_MIN_SIZE || g->size > GF_GIMAGE_MAX_SIZE || !g->positions)
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_write: no image");
   static const exr_compression_t comp_of[] = {EXR_COMPRESSION_ZIP, EXR_COMPRESSION_NONE,
@@ -423,7 +450,8 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
   int enc_inited = 0;
   int part = 0;
   exr_result_t rv = exr_start_write(&ctx, name, EXR_WRITE_FILE_DIRECTLY, &init);
-  if (rv == EXR_ERR_SUCCESS) rv = exr_add_part(ctx, "gimage", EXR_STORAGE_SCANLINE, &part);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = exr_add_part(ctx, "gimage", EXR_STORAGE_SCANLINE, &part);
   if (rv == EXR_ERR_SUCCESS)
     rv = exr_initialize_required_attr_simple(ctx, part, (int32_t)n, (int32_t)n,
                                              comp_of[opt.compression]);
@@ -432,21 +460,28 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
   for (int k = 0; k < 9 && rv == EXR_ERR_SUCCESS; k++) {
     const float *base = k < 3 ? g->positions : k < 6 ? g->normals : g->colors;
     src[k] = base ? base + (k % 3) : NULL;
-    if (!base) continue;
+    if (!base)
+      continue;
     nch++;
     int r = exr_add_channel(ctx, part, channel_names[k], EXR_PIXEL_FLOAT, EXR_PERCEPTUALLY_LINEAR,
                             1, 1);
-    if (r != EXR_ERR_SUCCESS) rv = r;
+    if (r != EXR_ERR_SUCCESS)
+      rv = r;
   }
-  if (rv == EXR_ERR_SUCCESS) rv = exr_attr_set_int(ctx, part, "gfGimageVersion", GF_GIMAGE_FORMAT_VERSION);
-  if (rv == EXR_ERR_SUCCESS) rv = exr_attr_set_int(ctx, part, "gfSize", (int32_t)n);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = exr_attr_set_int(ctx, part, "gfGimageVersion", GF_GIMAGE_FORMAT_VERSION);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = exr_attr_set_int(ctx, part, "gfSize", (int32_t)n);
   if (rv == EXR_ERR_SUCCESS) {
     gf_gimage tmp = *g;
     gf_gimage_update_bounds(&tmp); /* from the float positions, so exact as v3f */
-    exr_attr_v3f_t lo = {{{(float)tmp.bbox_min[0], (float)tmp.bbox_min[1], (float)tmp.bbox_min[2]}}};
-    exr_attr_v3f_t hi = {{{(float)tmp.bbox_max[0], (float)tmp.bbox_max[1], (float)tmp.bbox_max[2]}}};
+    exr_attr_v3f_t lo = {
+        {{(float)tmp.bbox_min[0], (float)tmp.bbox_min[1], (float)tmp.bbox_min[2]}}};
+    exr_attr_v3f_t hi = {
+        {{(float)tmp.bbox_max[0], (float)tmp.bbox_max[1], (float)tmp.bbox_max[2]}}};
     rv = exr_attr_set_v3f(ctx, part, "gfBoundsMin", &lo);
-    if (rv == EXR_ERR_SUCCESS) rv = exr_attr_set_v3f(ctx, part, "gfBoundsMax", &hi);
+    if (rv == EXR_ERR_SUCCESS)
+      rv = exr_attr_set_v3f(ctx, part, "gfBoundsMax", &hi);
   }
   if (rv == EXR_ERR_SUCCESS) {
     char hex[17];
@@ -458,18 +493,24 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
     snprintf(sw, sizeof sw, "%s", opt.software ? opt.software : "libgf " GF_VERSION_STRING);
     rv = exr_attr_set_string(ctx, part, "gfSoftware", sw);
   }
-  if (rv == EXR_ERR_SUCCESS) rv = exr_attr_set_int(ctx, part, "gfSeamStep", (int32_t)opt.seam_step);
-  if (rv == EXR_ERR_SUCCESS) rv = exr_attr_set_int(ctx, part, "gfSeamAligned", opt.seam_aligned ? 1 : 0);
-  if (rv == EXR_ERR_SUCCESS) rv = exr_write_header(ctx);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = exr_attr_set_int(ctx, part, "gfSeamStep", (int32_t)opt.seam_step);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = exr_attr_set_int(ctx, part, "gfSeamAligned", opt.seam_aligned ? 1 : 0);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = exr_write_header(ctx);
   int32_t lines = 1;
-  if (rv == EXR_ERR_SUCCESS) rv = exr_get_scanlines_per_chunk(ctx, part, &lines);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = exr_get_scanlines_per_chunk(ctx, part, &lines);
   for (uint32_t y = 0; rv == EXR_ERR_SUCCESS && y < n; y += (uint32_t)lines) {
     exr_chunk_info_t ci;
     rv = exr_write_scanline_chunk_info(ctx, part, (int)y, &ci);
-    if (rv != EXR_ERR_SUCCESS) break;
+    if (rv != EXR_ERR_SUCCESS)
+      break;
     rv = enc_inited ? exr_encoding_update(ctx, part, &ci, &enc)
                     : exr_encoding_initialize(ctx, part, &ci, &enc);
-    if (rv != EXR_ERR_SUCCESS) break;
+    if (rv != EXR_ERR_SUCCESS)
+      break;
     int first = !enc_inited;
     enc_inited = 1;
     for (int c = 0; c < enc.channel_count; c++) {
@@ -482,12 +523,16 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
       cc->user_data_type = EXR_PIXEL_FLOAT;
       cc->user_bytes_per_element = sizeof(float);
     }
-    if (first) rv = exr_encoding_choose_default_routines(ctx, part, &enc);
-    if (rv == EXR_ERR_SUCCESS) rv = exr_encoding_run(ctx, part, &enc);
+    if (first)
+      rv = exr_encoding_choose_default_routines(ctx, part, &enc);
+    if (rv == EXR_ERR_SUCCESS)
+      rv = exr_encoding_run(ctx, part, &enc);
   }
-  if (enc_inited) exr_encoding_destroy(ctx, &enc);
+  if (enc_inited)
+    exr_encoding_destroy(ctx, &enc);
   exr_result_t fr = exr_finish(&ctx);
-  if (rv == EXR_ERR_SUCCESS) rv = fr;
+  if (rv == EXR_ERR_SUCCESS)
+    rv = fr;
   (void)nch;
   if (rv != EXR_ERR_SUCCESS || mo.failed) {
     free(mo.data);

@@ -24,17 +24,79 @@
 /* How close (in pixels) a vertex's uv must be to a pixel to be snapped. */
 #define SNAP_TOLERANCE 1e-9
 
+/* A face as the rasterizer sees it; made on the fly from the uv, since
+ * storing it for every face costs more (in memory traffic) than rebuilding
+ * it the once or twice a face is visited. */
 typedef struct face_setup {
-  double x[3], y[3];     /* uv in pixel units */
-  double inv_len[3];     /* 1 / length of edge k (from vertex k to k+1) */
-  double area2;          /* twice the signed pixel area */
-  int x0, x1, y0, y1;    /* candidate pixels */
+  double x[3], y[3];  /* uv in pixel units */
+  double inv_len[3];  /* 1 / length of edge k (from vertex k to k+1) */
+  double area2;       /* twice the signed pixel area */
+  int x0, x1, y0, y1; /* candidate pixels */
 } face_setup;
+
+/* floor and ceil for the pixel range, where libm's would be calls (x86-64
+ * without SSE4.1 has no rounding instruction). |x| stays far below INT_MAX. */
+static int ifloor(double x) {
+  int i = (int)x;
+  return i - (x < i);
+}
+
+static int iceil(double x) {
+  int i = (int)x;
+  return i + (x > i);
+}
+
+/* Fills s for face f. Returns 0 for a face that may cover pixels, 1 for one
+ * of positive area that covers none, -1 for zero uv area, -2 for a
+ * negatively oriented (flipped) face. */
+static int setup_face(const gf_mesh *m, size_t f, uint32_t n, face_setup *s) {
+  const uint32_t *v = m->faces + 3 * f;
+  double scale = (double)(n - 1), lmax = 0;
+  for (int k = 0; k < 3; k++) {
+    s->x[k] = m->uv[2 * (size_t)v[k]] * scale;
+    s->y[k] = m->uv[2 * (size_t)v[k] + 1] * scale;
+  }
+  for (int k = 0; k < 3; k++) {
+    int k1 = (k + 1) % 3;
+    double dx = s->x[k1] - s->x[k], dy = s->y[k1] - s->y[k], l2 = dx * dx + dy * dy;
+    s->inv_len[k] = l2;
+    if (l2 > lmax)
+      lmax = l2;
+  }
+  s->area2 = (s->x[1] - s->x[0]) * (s->y[2] - s->y[0]) - (s->y[1] - s->y[0]) * (s->x[2] - s->x[0]);
+  /* Relative to the longest edge: collinear uv rounds to a tiny area of
+   * either sign, and is zero, not flipped. */
+  if (!(fabs(s->area2) > 1e-12 * lmax))
+    return -1;
+  if (s->area2 < 0)
+    return -2;
+  for (int k = 0; k < 3; k++)
+    s->inv_len[k] = 1 / sqrt(s->inv_len[k]);
+  double xmin = s->x[0], xmax = s->x[0], ymin = s->y[0], ymax = s->y[0];
+  for (int k = 1; k < 3; k++) {
+    xmin = s->x[k] < xmin ? s->x[k] : xmin;
+    xmax = s->x[k] > xmax ? s->x[k] : xmax;
+    ymin = s->y[k] < ymin ? s->y[k] : ymin;
+    ymax = s->y[k] > ymax ? s->y[k] : ymax;
+  }
+  s->x0 = iceil(xmin - OUTSIDE_TOLERANCE);
+  s->x1 = ifloor(xmax + OUTSIDE_TOLERANCE);
+  s->y0 = iceil(ymin - OUTSIDE_TOLERANCE);
+  s->y1 = ifloor(ymax + OUTSIDE_TOLERANCE);
+  if (s->x0 < 0)
+    s->x0 = 0;
+  if (s->y0 < 0)
+    s->y0 = 0;
+  if (s->x1 > (int)n - 1)
+    s->x1 = (int)n - 1;
+  if (s->y1 > (int)n - 1)
+    s->y1 = (int)n - 1;
+  return s->x0 <= s->x1 && s->y0 <= s->y1 ? 0 : 1;
+}
 
 typedef struct raster_ctx {
   const gf_mesh *mesh;
   gf_gimage *img;
-  const face_setup *faces;
   const float *normals; /* 3 per vertex */
   const uint32_t *band_start, *band_faces;
   size_t band_count;
@@ -50,29 +112,37 @@ static double edge_fn(double ax, double ay, double bx, double by, double px, dou
 
 static void interpolate(const raster_ctx *c, uint32_t f, double px, double py, size_t pixel) {
   const gf_mesh *m = c->mesh;
-  const face_setup *fs = &c->faces[f];
   const uint32_t *v = m->faces + 3 * (size_t)f;
-  double w[3];
+  double scale = (double)(c->n - 1), fx[3], fy[3], w[3];
+  for (int k = 0; k < 3; k++) {
+    fx[k] = m->uv[2 * (size_t)v[k]] * scale;
+    fy[k] = m->uv[2 * (size_t)v[k] + 1] * scale;
+  }
+  double area2 = edge_fn(fx[0], fy[0], fx[1], fy[1], fx[2], fy[2]);
   for (int k = 0; k < 3; k++) {
     int a = (k + 1) % 3, b = (k + 2) % 3;
-    w[k] = edge_fn(fs->x[a], fs->y[a], fs->x[b], fs->y[b], px, py) / fs->area2;
+    w[k] = edge_fn(fx[a], fy[a], fx[b], fy[b], px, py) / area2;
   }
   if (w[0] < 0 || w[1] < 0 || w[2] < 0) {
     double s = 0;
-    for (int k = 0; k < 3; k++) s += (w[k] = w[k] < 0 ? 0 : w[k]);
-    for (int k = 0; k < 3; k++) w[k] /= s;
+    for (int k = 0; k < 3; k++)
+      s += (w[k] = w[k] < 0 ? 0 : w[k]);
+    for (int k = 0; k < 3; k++)
+      w[k] /= s;
   }
   float *pos = c->img->positions + 3 * pixel;
   for (int k = 0; k < 3; k++) {
     double s = 0;
-    for (int i = 0; i < 3; i++) s += w[i] * m->positions[3 * (size_t)v[i] + k];
+    for (int i = 0; i < 3; i++)
+      s += w[i] * m->positions[3 * (size_t)v[i] + k];
     pos[k] = (float)s;
   }
   if (c->img->normals) {
     double nv[3], l2 = 0;
     for (int k = 0; k < 3; k++) {
       double s = 0;
-      for (int i = 0; i < 3; i++) s += w[i] * c->normals[3 * (size_t)v[i] + k];
+      for (int i = 0; i < 3; i++)
+        s += w[i] * c->normals[3 * (size_t)v[i] + k];
       nv[k] = s;
       l2 += s * s;
     }
@@ -86,15 +156,18 @@ static void interpolate(const raster_ctx *c, uint32_t f, double px, double py, s
       nv[1] = e1[2] * e2[0] - e1[0] * e2[2];
       nv[2] = e1[0] * e2[1] - e1[1] * e2[0];
       l2 = nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2];
-      if (!(l2 > 0)) nv[0] = nv[1] = 0, nv[2] = 1, l2 = 1;
+      if (!(l2 > 0))
+        nv[0] = nv[1] = 0, nv[2] = 1, l2 = 1;
     }
     double il = 1 / sqrt(l2);
-    for (int k = 0; k < 3; k++) c->img->normals[3 * pixel + k] = (float)(nv[k] * il);
+    for (int k = 0; k < 3; k++)
+      c->img->normals[3 * pixel + k] = (float)(nv[k] * il);
   }
   if (c->img->colors) {
     for (int k = 0; k < 3; k++) {
       double s = 0;
-      for (int i = 0; i < 3; i++) s += w[i] * m->colors[3 * (size_t)v[i] + k];
+      for (int i = 0; i < 3; i++)
+        s += w[i] * m->colors[3 * (size_t)v[i] + k];
       c->img->colors[3 * pixel + k] = (float)s;
     }
   }
@@ -104,7 +177,8 @@ static void raster_band(void *ctx, size_t band) {
   raster_ctx *c = ctx;
   uint32_t n = c->n;
   int y0 = (int)(band * BAND_ROWS), y1 = y0 + BAND_ROWS - 1;
-  if (y1 > (int)n - 1) y1 = (int)n - 1;
+  if (y1 > (int)n - 1)
+    y1 = (int)n - 1;
   size_t rows = (size_t)(y1 - y0 + 1);
   double *score = malloc(rows * n * sizeof *score);
   uint32_t *best = malloc(rows * n * sizeof *best);
@@ -114,10 +188,12 @@ static void raster_band(void *ctx, size_t band) {
     c->uncovered[band] = SIZE_MAX; /* reported as out of memory */
     return;
   }
-  for (size_t i = 0; i < rows * n; i++) score[i] = -INFINITY, best[i] = UINT32_MAX;
+  for (size_t i = 0; i < rows * n; i++)
+    score[i] = -INFINITY, best[i] = UINT32_MAX;
   for (uint32_t j = c->band_start[band]; j < c->band_start[band + 1]; j++) {
     uint32_t f = c->band_faces[j];
-    const face_setup *fs = &c->faces[f];
+    face_setup setup, *fs = &setup;
+    setup_face(c->mesh, f, n, fs);
     int ya = fs->y0 > y0 ? fs->y0 : y0, yb = fs->y1 < y1 ? fs->y1 : y1;
     for (int y = ya; y <= yb; y++) {
       double *srow = score + (size_t)(y - y0) * n;
@@ -127,10 +203,12 @@ static void raster_band(void *ctx, size_t band) {
         for (int k = 0; k < 3; k++) {
           int k1 = (k + 1) % 3;
           double e = edge_fn(fs->x[k], fs->y[k], fs->x[k1], fs->y[k1], x, y) * fs->inv_len[k];
-          if (e < s) s = e;
+          if (e < s)
+            s = e;
         }
         /* Faces come in increasing index: strictly better wins. */
-        if (s > srow[x]) srow[x] = s, brow[x] = f;
+        if (s > srow[x])
+          srow[x] = s, brow[x] = f;
       }
     }
   }
@@ -140,11 +218,13 @@ static void raster_band(void *ctx, size_t band) {
     for (uint32_t x = 0; x < n; x++) {
       size_t i = r * n + x, pixel = (size_t)(y0 + (int)r) * n + x;
       if (best[i] == UINT32_MAX || score[i] < -OUTSIDE_TOLERANCE) {
-        if (first == UINT32_MAX) first = (uint32_t)pixel;
+        if (first == UINT32_MAX)
+          first = (uint32_t)pixel;
         uncovered++;
         continue;
       }
-      if (score[i] < -1e-9) outside++;
+      if (score[i] < -1e-9)
+        outside++;
       interpolate(c, best[i], x, y0 + (double)r, pixel);
     }
   c->outside[band] = outside;
@@ -160,8 +240,12 @@ static void raster_band(void *ctx, size_t band) {
 static float *vertex_normals(const gf_mesh *m) {
   size_t nv = m->vertex_count;
   float *out = malloc((3 * nv + 1) * sizeof *out);
-  if (!out) return NULL;
-  if (m->normals) {
+  if (!out)
+    return NULL;
+  int own = m->normals != NULL;
+  for (size_t i = 0; own && i < 3 * nv; i++)
+    own = isfinite(m->normals[i]);
+  if (own) {
     memcpy(out, m->normals, 3 * nv * sizeof *out);
     return out;
   }
@@ -182,20 +266,23 @@ static float *vertex_normals(const gf_mesh *m) {
     double nrm[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
                      e1[0] * e2[1] - e1[1] * e2[0]};
     for (int i = 0; i < 3; i++)
-      for (int k = 0; k < 3; k++) acc[3 * (size_t)ids[v[i]] + k] += nrm[k];
+      for (int k = 0; k < 3; k++)
+        acc[3 * (size_t)ids[v[i]] + k] += nrm[k];
   }
   for (size_t i = 0; i < nv; i++) {
     const double *s = acc + 3 * (size_t)ids[i];
     double l = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    for (int k = 0; k < 3; k++) out[3 * i + k] = l > 0 ? (float)(s[k] / l) : (k == 2);
+    for (int k = 0; k < 3; k++)
+      out[3 * i + k] = l > 0 ? (float)(s[k] / l) : (k == 2);
   }
   free(ids);
   free(acc);
   return out;
 }
 
-/* Checks what the resampling relies on; fills the per-face setup. */
-static gf_status check_mesh(const gf_mesh *m, uint32_t n, face_setup *fs, gf_gimage_report *rep,
+/* Checks what the resampling relies on; rows[2f], rows[2f+1] receive the
+ * pixel rows face f may cover (first > last: none). */
+static gf_status check_mesh(const gf_mesh *m, uint32_t n, int32_t *rows, gf_gimage_report *rep,
                             gf_error *err) {
   size_t nv = m->vertex_count;
   for (size_t f = 0; f < m->face_count; f++)
@@ -204,32 +291,46 @@ static gf_status check_mesh(const gf_mesh *m, uint32_t n, face_setup *fs, gf_gim
         return gf_error_set(err, GF_ERR_INVALID,
                             "face %zu names vertex %u, but the mesh has %zu vertices", f,
                             m->faces[3 * f + k], nv);
-  size_t bad_pos = 0, bad_uv = 0, outside = 0, flipped = 0;
-  size_t first_pos = 0, first_uv = 0, first_out = 0, first_flip = 0;
+  size_t bad_pos = 0, bad_uv = 0, bad_color = 0, outside = 0, flipped = 0;
+  size_t first_pos = 0, first_uv = 0, first_color = 0, first_out = 0, first_flip = 0;
   /* Only vertices that faces use matter; mark them. */
   unsigned char *used = calloc(nv + 1, 1);
-  if (!used) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
-  for (size_t i = 0; i < 3 * m->face_count; i++) used[m->faces[i]] = 1;
+  if (!used)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  for (size_t i = 0; i < 3 * m->face_count; i++)
+    used[m->faces[i]] = 1;
   for (size_t i = 0; i < nv; i++) {
-    if (!used[i]) continue;
+    if (!used[i])
+      continue;
     const double *p = m->positions + 3 * i, *uv = m->uv + 2 * i;
     if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
-      if (!bad_pos++) first_pos = i;
+      if (!bad_pos++)
+        first_pos = i;
+    if (m->colors && (!isfinite(m->colors[3 * i]) || !isfinite(m->colors[3 * i + 1]) ||
+                      !isfinite(m->colors[3 * i + 2])))
+      if (!bad_color++)
+        first_color = i;
     if (!isfinite(uv[0]) || !isfinite(uv[1])) {
-      if (!bad_uv++) first_uv = i;
+      if (!bad_uv++)
+        first_uv = i;
     } else if (uv[0] < 0 || uv[0] > 1 || uv[1] < 0 || uv[1] > 1) {
-      if (!outside++) first_out = i;
+      if (!outside++)
+        first_out = i;
     }
   }
   free(used);
   if (bad_pos)
     return gf_error_set(err, GF_ERR_INVALID,
-                        "%zu vertices have NaN or infinite positions (first: vertex %zu)",
-                        bad_pos, first_pos);
+                        "%zu vertices have NaN or infinite positions (first: vertex %zu)", bad_pos,
+                        first_pos);
   if (bad_uv)
     return gf_error_set(err, GF_ERR_INVALID,
                         "%zu vertices have NaN or infinite uv (first: vertex %zu)", bad_uv,
                         first_uv);
+  if (bad_color)
+    return gf_error_set(err, GF_ERR_INVALID,
+                        "%zu vertices have NaN or infinite colors (first: vertex %zu)", bad_color,
+                        first_color);
   if (outside)
     return gf_error_set(err, GF_ERR_INVALID,
                         "%zu vertices have uv outside the unit square [0,1]^2 (first: vertex "
@@ -237,42 +338,19 @@ static gf_status check_mesh(const gf_mesh *m, uint32_t n, face_setup *fs, gf_gim
                         outside, first_out, m->uv[2 * first_out], m->uv[2 * first_out + 1]);
   double scale = (double)(n - 1), area = 0;
   for (size_t f = 0; f < m->face_count; f++) {
-    face_setup *s = &fs[f];
-    const uint32_t *v = m->faces + 3 * f;
-    double lmax = 0;
-    for (int k = 0; k < 3; k++) {
-      s->x[k] = m->uv[2 * (size_t)v[k]] * scale;
-      s->y[k] = m->uv[2 * (size_t)v[k] + 1] * scale;
-    }
-    for (int k = 0; k < 3; k++) {
-      int k1 = (k + 1) % 3;
-      double dx = s->x[k1] - s->x[k], dy = s->y[k1] - s->y[k], l = sqrt(dx * dx + dy * dy);
-      s->inv_len[k] = l > 0 ? 1 / l : 0;
-      if (l > lmax) lmax = l;
-    }
-    s->area2 = edge_fn(s->x[0], s->y[0], s->x[1], s->y[1], s->x[2], s->y[2]);
-    /* Relative to the longest edge: collinear uv rounds to a tiny area of
-     * either sign, and is zero, not flipped. */
-    if (!(fabs(s->area2) > 1e-12 * lmax * lmax)) {
+    face_setup fs;
+    int r = setup_face(m, f, n, &fs);
+    rows[2 * f] = 1, rows[2 * f + 1] = 0; /* covers no row */
+    if (r == -2) {
+      if (!flipped++)
+        first_flip = f;
+    } else if (r == -1) {
       rep->zero_area_faces++;
-      s->x0 = 1, s->x1 = 0, s->y0 = 1, s->y1 = 0; /* covers nothing */
-      continue;
+    } else {
+      area += fs.area2 / (2 * scale * scale);
+      if (r == 0)
+        rows[2 * f] = fs.y0, rows[2 * f + 1] = fs.y1;
     }
-    if (s->area2 < 0) {
-      if (!flipped++) first_flip = f;
-      continue;
-    }
-    area += s->area2 / (2 * scale * scale);
-    double xmin = fmin(s->x[0], fmin(s->x[1], s->x[2])), xmax = fmax(s->x[0], fmax(s->x[1], s->x[2]));
-    double ymin = fmin(s->y[0], fmin(s->y[1], s->y[2])), ymax = fmax(s->y[0], fmax(s->y[1], s->y[2]));
-    s->x0 = (int)ceil(xmin - OUTSIDE_TOLERANCE);
-    s->x1 = (int)floor(xmax + OUTSIDE_TOLERANCE);
-    s->y0 = (int)ceil(ymin - OUTSIDE_TOLERANCE);
-    s->y1 = (int)floor(ymax + OUTSIDE_TOLERANCE);
-    if (s->x0 < 0) s->x0 = 0;
-    if (s->y0 < 0) s->y0 = 0;
-    if (s->x1 > (int)n - 1) s->x1 = (int)n - 1;
-    if (s->y1 > (int)n - 1) s->y1 = (int)n - 1;
   }
   if (flipped)
     return gf_error_set(err, GF_ERR_INVALID,
@@ -282,15 +360,16 @@ static gf_status check_mesh(const gf_mesh *m, uint32_t n, face_setup *fs, gf_gim
   rep->uv_area = area;
   if (fabs(area - 1) > 1e-5)
     return gf_error_set(err, GF_ERR_INVALID,
-                        "the uv triangles' areas sum to %.9g, not 1: they %s the unit square",
-                        area, area > 1 ? "overlap on" : "leave gaps in");
+                        "the uv triangles' areas sum to %.9g, not 1: they %s the unit square", area,
+                        area > 1 ? "overlap on" : "leave gaps in");
   return GF_OK;
 }
 
 gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *options,
                               gf_gimage **out, gf_gimage_report *report, gf_error *err) {
   gf_gimage_options opt = {0};
-  if (options) opt = *options;
+  if (options)
+    opt = *options;
   gf_gimage_report rep_local;
   gf_gimage_report *rep = report ? report : &rep_local;
   memset(rep, 0, sizeof *rep);
@@ -299,7 +378,8 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
   if (n < GF_GIMAGE_MIN_SIZE || n > GF_GIMAGE_MAX_SIZE)
     return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]", n,
                         GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
-  if (!mesh) return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_from_mesh: no mesh");
+  if (!mesh)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_from_mesh: no mesh");
   if (!mesh->uv)
     return gf_error_set(err, GF_ERR_INVALID,
                         "the mesh has no uv: a geometry image needs a parameterization onto the "
@@ -309,16 +389,19 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
   if (mesh->face_count >= UINT32_MAX)
     return gf_error_set(err, GF_ERR_LIMIT, "too many faces (%zu)", mesh->face_count);
 
-  face_setup *fs = malloc(mesh->face_count * sizeof *fs);
-  if (!fs) return gf_error_set(err, GF_ERR_NOMEM, "out of memory for %zu faces", mesh->face_count);
+  int32_t *fs = malloc(2 * mesh->face_count * sizeof *fs);
+  if (!fs)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for %zu faces", mesh->face_count);
   gf_status s = check_mesh(mesh, n, fs, rep, err);
   if (s) {
     free(fs);
     return s;
   }
   unsigned attr = 0;
-  if (!(opt.omit & GF_MESH_NORMAL)) attr |= GF_MESH_NORMAL;
-  if (!(opt.omit & GF_MESH_COLOR) && mesh->colors) attr |= GF_MESH_COLOR;
+  if (!(opt.omit & GF_MESH_NORMAL))
+    attr |= GF_MESH_NORMAL;
+  if (!(opt.omit & GF_MESH_COLOR) && mesh->colors)
+    attr |= GF_MESH_COLOR;
   gf_gimage *img = NULL;
   s = gf_gimage_create(n, attr, &img, err);
   if (s) {
@@ -342,9 +425,11 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
   size_t total = 0;
   if (band_start && outside && uncovered && first_uncovered) {
     for (size_t f = 0; f < mesh->face_count; f++)
-      if (fs[f].y0 <= fs[f].y1 && fs[f].x0 <= fs[f].x1)
-        for (int b = fs[f].y0 / BAND_ROWS; b <= fs[f].y1 / BAND_ROWS; b++) band_start[b + 1]++;
-    for (size_t b = 0; b < bands; b++) band_start[b + 1] += band_start[b];
+      if (fs[2 * f] <= fs[2 * f + 1])
+        for (int b = fs[2 * f] / BAND_ROWS; b <= fs[2 * f + 1] / BAND_ROWS; b++)
+          band_start[b + 1]++;
+    for (size_t b = 0; b < bands; b++)
+      band_start[b + 1] += band_start[b];
     total = band_start[bands];
     band_faces = malloc((total + 1) * sizeof *band_faces);
   }
@@ -364,15 +449,14 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
     }
     memcpy(fill, band_start, (bands + 1) * sizeof *fill);
     for (size_t f = 0; f < mesh->face_count; f++)
-      if (fs[f].y0 <= fs[f].y1 && fs[f].x0 <= fs[f].x1)
-        for (int b = fs[f].y0 / BAND_ROWS; b <= fs[f].y1 / BAND_ROWS; b++)
+      if (fs[2 * f] <= fs[2 * f + 1])
+        for (int b = fs[2 * f] / BAND_ROWS; b <= fs[2 * f + 1] / BAND_ROWS; b++)
           band_faces[fill[b]++] = (uint32_t)f;
     free(fill);
   }
   raster_ctx c = {0};
   c.mesh = mesh;
   c.img = img;
-  c.faces = fs;
   c.normals = normals;
   c.band_start = band_start;
   c.band_faces = band_faces;
@@ -382,7 +466,8 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
   c.uncovered = uncovered;
   c.first_uncovered = first_uncovered;
   gimage_parallel_for(gimage_thread_count(opt.threads), bands, raster_band, &c);
-  if (opt.progress) opt.progress(opt.progress_user, 0.8);
+  if (opt.progress)
+    opt.progress(opt.progress_user, 0.8);
 
   size_t miss = 0;
   uint32_t first = UINT32_MAX;
@@ -394,14 +479,16 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
     }
     miss += uncovered[b];
     rep->outside_pixels += outside[b];
-    if (first == UINT32_MAX && first_uncovered[b] != UINT32_MAX) first = first_uncovered[b];
+    if (first == UINT32_MAX && first_uncovered[b] != UINT32_MAX)
+      first = first_uncovered[b];
   }
   free(band_start), free(band_faces), free(outside), free(uncovered), free(first_uncovered);
   free(fs);
   if (nomem || miss) {
     free(normals);
     gf_gimage_free(img);
-    if (nomem) return gf_error_set(err, GF_ERR_NOMEM, "out of memory rasterizing");
+    if (nomem)
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory rasterizing");
     uint32_t fx = first % n, fy = first / n;
     return gf_error_set(err, GF_ERR_INVALID,
                         "the uv triangles do not cover the unit square: %zu of %u x %u pixels "
@@ -420,22 +507,29 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
       gf_gimage_free(img);
       return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
     }
-    for (size_t i = 0; i < 3 * mesh->face_count; i++) used[mesh->faces[i]] = 1;
+    for (size_t i = 0; i < 3 * mesh->face_count; i++)
+      used[mesh->faces[i]] = 1;
     double scale = (double)(n - 1);
     for (size_t v = 0; v < mesh->vertex_count; v++) {
-      if (!used[v]) continue;
+      if (!used[v])
+        continue;
       double gx = mesh->uv[2 * v] * scale, gy = mesh->uv[2 * v + 1] * scale;
       double rx = floor(gx + 0.5), ry = floor(gy + 0.5);
-      if (fabs(gx - rx) > SNAP_TOLERANCE || fabs(gy - ry) > SNAP_TOLERANCE) continue;
+      if (fabs(gx - rx) > SNAP_TOLERANCE || fabs(gy - ry) > SNAP_TOLERANCE)
+        continue;
       size_t pixel = (size_t)ry * n + (size_t)rx;
-      if (snapped[pixel]) continue;
+      if (snapped[pixel])
+        continue;
       snapped[pixel] = 1;
       rep->snapped_pixels++;
-      for (int k = 0; k < 3; k++) img->positions[3 * pixel + k] = (float)mesh->positions[3 * v + k];
+      for (int k = 0; k < 3; k++)
+        img->positions[3 * pixel + k] = (float)mesh->positions[3 * v + k];
       if (img->normals)
-        for (int k = 0; k < 3; k++) img->normals[3 * pixel + k] = normals[3 * v + k];
+        for (int k = 0; k < 3; k++)
+          img->normals[3 * pixel + k] = normals[3 * v + k];
       if (img->colors)
-        for (int k = 0; k < 3; k++) img->colors[3 * pixel + k] = mesh->colors[3 * v + k];
+        for (int k = 0; k < 3; k++)
+          img->colors[3 * pixel + k] = mesh->colors[3 * v + k];
     }
     free(snapped);
     free(used);
@@ -447,7 +541,8 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
       float *q = img->normals + 3 * i;
       double l = sqrt((double)q[0] * q[0] + (double)q[1] * q[1] + (double)q[2] * q[2]);
       if (l > 0)
-        for (int k = 0; k < 3; k++) q[k] = (float)(q[k] / l);
+        for (int k = 0; k < 3; k++)
+          q[k] = (float)(q[k] / l);
       else
         q[0] = q[1] = 0, q[2] = 1;
     }
@@ -455,7 +550,8 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
 
   gimage_seam seam;
   s = gimage_seam_analyze(mesh, &seam, err);
-  if (!s) s = gimage_seam_apply(&seam, img, rep, err);
+  if (!s)
+    s = gimage_seam_apply(&seam, img, rep, err);
   gimage_seam_free(&seam);
   if (s) {
     gf_gimage_free(img);
@@ -463,7 +559,8 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
   }
   gf_gimage_update_bounds(img);
   img->source_hash = gf_gimage_source_hash(mesh);
-  if (opt.progress) opt.progress(opt.progress_user, 1.0);
+  if (opt.progress)
+    opt.progress(opt.progress_user, 1.0);
   *out = img;
   return GF_OK;
 }

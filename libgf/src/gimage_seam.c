@@ -27,18 +27,24 @@
 #define MAX_STEP_LOG2 16
 
 typedef struct bedge {
-  uint32_t a, b;    /* vertices, in the face's winding order */
-  double s, e;      /* sigma of a and of b, e > s (unwrapped) */
-  uint32_t pa, pb;  /* position ids */
+  uint32_t a, b;   /* vertices, in the face's winding order */
+  double s, e;     /* sigma of a and of b, e > s (unwrapped) */
+  uint32_t pa, pb; /* position ids */
 } bedge;
 
 static int border_sigma(double u, double v, double *sigma) {
-  if (fabs(v) <= BORDER_TOLERANCE) *sigma = u;
-  else if (fabs(u - 1) <= BORDER_TOLERANCE) *sigma = 1 + v;
-  else if (fabs(v - 1) <= BORDER_TOLERANCE) *sigma = 3 - u;
-  else if (fabs(u) <= BORDER_TOLERANCE) *sigma = 4 - v;
-  else return 0;
-  if (*sigma >= 4) *sigma -= 4;
+  if (fabs(v) <= BORDER_TOLERANCE)
+    *sigma = u;
+  else if (fabs(u - 1) <= BORDER_TOLERANCE)
+    *sigma = 1 + v;
+  else if (fabs(v - 1) <= BORDER_TOLERANCE)
+    *sigma = 3 - u;
+  else if (fabs(u) <= BORDER_TOLERANCE)
+    *sigma = 4 - v;
+  else
+    return 0;
+  if (*sigma >= 4)
+    *sigma -= 4;
   return 1;
 }
 
@@ -58,7 +64,8 @@ typedef struct keymap {
 
 static int keymap_init(keymap *m, size_t count) {
   m->cap = 16;
-  while (m->cap < 2 * count) m->cap <<= 1;
+  while (m->cap < 2 * count)
+    m->cap <<= 1;
   m->keys = calloc(m->cap, sizeof *m->keys);
   m->vals = malloc(m->cap * sizeof *m->vals);
   return m->keys && m->vals ? 0 : -1;
@@ -73,7 +80,8 @@ static void keymap_free(keymap *m) {
 static uint32_t keymap_put(keymap *m, uint64_t key, uint32_t val) {
   size_t h = (size_t)mix(key) & (m->cap - 1);
   while (m->keys[h]) {
-    if (m->keys[h] == key + 1) return m->vals[h];
+    if (m->keys[h] == key + 1)
+      return m->vals[h];
     h = (h + 1) & (m->cap - 1);
   }
   m->keys[h] = key + 1;
@@ -95,7 +103,8 @@ static int keymap_get(const keymap *m, uint64_t key, uint32_t *val) {
 
 static int cmp_bedge(const void *x, const void *y) {
   const bedge *a = x, *b = y;
-  if (a->s != b->s) return a->s < b->s ? -1 : 1;
+  if (a->s != b->s)
+    return a->s < b->s ? -1 : 1;
   return (a->a > b->a) - (a->a < b->a);
 }
 
@@ -104,36 +113,52 @@ static uint32_t step_of(double sigma) {
   sigma = fmod(sigma, 4.0);
   for (int j = 0; j <= MAX_STEP_LOG2; j++) {
     double L = (double)(1u << j), k = sigma * L;
-    if (fabs(k - floor(k + 0.5)) <= STEP_TOLERANCE * L) return 1u << j;
+    if (fabs(k - floor(k + 0.5)) <= STEP_TOLERANCE * L)
+      return 1u << j;
   }
   return 0;
 }
 
 static double dist3(const double *p, const double *q) {
   double d = 0;
-  for (int k = 0; k < 3; k++) d += (p[k] - q[k]) * (p[k] - q[k]);
+  for (int k = 0; k < 3; k++)
+    d += (p[k] - q[k]) * (p[k] - q[k]);
   return sqrt(d);
 }
 
 gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err) {
   memset(seam, 0, sizeof *seam);
   size_t nf = m->face_count, nv = m->vertex_count;
-  keymap directed;
-  if (keymap_init(&directed, 3 * nf)) {
+  /* A boundary edge of a disk laid out on the square joins two vertices on
+   * the border: only those edges need looking at (a few per border pixel,
+   * instead of every edge of the mesh). */
+  unsigned char *on = malloc(nv + 1);
+  if (!on)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory finding the boundary");
+  for (size_t v = 0; v < nv; v++) {
+    double sg;
+    on[v] = (unsigned char)border_sigma(m->uv[2 * v], m->uv[2 * v + 1], &sg);
+  }
+  size_t candidates = 0;
+  for (size_t f = 0; f < nf; f++)
+    for (int k = 0; k < 3; k++)
+      candidates += on[m->faces[3 * f + k]] && on[m->faces[3 * f + (k + 1) % 3]];
+  keymap directed = {0};
+  if (keymap_init(&directed, candidates)) {
+    free(on);
     keymap_free(&directed);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory finding the boundary");
   }
   for (size_t f = 0; f < nf; f++)
     for (int k = 0; k < 3; k++) {
       uint64_t a = m->faces[3 * f + k], b = m->faces[3 * f + (k + 1) % 3];
-      keymap_put(&directed, a << 32 | b, 0);
+      if (on[a] && on[b])
+        keymap_put(&directed, a << 32 | b, 0);
     }
   size_t count = 0, cap = 64;
   bedge *e = malloc(cap * sizeof *e);
-  uint32_t *ids = malloc((nv + 1) * sizeof *ids);
-  if (!e || !ids ||
-      gimage_weld(m->positions, nv, 3 * sizeof(double), 3 * sizeof(double), ids)) {
-    free(e), free(ids);
+  if (!e) {
+    free(on);
     keymap_free(&directed);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory finding the boundary");
   }
@@ -141,11 +166,12 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
   for (size_t f = 0; f < nf; f++)
     for (int k = 0; k < 3; k++) {
       uint32_t a = m->faces[3 * f + k], b = m->faces[3 * f + (k + 1) % 3], dummy;
-      if (a == b || keymap_get(&directed, (uint64_t)b << 32 | a, &dummy)) continue;
+      if (!on[a] || !on[b] || a == b || keymap_get(&directed, (uint64_t)b << 32 | a, &dummy))
+        continue;
       if (count == cap) {
         bedge *ne = realloc(e, 2 * cap * sizeof *e);
         if (!ne) {
-          free(e), free(ids);
+          free(e), free(on);
           keymap_free(&directed);
           return gf_error_set(err, GF_ERR_NOMEM, "out of memory finding the boundary");
         }
@@ -153,14 +179,32 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
         cap *= 2;
       }
       bedge *be = &e[count++];
-      be->a = a, be->b = b, be->pa = ids[a], be->pb = ids[b];
-      if (!border_sigma(m->uv[2 * (size_t)a], m->uv[2 * (size_t)a + 1], &be->s) ||
-          !border_sigma(m->uv[2 * (size_t)b], m->uv[2 * (size_t)b + 1], &be->e))
-        on_border = 0;
-      else if (be->e <= be->s)
+      be->a = a, be->b = b;
+      border_sigma(m->uv[2 * (size_t)a], m->uv[2 * (size_t)a + 1], &be->s);
+      border_sigma(m->uv[2 * (size_t)b], m->uv[2 * (size_t)b + 1], &be->e);
+      if (be->e <= be->s)
         be->e += 4;
     }
   keymap_free(&directed);
+  free(on);
+  /* Position ids of the boundary's vertices: weld their positions. */
+  double *bp = calloc((2 * count + 1) * 3, sizeof *bp);
+  uint32_t *ids = malloc((2 * count + 1) * sizeof *ids);
+  if (!bp || !ids) {
+    free(bp), free(ids), free(e);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory finding the boundary");
+  }
+  for (size_t i = 0; i < count; i++) {
+    memcpy(bp + 6 * i, m->positions + 3 * (size_t)e[i].a, 3 * sizeof(double));
+    memcpy(bp + 6 * i + 3, m->positions + 3 * (size_t)e[i].b, 3 * sizeof(double));
+  }
+  if (gimage_weld(bp, 2 * count, 3 * sizeof(double), 3 * sizeof(double), ids)) {
+    free(bp), free(ids), free(e);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory finding the boundary");
+  }
+  for (size_t i = 0; i < count; i++)
+    e[i].pa = ids[2 * i], e[i].pb = ids[2 * i + 1];
+  free(bp);
   free(ids);
   seam->boundary_edges = count;
   seam->open_edges = count;
@@ -174,9 +218,11 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
   double total = 0;
   for (size_t i = 0; i < count; i++) {
     total += e[i].e - e[i].s;
-    if (e[i].b != e[(i + 1) % count].a) on_border = 0;
+    if (e[i].b != e[(i + 1) % count].a)
+      on_border = 0;
   }
-  if (fabs(total - 4) > 1e-6) on_border = 0;
+  if (fabs(total - 4) > 1e-6)
+    on_border = 0;
   seam->on_border = on_border;
   if (!on_border) {
     free(e);
@@ -190,13 +236,13 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
     keymap_free(&byends);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory matching the seam");
   }
-  for (size_t i = 0; i < count; i++) keymap_put(&byends, (uint64_t)e[i].pa << 32 | e[i].pb, (uint32_t)i);
+  for (size_t i = 0; i < count; i++)
+    keymap_put(&byends, (uint64_t)e[i].pa << 32 | e[i].pb, (uint32_t)i);
   size_t open = 0;
   for (size_t i = 0; i < count; i++) {
     uint32_t j;
     mate[i] = -1;
-    if (e[i].pa != e[i].pb && keymap_get(&byends, (uint64_t)e[i].pb << 32 | e[i].pa, &j) &&
-        j != i)
+    if (e[i].pa != e[i].pb && keymap_get(&byends, (uint64_t)e[i].pb << 32 | e[i].pa, &j) && j != i)
       mate[i] = (int32_t)j;
     else
       open++;
@@ -204,7 +250,8 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
   keymap_free(&byends);
   /* Mating must be symmetric; drop what is not. */
   for (size_t i = 0; i < count; i++)
-    if (mate[i] >= 0 && mate[mate[i]] != (int32_t)i) mate[i] = -1, open++;
+    if (mate[i] >= 0 && mate[mate[i]] != (int32_t)i)
+      mate[i] = -1, open++;
   seam->open_edges = open;
   /* continues[i]: edge i+1 extends the run of edge i. */
   unsigned char *cont = calloc(count, 1);
@@ -217,7 +264,8 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
     size_t j = (i + 1) % count;
     cont[i] = mate[i] >= 0 && mate[j] >= 0 && (size_t)mate[i] == ((size_t)mate[j] + 1) % count &&
               (size_t)mate[i] != j;
-    if (!cont[i] && !breaks++) first_break = i;
+    if (!cont[i] && !breaks++)
+      first_break = i;
   }
   if (!breaks || count == open) {
     free(cont), free(mate), free(e);
@@ -234,14 +282,17 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
   size_t start = (first_break + 1) % count;
   for (size_t done = 0; done < count;) {
     size_t i0 = start, len = 1;
-    while (cont[(i0 + len - 1) % count] && len < count) len++;
+    while (cont[(i0 + len - 1) % count] && len < count)
+      len++;
     size_t i1 = (i0 + len - 1) % count;
     done += len;
     start = (i1 + 1) % count;
-    if (mate[i0] < 0) continue;
+    if (mate[i0] < 0)
+      continue;
     size_t m0 = (size_t)mate[i1], m1 = (size_t)mate[i0]; /* the mate run, m0 .. m1 */
     double s0 = e[i0].s, t0 = e[m0].s;
-    if (s0 > t0) continue; /* the mate run, earlier in sigma, records the pair */
+    if (s0 > t0)
+      continue; /* the mate run, earlier in sigma, records the pair */
     gimage_seam_segment *sg = &seam->segments[seam->segment_count++];
     double ls = 0, lt = 0, me = 0;
     for (size_t k = 0; k < len; k++) {
@@ -250,16 +301,20 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
       lt += y->e - y->s;
       double dx = dist3(m->positions + 3 * (size_t)x->a, m->positions + 3 * (size_t)x->b);
       double dy = dist3(m->positions + 3 * (size_t)y->a, m->positions + 3 * (size_t)y->b);
-      if (dx > me) me = dx;
-      if (dy > me) me = dy;
+      if (dx > me)
+        me = dx;
+      if (dy > me)
+        me = dy;
     }
     (void)m1;
     sg->s0 = s0, sg->s1 = s0 + ls, sg->t0 = t0, sg->t1 = t0 + lt, sg->max_edge = me;
     double ends[4] = {sg->s0, sg->s1, sg->t0, sg->t1};
     for (int k = 0; k < 4; k++) {
       uint32_t L = step_of(ends[k]);
-      if (!L) step_known = 0;
-      else if (L > step) step = L;
+      if (!L)
+        step_known = 0;
+      else if (L > step)
+        step = L;
     }
   }
   seam->step = seam->segment_count && step_known ? step : 0;
@@ -268,7 +323,8 @@ gf_status gimage_seam_analyze(const gf_mesh *m, gimage_seam *seam, gf_error *err
 }
 
 void gimage_seam_free(gimage_seam *seam) {
-  if (!seam) return;
+  if (!seam)
+    return;
   free(seam->segments);
   memset(seam, 0, sizeof *seam);
 }
@@ -276,16 +332,21 @@ void gimage_seam_free(gimage_seam *seam) {
 static size_t perimeter_pixel(long k, long n) {
   long M = n - 1;
   long x, y;
-  if (k < M) x = k, y = 0;
-  else if (k < 2 * M) x = M, y = k - M;
-  else if (k < 3 * M) x = 3 * M - k, y = M;
-  else x = 0, y = 4 * M - k;
+  if (k < M)
+    x = k, y = 0;
+  else if (k < 2 * M)
+    x = M, y = k - M;
+  else if (k < 3 * M)
+    x = 3 * M - k, y = M;
+  else
+    x = 0, y = 4 * M - k;
   return (size_t)y * (size_t)n + (size_t)x;
 }
 
 static long find_root(long *parent, long k) {
   long r = k;
-  while (parent[r] != r) r = parent[r];
+  while (parent[r] != r)
+    r = parent[r];
   while (parent[k] != r) {
     long next = parent[k];
     parent[k] = r;
@@ -307,11 +368,14 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
   rep->boundary_edges = seam->boundary_edges;
   rep->open_boundary_edges = seam->open_edges;
   rep->seam_aligned = seam->on_border || seam->open_edges == seam->boundary_edges;
-  if (!seam->segment_count) return GF_OK;
+  if (!seam->segment_count)
+    return GF_OK;
   long n = img->size, M = n - 1, P = 4 * M;
   long *parent = malloc((size_t)P * sizeof *parent);
-  if (!parent) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
-  for (long k = 0; k < P; k++) parent[k] = k;
+  if (!parent)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  for (long k = 0; k < P; k++)
+    parent[k] = k;
   int aligned = 1;
   for (size_t i = 0; i < seam->segment_count; i++) {
     const gimage_seam_segment *sg = &seam->segments[i];
@@ -328,7 +392,8 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
     }
     int leaf0 = fabs(remainder(sg->s0 - sg->t1, 4.0)) <= 1e-9;
     int leaf1 = fabs(remainder(sg->s1 - sg->t0, 4.0)) <= 1e-9;
-    if ((!leaf0 && !near_integer(K0, &e0)) || (!leaf1 && !near_integer(K1, &e1))) aligned = 0;
+    if ((!leaf0 && !near_integer(K0, &e0)) || (!leaf1 && !near_integer(K1, &e1)))
+      aligned = 0;
     long k0 = (long)ceil(K0 - PIXEL_TOLERANCE), k1 = (long)floor(K1 + PIXEL_TOLERANCE);
     double gap = 0;
     for (long k = k0; k <= k1; k++) {
@@ -339,7 +404,8 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
         double e = (double)img->positions[3 * p + c] - img->positions[3 * q + c];
         d += e * e;
       }
-      if (d > gap) gap = d;
+      if (d > gap)
+        gap = d;
     }
     gap = sqrt(gap);
     /* The two copies sample one polyline at mirrored sigma: they cannot be
@@ -349,23 +415,29 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
       aligned = 0;
       continue;
     }
-    if (gap > rep->seam_max_gap) rep->seam_max_gap = gap;
+    if (gap > rep->seam_max_gap)
+      rep->seam_max_gap = gap;
     rep->seam_segments_copied++;
     for (long k = k0; k <= k1; k++) {
       long a = find_root(parent, ((k % P) + P) % P);
       long b = find_root(parent, (((C - k) % P) + P) % P);
-      if (a < b) parent[b] = a;
-      else if (b < a) parent[a] = b;
+      if (a < b)
+        parent[b] = a;
+      else if (b < a)
+        parent[a] = b;
     }
   }
   for (long k = 0; k < P; k++) {
     long r = find_root(parent, k);
-    if (r == k) continue;
+    if (r == k)
+      continue;
     size_t dst = perimeter_pixel(k, n), src = perimeter_pixel(r, n);
     rep->seam_pixels++;
     memcpy(img->positions + 3 * dst, img->positions + 3 * src, 3 * sizeof(float));
-    if (img->normals) memcpy(img->normals + 3 * dst, img->normals + 3 * src, 3 * sizeof(float));
-    if (img->colors) memcpy(img->colors + 3 * dst, img->colors + 3 * src, 3 * sizeof(float));
+    if (img->normals)
+      memcpy(img->normals + 3 * dst, img->normals + 3 * src, 3 * sizeof(float));
+    if (img->colors)
+      memcpy(img->colors + 3 * dst, img->colors + 3 * src, 3 * sizeof(float));
   }
   free(parent);
   rep->seam_aligned = aligned && seam->on_border;
@@ -374,13 +446,15 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
 
 gf_status gf_gimage_seam_step(const gf_mesh *mesh, uint32_t *step, gf_error *err) {
   *step = 0;
-  if (!mesh || !mesh->uv) return gf_error_set(err, GF_ERR_INVALID, "the mesh has no uv");
+  if (!mesh || !mesh->uv)
+    return gf_error_set(err, GF_ERR_INVALID, "the mesh has no uv");
   for (size_t i = 0; i < 3 * mesh->face_count; i++)
     if (mesh->faces[i] >= mesh->vertex_count)
       return gf_error_set(err, GF_ERR_INVALID, "face %zu names a vertex out of range", i / 3);
   gimage_seam seam;
   gf_status s = gimage_seam_analyze(mesh, &seam, err);
-  if (!s) *step = seam.step;
+  if (!s)
+    *step = seam.step;
   gimage_seam_free(&seam);
   return s;
 }

@@ -18,7 +18,9 @@ typedef struct texture_ctx {
   gimage_bvh bvh;
 } texture_ctx;
 
-static double wrap01(double t) { return t - floor(t); }
+static double wrap01(double t) {
+  return t - floor(t);
+}
 
 static void sample(const gf_gimage_texture *t, double u, double v, float out[3]) {
   /* Texel centres at (i + 0.5) / width; v = 1 is row 0. */
@@ -27,13 +29,15 @@ static void sample(const gf_gimage_texture *t, double u, double v, float out[3])
   double ax = x - fx, ay = y - fy;
   long x0 = (long)fx, y0 = (long)fy;
   long w = t->width, h = t->height;
-  for (int k = 0; k < 3; k++) out[k] = 0;
+  for (int k = 0; k < 3; k++)
+    out[k] = 0;
   for (int j = 0; j < 2; j++)
     for (int i = 0; i < 2; i++) {
       long xi = ((x0 + i) % w + w) % w, yj = ((y0 + j) % h + h) % h;
       double wgt = (i ? ax : 1 - ax) * (j ? ay : 1 - ay);
       const float *p = t->rgb + 3 * ((size_t)yj * (size_t)w + (size_t)xi);
-      for (int k = 0; k < 3; k++) out[k] += (float)(wgt * p[k]);
+      for (int k = 0; k < 3; k++)
+        out[k] += (float)(wgt * p[k]);
     }
 }
 
@@ -61,19 +65,20 @@ static void texture_row(void *ctx, size_t y) {
   }
 }
 
-gf_status gf_gimage_apply_texture(gf_gimage *img, const gf_mesh *mesh,
-                                  const gf_gimage_texture *tex, int threads, gf_error *err) {
+gf_status gf_gimage_apply_texture(gf_gimage *img, const gf_mesh *mesh, const gf_gimage_texture *tex,
+                                  int threads, gf_error *err) {
   if (!img || !mesh || !tex || !tex->rgb || !tex->width || !tex->height)
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_apply_texture: missing argument");
   if (!mesh->uv)
-    return gf_error_set(err, GF_ERR_INVALID,
-                        "the textured mesh has no uv (texture coordinates) to look the texture up by");
+    return gf_error_set(
+        err, GF_ERR_INVALID,
+        "the textured mesh has no uv (texture coordinates) to look the texture up by");
   if (!mesh->face_count || mesh->face_count >= UINT32_MAX)
     return gf_error_set(err, GF_ERR_INVALID, "the textured mesh has %zu faces", mesh->face_count);
   for (size_t i = 0; i < 3 * mesh->face_count; i++)
     if (mesh->faces[i] >= mesh->vertex_count)
-      return gf_error_set(err, GF_ERR_INVALID, "textured mesh: face %zu names a vertex out of range",
-                          i / 3);
+      return gf_error_set(err, GF_ERR_INVALID,
+                          "textured mesh: face %zu names a vertex out of range", i / 3);
   for (size_t i = 0; i < 3 * mesh->vertex_count; i++)
     if (!isfinite(mesh->positions[i]) || (i < 2 * mesh->vertex_count && !isfinite(mesh->uv[i])))
       return gf_error_set(err, GF_ERR_INVALID, "textured mesh: NaN or infinite position or uv");
@@ -82,7 +87,8 @@ gf_status gf_gimage_apply_texture(gf_gimage *img, const gf_mesh *mesh,
       return gf_error_set(err, GF_ERR_INVALID, "texture: NaN or infinite value");
   if (!img->colors) {
     img->colors = calloc(3 * (size_t)img->size * img->size, sizeof(float));
-    if (!img->colors) return gf_error_set(err, GF_ERR_NOMEM, "out of memory for colors");
+    if (!img->colors)
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory for colors");
   }
   texture_ctx c = {img, mesh, tex, {0}};
   if (gimage_bvh_build(&c.bvh, mesh->positions, mesh->faces, mesh->face_count))

@@ -57,7 +57,8 @@ const char *gf_mesh_format_name(gf_mesh_format format) {
 
 static int name_is(const char *a, const char *b) {
   for (; *a && *b; a++, b++)
-    if (tolower((unsigned char)*a) != tolower((unsigned char)*b)) return 0;
+    if (tolower((unsigned char)*a) != tolower((unsigned char)*b))
+      return 0;
   return *a == *b;
 }
 
@@ -65,32 +66,41 @@ gf_mesh_format gf_mesh_format_from_name(const char *name, int *ok) {
   static const struct {
     const char *name;
     gf_mesh_format format;
-  } names[] = {{"obj", GF_MESH_FORMAT_OBJ}, {"ply", GF_MESH_FORMAT_PLY},
-               {"off", GF_MESH_FORMAT_OFF}, {"stl", GF_MESH_FORMAT_STL},
+  } names[] = {{"obj", GF_MESH_FORMAT_OBJ},   {"ply", GF_MESH_FORMAT_PLY},
+               {"off", GF_MESH_FORMAT_OFF},   {"stl", GF_MESH_FORMAT_STL},
                {"drc", GF_MESH_FORMAT_DRACO}, {"draco", GF_MESH_FORMAT_DRACO},
                {"auto", GF_MESH_FORMAT_AUTO}};
-  if (ok) *ok = 0;
-  if (!name) return GF_MESH_FORMAT_AUTO;
+  if (ok)
+    *ok = 0;
+  if (!name)
+    return GF_MESH_FORMAT_AUTO;
   for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
     if (name_is(name, names[i].name)) {
-      if (ok) *ok = 1;
+      if (ok)
+        *ok = 1;
       return names[i].format;
     }
   return GF_MESH_FORMAT_AUTO;
 }
 
 gf_mesh_format gf_mesh_format_from_path(const char *path) {
-  if (!path) return GF_MESH_FORMAT_AUTO;
+  if (!path)
+    return GF_MESH_FORMAT_AUTO;
   const char *slash = strrchr(path, '/');
   const char *dot = strrchr(slash ? slash + 1 : path, '.');
-  if (!dot || !dot[1]) return GF_MESH_FORMAT_AUTO;
+  if (!dot || !dot[1])
+    return GF_MESH_FORMAT_AUTO;
   int ok;
   gf_mesh_format f = gf_mesh_format_from_name(dot + 1, &ok);
   return ok && !name_is(dot + 1, "auto") ? f : GF_MESH_FORMAT_AUTO;
 }
 
-static int is_space(int c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-static int is_ws(int c) { return is_space(c) || c == '\n'; }
+static int is_space(int c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+static int is_ws(int c) {
+  return is_space(c) || c == '\n';
+}
 
 static int starts_with(const char *p, const char *end, const char *s) {
   size_t n = strlen(s);
@@ -101,27 +111,35 @@ static int starts_with(const char *p, const char *end, const char *s) {
  * its length when `p` starts with one followed by white space or the end. */
 static size_t off_keyword(const char *p, const char *end) {
   const char *q = p;
-  if (end - q >= 2 && q[0] == 'S' && q[1] == 'T') q += 2;
-  if (q < end && *q == 'C') q++;
-  if (q < end && *q == 'N') q++;
-  if (q < end && *q == '4') q++;
-  if (q < end && *q == 'n') q++;
-  if (!starts_with(q, end, "OFF")) return 0;
+  if (end - q >= 2 && q[0] == 'S' && q[1] == 'T')
+    q += 2;
+  if (q < end && *q == 'C')
+    q++;
+  if (q < end && *q == 'N')
+    q++;
+  if (q < end && *q == '4')
+    q++;
+  if (q < end && *q == 'n')
+    q++;
+  if (!starts_with(q, end, "OFF"))
+    return 0;
   q += 3;
-  if (q < end && !is_ws((unsigned char)*q)) return 0;
+  if (q < end && !is_ws((unsigned char)*q))
+    return 0;
   return (size_t)(q - p);
 }
 
 /* OBJ statement keywords (the full list of the OBJ spec, plus OpenMesh's vc). */
 static int obj_keyword(const char *s, size_t n) {
   static const char *const kw[] = {
-      "v",     "vt",   "vn",     "vp",        "f",         "l",       "p",     "o",
-      "g",     "s",    "usemtl", "mtllib",    "cstype",    "deg",     "bmat",  "step",
-      "curv",  "curv2", "surf",  "parm",      "trim",      "hole",    "scrv",  "sp",
-      "end",   "con",  "mg",     "bevel",     "c_interp",  "d_interp", "lod",  "usemap",
-      "maplib", "shadow_obj", "trace_obj", "ctech", "stech", "vc",    "call",  "csh"};
+      "v",      "vt",         "vn",        "vp",     "f",        "l",        "p",    "o",
+      "g",      "s",          "usemtl",    "mtllib", "cstype",   "deg",      "bmat", "step",
+      "curv",   "curv2",      "surf",      "parm",   "trim",     "hole",     "scrv", "sp",
+      "end",    "con",        "mg",        "bevel",  "c_interp", "d_interp", "lod",  "usemap",
+      "maplib", "shadow_obj", "trace_obj", "ctech",  "stech",    "vc",       "call", "csh"};
   for (size_t i = 0; i < sizeof kw / sizeof kw[0]; i++)
-    if (strlen(kw[i]) == n && memcmp(kw[i], s, n) == 0) return 1;
+    if (strlen(kw[i]) == n && memcmp(kw[i], s, n) == 0)
+      return 1;
   return 0;
 }
 
@@ -133,17 +151,23 @@ static int sniff_obj(const unsigned char *d, size_t size) {
   int statements = 0, geometry = 0;
   size_t i = 0;
   while (i < limit && statements < 64) {
-    while (i < limit && is_space(d[i])) i++;
+    while (i < limit && is_space(d[i]))
+      i++;
     if (i < limit && d[i] != '\n' && d[i] != '#') {
       size_t k = i;
-      while (k < limit && !is_ws(d[k])) k++;
-      if (k == limit && limit < size) break; /* keyword cut by the window */
-      if (!obj_keyword((const char *)d + i, k - i)) return 0;
+      while (k < limit && !is_ws(d[k]))
+        k++;
+      if (k == limit && limit < size)
+        break; /* keyword cut by the window */
+      if (!obj_keyword((const char *)d + i, k - i))
+        return 0;
       statements++;
-      if (d[i] == 'v' || d[i] == 'f') geometry = 1;
+      if (d[i] == 'v' || d[i] == 'f')
+        geometry = 1;
     }
     for (; i < limit && d[i] != '\n'; i++)
-      if (d[i] == 0 || (d[i] < 0x20 && !is_space(d[i]))) return 0;
+      if (d[i] == 0 || (d[i] < 0x20 && !is_space(d[i])))
+        return 0;
     i++;
   }
   return geometry;
@@ -152,30 +176,38 @@ static int sniff_obj(const unsigned char *d, size_t size) {
 gf_mesh_format gf_mesh_format_sniff(const void *data, size_t size) {
   const unsigned char *d = data;
   const char *c = data, *end = c + size;
-  if (!data || size == 0) return GF_MESH_FORMAT_AUTO;
-  if (starts_with(c, end, "DRACO")) return GF_MESH_FORMAT_DRACO;
+  if (!data || size == 0)
+    return GF_MESH_FORMAT_AUTO;
+  if (starts_with(c, end, "DRACO"))
+    return GF_MESH_FORMAT_DRACO;
   if (starts_with(c, end, "ply\n") || starts_with(c, end, "ply\r\n"))
     return GF_MESH_FORMAT_PLY;
   /* A binary STL's size is fixed by its count, whatever its 80-byte header
    * says (some start with "solid"). */
   if (size >= 84) {
-    uint64_t n = (uint64_t)d[80] | (uint64_t)d[81] << 8 | (uint64_t)d[82] << 16 |
-                 (uint64_t)d[83] << 24;
-    if (84 + 50 * n == (uint64_t)size) return GF_MESH_FORMAT_STL;
+    uint64_t n =
+        (uint64_t)d[80] | (uint64_t)d[81] << 8 | (uint64_t)d[82] << 16 | (uint64_t)d[83] << 24;
+    if (84 + 50 * n == (uint64_t)size)
+      return GF_MESH_FORMAT_STL;
   }
   /* OFF may be preceded by comment lines and white space. */
   const char *p = c;
   for (;;) {
-    while (p < end && is_ws((unsigned char)*p)) p++;
+    while (p < end && is_ws((unsigned char)*p))
+      p++;
     if (p < end && *p == '#') {
-      while (p < end && *p != '\n') p++;
+      while (p < end && *p != '\n')
+        p++;
       continue;
     }
     break;
   }
-  if (off_keyword(p, end)) return GF_MESH_FORMAT_OFF;
-  if (starts_with(c, end, "solid") && (size == 5 || is_ws(d[5]))) return GF_MESH_FORMAT_STL;
-  if (sniff_obj(d, size)) return GF_MESH_FORMAT_OBJ;
+  if (off_keyword(p, end))
+    return GF_MESH_FORMAT_OFF;
+  if (starts_with(c, end, "solid") && (size == 5 || is_ws(d[5])))
+    return GF_MESH_FORMAT_STL;
+  if (sniff_obj(d, size))
+    return GF_MESH_FORMAT_OBJ;
   return GF_MESH_FORMAT_AUTO;
 }
 
@@ -223,12 +255,16 @@ static void scan_free(scan *s) {
 
 /* Grows *p to hold at least `need` elements of `elem` bytes. */
 static int grow(void **p, size_t *cap, size_t need, size_t elem) {
-  if (need <= *cap) return 1;
+  if (need <= *cap)
+    return 1;
   size_t n = *cap ? *cap : 16;
-  while (n < need) n *= 2;
-  if (n > SIZE_MAX / elem) return 0;
+  while (n < need)
+    n *= 2;
+  if (n > SIZE_MAX / elem)
+    return 0;
   void *q = realloc(*p, n * elem);
-  if (!q) return 0;
+  if (!q)
+    return 0;
   *p = q;
   *cap = n;
   return 1;
@@ -251,44 +287,60 @@ static gf_status add_patch(scan *s, size_t vertex, int component, double value) 
  * NUM_NONFINITE: iostreams fail on them, so they are patched in afterwards. */
 enum { NUM_BAD, NUM_FINITE, NUM_NONFINITE };
 
+/* *f gets the float iostreams would read; *d, when d is not NULL, the
+ * double (for non-finite tokens: the float's value). */
 static int parse_real(const char *s, size_t n, double *d, float *f) {
   char buf[256];
-  if (n == 0 || n >= sizeof buf) return NUM_BAD;
+  if (n == 0 || n >= sizeof buf)
+    return NUM_BAD;
   memcpy(buf, s, n);
   buf[n] = 0;
   const char *q = buf;
   int neg = 0;
-  if (*q == '+' || *q == '-') neg = *q++ == '-';
+  if (*q == '+' || *q == '-')
+    neg = *q++ == '-';
   if (name_is(q, "nan")) {
-    *d = NAN, *f = NAN;
+    *f = NAN;
+    if (d)
+      *d = NAN;
     return NUM_NONFINITE;
   }
   if (name_is(q, "inf") || name_is(q, "infinity")) {
-    *d = neg ? -INFINITY : INFINITY;
-    *f = (float)*d;
+    *f = neg ? -INFINITY : INFINITY;
+    if (d)
+      *d = *f;
     return NUM_NONFINITE;
   }
   int digits = 0;
-  while (isdigit((unsigned char)*q)) q++, digits++;
+  while (isdigit((unsigned char)*q))
+    q++, digits++;
   if (*q == '.') {
     q++;
-    while (isdigit((unsigned char)*q)) q++, digits++;
+    while (isdigit((unsigned char)*q))
+      q++, digits++;
   }
-  if (!digits) return NUM_BAD;
+  if (!digits)
+    return NUM_BAD;
   if (*q == 'e' || *q == 'E') {
     q++;
-    if (*q == '+' || *q == '-') q++;
-    if (!isdigit((unsigned char)*q)) return NUM_BAD;
-    while (isdigit((unsigned char)*q)) q++;
+    if (*q == '+' || *q == '-')
+      q++;
+    if (!isdigit((unsigned char)*q))
+      return NUM_BAD;
+    while (isdigit((unsigned char)*q))
+      q++;
   }
-  if (*q) return NUM_BAD;
+  if (*q)
+    return NUM_BAD;
   *f = strtof(buf, NULL);
-  *d = strtod(buf, NULL);
   if (isinf(*f)) {
     /* iostreams fail where float overflows; the value is what float holds. */
-    *d = *f;
+    if (d)
+      *d = *f;
     return NUM_NONFINITE;
   }
+  if (d)
+    *d = strtod(buf, NULL);
   return NUM_FINITE;
 }
 
@@ -298,12 +350,16 @@ static long long parse_int(const char *s, size_t n, int *ok) {
   size_t i = 0;
   int neg = 0;
   *ok = 0;
-  if (i < n && (s[i] == '+' || s[i] == '-')) neg = s[i++] == '-';
-  if (i == n) return 0;
+  if (i < n && (s[i] == '+' || s[i] == '-'))
+    neg = s[i++] == '-';
+  if (i == n)
+    return 0;
   long long v = 0;
   for (; i < n; i++) {
-    if (!isdigit((unsigned char)s[i])) return 0;
-    if (v > ((long long)1 << 62) / 10) return 0;
+    if (!isdigit((unsigned char)s[i]))
+      return 0;
+    if (v > ((long long)1 << 62) / 10)
+      return 0;
     v = v * 10 + (s[i] - '0');
   }
   *ok = 1;
@@ -328,21 +384,23 @@ typedef struct lexer {
 static int lex_next(lexer *lx, token *t) {
   for (;;) {
     while (lx->p < lx->end && is_ws((unsigned char)*lx->p)) {
-      if (*lx->p == '\n') lx->line++;
+      if (*lx->p == '\n')
+        lx->line++;
       lx->p++;
     }
     if (lx->hash_comments && lx->p < lx->end && *lx->p == '#') {
-      while (lx->p < lx->end && *lx->p != '\n') lx->p++;
+      while (lx->p < lx->end && *lx->p != '\n')
+        lx->p++;
       continue;
     }
     break;
   }
-  if (lx->p >= lx->end) return 0;
+  if (lx->p >= lx->end)
+    return 0;
   t->p = lx->p;
   t->line = lx->line;
   t->offset = (size_t)(lx->p - lx->begin);
-  while (lx->p < lx->end && !is_ws((unsigned char)*lx->p) &&
-         !(lx->hash_comments && *lx->p == '#'))
+  while (lx->p < lx->end && !is_ws((unsigned char)*lx->p) && !(lx->hash_comments && *lx->p == '#'))
     lx->p++;
   t->n = (size_t)(lx->p - t->p);
   return 1;
@@ -350,7 +408,8 @@ static int lex_next(lexer *lx, token *t) {
 
 /* Skips to the start of the next line. */
 static void lex_skip_line(lexer *lx) {
-  while (lx->p < lx->end && *lx->p != '\n') lx->p++;
+  while (lx->p < lx->end && *lx->p != '\n')
+    lx->p++;
   if (lx->p < lx->end) {
     lx->p++;
     lx->line++;
@@ -366,7 +425,8 @@ static const char *quote(const token *t, char buf[40]) {
     unsigned char c = (unsigned char)t->p[i];
     buf[k++] = (c >= 0x20 && c < 0x7f) ? (char)c : '?';
   }
-  if (t->n > n) buf[k++] = '.', buf[k++] = '.', buf[k++] = '.';
+  if (t->n > n)
+    buf[k++] = '.', buf[k++] = '.', buf[k++] = '.';
   buf[k++] = '\'';
   buf[k] = 0;
   return buf;
@@ -374,7 +434,8 @@ static const char *quote(const token *t, char buf[40]) {
 
 static gf_status no_nul(scan *s, const char *label) {
   const char *z = memchr(s->data, 0, s->size);
-  if (!z) return GF_OK;
+  if (!z)
+    return GF_OK;
   return gf_error_set(s->err, GF_ERR_FORMAT, "%s: byte %zu: a NUL byte in a text %s file", s->name,
                       (size_t)(z - s->data), label);
 }
@@ -385,8 +446,9 @@ typedef struct bytes {
   size_t n, cap;
 } bytes;
 
-static int put(bytes *b, const void *src, size_t n) {
-  if (!grow((void **)&b->p, &b->cap, b->n + n + 1, 1)) return 0;
+static inline int put(bytes *b, const void *src, size_t n) {
+  if (b->n + n + 1 > b->cap && !grow((void **)&b->p, &b->cap, b->n + n + 1, 1))
+    return 0;
   memcpy(b->p + b->n, src, n);
   b->n += n;
   b->p[b->n] = 0;
@@ -417,19 +479,24 @@ static int obj_corner(const token *t, long long idx[3], int has[3]) {
   }
   for (int k = 0; k < 3; k++) {
     const char *q = p;
-    while (q < end && *q != '/') q++;
+    while (q < end && *q != '/')
+      q++;
     if (q > p) {
       int ok;
       idx[k] = parse_int(p, (size_t)(q - p), &ok);
-      if (!ok) return 0;
-      if (idx[k] == 0) return -1;
+      if (!ok)
+        return 0;
+      if (idx[k] == 0)
+        return -1;
       has[k] = 1;
     } else if (k == 0) {
       return 0;
     }
-    if (q == end) return 1;
+    if (q == end)
+      return 1;
     p = q + 1;
-    if (k == 2) return 0; /* a fourth component */
+    if (k == 2)
+      return 0; /* a fourth component */
   }
   return 1;
 }
@@ -462,21 +529,25 @@ static int has_repeat(const uint32_t *c, size_t n, uint32_t *tmp) {
   if (n <= 32) {
     for (size_t i = 0; i < n; i++)
       for (size_t j = i + 1; j < n; j++)
-        if (c[i] == c[j]) return 1;
+        if (c[i] == c[j])
+          return 1;
     return 0;
   }
   memcpy(tmp, c, n * sizeof *c);
   qsort(tmp, n, sizeof *tmp, cmp_u32);
   for (size_t i = 1; i < n; i++)
-    if (tmp[i] == tmp[i - 1]) return 1;
+    if (tmp[i] == tmp[i - 1])
+      return 1;
   return 0;
 }
 
 static gf_status scan_obj(scan *s) {
   gf_status st = no_nul(s, "OBJ");
-  if (st) return st;
+  if (st)
+    return st;
   s->input = malloc(s->size + 1);
-  if (!s->input) return nomem(s);
+  if (!s->input)
+    return nomem(s);
   memcpy(s->input, s->data, s->size);
   s->input[s->size] = 0;
   s->input_size = s->size;
@@ -492,19 +563,21 @@ static gf_status scan_obj(scan *s) {
 
   const char *p = s->data, *end = s->data + s->size;
   size_t line = 0;
-#define FAIL(status, ...)                                                                       \
-  do {                                                                                          \
-    st = gf_error_set(s->err, status, __VA_ARGS__);                                             \
-    goto done;                                                                                  \
+#define FAIL(status, ...)                                                                          \
+  do {                                                                                             \
+    st = gf_error_set(s->err, status, __VA_ARGS__);                                                \
+    goto done;                                                                                     \
   } while (0)
   while (p < end) {
     line++;
     const char *eol = memchr(p, '\n', (size_t)(end - p));
-    if (!eol) eol = end;
+    if (!eol)
+      eol = end;
     lexer lx = {s->data, p, eol, line, 0};
     token tok[8], kw;
     p = eol < end ? eol + 1 : end;
-    if (!lex_next(&lx, &kw) || kw.p[0] == '#') continue;
+    if (!lex_next(&lx, &kw) || kw.p[0] == '#')
+      continue;
     /* A token starting with '#' ends the statement: blank the rest of the
      * line for OpenMesh, which would read it as data. */
     const char *hash = NULL;
@@ -521,22 +594,22 @@ static gf_status scan_obj(scan *s) {
 #define KW(str) (kw.n == sizeof str - 1 && memcmp(kw.p, str, kw.n) == 0)
     if (KW("v")) {
       int nt = 0;
-      while (nt < 8 && lex_next(&lx, &tok[nt])) nt++;
+      while (nt < 8 && lex_next(&lx, &tok[nt]))
+        nt++;
       if (nt < 3)
-        FAIL(GF_ERR_FORMAT, "%s: line %zu: a vertex needs 3 coordinates, this one has %d",
-             s->name, line, nt);
+        FAIL(GF_ERR_FORMAT, "%s: line %zu: a vertex needs 3 coordinates, this one has %d", s->name,
+             line, nt);
       if (nv >= s->max_elements)
-        FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu vertices", s->name, line,
-             s->max_elements);
+        FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu vertices", s->name, line, s->max_elements);
       for (int k = 0; k < 3; k++) {
-        double d;
         float f;
-        int kind = parse_real(tok[k].p, tok[k].n, &d, &f);
+        int kind = parse_real(tok[k].p, tok[k].n, NULL, &f);
         if (kind == NUM_BAD)
           FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s is not a number", s->name, line,
                quote(&tok[k], q));
         if (kind == NUM_NONFINITE) {
-          if ((st = add_patch(s, nv, k, d))) goto done;
+          if ((st = add_patch(s, nv, k, f)))
+            goto done;
           char *c = s->input + (tok[k].p - s->data);
           memset(c, ' ', tok[k].n);
           c[0] = '0';
@@ -545,25 +618,24 @@ static gf_status scan_obj(scan *s) {
       /* OpenMesh takes tokens 4-6 as a colour when all three parse. */
       if (nt >= 6) {
         for (int k = 3; k < 6; k++) {
-          double d;
           float f;
-          if (parse_real(tok[k].p, tok[k].n, &d, &f) != NUM_FINITE)
-            FAIL(GF_ERR_FORMAT, "%s: line %zu: vertex colour %s is not a finite number",
-                 s->name, line, quote(&tok[k], q));
+          if (parse_real(tok[k].p, tok[k].n, NULL, &f) != NUM_FINITE)
+            FAIL(GF_ERR_FORMAT, "%s: line %zu: vertex colour %s is not a finite number", s->name,
+                 line, quote(&tok[k], q));
         }
         s->obj_colored_lines++;
       }
       nv++;
     } else if (KW("vt") || KW("vn")) {
       int need = KW("vt") ? 2 : 3, nt = 0;
-      while (nt < need && lex_next(&lx, &tok[nt])) nt++;
+      while (nt < need && lex_next(&lx, &tok[nt]))
+        nt++;
       if (nt < need)
-        FAIL(GF_ERR_FORMAT, "%s: line %zu: '%.*s' needs %d values, this one has %d", s->name,
-             line, (int)kw.n, kw.p, need, nt);
+        FAIL(GF_ERR_FORMAT, "%s: line %zu: '%.*s' needs %d values, this one has %d", s->name, line,
+             (int)kw.n, kw.p, need, nt);
       for (int k = 0; k < need; k++) {
-        double d;
         float f;
-        int kind = parse_real(tok[k].p, tok[k].n, &d, &f);
+        int kind = parse_real(tok[k].p, tok[k].n, NULL, &f);
         if (kind != NUM_FINITE)
           FAIL(GF_ERR_FORMAT, "%s: line %zu: %s value %s is not a finite number", s->name, line,
                need == 2 ? "texture coordinate" : "normal", quote(&tok[k], q));
@@ -573,8 +645,7 @@ static gf_status scan_obj(scan *s) {
           FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu texture coordinates", s->name, line,
                s->max_elements);
       } else if (++nvn > s->max_elements) {
-        FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu normals", s->name, line,
-             s->max_elements);
+        FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu normals", s->name, line, s->max_elements);
       }
     } else if (KW("f")) {
       size_t n = 0;
@@ -591,25 +662,28 @@ static gf_status scan_obj(scan *s) {
                s->name, line, quote(&t, q));
         long long v = obj_resolve(idx[0], nv);
         if (v < 0)
-          FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld names no vertex (%zu so far)",
-               s->name, line, idx[0], nv);
-        if (idx[0] > max_v) max_v = idx[0], max_v_line = line;
+          FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld names no vertex (%zu so far)", s->name,
+               line, idx[0], nv);
+        if (idx[0] > max_v)
+          max_v = idx[0], max_v_line = line;
         if (has[1]) {
           if (obj_resolve(idx[1], nvt) < 0)
             FAIL(GF_ERR_FORMAT,
                  "%s: line %zu: texture index %lld names no texture coordinate (%zu so far)",
                  s->name, line, idx[1], nvt);
-          if (idx[1] > max_vt) max_vt = idx[1], max_vt_line = line;
+          if (idx[1] > max_vt)
+            max_vt = idx[1], max_vt_line = line;
         }
         if (has[2]) {
           if (obj_resolve(idx[2], nvn) < 0)
             FAIL(GF_ERR_FORMAT, "%s: line %zu: normal index %lld names no normal (%zu so far)",
                  s->name, line, idx[2], nvn);
-          if (idx[2] > max_vn) max_vn = idx[2], max_vn_line = line;
+          if (idx[2] > max_vn)
+            max_vn = idx[2], max_vn_line = line;
         }
         if (v >= (long long)s->max_elements)
-          FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld is beyond any vertex", s->name,
-               line, idx[0]);
+          FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld is beyond any vertex", s->name, line,
+               idx[0]);
         if (!grow((void **)&corners, &corner_cap, n + 1, sizeof *corners)) {
           st = nomem(s);
           goto done;
@@ -627,7 +701,8 @@ static gf_status scan_obj(scan *s) {
       }
       if (has_repeat(corners, n, tmp)) {
         /* OpenMesh would drop the repeats; keep the face as stored. */
-        if ((st = obj_add_repeat(s, corners, n))) goto done;
+        if ((st = obj_add_repeat(s, corners, n)))
+          goto done;
         *copy_kw = '#';
       } else {
         s->triangles += n - 2;
@@ -649,7 +724,8 @@ static gf_status scan_obj(scan *s) {
   if (max_vn > (long long)nvn)
     FAIL(GF_ERR_FORMAT, "%s: line %zu: normal index %lld names no normal (%zu in the file)",
          s->name, max_vn_line, max_vn, nvn);
-  if (nv == 0) FAIL(GF_ERR_FORMAT, "%s: no vertices: not an OBJ mesh", s->name);
+  if (nv == 0)
+    FAIL(GF_ERR_FORMAT, "%s: no vertices: not an OBJ mesh", s->name);
   s->vertices = nv;
   st = GF_OK;
 done:
@@ -666,10 +742,10 @@ static enum ply_type ply_type_of(const token *t) {
   static const struct {
     const char *name;
     enum ply_type type;
-  } types[] = {{"char", PT_I8},    {"int8", PT_I8},     {"uchar", PT_U8},   {"uint8", PT_U8},
-               {"short", PT_I16},  {"int16", PT_I16},   {"ushort", PT_U16}, {"uint16", PT_U16},
-               {"int", PT_I32},    {"int32", PT_I32},   {"uint", PT_U32},   {"uint32", PT_U32},
-               {"float", PT_F32},  {"float32", PT_F32}, {"double", PT_F64}, {"float64", PT_F64}};
+  } types[] = {{"char", PT_I8},   {"int8", PT_I8},     {"uchar", PT_U8},   {"uint8", PT_U8},
+               {"short", PT_I16}, {"int16", PT_I16},   {"ushort", PT_U16}, {"uint16", PT_U16},
+               {"int", PT_I32},   {"int32", PT_I32},   {"uint", PT_U32},   {"uint32", PT_U32},
+               {"float", PT_F32}, {"float32", PT_F32}, {"double", PT_F64}, {"float64", PT_F64}};
   for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
     if (strlen(types[i].name) == t->n && memcmp(types[i].name, t->p, t->n) == 0)
       return types[i].type;
@@ -722,15 +798,29 @@ static int vertex_role(const char *name) {
   static const struct {
     const char *name;
     int role;
-  } roles[] = {{"x", 0},          {"y", 1},          {"z", 2},
-               {"nx", 3},         {"ny", 4},         {"nz", 5},
-               {"u", 6},          {"v", 7},          {"s", 6},
-               {"t", 7},          {"texture_u", 6},  {"texture_v", 7},
-               {"texture_s", 6},  {"texture_t", 7},  {"red", 8},
-               {"green", 9},      {"blue", 10},      {"diffuse_red", 8},
-               {"diffuse_green", 9}, {"diffuse_blue", 10}};
+  } roles[] = {{"x", 0},
+               {"y", 1},
+               {"z", 2},
+               {"nx", 3},
+               {"ny", 4},
+               {"nz", 5},
+               {"u", 6},
+               {"v", 7},
+               {"s", 6},
+               {"t", 7},
+               {"texture_u", 6},
+               {"texture_v", 7},
+               {"texture_s", 6},
+               {"texture_t", 7},
+               {"red", 8},
+               {"green", 9},
+               {"blue", 10},
+               {"diffuse_red", 8},
+               {"diffuse_green", 9},
+               {"diffuse_blue", 10}};
   for (size_t i = 0; i < sizeof roles / sizeof roles[0]; i++)
-    if (strcmp(roles[i].name, name) == 0) return roles[i].role;
+    if (strcmp(roles[i].name, name) == 0)
+      return roles[i].role;
   return ROLE_SKIP;
 }
 
@@ -744,7 +834,8 @@ static gf_status ply_parse_header(scan *s, ply_header *h) {
   while (p < end) {
     line++;
     const char *eol = memchr(p, '\n', (size_t)(end - p));
-    if (!eol) break;
+    if (!eol)
+      break;
     lexer lx = {s->data, p, eol, line, 0};
     p = eol + 1;
     token kw, t[4];
@@ -754,11 +845,14 @@ static gf_status ply_parse_header(scan *s, ply_header *h) {
                             s->name);
       continue;
     }
-    if (!lex_next(&lx, &kw)) continue; /* blank header line */
+    if (!lex_next(&lx, &kw))
+      continue; /* blank header line */
 #define IS(str) (kw.n == sizeof str - 1 && memcmp(kw.p, str, kw.n) == 0)
-    if (IS("comment") || IS("obj_info")) continue;
+    if (IS("comment") || IS("obj_info"))
+      continue;
     int nt = 0;
-    while (nt < 4 && lex_next(&lx, &t[nt])) nt++;
+    while (nt < 4 && lex_next(&lx, &t[nt]))
+      nt++;
     if (IS("format")) {
       if (nt != 2)
         return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: malformed format line", s->name,
@@ -778,8 +872,8 @@ static gf_status ply_parse_header(scan *s, ply_header *h) {
       have_format = 1;
     } else if (IS("element")) {
       if (nt != 2)
-        return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: malformed element line",
-                            s->name, line);
+        return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: malformed element line", s->name,
+                            line);
       if (h->element_count == PLY_MAX_ELEMENTS)
         return gf_error_set(s->err, GF_ERR_LIMIT, "%s: line %zu: more than %d PLY elements",
                             s->name, line, PLY_MAX_ELEMENTS);
@@ -799,8 +893,8 @@ static gf_status ply_parse_header(scan *s, ply_header *h) {
                             s->name, line);
       ply_element *e = &h->elements[h->element_count - 1];
       if (h->pool_count == PLY_MAX_PROPERTIES)
-        return gf_error_set(s->err, GF_ERR_LIMIT, "%s: line %zu: more than %d properties",
-                            s->name, line, PLY_MAX_PROPERTIES);
+        return gf_error_set(s->err, GF_ERR_LIMIT, "%s: line %zu: more than %d properties", s->name,
+                            line, PLY_MAX_PROPERTIES);
       ply_property *pr = &h->pool[h->pool_count++];
       e->property_count++;
       const token *name;
@@ -821,8 +915,8 @@ static gf_status ply_parse_header(scan *s, ply_header *h) {
                               s->name, line, quote(&t[0], q));
         name = &t[1];
       } else {
-        return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: malformed property line",
-                            s->name, line);
+        return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: malformed property line", s->name,
+                            line);
       }
       snprintf(pr->name, sizeof pr->name, "%.*s", (int)(name->n < 31 ? name->n : 31), name->p);
     } else if (IS("end_header")) {
@@ -839,15 +933,16 @@ static gf_status ply_parse_header(scan *s, ply_header *h) {
     }
 #undef IS
   }
-  return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: the header has no end_header",
-                      s->name, line);
+  return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: the header has no end_header", s->name,
+                      line);
 }
 
 /* Reads one binary PLY value (the caller has checked the bytes are there). */
 static double ply_get(const unsigned char *b, enum ply_type t, int big) {
   unsigned char c[8];
   size_t n = ply_size(t);
-  for (size_t i = 0; i < n; i++) c[i] = big ? b[n - 1 - i] : b[i];
+  for (size_t i = 0; i < n; i++)
+    c[i] = big ? b[n - 1 - i] : b[i];
   switch (t) {
   case PT_I8: return (int8_t)c[0];
   case PT_U8: return c[0];
@@ -897,8 +992,10 @@ static unsigned char ply_color(double v, enum ply_type t) {
   case PT_F64: unit = v; break;
   default: unit = v / 255.0; break; /* 8- and 32-bit integers: 0..255 */
   }
-  if (!(unit > 0)) return 0;
-  if (unit >= 1) return 255;
+  if (!(unit > 0))
+    return 0;
+  if (unit >= 1)
+    return 255;
   return (unsigned char)lround(unit * 255.0);
 }
 
@@ -906,36 +1003,45 @@ static unsigned char ply_color(double v, enum ply_type t) {
 typedef struct ply_reader {
   scan *s;
   const ply_header *h;
-  size_t pos;  /* binary: byte offset */
-  lexer lx;    /* ascii */
-  token last;  /* ascii: last token, for messages */
+  size_t pos; /* binary: byte offset */
+  lexer lx;   /* ascii */
+  token last; /* ascii: last token, for messages */
+  /* Where the reader is, for messages (formatted only on error). */
+  const ply_element *element;
+  uint64_t index;
+  const char *property;
 } ply_reader;
+
+static const char *ply_what(const ply_reader *r, char buf[128]) {
+  snprintf(buf, 128, "property '%s' of %s %llu", r->property, r->element->name,
+           (unsigned long long)r->index);
+  return buf;
+}
 
 /* Reads one value of type t into *v. ASCII values are parsed as the type
  * says: integers must be integers, floats go through strtof/strtod. */
-static gf_status ply_value(ply_reader *r, enum ply_type t, const char *what, double *v,
-                           float *fv) {
+static gf_status ply_value(ply_reader *r, enum ply_type t, double *v, float *fv) {
   scan *s = r->s;
-  char q[40];
+  char q[40], what[128];
   if (r->h->format) {
     size_t n = ply_size(t);
     if (s->size - r->pos < n)
-      return gf_error_set(s->err, GF_ERR_FORMAT, "%s: byte %zu: truncated in %s", s->name,
-                          r->pos, what);
+      return gf_error_set(s->err, GF_ERR_FORMAT, "%s: byte %zu: truncated in %s", s->name, r->pos,
+                          ply_what(r, what));
     *v = ply_get((const unsigned char *)s->data + r->pos, t, r->h->format == 2);
-    /* A float32 property stays bit-exact (NaN payloads included). */
-    *fv = t == PT_F32 ? (float)*v : (float)*v;
+    *fv = (float)*v; /* exact for float32 (and for NaN); rounds a double like OpenMesh */
     r->pos += n;
     return GF_OK;
   }
   if (!lex_next(&r->lx, &r->last))
     return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: the file ends in %s", s->name,
-                        r->lx.line, what);
+                        r->lx.line, ply_what(r, what));
   if (t == PT_F32 || t == PT_F64) {
     if (parse_real(r->last.p, r->last.n, v, fv) == NUM_BAD)
       return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: %s is not a number (in %s)",
-                          s->name, r->last.line, quote(&r->last, q), what);
-    if (t == PT_F64) *fv = (float)*v; /* OpenMesh rounds doubles to float */
+                          s->name, r->last.line, quote(&r->last, q), ply_what(r, what));
+    if (t == PT_F64)
+      *fv = (float)*v; /* OpenMesh rounds doubles to float */
     return GF_OK;
   }
   int ok;
@@ -943,8 +1049,9 @@ static gf_status ply_value(ply_reader *r, enum ply_type t, const char *what, dou
   static const long long lo[] = {0, -128, 0, -32768, 0, -2147483648LL, 0};
   static const long long hi[] = {0, 127, 255, 32767, 65535, 2147483647LL, 4294967295LL};
   if (!ok || i < lo[t] || i > hi[t])
-    return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: %s is not an integer of its type (in %s)",
-                        s->name, r->last.line, quote(&r->last, q), what);
+    return gf_error_set(s->err, GF_ERR_FORMAT,
+                        "%s: line %zu: %s is not an integer of its type (in %s)", s->name,
+                        r->last.line, quote(&r->last, q), ply_what(r, what));
   *v = (double)i;
   *fv = (float)i;
   return GF_OK;
@@ -957,16 +1064,18 @@ static size_t ply_where(const ply_reader *r) {
 #define PLY_AT(r) ((r)->h->format ? "byte" : "line")
 
 /* Skips one instance of a property the reader does not keep. */
-static gf_status ply_skip(ply_reader *r, const ply_property *pr, const char *what) {
+static gf_status ply_skip(ply_reader *r, const ply_property *pr) {
+  char what[128];
   double v;
   float f;
   gf_status st;
   uint64_t n = 1;
   if (pr->count_type) {
-    if ((st = ply_value(r, pr->count_type, what, &v, &f))) return st;
+    if ((st = ply_value(r, pr->count_type, &v, &f)))
+      return st;
     if (v < 0)
       return gf_error_set(r->s->err, GF_ERR_FORMAT, "%s: %s %zu: negative list length in %s",
-                          r->s->name, PLY_AT(r), ply_where(r), what);
+                          r->s->name, PLY_AT(r), ply_where(r), ply_what(r, what));
     n = (uint64_t)v;
     if (r->h->format) {
       /* Skip a whole binary list at once: its length must fit the file. */
@@ -974,32 +1083,37 @@ static gf_status ply_skip(ply_reader *r, const ply_property *pr, const char *wha
       if (need > r->s->size - r->pos)
         return gf_error_set(r->s->err, GF_ERR_FORMAT,
                             "%s: byte %zu: a list of %llu values runs past the end (in %s)",
-                            r->s->name, r->pos, (unsigned long long)n, what);
+                            r->s->name, r->pos, (unsigned long long)n, ply_what(r, what));
       r->pos += (size_t)need;
       return GF_OK;
     }
   }
   for (uint64_t i = 0; i < n; i++)
-    if ((st = ply_value(r, pr->type, what, &v, &f))) return st;
+    if ((st = ply_value(r, pr->type, &v, &f)))
+      return st;
   return GF_OK;
 }
 
 static gf_status scan_ply(scan *s) {
   ply_header *h = calloc(1, sizeof *h);
-  if (!h) return nomem(s);
+  if (!h)
+    return nomem(s);
   bytes out = {0};
   uint32_t *corners = NULL;
   size_t corner_cap = 0;
-  char what[96];
   gf_status st = ply_parse_header(s, h);
-  if (st) goto done;
+  if (st)
+    goto done;
 
   int vi = -1, fi = -1;
   for (int i = 0; i < h->element_count; i++) {
-    if (strcmp(h->elements[i].name, "vertex") == 0 && vi < 0) vi = i;
-    if (strcmp(h->elements[i].name, "face") == 0 && fi < 0) fi = i;
+    if (strcmp(h->elements[i].name, "vertex") == 0 && vi < 0)
+      vi = i;
+    if (strcmp(h->elements[i].name, "face") == 0 && fi < 0)
+      fi = i;
   }
-  if (vi < 0) FAIL(GF_ERR_FORMAT, "%s: the PLY header has no vertex element", s->name);
+  if (vi < 0)
+    FAIL(GF_ERR_FORMAT, "%s: the PLY header has no vertex element", s->name);
   if (fi >= 0 && fi < vi)
     FAIL(GF_ERR_UNSUPPORTED, "%s: line %zu: the face element comes before the vertex element",
          s->name, h->elements[fi].line);
@@ -1010,16 +1124,19 @@ static gf_status scan_ply(scan *s) {
   if (fe && fe->count > s->max_elements)
     FAIL(GF_ERR_LIMIT, "%s: line %zu: %llu faces exceed the limit of %zu", s->name, fe->line,
          (unsigned long long)fe->count, s->max_elements);
-  if (ve->count == 0) FAIL(GF_ERR_FORMAT, "%s: the PLY file holds no vertices", s->name);
+  if (ve->count == 0)
+    FAIL(GF_ERR_FORMAT, "%s: the PLY file holds no vertices", s->name);
 
   /* Vertex roles: each kept slot once; partial normals, uv or colours are
    * skipped as a whole. */
   int slot[ROLE_COUNT];
-  for (int k = 0; k < ROLE_COUNT; k++) slot[k] = -1;
+  for (int k = 0; k < ROLE_COUNT; k++)
+    slot[k] = -1;
   for (int i = 0; i < ve->property_count; i++) {
     ply_property *pr = &ve->properties[i];
     pr->role = pr->count_type ? ROLE_SKIP : vertex_role(pr->name);
-    if (pr->role == ROLE_SKIP) continue;
+    if (pr->role == ROLE_SKIP)
+      continue;
     if (slot[pr->role] >= 0)
       FAIL(GF_ERR_FORMAT, "%s: vertex property '%s' appears twice", s->name, pr->name);
     slot[pr->role] = i;
@@ -1090,54 +1207,83 @@ static gf_status scan_ply(scan *s) {
                     has_uv ? "property float u\nproperty float v\n" : "",
                     has_c ? "property uchar red\nproperty uchar green\nproperty uchar blue\n" : "",
                     (unsigned long long)(fe ? fe->count : 0));
-  if (!put(&out, head, (size_t)hn)) goto oom;
+  /* Reserve what the canonical file needs for triangles (capped: the counts
+   * are only bounded by the file size so far). */
+  {
+    uint64_t want = (uint64_t)hn +
+                    ve->count * (12 + (has_n ? 12 : 0) + (has_uv ? 8 : 0) + (has_c ? 3 : 0)) +
+                    (fe ? fe->count * 16 : 0) + 1;
+    uint64_t cap = 4 * (uint64_t)s->size + 4096;
+    if (want > cap)
+      want = cap;
+    if (!grow((void **)&out.p, &out.cap, (size_t)want, 1))
+      goto oom;
+  }
+  if (!put(&out, head, (size_t)hn))
+    goto oom;
 
-  ply_reader r = {s, h, h->data_offset, {s->data, s->data + h->data_offset, s->data + s->size,
-                                         h->data_line, 0}, {0}};
+  ply_reader r = {s,
+                  h,
+                  h->data_offset,
+                  {s->data, s->data + h->data_offset, s->data + s->size, h->data_line, 0},
+                  {0},
+                  NULL,
+                  0,
+                  NULL};
   for (int ei = 0; ei <= (fe ? fi : vi); ei++) {
     const ply_element *e = &h->elements[ei];
-    if (!e->property_count) continue; /* nothing to read, whatever the count */
+    if (!e->property_count)
+      continue; /* nothing to read, whatever the count */
+    r.element = e;
     for (uint64_t i = 0; i < e->count; i++) {
+      r.index = i;
       if (ei == vi) {
         float f[ROLE_COUNT] = {0};
         enum ply_type types[ROLE_COUNT] = {0};
         double d[ROLE_COUNT] = {0};
         for (int k = 0; k < e->property_count; k++) {
           const ply_property *pr = &e->properties[k];
-          snprintf(what, sizeof what, "property '%s' of vertex %llu", pr->name,
-                   (unsigned long long)i);
+          r.property = pr->name;
           if (pr->role == ROLE_SKIP) {
-            if ((st = ply_skip(&r, pr, what))) goto done;
+            if ((st = ply_skip(&r, pr)))
+              goto done;
             continue;
           }
-          if ((st = ply_value(&r, pr->type, what, &d[pr->role], &f[pr->role]))) goto done;
+          if ((st = ply_value(&r, pr->type, &d[pr->role], &f[pr->role])))
+            goto done;
           types[pr->role] = pr->type;
         }
         for (int k = 0; k < 3; k++)
-          if (!put_f32(&out, f[k])) goto oom;
+          if (!put_f32(&out, f[k]))
+            goto oom;
         if (has_n)
           for (int k = 3; k < 6; k++)
-            if (!put_f32(&out, f[k])) goto oom;
+            if (!put_f32(&out, f[k]))
+              goto oom;
         if (has_uv)
           for (int k = 6; k < 8; k++)
-            if (!put_f32(&out, f[k])) goto oom;
+            if (!put_f32(&out, f[k]))
+              goto oom;
         if (has_c) {
           unsigned char c[3];
-          for (int k = 0; k < 3; k++) c[k] = ply_color(d[8 + k], types[8 + k]);
-          if (!put(&out, c, 3)) goto oom;
+          for (int k = 0; k < 3; k++)
+            c[k] = ply_color(d[8 + k], types[8 + k]);
+          if (!put(&out, c, 3))
+            goto oom;
         }
       } else if (ei == fi) {
         for (int k = 0; k < e->property_count; k++) {
           const ply_property *pr = &e->properties[k];
-          snprintf(what, sizeof what, "property '%s' of face %llu", pr->name,
-                   (unsigned long long)i);
+          r.property = pr->name;
           if (pr->role != 1) {
-            if ((st = ply_skip(&r, pr, what))) goto done;
+            if ((st = ply_skip(&r, pr)))
+              goto done;
             continue;
           }
           double v;
           float fv;
-          if ((st = ply_value(&r, pr->count_type, what, &v, &fv))) goto done;
+          if ((st = ply_value(&r, pr->count_type, &v, &fv)))
+            goto done;
           size_t at = ply_where(&r);
           if (v < 3)
             FAIL(GF_ERR_FORMAT, "%s: %s %zu: face %llu has %.0f vertices, fewer than 3", s->name,
@@ -1152,24 +1298,29 @@ static gf_status scan_ply(scan *s) {
           if (s->triangles + (n - 2) > s->max_elements)
             FAIL(GF_ERR_LIMIT, "%s: %s %zu: more than %zu faces", s->name, PLY_AT(&r), at,
                  s->max_elements);
-          if (!grow((void **)&corners, &corner_cap, (size_t)n, sizeof *corners)) goto oom;
+          if (!grow((void **)&corners, &corner_cap, (size_t)n, sizeof *corners))
+            goto oom;
           for (uint64_t c = 0; c < n; c++) {
-            if ((st = ply_value(&r, pr->type, what, &v, &fv))) goto done;
+            if ((st = ply_value(&r, pr->type, &v, &fv)))
+              goto done;
             if (v < 0 || v >= (double)ve->count)
               FAIL(GF_ERR_FORMAT, "%s: %s %zu: face %llu names vertex %.0f of %llu", s->name,
                    PLY_AT(&r), ply_where(&r), (unsigned long long)i, v,
                    (unsigned long long)ve->count);
             corners[c] = (uint32_t)v;
           }
-          if (!put_u32(&out, (uint32_t)n)) goto oom;
+          if (!put_u32(&out, (uint32_t)n))
+            goto oom;
           for (uint64_t c = 0; c < n; c++)
-            if (!put_u32(&out, corners[c])) goto oom;
+            if (!put_u32(&out, corners[c]))
+              goto oom;
           s->triangles += (size_t)n - 2;
         }
       } else {
         for (int k = 0; k < e->property_count; k++) {
-          snprintf(what, sizeof what, "element '%s' %llu", e->name, (unsigned long long)i);
-          if ((st = ply_skip(&r, &e->properties[k], what))) goto done;
+          r.property = e->properties[k].name;
+          if ((st = ply_skip(&r, &e->properties[k])))
+            goto done;
         }
       }
     }
@@ -1209,7 +1360,8 @@ static gf_status scan_off(scan *s) {
       return gf_error_set(s->err, GF_ERR_UNSUPPORTED,
                           "%s: line %zu: %s (homogeneous or n-dimensional) is not supported",
                           s->name, t.line, quote(&t, q));
-    if (t.p[i] == 'N') normals = 1;
+    if (t.p[i] == 'N')
+      normals = 1;
   }
   size_t header_line = t.line;
   unsigned long long count[3] = {0, 0, 0};
@@ -1232,7 +1384,10 @@ static gf_status scan_off(scan *s) {
     long long v = parse_int(t.p, t.n, &ok);
     if (!ok || v < 0)
       return gf_error_set(s->err, GF_ERR_FORMAT, "%s: line %zu: %s count %s is not a count",
-                          s->name, t.line, k == 0 ? "vertex" : k == 1 ? "face" : "edge",
+                          s->name, t.line,
+                          k == 0   ? "vertex"
+                          : k == 1 ? "face"
+                                   : "edge",
                           quote(&t, q));
     count[k] = (unsigned long long)v;
   }
@@ -1251,30 +1406,34 @@ static gf_status scan_off(scan *s) {
                         s->name, count_line, nv, nf, (unsigned long long)rest);
   if (nv == 0)
     return gf_error_set(s->err, GF_ERR_FORMAT, "%s: the OFF file holds no vertices", s->name);
-  if ((st = no_nul(s, "OFF"))) return st;
+  if ((st = no_nul(s, "OFF")))
+    return st;
   lex_skip_line(&lx);
 
   char head[96];
   int hn = snprintf(head, sizeof head, "OFF\n%llu %llu 0\n", nv, nf);
-  if (!put(&out, head, (size_t)hn)) goto oom;
+  if (!put(&out, head, (size_t)hn))
+    goto oom;
   for (unsigned long long i = 0; i < nv; i++) {
     for (int k = 0; k < 3; k++) {
       if (!lex_next(&lx, &t))
-        FAIL(GF_ERR_FORMAT, "%s: line %zu: the file ends in vertex %llu of %llu", s->name,
-             lx.line, i, nv);
-      double d;
+        FAIL(GF_ERR_FORMAT, "%s: line %zu: the file ends in vertex %llu of %llu", s->name, lx.line,
+             i, nv);
       float f;
-      int kind = parse_real(t.p, t.n, &d, &f);
+      int kind = parse_real(t.p, t.n, NULL, &f);
       if (kind == NUM_BAD)
-        FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s of vertex %llu is not a number",
-             s->name, t.line, quote(&t, q), i);
+        FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s of vertex %llu is not a number", s->name,
+             t.line, quote(&t, q), i);
       if (kind == NUM_NONFINITE) {
-        if ((st = add_patch(s, (size_t)i, k, d))) goto done;
-        if (!put(&out, "0", 1)) goto oom;
+        if ((st = add_patch(s, (size_t)i, k, f)))
+          goto done;
+        if (!put(&out, "0", 1))
+          goto oom;
       } else if (!put(&out, t.p, t.n)) {
         goto oom;
       }
-      if (!put(&out, k < 2 ? " " : "\n", 1)) goto oom;
+      if (!put(&out, k < 2 ? " " : "\n", 1))
+        goto oom;
     }
     /* Normals, colours and texture coordinates follow on the same line;
      * OpenMesh reads OFF header flags only from files it opens itself, so
@@ -1284,8 +1443,8 @@ static gf_status scan_off(scan *s) {
   }
   for (unsigned long long i = 0; i < nf; i++) {
     if (!lex_next(&lx, &t))
-      FAIL(GF_ERR_FORMAT, "%s: line %zu: the file ends before face %llu of %llu", s->name,
-           lx.line, i, nf);
+      FAIL(GF_ERR_FORMAT, "%s: line %zu: the file ends before face %llu of %llu", s->name, lx.line,
+           i, nf);
     int ok;
     long long n = parse_int(t.p, t.n, &ok);
     if (!ok || n < 3)
@@ -1295,7 +1454,8 @@ static gf_status scan_off(scan *s) {
       FAIL(GF_ERR_FORMAT, "%s: line %zu: face %llu claims %lld vertices", s->name, t.line, i, n);
     if (s->triangles + (size_t)(n - 2) > s->max_elements)
       FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu faces", s->name, t.line, s->max_elements);
-    if (!put(&out, t.p, t.n)) goto oom;
+    if (!put(&out, t.p, t.n))
+      goto oom;
     for (long long c = 0; c < n; c++) {
       if (!lex_next(&lx, &t))
         FAIL(GF_ERR_FORMAT, "%s: line %zu: the file ends in face %llu", s->name, lx.line, i);
@@ -1304,11 +1464,13 @@ static gf_status scan_off(scan *s) {
         FAIL(GF_ERR_FORMAT, "%s: line %zu: face %llu: vertex index %s is not an integer", s->name,
              t.line, i, quote(&t, q));
       if (v < 0 || (unsigned long long)v >= nv)
-        FAIL(GF_ERR_FORMAT, "%s: line %zu: face %llu names vertex %lld of %llu", s->name, t.line,
-             i, v, nv);
-      if (!put(&out, " ", 1) || !put(&out, t.p, t.n)) goto oom;
+        FAIL(GF_ERR_FORMAT, "%s: line %zu: face %llu names vertex %lld of %llu", s->name, t.line, i,
+             v, nv);
+      if (!put(&out, " ", 1) || !put(&out, t.p, t.n))
+        goto oom;
     }
-    if (!put(&out, "\n", 1)) goto oom;
+    if (!put(&out, "\n", 1))
+      goto oom;
     s->triangles += (size_t)(n - 2);
     lex_skip_line(&lx); /* face colours */
   }
@@ -1327,9 +1489,11 @@ done:
 
 static int stl_word(const token *t, const char *w) {
   size_t n = strlen(w);
-  if (t->n != n) return 0;
+  if (t->n != n)
+    return 0;
   for (size_t i = 0; i < n; i++)
-    if (tolower((unsigned char)t->p[i]) != w[i]) return 0;
+    if (tolower((unsigned char)t->p[i]) != w[i])
+      return 0;
   return 1;
 }
 
@@ -1337,11 +1501,13 @@ static int stl_word(const token *t, const char *w) {
  * endloop / endfacet / endsolid, converted to binary STL. */
 static gf_status scan_stl_ascii(scan *s) {
   gf_status st = no_nul(s, "STL");
-  if (st) return st;
+  if (st)
+    return st;
   bytes out = {0};
   char q[40];
   unsigned char zero[84] = {0};
-  if (!put(&out, zero, 84)) return nomem(s);
+  if (!put(&out, zero, 84))
+    return nomem(s);
   const char *p = s->data, *end = s->data + s->size;
   size_t line = 0, facets = 0;
   /* States: 0 outside a solid, 1 in a solid, 2 after facet, 3 in the loop
@@ -1351,13 +1517,16 @@ static gf_status scan_stl_ascii(scan *s) {
   while (p < end) {
     line++;
     const char *eol = memchr(p, '\n', (size_t)(end - p));
-    if (!eol) eol = end;
+    if (!eol)
+      eol = end;
     lexer lx = {s->data, p, eol, line, 0};
     p = eol < end ? eol + 1 : end;
     token w, t[4];
-    if (!lex_next(&lx, &w)) continue;
+    if (!lex_next(&lx, &w))
+      continue;
     int nt = 0;
-    while (nt < 4 && lex_next(&lx, &t[nt])) nt++;
+    while (nt < 4 && lex_next(&lx, &t[nt]))
+      nt++;
     if (state == 0) {
       if (!stl_word(&w, "solid"))
         FAIL(GF_ERR_FORMAT, "%s: line %zu: expected 'solid', found %s", s->name, line,
@@ -1370,8 +1539,7 @@ static gf_status scan_stl_ascii(scan *s) {
         if (nt != 4 || !stl_word(&t[0], "normal"))
           FAIL(GF_ERR_FORMAT, "%s: line %zu: expected 'facet normal nx ny nz'", s->name, line);
         for (int c = 0; c < 3; c++) {
-          double d;
-          if (parse_real(t[1 + c].p, t[1 + c].n, &d, &tri[c]) == NUM_BAD)
+          if (parse_real(t[1 + c].p, t[1 + c].n, NULL, &tri[c]) == NUM_BAD)
             FAIL(GF_ERR_FORMAT, "%s: line %zu: normal %s is not a number", s->name, line,
                  quote(&t[1 + c], q));
         }
@@ -1379,8 +1547,8 @@ static gf_status scan_stl_ascii(scan *s) {
           FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu faces", s->name, line, s->max_elements);
         state = 2;
       } else {
-        FAIL(GF_ERR_FORMAT, "%s: line %zu: expected 'facet' or 'endsolid', found %s", s->name,
-             line, quote(&w, q));
+        FAIL(GF_ERR_FORMAT, "%s: line %zu: expected 'facet' or 'endsolid', found %s", s->name, line,
+             quote(&w, q));
       }
     } else if (state == 2) {
       if (!stl_word(&w, "outer") || nt != 1 || !stl_word(&t[0], "loop"))
@@ -1391,9 +1559,8 @@ static gf_status scan_stl_ascii(scan *s) {
         FAIL(GF_ERR_FORMAT, "%s: line %zu: expected 'vertex x y z', found %s", s->name, line,
              quote(&w, q));
       for (int c = 0; c < 3; c++) {
-        double d;
         float *f = &tri[3 + 3 * k + c];
-        int kind = parse_real(t[c].p, t[c].n, &d, f);
+        int kind = parse_real(t[c].p, t[c].n, NULL, f);
         if (kind == NUM_BAD)
           FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s is not a number", s->name, line,
                quote(&t[c], q));
@@ -1412,8 +1579,10 @@ static gf_status scan_stl_ascii(scan *s) {
       if (!stl_word(&w, "endfacet"))
         FAIL(GF_ERR_FORMAT, "%s: line %zu: expected 'endfacet'", s->name, line);
       for (int c = 0; c < 12; c++)
-        if (!put_f32(&out, tri[c])) goto oom;
-      if (!put(&out, zero, 2)) goto oom;
+        if (!put_f32(&out, tri[c]))
+          goto oom;
+      if (!put(&out, zero, 2))
+        goto oom;
       facets++;
       state = 1;
     }
@@ -1421,7 +1590,8 @@ static gf_status scan_stl_ascii(scan *s) {
   if (state != 0)
     FAIL(GF_ERR_FORMAT, "%s: line %zu: the file ends inside a %s", s->name, line,
          state == 1 ? "solid" : "facet");
-  if (facets == 0) FAIL(GF_ERR_FORMAT, "%s: the STL file holds no triangles", s->name);
+  if (facets == 0)
+    FAIL(GF_ERR_FORMAT, "%s: the STL file holds no triangles", s->name);
   out.p[80] = (unsigned char)facets, out.p[81] = (unsigned char)(facets >> 8);
   out.p[82] = (unsigned char)(facets >> 16), out.p[83] = (unsigned char)(facets >> 24);
   s->triangles = facets;
@@ -1438,13 +1608,15 @@ done:
 static gf_status scan_stl(scan *s) {
   const unsigned char *d = (const unsigned char *)s->data;
   if (s->size >= 84) {
-    uint64_t n = (uint64_t)d[80] | (uint64_t)d[81] << 8 | (uint64_t)d[82] << 16 |
-                 (uint64_t)d[83] << 24;
+    uint64_t n =
+        (uint64_t)d[80] | (uint64_t)d[81] << 8 | (uint64_t)d[82] << 16 | (uint64_t)d[83] << 24;
     if (84 + 50 * n == (uint64_t)s->size) {
-      if (n == 0) return gf_error_set(s->err, GF_ERR_FORMAT, "%s: the STL file holds no triangles", s->name);
+      if (n == 0)
+        return gf_error_set(s->err, GF_ERR_FORMAT, "%s: the STL file holds no triangles", s->name);
       if (n > s->max_elements)
-        return gf_error_set(s->err, GF_ERR_LIMIT, "%s: byte 80: %llu triangles exceed the limit of %zu",
-                            s->name, (unsigned long long)n, s->max_elements);
+        return gf_error_set(s->err, GF_ERR_LIMIT,
+                            "%s: byte 80: %llu triangles exceed the limit of %zu", s->name,
+                            (unsigned long long)n, s->max_elements);
       for (uint64_t t = 0; t < n; t++)
         for (int c = 3; c < 12; c++) {
           size_t at = 84 + 50 * (size_t)t + 4 * (size_t)c;
@@ -1463,15 +1635,18 @@ static gf_status scan_stl(scan *s) {
     }
   }
   const char *p = s->data, *end = s->data + s->size;
-  while (p < end && is_ws((unsigned char)*p)) p++;
-  if (starts_with(p, end, "solid")) return scan_stl_ascii(s);
+  while (p < end && is_ws((unsigned char)*p))
+    p++;
+  if (starts_with(p, end, "solid"))
+    return scan_stl_ascii(s);
   if (s->size >= 84) {
-    uint64_t n = (uint64_t)d[80] | (uint64_t)d[81] << 8 | (uint64_t)d[82] << 16 |
-                 (uint64_t)d[83] << 24;
-    return gf_error_set(s->err, GF_ERR_FORMAT,
-                        "%s: byte 80: binary STL of %llu triangles must be %llu bytes, the file has "
-                        "%zu",
-                        s->name, (unsigned long long)n, (unsigned long long)(84 + 50 * n), s->size);
+    uint64_t n =
+        (uint64_t)d[80] | (uint64_t)d[81] << 8 | (uint64_t)d[82] << 16 | (uint64_t)d[83] << 24;
+    return gf_error_set(
+        s->err, GF_ERR_FORMAT,
+        "%s: byte 80: binary STL of %llu triangles must be %llu bytes, the file has "
+        "%zu",
+        s->name, (unsigned long long)n, (unsigned long long)(84 + 50 * n), s->size);
   }
   return gf_error_set(s->err, GF_ERR_FORMAT,
                       "%s: byte 0: neither binary STL (84 bytes at least) nor ASCII ('solid')",
@@ -1483,10 +1658,12 @@ static gf_status scan_stl(scan *s) {
 
 /* OBJ: puts the faces OpenMesh was not shown back where they were. */
 static gf_status obj_merge(scan *s, gf_mesh *m) {
-  if (!s->repeat_count) return GF_OK;
+  if (!s->repeat_count)
+    return GF_OK;
   size_t total = m->face_count + s->repeat_tri_count;
   uint32_t *faces = malloc(3 * total * sizeof *faces + 1);
-  if (!faces) return nomem(s);
+  if (!faces)
+    return nomem(s);
   size_t src = 0, dst = 0, rt = 0;
   for (size_t r = 0; r < s->repeat_count; r++) {
     size_t n = s->repeats[r].at - src;
@@ -1503,21 +1680,25 @@ static gf_status obj_merge(scan *s, gf_mesh *m) {
 }
 
 gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
-                              const gf_mesh_read_options *options, gf_mesh **out,
-                              gf_error *err) {
+                              const gf_mesh_read_options *options, gf_mesh **out, gf_error *err) {
   *out = NULL;
-  if (!name) name = "mesh";
-  if (!data && size) return gf_error_set(err, GF_ERR_ARGUMENT, "%s: no data", name);
+  if (!name)
+    name = "mesh";
+  if (!data && size)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: no data", name);
   gf_mesh_read_options o = {0};
-  if (options) o = *options;
+  if (options)
+    o = *options;
   size_t max_elements = GF_MESH_MAX_ELEMENTS;
-  if (o.max_elements && o.max_elements < max_elements) max_elements = o.max_elements;
+  if (o.max_elements && o.max_elements < max_elements)
+    max_elements = o.max_elements;
   size_t max_bytes = o.max_bytes ? o.max_bytes : (size_t)4 << 30;
   if (size > max_bytes)
     return gf_error_set(err, GF_ERR_LIMIT, "%s: %zu bytes exceed the limit of %zu", name, size,
                         max_bytes);
   gf_mesh_format format = o.format;
-  if (format == GF_MESH_FORMAT_AUTO) format = gf_mesh_format_sniff(data, size);
+  if (format == GF_MESH_FORMAT_AUTO)
+    format = gf_mesh_format_sniff(data, size);
   if (format == GF_MESH_FORMAT_AUTO)
     return gf_error_set(err, GF_ERR_FORMAT,
                         size ? "%s: not a mesh file (OBJ, PLY, OFF, STL or Draco)"
@@ -1592,11 +1773,13 @@ gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
 gf_status gf_mesh_read(const char *path, const gf_mesh_read_options *options, gf_mesh **out,
                        gf_error *err) {
   *out = NULL;
-  if (!path) return gf_error_set(err, GF_ERR_ARGUMENT, "no input path");
+  if (!path)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "no input path");
   void *data = NULL;
   size_t size = 0;
   gf_status st = gf_read_file(path, options ? options->max_bytes : 0, &data, &size, err);
-  if (st) return st;
+  if (st)
+    return st;
   const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
   st = gf_mesh_read_memory(data, size, name, options, out, err);
   gf_free(data);

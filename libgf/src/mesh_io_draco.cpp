@@ -35,8 +35,10 @@ size_t gather(const draco::Mesh &mesh, const draco::PointAttribute &pos,
   float value[4];
   for (draco::PointIndex p(0); p < mesh.num_points(); ++p) {
     uint32_t v = pos.mapped_index(p).value();
-    if (v >= nv) continue;
-    if (!att.ConvertValue<float>(att.mapped_index(p), int8_t(k), value)) continue;
+    if (v >= nv)
+      continue;
+    if (!att.ConvertValue<float>(att.mapped_index(p), int8_t(k), value))
+      continue;
     float *dst = &out[size_t(v) * size_t(k)];
     if (!state[v]) {
       std::memcpy(dst, value, sizeof(float) * size_t(k));
@@ -62,8 +64,8 @@ extern "C" gf_status gf__draco_read(const void *data, size_t size, const char *n
       return gf_error_set(err, GF_ERR_FORMAT, "%s: not a Draco file: %s", name,
                           type.status().error_msg());
     if (type.value() == draco::POINT_CLOUD)
-      return gf_error_set(err, GF_ERR_UNSUPPORTED,
-                          "%s: a Draco point cloud, not a triangle mesh", name);
+      return gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: a Draco point cloud, not a triangle mesh",
+                          name);
     if (type.value() != draco::TRIANGULAR_MESH)
       return gf_error_set(err, GF_ERR_FORMAT, "%s: unknown Draco geometry type %d", name,
                           int(type.value()));
@@ -74,7 +76,8 @@ extern "C" gf_status gf__draco_read(const void *data, size_t size, const char *n
       return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco decoder: %s", name,
                           decoded.status().error_msg());
     std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
-    if (!mesh) return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco decoder returned no mesh", name);
+    if (!mesh)
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco decoder returned no mesh", name);
     /* The decoder may give every point its own copy of a position (it does
      * for points split by a uv seam); merging equal values, as Draco's own
      * loaders do before encoding, makes the connectivity follow positions. */
@@ -82,10 +85,11 @@ extern "C" gf_status gf__draco_read(const void *data, size_t size, const char *n
       return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco attribute values cannot be merged", name);
 
     const draco::PointAttribute *pos = mesh->GetNamedAttribute(draco::GeometryAttribute::POSITION);
-    if (!pos) return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco mesh has no positions", name);
+    if (!pos)
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco mesh has no positions", name);
     if (pos->num_components() < 2 || pos->num_components() > 4)
-      return gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: Draco positions have %d components",
-                          name, int(pos->num_components()));
+      return gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: Draco positions have %d components", name,
+                          int(pos->num_components()));
     size_t nv = pos->size(), nf = mesh->num_faces();
     if (nv > max_elements || nf > max_elements)
       return gf_error_set(err, GF_ERR_LIMIT,
@@ -99,7 +103,8 @@ extern "C" gf_status gf__draco_read(const void *data, size_t size, const char *n
     gf_mesh *m = nullptr;
     gf_status s = gf_mesh_create(nv, nf, attr, &m, err);
     if (s != GF_OK) {
-      if (err) gf_error_prefix(err, name);
+      if (err)
+        gf_error_prefix(err, name);
       return s;
     }
 
@@ -109,7 +114,8 @@ extern "C" gf_status gf__draco_read(const void *data, size_t size, const char *n
         gf_mesh_free(m);
         return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco position %u cannot be read", name, v);
       }
-      for (int k = 0; k < 3; k++) m->positions[3 * size_t(v) + k] = p[k];
+      for (int k = 0; k < 3; k++)
+        m->positions[3 * size_t(v) + k] = p[k];
     }
     for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f) {
       const draco::Mesh::Face &face = mesh->face(f);
@@ -119,14 +125,21 @@ extern "C" gf_status gf__draco_read(const void *data, size_t size, const char *n
           return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco face %u names point %u of %u", name,
                               f.value(), face[c].value(), mesh->num_points());
         }
-        m->faces[3 * size_t(f.value()) + c] = pos->mapped_index(face[c]).value();
+        uint32_t v = pos->mapped_index(face[c]).value();
+        if (v >= nv) {
+          gf_mesh_free(m);
+          return gf_error_set(err, GF_ERR_FORMAT, "%s: Draco point %u has no position", name,
+                              face[c].value());
+        }
+        m->faces[3 * size_t(f.value()) + c] = v;
       }
     }
 
     std::vector<float> values;
     if (tex) {
       m->uv_conflicts = gather(*mesh, *pos, *tex, 2, values);
-      for (size_t i = 0; i < 2 * nv; i++) m->uv[i] = values[i];
+      for (size_t i = 0; i < 2 * nv; i++)
+        m->uv[i] = values[i];
     }
     if (nrm) {
       gather(*mesh, *pos, *nrm, 3, values);

@@ -53,12 +53,14 @@ public:
 protected:
   pos_type seekoff(off_type off, std::ios_base::seekdir dir,
                    std::ios_base::openmode which) override {
-    if (!(which & std::ios_base::in)) return pos_type(off_type(-1));
+    if (!(which & std::ios_base::in))
+      return pos_type(off_type(-1));
     off_type base = dir == std::ios_base::beg   ? 0
                     : dir == std::ios_base::cur ? off_type(gptr() - eback())
                                                 : off_type(egptr() - eback());
     off_type target = base + off;
-    if (target < 0 || target > off_type(egptr() - eback())) return pos_type(off_type(-1));
+    if (target < 0 || target > off_type(egptr() - eback()))
+      return pos_type(off_type(-1));
     setg(eback(), eback() + target, egptr());
     return pos_type(target);
   }
@@ -72,8 +74,12 @@ protected:
  * second line of defence, so that libgf never prints. */
 class NullBuffer : public std::streambuf {
 protected:
-  int overflow(int c) override { return traits_type::not_eof(c); }
-  std::streamsize xsputn(const char *, std::streamsize n) override { return n; }
+  int overflow(int c) override {
+    return traits_type::not_eof(c);
+  }
+  std::streamsize xsputn(const char *, std::streamsize n) override {
+    return n;
+  }
 };
 
 struct ReadError : std::runtime_error {
@@ -93,7 +99,9 @@ public:
   size_t uv_conflicts = 0;
   size_t polygons = 0;
 
-  size_t vertex_count() const { return positions.size() / 3; }
+  size_t vertex_count() const {
+    return positions.size() / 3;
+  }
 
   VertexHandle add_vertex(const OpenMesh::Vec3f &p) override {
     return push_vertex(p[0], p[1], p[2]);
@@ -101,13 +109,18 @@ public:
   VertexHandle add_vertex(const OpenMesh::Vec3d &p) override {
     return push_vertex(p[0], p[1], p[2]);
   }
-  VertexHandle add_vertex() override { return push_vertex(0, 0, 0); }
+  VertexHandle add_vertex() override {
+    return push_vertex(0, 0, 0);
+  }
 
-  HalfedgeHandle add_edge(VertexHandle, VertexHandle) override { return HalfedgeHandle(); }
+  HalfedgeHandle add_edge(VertexHandle, VertexHandle) override {
+    return HalfedgeHandle();
+  }
 
   FaceHandle add_face(const VHandles &corners) override {
     size_t n = corners.size(), nv = vertex_count();
-    if (n < 3) throw ReadError(GF_ERR_FORMAT, "a face with fewer than 3 vertices");
+    if (n < 3)
+      throw ReadError(GF_ERR_FORMAT, "a face with fewer than 3 vertices");
     for (const VertexHandle &vh : corners)
       if (vh.idx() < 0 || size_t(vh.idx()) >= nv)
         throw ReadError(GF_ERR_FORMAT, "face " + std::to_string(polygons + 1) + " names vertex " +
@@ -123,16 +136,21 @@ public:
     }
     return FaceHandle(int(polygons++));
   }
-  FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }
+  FaceHandle add_face(HalfedgeHandle) override {
+    return FaceHandle();
+  }
 
   /* Per-corner texture coordinates arrive through set_texcoord(vertex, uv)
    * as well (we do not ask for FaceTexCoord), so these are not needed. */
-  void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec2f> &) override {}
-  void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec3f> &) override {}
+  void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec2f> &) override {
+  }
+  void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec3f> &) override {
+  }
   void set_face_texindex(FaceHandle, int) override {}
 
   void set_point(VertexHandle vh, const OpenMesh::Vec3f &p) override {
-    if (!valid(vh)) return;
+    if (!valid(vh))
+      return;
     double *d = &positions[3 * size_t(vh.idx())];
     d[0] = p[0], d[1] = p[1], d[2] = p[2];
   }
@@ -190,7 +208,9 @@ public:
 
   /* No kernel: the PLY reader would store custom properties through it, and
    * mesh_io.c never hands it a file with any. */
-  OpenMesh::BaseKernel *kernel() override { return nullptr; }
+  OpenMesh::BaseKernel *kernel() override {
+    return nullptr;
+  }
 
   /* The readers pass header counts here. They were checked against the file
    * size and max_elements before, but reserve() is only a hint: cap it so a
@@ -198,20 +218,30 @@ public:
   void reserve(unsigned int nv, unsigned int, unsigned int nf) override {
     size_t v = nv < max_elements_ ? nv : max_elements_;
     size_t f = nf < max_elements_ ? nf : max_elements_;
-    if (v > (1u << 20)) v = 1u << 20;
-    if (f > (1u << 20)) f = 1u << 20;
+    if (v > (1u << 20))
+      v = 1u << 20;
+    if (f > (1u << 20))
+      f = 1u << 20;
     positions.reserve(3 * v);
     triangles.reserve(3 * f);
   }
 
-  size_t n_vertices() const override { return vertex_count(); }
-  size_t n_faces() const override { return polygons; }
-  size_t n_edges() const override { return 0; }
+  size_t n_vertices() const override {
+    return vertex_count();
+  }
+  size_t n_faces() const override {
+    return polygons;
+  }
+  size_t n_edges() const override {
+    return 0;
+  }
 
 private:
   size_t max_elements_;
 
-  bool valid(VertexHandle vh) const { return vh.idx() >= 0 && size_t(vh.idx()) < vertex_count(); }
+  bool valid(VertexHandle vh) const {
+    return vh.idx() >= 0 && size_t(vh.idx()) < vertex_count();
+  }
 
   VertexHandle push_vertex(double x, double y, double z) {
     if (vertex_count() >= max_elements_)
@@ -230,7 +260,8 @@ private:
    * nothing. */
   void set_first(VertexHandle vh, std::vector<float> &values, std::vector<unsigned char> &set,
                  bool &present, int k, const float *v, size_t *conflicts) {
-    if (!valid(vh)) return;
+    if (!valid(vh))
+      return;
     size_t i = size_t(vh.idx());
     if (set.size() < vertex_count()) {
       set.resize(vertex_count(), 0);
@@ -242,7 +273,8 @@ private:
       std::memcpy(dst, v, sizeof(float) * size_t(k));
       set[i] = 1;
     } else if (set[i] == 1 && std::memcmp(dst, v, sizeof(float) * size_t(k)) != 0) {
-      if (conflicts) (*conflicts)++;
+      if (conflicts)
+        (*conflicts)++;
       set[i] = 2; /* count each vertex once */
     }
   }
@@ -266,16 +298,22 @@ gf_status build_mesh(RecordingImporter &imp, gf_mesh **out, gf_error *err) {
   unsigned attr = (imp.has_uv ? GF_MESH_UV : 0) | (imp.has_normals ? GF_MESH_NORMAL : 0) |
                   (imp.has_colors ? GF_MESH_COLOR : 0);
   gf_status s = gf_mesh_create(nv, nf, attr, out, err);
-  if (s != GF_OK) return s;
+  if (s != GF_OK)
+    return s;
   gf_mesh *m = *out;
-  if (nv) std::memcpy(m->positions, imp.positions.data(), nv * 3 * sizeof(double));
-  if (nf) std::memcpy(m->faces, imp.triangles.data(), nf * 3 * sizeof(uint32_t));
+  if (nv)
+    std::memcpy(m->positions, imp.positions.data(), nv * 3 * sizeof(double));
+  if (nf)
+    std::memcpy(m->faces, imp.triangles.data(), nf * 3 * sizeof(uint32_t));
   /* Attribute arrays may be shorter than nv when the last vertices never got
    * a value; those keep the zeros gf_mesh_create gave them. */
   if (m->uv)
-    for (size_t i = 0; i < imp.uv.size(); i++) m->uv[i] = imp.uv[i];
-  if (m->normals) std::memcpy(m->normals, imp.normals.data(), imp.normals.size() * sizeof(float));
-  if (m->colors) std::memcpy(m->colors, imp.colors.data(), imp.colors.size() * sizeof(float));
+    for (size_t i = 0; i < imp.uv.size(); i++)
+      m->uv[i] = imp.uv[i];
+  if (m->normals)
+    std::memcpy(m->normals, imp.normals.data(), imp.normals.size() * sizeof(float));
+  if (m->colors)
+    std::memcpy(m->colors, imp.colors.data(), imp.colors.size() * sizeof(float));
   m->uv_conflicts = imp.uv_conflicts;
   return GF_OK;
 }
@@ -299,7 +337,9 @@ extern "C" gf_status gf__openmesh_read(const void *data, size_t size, gf_mesh_fo
       std::streambuf *saved = std::cerr.rdbuf(&null);
       struct Restore {
         std::streambuf *saved;
-        ~Restore() { std::cerr.rdbuf(saved); }
+        ~Restore() {
+          std::cerr.rdbuf(saved);
+        }
       } restore{saved};
 
       MemoryBuffer buffer(static_cast<const char *>(data), size);
@@ -318,9 +358,7 @@ extern "C" gf_status gf__openmesh_read(const void *data, size_t size, gf_mesh_fo
               OpenMesh::IO::Options::VertexColor;
         ok = OpenMesh::IO::PLYReader().read(in, imp, opt);
         break;
-      case GF_MESH_FORMAT_OFF:
-        ok = OpenMesh::IO::OFFReader().read(in, imp, opt);
-        break;
+      case GF_MESH_FORMAT_OFF: ok = OpenMesh::IO::OFFReader().read(in, imp, opt); break;
       case GF_MESH_FORMAT_STL:
         /* mesh_io.c always hands over binary STL (ASCII is converted). */
         opt = OpenMesh::IO::Options::Binary;

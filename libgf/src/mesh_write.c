@@ -24,47 +24,64 @@ typedef struct writer {
 } writer;
 
 static void flush(writer *w) {
-  if (w->n && fwrite(w->buf, 1, w->n, w->fp) != w->n) w->failed = 1;
+  if (w->n && fwrite(w->buf, 1, w->n, w->fp) != w->n)
+    w->failed = 1;
   w->n = 0;
 }
 
 static void emit(writer *w, const void *p, size_t n) {
-  if (w->n + n > sizeof w->buf) flush(w);
+  if (w->n + n > sizeof w->buf)
+    flush(w);
   if (n > sizeof w->buf) {
-    if (fwrite(p, 1, n, w->fp) != n) w->failed = 1;
+    if (fwrite(p, 1, n, w->fp) != n)
+      w->failed = 1;
     return;
   }
   memcpy(w->buf + w->n, p, n);
   w->n += n;
 }
 
-static void emit_str(writer *w, const char *s) { emit(w, s, strlen(s)); }
+static void emit_str(writer *w, const char *s) {
+  emit(w, s, strlen(s));
+}
 
 static int nonfinite(char *out, double v) {
-  if (isnan(v)) return (int)strlen(strcpy(out, "nan"));
-  if (isinf(v)) return (int)strlen(strcpy(out, v < 0 ? "-inf" : "inf"));
+  if (isnan(v))
+    return (int)strlen(strcpy(out, "nan"));
+  if (isinf(v))
+    return (int)strlen(strcpy(out, v < 0 ? "-inf" : "inf"));
   return 0;
 }
 
-/* Shortest %.Ng that round-trips: 15 significant digits suffice for any
- * double whose shortest form has 15 or fewer, so trying 15, 16, 17 finds the
- * shortest of those lengths. */
+/* The shortest %.Ng that reads back as v. N = 15 already gives the shortest
+ * string whenever one of 15 digits or fewer exists (%g drops the trailing
+ * zeros), and if N digits round-trip so do N + 1 (the nearest (N+1)-digit
+ * decimal is at least as close), so 16 is tried first: doubles that came
+ * from float need 17, those typed by hand 15 or fewer. */
 static int format_double(char *out, double v) {
   int n = nonfinite(out, v);
-  if (n) return n;
-  for (int prec = 15; prec < 17; prec++) {
-    n = snprintf(out, 32, "%.*g", prec, v);
-    if (strtod(out, NULL) == v) return n;
+  if (n)
+    return n;
+  n = snprintf(out, 32, "%.16g", v);
+  if (strtod(out, NULL) != v)
+    return snprintf(out, 32, "%.17g", v);
+  char tmp[32];
+  int k = snprintf(tmp, sizeof tmp, "%.15g", v);
+  if (k < n && strtod(tmp, NULL) == v) {
+    memcpy(out, tmp, (size_t)k + 1);
+    n = k;
   }
-  return snprintf(out, 32, "%.17g", v);
+  return n;
 }
 
 static int format_float(char *out, float v) {
   int n = nonfinite(out, v);
-  if (n) return n;
+  if (n)
+    return n;
   for (int prec = 6; prec < 9; prec++) {
     n = snprintf(out, 32, "%.*g", prec, (double)v);
-    if (strtof(out, NULL) == v) return n;
+    if (strtof(out, NULL) == v)
+      return n;
   }
   return snprintf(out, 32, "%.9g", (double)v);
 }
@@ -87,13 +104,19 @@ static void emit_float(writer *w, char sep, float v) {
 
 static void emit_uint(writer *w, char sep, unsigned long v) {
   char s[32];
-  int n = snprintf(s, sizeof s, "%c%lu", sep, v);
-  emit(w, s, (size_t)n);
+  int n = sizeof s;
+  do
+    s[--n] = (char)('0' + v % 10);
+  while (v /= 10);
+  s[--n] = sep;
+  emit(w, s + n, sizeof s - (size_t)n);
 }
 
 static unsigned char color_byte(float c) {
-  if (!(c > 0)) return 0;
-  if (c >= 1) return 255;
+  if (!(c > 0))
+    return 0;
+  if (c >= 1)
+    return 255;
   return (unsigned char)lrintf(c * 255.0f);
 }
 
@@ -109,13 +132,16 @@ static void emit_comment(writer *w, const char *prefix, const char *comment) {
 
 static void write_obj(writer *w, const gf_mesh *m, const char *comment) {
   emit_str(w, "# gf " GF_VERSION_STRING "\n");
-  if (comment) emit_comment(w, "# ", comment);
+  if (comment)
+    emit_comment(w, "# ", comment);
   for (size_t v = 0; v < m->vertex_count; v++) {
     const double *p = m->positions + 3 * v;
     emit_str(w, "v");
-    for (int k = 0; k < 3; k++) emit_double(w, ' ', p[k]);
+    for (int k = 0; k < 3; k++)
+      emit_double(w, ' ', p[k]);
     if (m->colors)
-      for (int k = 0; k < 3; k++) emit_float(w, ' ', m->colors[3 * v + k]);
+      for (int k = 0; k < 3; k++)
+        emit_float(w, ' ', m->colors[3 * v + k]);
     emit_str(w, "\n");
   }
   if (m->uv)
@@ -128,7 +154,8 @@ static void write_obj(writer *w, const gf_mesh *m, const char *comment) {
   if (m->normals)
     for (size_t v = 0; v < m->vertex_count; v++) {
       emit_str(w, "vn");
-      for (int k = 0; k < 3; k++) emit_float(w, ' ', m->normals[3 * v + k]);
+      for (int k = 0; k < 3; k++)
+        emit_float(w, ' ', m->normals[3 * v + k]);
       emit_str(w, "\n");
     }
   /* Attributes are per vertex, so every corner uses the vertex's own index
@@ -161,7 +188,8 @@ static void emit_f64(writer *w, double d) {
   uint64_t u;
   unsigned char b[8];
   memcpy(&u, &d, 8);
-  for (int i = 0; i < 8; i++) b[i] = (unsigned char)(u >> (8 * i));
+  for (int i = 0; i < 8; i++)
+    b[i] = (unsigned char)(u >> (8 * i));
   emit(w, b, 8);
 }
 
@@ -177,24 +205,31 @@ static void write_ply(writer *w, const gf_mesh *m, int binary, const char *comme
   char line[96];
   emit_str(w, binary ? "ply\nformat binary_little_endian 1.0\n" : "ply\nformat ascii 1.0\n");
   emit_str(w, "comment gf " GF_VERSION_STRING "\n");
-  if (comment) emit_comment(w, "comment ", comment);
+  if (comment)
+    emit_comment(w, "comment ", comment);
   snprintf(line, sizeof line, "element vertex %zu\n", m->vertex_count);
   emit_str(w, line);
   emit_str(w, "property double x\nproperty double y\nproperty double z\n");
-  if (m->normals) emit_str(w, "property float nx\nproperty float ny\nproperty float nz\n");
-  if (m->uv) emit_str(w, "property double u\nproperty double v\n");
-  if (m->colors) emit_str(w, "property uchar red\nproperty uchar green\nproperty uchar blue\n");
+  if (m->normals)
+    emit_str(w, "property float nx\nproperty float ny\nproperty float nz\n");
+  if (m->uv)
+    emit_str(w, "property double u\nproperty double v\n");
+  if (m->colors)
+    emit_str(w, "property uchar red\nproperty uchar green\nproperty uchar blue\n");
   snprintf(line, sizeof line, "element face %zu\n", m->face_count);
   emit_str(w, line);
   emit_str(w, "property list uchar uint vertex_indices\nend_header\n");
   for (size_t v = 0; v < m->vertex_count; v++) {
     const double *p = m->positions + 3 * v;
     if (binary) {
-      for (int k = 0; k < 3; k++) emit_f64(w, p[k]);
+      for (int k = 0; k < 3; k++)
+        emit_f64(w, p[k]);
       if (m->normals)
-        for (int k = 0; k < 3; k++) emit_f32(w, m->normals[3 * v + k]);
+        for (int k = 0; k < 3; k++)
+          emit_f32(w, m->normals[3 * v + k]);
       if (m->uv)
-        for (int k = 0; k < 2; k++) emit_f64(w, m->uv[2 * v + k]);
+        for (int k = 0; k < 2; k++)
+          emit_f64(w, m->uv[2 * v + k]);
       if (m->colors)
         for (int k = 0; k < 3; k++) {
           unsigned char c = color_byte(m->colors[3 * v + k]);
@@ -202,13 +237,17 @@ static void write_ply(writer *w, const gf_mesh *m, int binary, const char *comme
         }
       continue;
     }
-    for (int k = 0; k < 3; k++) emit_double(w, k ? ' ' : '\0', p[k]);
+    for (int k = 0; k < 3; k++)
+      emit_double(w, k ? ' ' : '\0', p[k]);
     if (m->normals)
-      for (int k = 0; k < 3; k++) emit_float(w, ' ', m->normals[3 * v + k]);
+      for (int k = 0; k < 3; k++)
+        emit_float(w, ' ', m->normals[3 * v + k]);
     if (m->uv)
-      for (int k = 0; k < 2; k++) emit_double(w, ' ', m->uv[2 * v + k]);
+      for (int k = 0; k < 2; k++)
+        emit_double(w, ' ', m->uv[2 * v + k]);
     if (m->colors)
-      for (int k = 0; k < 3; k++) emit_uint(w, ' ', color_byte(m->colors[3 * v + k]));
+      for (int k = 0; k < 3; k++)
+        emit_uint(w, ' ', color_byte(m->colors[3 * v + k]));
     emit_str(w, "\n");
   }
   for (size_t f = 0; f < m->face_count; f++) {
@@ -216,22 +255,27 @@ static void write_ply(writer *w, const gf_mesh *m, int binary, const char *comme
     if (binary) {
       unsigned char b[13];
       b[0] = 3;
-      for (int c = 0; c < 3; c++) le32(b + 1 + 4 * c, t[c]);
+      for (int c = 0; c < 3; c++)
+        le32(b + 1 + 4 * c, t[c]);
       emit(w, b, sizeof b);
     } else {
       emit_str(w, "3");
-      for (int c = 0; c < 3; c++) emit_uint(w, ' ', t[c]);
+      for (int c = 0; c < 3; c++)
+        emit_uint(w, ' ', t[c]);
       emit_str(w, "\n");
     }
   }
 }
 
-gf_status gf_mesh_write(const char *path, const gf_mesh *mesh,
-                        const gf_mesh_write_options *options, gf_error *err) {
-  if (!path || !*path) return gf_error_set(err, GF_ERR_ARGUMENT, "no output path");
-  if (!mesh) return gf_error_set(err, GF_ERR_ARGUMENT, "%s: no mesh to write", path);
+gf_status gf_mesh_write(const char *path, const gf_mesh *mesh, const gf_mesh_write_options *options,
+                        gf_error *err) {
+  if (!path || !*path)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "no output path");
+  if (!mesh)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: no mesh to write", path);
   gf_mesh_write_options o = {0};
-  if (options) o = *options;
+  if (options)
+    o = *options;
   gf_mesh_format format = o.format ? o.format : gf_mesh_format_from_path(path);
   if (format == GF_MESH_FORMAT_AUTO)
     return gf_error_set(err, GF_ERR_ARGUMENT,
@@ -253,7 +297,8 @@ gf_status gf_mesh_write(const char *path, const gf_mesh *mesh,
   gf_atomic_file *f = NULL;
   FILE *fp = NULL;
   gf_status s = gf_atomic_open(path, &f, &fp, err);
-  if (s) return s;
+  if (s)
+    return s;
   writer *w = malloc(sizeof *w);
   if (!w) {
     gf_atomic_abort(f);

@@ -25,17 +25,21 @@ static inline void gfp_put16(unsigned char *p, uint32_t v) {
   p[1] = (unsigned char)(v >> 8);
 }
 static inline void gfp_put32(unsigned char *p, uint32_t v) {
-  for (int k = 0; k < 4; k++) p[k] = (unsigned char)(v >> (8 * k));
+  for (int k = 0; k < 4; k++)
+    p[k] = (unsigned char)(v >> (8 * k));
 }
 static inline void gfp_put64(unsigned char *p, uint64_t v) {
-  for (int k = 0; k < 8; k++) p[k] = (unsigned char)(v >> (8 * k));
+  for (int k = 0; k < 8; k++)
+    p[k] = (unsigned char)(v >> (8 * k));
 }
 static inline void gfp_putf64(unsigned char *p, double v) {
   uint64_t u;
   memcpy(&u, &v, 8);
   gfp_put64(p, u);
 }
-static inline uint32_t gfp_get16(const unsigned char *p) { return p[0] | (uint32_t)p[1] << 8; }
+static inline uint32_t gfp_get16(const unsigned char *p) {
+  return p[0] | (uint32_t)p[1] << 8;
+}
 static inline uint32_t gfp_get32(const unsigned char *p) {
   return p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
@@ -61,10 +65,8 @@ void gfq_uv_encode(float u, float v, uint16_t q[2]);
 int gfq_uv_decode(const uint16_t q[2], float *u, float *v);
 
 /* A position relative to the box: (p - lo) / (hi - lo) per axis, 16 bits. */
-void gfq_position_encode(const float p[3], const double lo[3], const double hi[3],
-                         uint16_t q[3]);
-void gfq_position_decode(const uint16_t q[3], const double lo[3], const double hi[3],
-                         float p[3]);
+void gfq_position_encode(const float p[3], const double lo[3], const double hi[3], uint16_t q[3]);
+void gfq_position_decode(const uint16_t q[3], const double lo[3], const double hi[3], float p[3]);
 
 /* Octahedral unit vectors (Cigolle et al., "A Survey of Efficient
  * Representations for Independent Unit Vectors", JCGT 3(2), 2014), 16 bits
@@ -78,15 +80,18 @@ void gfq_oct_decode(const uint16_t q[2], float n[3]);
 /* A 3-channel attribute of an N x N image at uv, interpolated linearly on the
  * image's triangles (gf/gimage.h: quad (x, y) split along p00-p11), which is
  * exactly the surface gf-field intersects and gf-view rasterizes. */
-static inline void gfp_gimage_eval(const float *a, uint32_t N, double u, double v,
-                                   double out[3]) {
+static inline void gfp_gimage_eval(const float *a, uint32_t N, double u, double v, double out[3]) {
   double px = u * (N - 1), py = v * (N - 1);
   double fx0 = px != px ? 0 : px, fy0 = py != py ? 0 : py;
   long x = (long)fx0, y = (long)fy0;
-  if (x > (long)N - 2) x = (long)N - 2;
-  if (y > (long)N - 2) y = (long)N - 2;
-  if (x < 0) x = 0;
-  if (y < 0) y = 0;
+  if (x > (long)N - 2)
+    x = (long)N - 2;
+  if (y > (long)N - 2)
+    y = (long)N - 2;
+  if (x < 0)
+    x = 0;
+  if (y < 0)
+    y = 0;
   double fx = fx0 - x, fy = fy0 - y;
   const float *p00 = a + 3 * ((size_t)y * N + x), *p10 = p00 + 3, *p01 = p00 + 3 * (size_t)N,
               *p11 = p01 + 3;

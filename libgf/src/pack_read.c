@@ -21,7 +21,8 @@ static pthread_once_t crc_once = PTHREAD_ONCE_INIT;
 static void crc_init(void) {
   for (uint32_t i = 0; i < 256; i++) {
     uint32_t c = i;
-    for (int k = 0; k < 8; k++) c = c & 1 ? (c >> 1) ^ 0x82F63B78u : c >> 1;
+    for (int k = 0; k < 8; k++)
+      c = c & 1 ? (c >> 1) ^ 0x82F63B78u : c >> 1;
     crc_table[0][i] = c;
   }
   for (uint32_t i = 0; i < 256; i++)
@@ -35,14 +36,14 @@ uint32_t gf_crc32c(uint32_t crc, const void *data, size_t size) {
   uint32_t c = ~crc;
   while (size >= 8) {
     uint32_t lo = c ^ gfp_get32(p), hi = gfp_get32(p + 4);
-    c = crc_table[7][lo & 0xFF] ^ crc_table[6][(lo >> 8) & 0xFF] ^
-        crc_table[5][(lo >> 16) & 0xFF] ^ crc_table[4][lo >> 24] ^ crc_table[3][hi & 0xFF] ^
-        crc_table[2][(hi >> 8) & 0xFF] ^ crc_table[1][(hi >> 16) & 0xFF] ^
-        crc_table[0][hi >> 24];
+    c = crc_table[7][lo & 0xFF] ^ crc_table[6][(lo >> 8) & 0xFF] ^ crc_table[5][(lo >> 16) & 0xFF] ^
+        crc_table[4][lo >> 24] ^ crc_table[3][hi & 0xFF] ^ crc_table[2][(hi >> 8) & 0xFF] ^
+        crc_table[1][(hi >> 16) & 0xFF] ^ crc_table[0][hi >> 24];
     p += 8;
     size -= 8;
   }
-  while (size--) c = (c >> 8) ^ crc_table[0][(c ^ *p++) & 0xFF];
+  while (size--)
+    c = (c >> 8) ^ crc_table[0][(c ^ *p++) & 0xFF];
   return ~c;
 }
 
@@ -71,14 +72,17 @@ const char *gf_pack_encoding_name(uint32_t encoding) {
 /* ---- Reading ------------------------------------------------------------- */
 
 void gf_pack_free(gf_pack *pack) {
-  if (!pack) return;
-  for (uint32_t i = 0; i < pack->section_count; i++) free(pack->sections[i].data);
+  if (!pack)
+    return;
+  for (uint32_t i = 0; i < pack->section_count; i++)
+    free(pack->sections[i].data);
   free(pack);
 }
 
 const gf_pack_section *gf_pack_find(const gf_pack *pack, gf_pack_kind kind) {
   for (uint32_t i = 0; i < pack->section_count; i++)
-    if (pack->sections[i].kind == (uint32_t)kind) return &pack->sections[i];
+    if (pack->sections[i].kind == (uint32_t)kind)
+      return &pack->sections[i];
   return NULL;
 }
 
@@ -88,18 +92,24 @@ static int layout_of(uint32_t kind, uint32_t encoding, uint32_t *components, uin
   switch (kind) {
   case GF_PACK_FIELD_UV:
     *components = 2;
-    if (encoding == GF_PACK_FLOAT32) return *bytes = 4, 1;
-    if (encoding == GF_PACK_UV16) return *bytes = 2, 1;
+    if (encoding == GF_PACK_FLOAT32)
+      return *bytes = 4, 1;
+    if (encoding == GF_PACK_UV16)
+      return *bytes = 2, 1;
     return 0;
   case GF_PACK_POSITIONS:
   case GF_PACK_COLORS:
     *components = 3;
-    if (encoding == GF_PACK_FLOAT32) return *bytes = 4, 1;
-    if (encoding == GF_PACK_UNORM16) return *bytes = 2, 1;
+    if (encoding == GF_PACK_FLOAT32)
+      return *bytes = 4, 1;
+    if (encoding == GF_PACK_UNORM16)
+      return *bytes = 2, 1;
     return 0;
   case GF_PACK_NORMALS:
-    if (encoding == GF_PACK_FLOAT32) return *components = 3, *bytes = 4, 1;
-    if (encoding == GF_PACK_OCT16) return *components = 2, *bytes = 2, 1;
+    if (encoding == GF_PACK_FLOAT32)
+      return *components = 3, *bytes = 4, 1;
+    if (encoding == GF_PACK_OCT16)
+      return *components = 2, *bytes = 2, 1;
     return 0;
   default: return 0;
   }
@@ -127,7 +137,8 @@ static gf_status check_values(const gf_pack_section *s, const char *name, gf_err
     if (s->kind == GF_PACK_FIELD_UV)
       for (size_t i = 0; i < texels; i++) {
         float u = get_f32(d + 8 * i), v = get_f32(d + 8 * i + 4);
-        if (u == -1.0f && v == -1.0f) continue;
+        if (u == -1.0f && v == -1.0f)
+          continue;
         if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1))
           return gf_error_set(err, GF_ERR_FORMAT,
                               "%s: field entry (%zu, %zu) holds uv (%g, %g): neither a miss nor "
@@ -174,8 +185,8 @@ static gf_status decode_section(const unsigned char *file, gf_pack_section *s, c
       return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: zstd: %s", name, kind,
                           ZSTD_getErrorName(n));
     if (n != s->raw_size)
-      return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section decodes to %zu bytes, not %llu",
-                          name, kind, n, (unsigned long long)s->raw_size);
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section decodes to %zu bytes, not %llu", name,
+                          kind, n, (unsigned long long)s->raw_size);
   }
   if (gf_crc32c(0, s->data, s->raw_size) != s->raw_crc)
     return gf_error_set(err, GF_ERR_FORMAT,
@@ -188,12 +199,13 @@ static int finite3(const double v[3]) {
 }
 
 gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
-                              const gf_pack_read_options *options, gf_pack **out,
-                              gf_error *err) {
+                              const gf_pack_read_options *options, gf_pack **out, gf_error *err) {
   *out = NULL;
-  if (!name) name = "(memory)";
+  if (!name)
+    name = "(memory)";
   gf_pack_read_options opt = {0};
-  if (options) opt = *options;
+  if (options)
+    opt = *options;
   uint64_t budget = opt.max_bytes ? opt.max_bytes : (uint64_t)4 << 30;
   const unsigned char *p = data;
   if (size < 4 && memcmp(p, "GFPK", size) == 0)
@@ -201,14 +213,13 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   if (size < 4 || memcmp(p, "GFPK", 4) != 0)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: not a .gfp file (no GFPK magic)", name);
   if (size < GF_PACK_HEADER_SIZE)
-    return gf_error_set(err, GF_ERR_FORMAT,
-                        "%s: truncated: %zu bytes, the .gfp header alone is %d", name, size,
-                        GF_PACK_HEADER_SIZE);
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: truncated: %zu bytes, the .gfp header alone is %d",
+                        name, size, GF_PACK_HEADER_SIZE);
   uint32_t major = gfp_get16(p + 4), minor = gfp_get16(p + 6);
   if (major != GF_PACK_VERSION_MAJOR)
     return gf_error_set(err, GF_ERR_UNSUPPORTED,
-                        "%s: .gfp version %u.%u; this libgf reads version %d.x", name, major,
-                        minor, GF_PACK_VERSION_MAJOR);
+                        "%s: .gfp version %u.%u; this libgf reads version %d.x", name, major, minor,
+                        GF_PACK_VERSION_MAJOR);
   uint32_t header_size = gfp_get32(p + 8), count = gfp_get32(p + 12),
            entry_size = gfp_get32(p + 16);
   if (header_size != GF_PACK_HEADER_SIZE || entry_size != GF_PACK_SECTION_ENTRY_SIZE)
@@ -237,8 +248,7 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
                         gfp_get32(p + 20));
   for (int k = 144; k < 156; k++)
     if (p[k])
-      return gf_error_set(err, GF_ERR_FORMAT, "%s: reserved header byte %d must be zero", name,
-                          k);
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: reserved header byte %d must be zero", name, k);
 
   gf_pack hdr;
   memset(&hdr, 0, sizeof hdr);
@@ -255,12 +265,11 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   hdr.source_hash = gfp_get64(p + 128);
   hdr.file_size = size;
   if (hdr.n < 1 || hdr.n > GF_PACK_MAX_N)
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: field n = %u is out of range [1, %d]", name,
-                        hdr.n, GF_PACK_MAX_N);
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: field n = %u is out of range [1, %d]", name, hdr.n,
+                        GF_PACK_MAX_N);
   if (hdr.gimage_size < GF_GIMAGE_MIN_SIZE || hdr.gimage_size > GF_GIMAGE_MAX_SIZE)
-    return gf_error_set(err, GF_ERR_FORMAT,
-                        "%s: geometry image size %u is out of range [%d, %d]", name,
-                        hdr.gimage_size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: geometry image size %u is out of range [%d, %d]",
+                        name, hdr.gimage_size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
   if (!finite3(hdr.box_min) || !finite3(hdr.box_max) || !finite3(hdr.bounds_min) ||
       !finite3(hdr.bounds_max))
     return gf_error_set(err, GF_ERR_FORMAT, "%s: the box or bounds are not finite", name);
@@ -307,7 +316,8 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     if (s->compression != GF_PACK_STORED && s->compression != GF_PACK_ZSTD)
       return gf_error_set(err, GF_ERR_FORMAT, "%s: section %u: unknown compression %u", name, i,
                           s->compression);
-    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_COLORS) continue; /* skipped */
+    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_COLORS)
+      continue; /* skipped */
     uint32_t comps, bytes;
     if (!layout_of(s->kind, s->encoding, &comps, &bytes))
       return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: encoding %u is not allowed", name,
@@ -318,23 +328,22 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
       return gf_error_set(err, GF_ERR_FORMAT,
                           "%s: %s section: %ux%u texels of %ux%u bytes; the header and encoding "
                           "require %ux%u of %ux%u",
-                          name, kind, s->width, s->height, s->components, s->component_bytes,
-                          side, side, comps, bytes);
+                          name, kind, s->width, s->height, s->components, s->component_bytes, side,
+                          side, comps, bytes);
     uint64_t raw = (uint64_t)side * side * comps * bytes;
     if (s->raw_size != raw)
-      return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: raw size %llu, expected %llu",
-                          name, kind, (unsigned long long)s->raw_size, (unsigned long long)raw);
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: raw size %llu, expected %llu", name,
+                          kind, (unsigned long long)s->raw_size, (unsigned long long)raw);
     if (s->compression == GF_PACK_STORED && s->stored_size != raw)
       return gf_error_set(err, GF_ERR_FORMAT,
-                          "%s: %s section: truncated: %llu stored bytes for %llu",
-                          name, kind, (unsigned long long)s->stored_size,
-                          (unsigned long long)raw);
+                          "%s: %s section: truncated: %llu stored bytes for %llu", name, kind,
+                          (unsigned long long)s->stored_size, (unsigned long long)raw);
     if (s->compression == GF_PACK_ZSTD && raw > s->stored_size * GFP_MAX_RATIO)
       return gf_error_set(err, GF_ERR_FORMAT,
                           "%s: %s section: %llu compressed bytes cannot hold %llu (zstd expands "
                           "at most %ux): truncated or corrupt",
-                          name, kind, (unsigned long long)s->stored_size,
-                          (unsigned long long)raw, GFP_MAX_RATIO);
+                          name, kind, (unsigned long long)s->stored_size, (unsigned long long)raw,
+                          GFP_MAX_RATIO);
     total_raw += raw;
   }
   /* Every byte outside the sections is padding and must be zero, so that no
@@ -353,23 +362,25 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
       if (p[b])
         return gf_error_set(err, GF_ERR_FORMAT, "%s: padding byte %llu must be zero", name,
                             (unsigned long long)b);
-    if (i < count) at = end + hdr.sections[order[i]].stored_size;
+    if (i < count)
+      at = end + hdr.sections[order[i]].stored_size;
   }
   if (!gf_pack_find(&hdr, GF_PACK_FIELD_UV) || !gf_pack_find(&hdr, GF_PACK_POSITIONS))
     return gf_error_set(err, GF_ERR_FORMAT, "%s: a .gfp needs a field_uv and a positions section",
                         name);
   if (total_raw > budget)
-    return gf_error_set(err, GF_ERR_LIMIT,
-                        "%s: decoding needs %llu bytes, above the limit of %llu", name,
-                        (unsigned long long)total_raw, (unsigned long long)budget);
+    return gf_error_set(err, GF_ERR_LIMIT, "%s: decoding needs %llu bytes, above the limit of %llu",
+                        name, (unsigned long long)total_raw, (unsigned long long)budget);
 
   gf_pack *pack = malloc(sizeof *pack);
-  if (!pack) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!pack)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   *pack = hdr;
   if (!opt.header_only)
     for (uint32_t i = 0; i < count; i++) {
       gf_pack_section *s = &pack->sections[i];
-      if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_COLORS) continue;
+      if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_COLORS)
+        continue;
       gf_status st = decode_section(p, s, name, err);
       if (st) {
         gf_pack_free(pack);
@@ -388,7 +399,8 @@ gf_status gf_pack_read(const char *path, const gf_pack_read_options *options, gf
   /* The file itself may not exceed the decode budget plus its own headers. */
   size_t max = options && options->max_bytes ? (size_t)options->max_bytes + 65536 : 0;
   gf_status st = gf_read_file(path, max, &data, &size, err);
-  if (st) return st;
+  if (st)
+    return st;
   st = gf_pack_read_memory(data, size, path, options, out, err);
   free(data);
   return st;
@@ -406,12 +418,14 @@ gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *
   unsigned attrs = (ns && ns->data ? GF_MESH_NORMAL : 0) | (cs && cs->data ? GF_MESH_COLOR : 0);
   gf_gimage *g;
   gf_status st = gf_gimage_create(pack->gimage_size, attrs, &g, err);
-  if (st) return st;
+  if (st)
+    return st;
   size_t pixels = (size_t)pack->gimage_size * pack->gimage_size;
   const unsigned char *d = ps->data;
   for (size_t i = 0; i < pixels; i++) {
     if (ps->encoding == GF_PACK_FLOAT32) {
-      for (int k = 0; k < 3; k++) g->positions[3 * i + k] = get_f32(d + 12 * i + 4 * k);
+      for (int k = 0; k < 3; k++)
+        g->positions[3 * i + k] = get_f32(d + 12 * i + 4 * k);
     } else {
       uint16_t q[3] = {(uint16_t)gfp_get16(d + 6 * i), (uint16_t)gfp_get16(d + 6 * i + 2),
                        (uint16_t)gfp_get16(d + 6 * i + 4)};
@@ -422,7 +436,8 @@ gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *
     d = ns->data;
     for (size_t i = 0; i < pixels; i++) {
       if (ns->encoding == GF_PACK_FLOAT32) {
-        for (int k = 0; k < 3; k++) g->normals[3 * i + k] = get_f32(d + 12 * i + 4 * k);
+        for (int k = 0; k < 3; k++)
+          g->normals[3 * i + k] = get_f32(d + 12 * i + 4 * k);
       } else {
         uint16_t q[2] = {(uint16_t)gfp_get16(d + 4 * i), (uint16_t)gfp_get16(d + 4 * i + 2)};
         gfq_oct_decode(q, g->normals + 3 * i);
@@ -451,7 +466,8 @@ gf_status gf_pack_decode_field(const gf_pack *pack, float **uv, gf_error *err) {
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_pack_decode_field: no decoded field");
   size_t entries = (size_t)fs->width * fs->height;
   float *out = malloc(entries * 2 * sizeof(float));
-  if (!out) return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the field");
+  if (!out)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the field");
   const unsigned char *d = fs->data;
   for (size_t e = 0; e < entries; e++) {
     if (fs->encoding == GF_PACK_FLOAT32) {
@@ -459,7 +475,8 @@ gf_status gf_pack_decode_field(const gf_pack *pack, float **uv, gf_error *err) {
       out[2 * e + 1] = get_f32(d + 8 * e + 4);
     } else {
       uint16_t q[2] = {(uint16_t)gfp_get16(d + 4 * e), (uint16_t)gfp_get16(d + 4 * e + 2)};
-      if (!gfq_uv_decode(q, &out[2 * e], &out[2 * e + 1])) out[2 * e] = out[2 * e + 1] = -1.0f;
+      if (!gfq_uv_decode(q, &out[2 * e], &out[2 * e + 1]))
+        out[2 * e] = out[2 * e + 1] = -1.0f;
     }
   }
   *uv = out;

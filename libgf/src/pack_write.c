@@ -46,36 +46,20 @@ static void put_floats(unsigned char *dst, const float *src, size_t count) {
 }
 
 static void put_u16s(unsigned char *dst, const uint16_t *src, size_t count) {
-  for (size_t i = 0; i < count; i++) gfp_put16(dst + 2 * i, src[i]);
+  for (size_t i = 0; i < count; i++)
+    gfp_put16(dst + 2 * i, src[i]);
 }
 
 static int all_finite(const float *v, size_t count) {
   for (size_t i = 0; i < count; i++)
-    if (!isfinite(v[i])) return 0;
+    if (!isfinite(v[i]))
+      return 0;
   return 1;
 }
 
 static double dist3(const double a[3], const double b[3]) {
   return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
               (a[2] - b[2]) * (a[2] - b[2]));
-}
-
-/* gf_field_gimage_hash() as gf/field.h defines it (FNV-1a 64 over N as 4
- * bytes and the positions as float32, little-endian), computed here so that
- * the writer needs only the field's type. */
-static uint64_t gimage_hash(const gf_gimage *g) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  unsigned char b[4];
-  gfp_put32(b, g->size);
-  for (int k = 0; k < 4; k++) h = (h ^ b[k]) * 0x100000001b3ull;
-  size_t count = (size_t)g->size * g->size * 3;
-  for (size_t i = 0; i < count; i++) {
-    uint32_t u;
-    memcpy(&u, &g->positions[i], 4);
-    gfp_put32(b, u);
-    for (int k = 0; k < 4; k++) h = (h ^ b[k]) * 0x100000001b3ull;
-  }
-  return h;
 }
 
 static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *err) {
@@ -86,8 +70,8 @@ static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *e
     return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]", N,
                         GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
   if (f->n < GF_FIELD_MIN_N || f->n > GF_PACK_MAX_N)
-    return gf_error_set(err, GF_ERR_LIMIT, "field n = %u is out of range [%d, %d] for a .gfp",
-                        f->n, GF_FIELD_MIN_N, GF_PACK_MAX_N);
+    return gf_error_set(err, GF_ERR_LIMIT, "field n = %u is out of range [%d, %d] for a .gfp", f->n,
+                        GF_FIELD_MIN_N, GF_PACK_MAX_N);
   if (f->samples != 6 * f->n * f->n || f->row_begin != 0 || f->row_end != f->samples)
     return gf_error_set(err, GF_ERR_INVALID,
                         "the field holds rows [%u, %u) of %u: a .gfp needs the whole field "
@@ -97,11 +81,12 @@ static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *e
     return gf_error_set(err, GF_ERR_INVALID,
                         "the field was built from a %ux%u geometry image, this one is %ux%u",
                         f->gimage_size, f->gimage_size, N, N);
-  if (f->gimage_hash != 0 && f->gimage_hash != gimage_hash(g))
+  if (f->gimage_hash != 0 && f->gimage_hash != gf_field_gimage_hash(g))
     return gf_error_set(err, GF_ERR_INVALID,
                         "the field was built from another geometry image (hash %016llx, this "
                         "image's is %016llx)",
-                        (unsigned long long)f->gimage_hash, (unsigned long long)gimage_hash(g));
+                        (unsigned long long)f->gimage_hash,
+                        (unsigned long long)gf_field_gimage_hash(g));
   size_t pixels = (size_t)N * N;
   if (!all_finite(g->positions, 3 * pixels))
     return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite position");
@@ -113,7 +98,7 @@ static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *e
     if (!isfinite(f->box_min[k]) || !isfinite(f->box_max[k]) || !(f->box_max[k] > f->box_min[k]))
       return gf_error_set(err, GF_ERR_INVALID,
                           "field box is empty or not finite on axis %c: [%g, %g]", "xyz"[k],
-                          f->box_min[k], f->box_max[k]);
+                          f -> box_min[k], f -> box_max[k]);
   }
   for (size_t i = 0; i < pixels; i++)
     for (int k = 0; k < 3; k++) {
@@ -123,13 +108,14 @@ static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *e
         return gf_error_set(err, GF_ERR_INVALID,
                             "pixel (%zu, %zu) lies outside the field's box on axis %c (%.9g not "
                             "in [%.9g, %.9g]): the field was not built from this geometry image",
-                            i % N, i / N, "xyz"[k], p, f->box_min[k], f->box_max[k]);
+                            i % N, i / N, "xyz"[k], p, f -> box_min[k], f -> box_max[k]);
     }
   size_t S = (size_t)6 * f->n * f->n;
   size_t entries = S * S;
   for (size_t e = 0; e < entries; e++) {
     float u = f->uv[2 * e], v = f->uv[2 * e + 1];
-    if (u == -1.0f && v == -1.0f) continue;
+    if (u == -1.0f && v == -1.0f)
+      continue;
     if (!(u >= -1e-5f && u <= 1 + 1e-5f && v >= -1e-5f && v <= 1 + 1e-5f))
       return gf_error_set(err, GF_ERR_INVALID,
                           "field entry (%zu, %zu) has uv (%g, %g): neither a miss (-1, -1) nor "
@@ -171,17 +157,20 @@ static double longest_edge(const gf_gimage *g) {
         double a[3] = {pairs[e][0][0], pairs[e][0][1], pairs[e][0][2]};
         double b[3] = {pairs[e][1][0], pairs[e][1][1], pairs[e][1][2]};
         double d = dist3(a, b);
-        if (d > m) m = d;
+        if (d > m)
+          m = d;
       }
       if (x + 2 == N) {
         double a[3] = {p10[0], p10[1], p10[2]}, b[3] = {p11[0], p11[1], p11[2]};
         double d = dist3(a, b);
-        if (d > m) m = d;
+        if (d > m)
+          m = d;
       }
       if (y + 2 == N) {
         double a[3] = {p01[0], p01[1], p01[2]}, b[3] = {p11[0], p11[1], p11[2]};
         double d = dist3(a, b);
-        if (d > m) m = d;
+        if (d > m)
+          m = d;
       }
     }
   return m;
@@ -193,20 +182,23 @@ static double image_diagonal(const gf_gimage *g) {
   for (size_t i = 0; i < (size_t)N * N; i++)
     for (int k = 0; k < 3; k++) {
       double p = g->positions[3 * i + k];
-      if (p < lo[k]) lo[k] = p;
-      if (p > hi[k]) hi[k] = p;
+      if (p < lo[k])
+        lo[k] = p;
+      if (p > hi[k])
+        hi[k] = p;
     }
   double d = dist3(lo, hi);
   return d > 0 ? d : 1;
 }
 
-static gf_status encode_field(const gf_gimage *g, const gf_field *f, int lossless,
-                              section_out *s, gf_pack_report *r, gf_error *err) {
+static gf_status encode_field(const gf_gimage *g, const gf_field *f, int lossless, section_out *s,
+                              gf_pack_report *r, gf_error *err) {
   uint32_t S = 6 * f->n * f->n;
   size_t entries = (size_t)S * S;
   gf_status st = alloc_raw(s, GF_PACK_FIELD_UV, lossless ? GF_PACK_FLOAT32 : GF_PACK_UV16, 2,
                            lossless ? 4 : 2, S, S, err);
-  if (st) return st;
+  if (st)
+    return st;
   size_t hits = 0;
   double uv_err = 0, pos_err = 0;
   uint32_t N = g->size;
@@ -215,23 +207,31 @@ static gf_status encode_field(const gf_gimage *g, const gf_field *f, int lossles
     int hit = !(u == -1.0f && v == -1.0f);
     hits += hit;
     if (lossless) {
-      put_floats(s->raw + 8 * e, f->uv + 2 * e, 2);
+      /* The spec's [0,1]: only values a hair outside change. */
+      float c[2] = {u, v};
+      for (int k = 0; hit && k < 2; k++)
+        c[k] = c[k] < 0 ? 0 : c[k] > 1 ? 1 : c[k];
+      put_floats(s->raw + 8 * e, c, 2);
       continue;
     }
     uint16_t q[2];
     gfq_uv_encode(hit ? u : -1.0f, hit ? v : -1.0f, q);
     put_u16s(s->raw + 4 * e, q, 2);
-    if (!hit) continue;
+    if (!hit)
+      continue;
     float du, dv;
     gfq_uv_decode(q, &du, &dv);
     double eu = fabs((double)du - u), ev = fabs((double)dv - v);
-    if (eu > uv_err) uv_err = eu;
-    if (ev > uv_err) uv_err = ev;
+    if (eu > uv_err)
+      uv_err = eu;
+    if (ev > uv_err)
+      uv_err = ev;
     double a[3], b[3];
     gfp_gimage_eval(g->positions, N, u, v, a);
     gfp_gimage_eval(g->positions, N, du, dv, b);
     double d = dist3(a, b);
-    if (d > pos_err) pos_err = d;
+    if (d > pos_err)
+      pos_err = d;
   }
   r->field_hits = hits;
   r->uv_error = uv_err;
@@ -240,13 +240,13 @@ static gf_status encode_field(const gf_gimage *g, const gf_field *f, int lossles
 }
 
 static gf_status encode_positions(const gf_gimage *g, const double lo[3], const double hi[3],
-                                  int lossless,
-                                  section_out *s, gf_pack_report *r, gf_error *err) {
+                                  int lossless, section_out *s, gf_pack_report *r, gf_error *err) {
   uint32_t N = g->size;
   size_t pixels = (size_t)N * N;
   gf_status st = alloc_raw(s, GF_PACK_POSITIONS, lossless ? GF_PACK_FLOAT32 : GF_PACK_UNORM16, 3,
                            lossless ? 4 : 2, N, N, err);
-  if (st) return st;
+  if (st)
+    return st;
   if (lossless) {
     put_floats(s->raw, g->positions, 3 * pixels);
     return GF_OK;
@@ -261,19 +261,21 @@ static gf_status encode_positions(const gf_gimage *g, const double lo[3], const 
     double a[3] = {g->positions[3 * i], g->positions[3 * i + 1], g->positions[3 * i + 2]};
     double b[3] = {p[0], p[1], p[2]};
     double d = dist3(a, b);
-    if (d > worst) worst = d;
+    if (d > worst)
+      worst = d;
   }
   r->position_error = worst;
   return GF_OK;
 }
 
-static gf_status encode_normals(const gf_gimage *g, int lossless, section_out *s,
-                                gf_pack_report *r, gf_error *err) {
+static gf_status encode_normals(const gf_gimage *g, int lossless, section_out *s, gf_pack_report *r,
+                                gf_error *err) {
   uint32_t N = g->size;
   size_t pixels = (size_t)N * N;
   gf_status st = alloc_raw(s, GF_PACK_NORMALS, lossless ? GF_PACK_FLOAT32 : GF_PACK_OCT16,
                            lossless ? 3 : 2, lossless ? 4 : 2, N, N, err);
-  if (st) return st;
+  if (st)
+    return st;
   if (lossless) {
     put_floats(s->raw, g->normals, 3 * pixels);
     return GF_OK;
@@ -287,29 +289,33 @@ static gf_status encode_normals(const gf_gimage *g, int lossless, section_out *s
     put_u16s(s->raw + 4 * i, q, 2);
     gfq_oct_decode(q, d);
     double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
-    if (!(len > 0)) continue; /* a zero normal has no direction to lose */
+    if (!(len > 0))
+      continue; /* a zero normal has no direction to lose */
     double c = (d[0] * (double)n[0] + d[1] * (double)n[1] + d[2] * (double)n[2]) / len;
     double cross[3] = {d[1] * (double)n[2] - d[2] * (double)n[1],
                        d[2] * (double)n[0] - d[0] * (double)n[2],
                        d[0] * (double)n[1] - d[1] * (double)n[0]};
     double sn = sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]) / len;
     double a = atan2(sn, c) * (180.0 / 3.14159265358979323846);
-    if (a > worst) worst = a;
+    if (a > worst)
+      worst = a;
   }
   r->normal_error_deg = worst;
   return GF_OK;
 }
 
-static gf_status encode_colors(const gf_gimage *g, int lossless, section_out *s,
-                               gf_pack_report *r, gf_error *err) {
+static gf_status encode_colors(const gf_gimage *g, int lossless, section_out *s, gf_pack_report *r,
+                               gf_error *err) {
   uint32_t N = g->size;
   size_t count = (size_t)N * N * 3;
   int in_unit = 1;
-  for (size_t i = 0; i < count && in_unit; i++) in_unit = g->colors[i] >= 0 && g->colors[i] <= 1;
+  for (size_t i = 0; i < count && in_unit; i++)
+    in_unit = g->colors[i] >= 0 && g->colors[i] <= 1;
   int f32 = lossless || !in_unit;
   gf_status st = alloc_raw(s, GF_PACK_COLORS, f32 ? GF_PACK_FLOAT32 : GF_PACK_UNORM16, 3,
                            f32 ? 4 : 2, N, N, err);
-  if (st) return st;
+  if (st)
+    return st;
   if (f32) {
     put_floats(s->raw, g->colors, count);
     return GF_OK;
@@ -319,7 +325,8 @@ static gf_status encode_colors(const gf_gimage *g, int lossless, section_out *s,
     uint16_t q = gfq_unorm16(g->colors[i]);
     gfp_put16(s->raw + 2 * i, q);
     double d = fabs((float)(q / 65535.0) - (double)g->colors[i]);
-    if (d > worst) worst = d;
+    if (d > worst)
+      worst = d;
   }
   r->color_error = worst;
   return GF_OK;
@@ -329,10 +336,12 @@ static gf_status compress_section(section_out *s, int level, int threads, gf_err
   s->stored = s->raw;
   s->stored_size = s->raw_size;
   s->compression = GF_PACK_STORED;
-  if (level < 0 || s->raw_size == 0) return GF_OK;
+  if (level < 0 || s->raw_size == 0)
+    return GF_OK;
   size_t cap = ZSTD_compressBound(s->raw_size);
   unsigned char *buf = malloc(cap);
-  if (!buf) return gf_error_set(err, GF_ERR_NOMEM, "out of memory for compression");
+  if (!buf)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for compression");
   ZSTD_CCtx *cctx = ZSTD_createCCtx();
   if (!cctx) {
     free(buf);
@@ -349,8 +358,7 @@ static gf_status compress_section(section_out *s, int level, int threads, gf_err
   ZSTD_freeCCtx(cctx);
   if (ZSTD_isError(n)) {
     free(buf);
-    return gf_error_set(err, GF_ERR_INTERNAL, "zstd compression failed: %s",
-                        ZSTD_getErrorName(n));
+    return gf_error_set(err, GF_ERR_INTERNAL, "zstd compression failed: %s", ZSTD_getErrorName(n));
   }
   if (n >= s->raw_size) { /* incompressible: store it */
     free(buf);
@@ -362,7 +370,9 @@ static gf_status compress_section(section_out *s, int level, int threads, gf_err
   return GF_OK;
 }
 
-static size_t align_up(size_t x) { return (x + GFP_ALIGN - 1) / GFP_ALIGN * GFP_ALIGN; }
+static size_t align_up(size_t x) {
+  return (x + GFP_ALIGN - 1) / GFP_ALIGN * GFP_ALIGN;
+}
 
 gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
                          const gf_pack_options *options, void **data, size_t *size,
@@ -370,33 +380,39 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
   *data = NULL;
   *size = 0;
   gf_pack_options opt = {0};
-  if (options) opt = *options;
+  if (options)
+    opt = *options;
   gf_pack_report rep;
   memset(&rep, 0, sizeof rep);
   gf_status st = check_inputs(gimage, field, err);
-  if (st) return st;
+  if (st)
+    return st;
   double box_lo[3], box_hi[3];
   for (int k = 0; k < 3; k++) {
     box_lo[k] = field->box_min[k];
     box_hi[k] = field->box_max[k];
   }
   int level = opt.level == 0 ? 3 : opt.level;
-  if (level > 19) level = 19;
+  if (level > 19)
+    level = 19;
   int threads = opt.threads > 0 ? opt.threads : 2;
-  if (threads > 64) threads = 64;
+  if (threads > 64)
+    threads = 64;
 
   section_out sec[4];
   memset(sec, 0, sizeof sec);
   int count = 0;
   double frac_done = 0;
-#define PROGRESS(f)                                                                            \
-  do {                                                                                         \
-    frac_done = (f);                                                                           \
-    if (opt.progress) opt.progress(opt.progress_user, frac_done);                              \
+#define PROGRESS(f)                                                                                \
+  do {                                                                                             \
+    frac_done = (f);                                                                               \
+    if (opt.progress)                                                                              \
+      opt.progress(opt.progress_user, frac_done);                                                  \
   } while (0)
   PROGRESS(0);
   st = encode_field(gimage, field, opt.lossless, &sec[count++], &rep, err);
-  if (!st) st = encode_positions(gimage, box_lo, box_hi, opt.lossless, &sec[count++], &rep, err);
+  if (!st)
+    st = encode_positions(gimage, box_lo, box_hi, opt.lossless, &sec[count++], &rep, err);
   if (!st && gimage->normals && !(opt.omit & GF_PACK_OMIT_NORMALS))
     st = encode_normals(gimage, opt.lossless, &sec[count++], &rep, err);
   if (!st && gimage->colors && !(opt.omit & GF_PACK_OMIT_COLORS))
@@ -418,7 +434,8 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
       total = i + 1 < count ? align_up(total + sec[i].stored_size) : total + sec[i].stored_size;
     }
     out = calloc(1, total);
-    if (!out) st = gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %zu-byte .gfp", total);
+    if (!out)
+      st = gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %zu-byte .gfp", total);
     if (!st) {
       unsigned char *h = out;
       memcpy(h, "GFPK", 4);
@@ -435,8 +452,10 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
       for (size_t i = 0; i < pixels; i++)
         for (int k = 0; k < 3; k++) {
           double p = gimage->positions[3 * i + k];
-          if (p < lo[k]) lo[k] = p;
-          if (p > hi[k]) hi[k] = p;
+          if (p < lo[k])
+            lo[k] = p;
+          if (p > hi[k])
+            hi[k] = p;
         }
       for (int k = 0; k < 3; k++) {
         gfp_putf64(h + 32 + 8 * k, box_lo[k]);
@@ -461,14 +480,12 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
         gfp_put64(e + 40, sec[i].stored_size);
         gfp_put64(e + 48, sec[i].raw_size);
         gfp_put32(e + 56, gf_crc32c(0, sec[i].stored, sec[i].stored_size));
-        gfp_put32(e + 60, sec[i].stored == sec[i].raw
-                              ? gfp_get32(e + 56)
-                              : gf_crc32c(0, sec[i].raw, sec[i].raw_size));
+        gfp_put32(e + 60, sec[i].stored == sec[i].raw ? gfp_get32(e + 56)
+                                                      : gf_crc32c(0, sec[i].raw, sec[i].raw_size));
         memcpy(out + offsets[i], sec[i].stored, sec[i].stored_size);
       }
       uint32_t crc = gf_crc32c(0, out, 156);
-      crc = gf_crc32c(crc, out + GF_PACK_HEADER_SIZE,
-                      (size_t)count * GF_PACK_SECTION_ENTRY_SIZE);
+      crc = gf_crc32c(crc, out + GF_PACK_HEADER_SIZE, (size_t)count * GF_PACK_SECTION_ENTRY_SIZE);
       gfp_put32(h + 156, crc);
 
       double diag = image_diagonal(gimage);
@@ -494,7 +511,8 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
     }
   }
   for (int i = 0; i < 4; i++) {
-    if (sec[i].stored != sec[i].raw) free(sec[i].stored);
+    if (sec[i].stored != sec[i].raw)
+      free(sec[i].stored);
     free(sec[i].raw);
   }
   if (st) {
@@ -505,7 +523,8 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
 #undef PROGRESS
   *data = out;
   *size = total;
-  if (report) *report = rep;
+  if (report)
+    *report = rep;
   return GF_OK;
 }
 
@@ -514,7 +533,8 @@ gf_status gf_pack_write(const char *path, const gf_gimage *gimage, const gf_fiel
   void *data;
   size_t size;
   gf_status st = gf_pack_encode(gimage, field, options, &data, &size, report, err);
-  if (st) return st;
+  if (st)
+    return st;
   gf_atomic_file *f;
   FILE *fp;
   st = gf_atomic_open(path, &f, &fp, err);

@@ -17,7 +17,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <stdio.h>
 
 #include "param_internal.h"
 
@@ -35,40 +34,44 @@ void pm_sigma_to_uv(int64_t s, int64_t uv[2]) {
 }
 
 void pm_layout_free(pm_layout *lay) {
-  if (!lay) return;
+  if (!lay)
+    return;
   free(lay->sigma);
   free(lay->on_border);
   memset(lay, 0, sizeof *lay);
 }
 
 typedef struct piece {
-  uint32_t start;  /* border position of the first vertex */
+  uint32_t start; /* border position of the first vertex */
   uint32_t edges;
-  uint32_t mate;   /* piece index or PM_NONE */
-  uint32_t cls;    /* class: the smaller of the piece and its mate */
-  double len;      /* 3D length */
-  int64_t units;   /* length in units of 1/L */
-  int64_t x;       /* start in the cycle, units of 1/L */
+  uint32_t mate; /* piece index or PM_NONE */
+  uint32_t cls;  /* class: the smaller of the piece and its mate */
+  double len;    /* 3D length */
+  int64_t units; /* length in units of 1/L */
+  int64_t x;     /* start in the cycle, units of 1/L */
 } piece;
 
 typedef struct pin {
   uint32_t cls, j; /* vertex j of the class's representative piece */
   int64_t t;       /* its offset from the piece's start, units of 2^-24 */
+  int corner;      /* 0..3: (0,0), (1,0), (1,1), (0,1) */
 } pin;
 
 static int pin_cmp(const void *pa, const void *pb) {
   const pin *a = pa, *b = pb;
-  if (a->cls != b->cls) return a->cls < b->cls ? -1 : 1;
-  if (a->j != b->j) return a->j < b->j ? -1 : 1;
+  if (a->cls != b->cls)
+    return a->cls < b->cls ? -1 : 1;
+  if (a->j != b->j)
+    return a->j < b->j ? -1 : 1;
   return (a->t > b->t) - (a->t < b->t);
 }
 
 typedef struct ctx {
   const pm_mesh *work;
   const pm_disk *d;
-  uint32_t n;      /* border positions */
-  double *elen;    /* 3D length of border edge i (from position i to i + 1) */
-  double *cum;     /* cumulative length from position 0; n + 1 entries */
+  uint32_t n;   /* border positions */
+  double *elen; /* 3D length of border edge i (from position i to i + 1) */
+  double *cum;  /* cumulative length from position 0; n + 1 entries */
   piece *pc;
   uint32_t np;
   int64_t L;
@@ -77,31 +80,45 @@ typedef struct ctx {
 static double piece_arc(const ctx *c, const piece *p, uint32_t j) {
   /* arc length from the piece's start to its vertex j */
   uint32_t a = p->start, b = p->start + j;
-  if (b <= c->n) return c->cum[b] - c->cum[a];
+  if (b <= c->n)
+    return c->cum[b] - c->cum[a];
   return c->cum[c->n] - c->cum[a] + c->cum[b - c->n];
 }
 
 /* Places a corner at cycle coordinate X (units of 1/L). Returns its cost, or
  * INFINITY when impossible; *out gets the pin (cls = PM_NONE when the corner
  * is a piece's first vertex). */
-static double corner_cost(const ctx *c, int64_t X, pin *out) {
+static double corner_cost(const ctx *c, int64_t X, int corner, pin *out) {
   uint32_t lo = 0, hi = c->np; /* the piece with x <= X < x + units */
   while (hi - lo > 1) {
     uint32_t mid = (lo + hi) / 2;
-    if (c->pc[mid].x <= X) lo = mid;
-    else hi = mid;
+    if (c->pc[mid].x <= X)
+      lo = mid;
+    else
+      hi = mid;
   }
   const piece *p = &c->pc[lo];
   out->cls = PM_NONE;
-  if (X == p->x) return fabs(c->d->angle[p->start] - PI / 2);
-  if (p->edges < 2) return INFINITY;
+  out->corner = corner;
+  if (X == p->x) {
+    /* A leaf of the cut (where it folds back) at (0,0) or (1,1) would put a
+     * folded quad on the diagonal of the geometry image's corner pixel
+     * (formats/gimage.md 4.3): leaves go to (1,0) and (0,1) only. */
+    const pm_disk *d = c->d;
+    if ((corner == 0 || corner == 2) && d->cut_degree[d->work_vertex[d->bvert[p->start]]] == 1)
+      return INFINITY;
+    return fabs(d->angle[p->start] - PI / 2);
+  }
+  if (p->edges < 2)
+    return INFINITY;
   /* Choose the vertex on the class's representative, so that a corner and
    * its mirror image pick the same vertex even on ties. */
   uint32_t idx = (uint32_t)(p - c->pc);
   int mirrored = p->mate != PM_NONE && p->cls != idx;
   const piece *r = mirrored ? &c->pc[p->cls] : p;
   int64_t t = (X - p->x) * (U / c->L), N = p->units * (U / c->L);
-  if (mirrored) t = N - t;
+  if (mirrored)
+    t = N - t;
   double want = (double)t / (double)N;
   double total = piece_arc(c, r, r->edges);
   uint32_t best = 1;
@@ -109,7 +126,8 @@ static double corner_cost(const ctx *c, int64_t X, pin *out) {
   for (uint32_t j = 1; j < r->edges; j++) {
     double f = total > 0 ? piece_arc(c, r, j) / total : (double)j / r->edges;
     double dd = fabs(f - want);
-    if (dd < bd) bd = dd, best = j;
+    if (dd < bd)
+      bd = dd, best = j;
   }
   out->cls = p->cls;
   out->j = best;
@@ -123,9 +141,15 @@ static double corner_cost(const ctx *c, int64_t X, pin *out) {
 static int pins_consistent(pin *pins, int count) {
   qsort(pins, (size_t)count, sizeof *pins, pin_cmp);
   for (int i = 1; i < count; i++) {
-    if (pins[i].cls != pins[i - 1].cls) continue;
+    if (pins[i].cls != pins[i - 1].cls)
+      continue;
     if (pins[i].j == pins[i - 1].j) {
-      if (pins[i].t != pins[i - 1].t) return 0;
+      if (pins[i].t != pins[i - 1].t)
+        return 0;
+      /* one vertex on both corners (1,0) and (0,1) repeats a triangle of the
+       * geometry image along the diagonal (formats/gimage.md 4.3) */
+      if ((pins[i].corner & 1) && (pins[i - 1].corner & 1))
+        return 0;
     } else if (pins[i].t <= pins[i - 1].t) {
       return 0;
     }
@@ -137,18 +161,22 @@ static int pins_consistent(pin *pins, int count) {
  * 4L * len / total. */
 static void allocate_units(ctx *c) {
   double total = 0;
-  for (uint32_t p = 0; p < c->np; p++) total += c->pc[p].len;
+  for (uint32_t p = 0; p < c->np; p++)
+    total += c->pc[p].len;
   int64_t target = 4 * c->L, sum = 0;
   double *ideal = malloc(c->np * sizeof *ideal);
   int *mult = malloc(c->np * sizeof *mult);
   for (uint32_t p = 0; p < c->np; p++) {
     ideal[p] = total > 0 ? (double)target * c->pc[p].len / total : (double)target / c->np;
-    if (!(ideal[p] > 1e-9)) ideal[p] = 1e-9;
+    if (!(ideal[p] > 1e-9))
+      ideal[p] = 1e-9;
     mult[p] = 0;
   }
-  for (uint32_t p = 0; p < c->np; p++) mult[c->pc[p].cls]++;
+  for (uint32_t p = 0; p < c->np; p++)
+    mult[c->pc[p].cls]++;
   for (uint32_t p = 0; p < c->np; p++) {
-    if ((uint32_t)c->pc[p].cls != p) continue;
+    if ((uint32_t)c->pc[p].cls != p)
+      continue;
     int64_t u = llround(ideal[p]);
     c->pc[p].units = u < 1 ? 1 : u;
     sum += mult[p] * c->pc[p].units;
@@ -158,29 +186,36 @@ static void allocate_units(ctx *c) {
     uint32_t best = PM_NONE;
     double bs = -INFINITY;
     for (uint32_t p = 0; p < c->np; p++) {
-      if ((uint32_t)c->pc[p].cls != p) continue;
+      if ((uint32_t)c->pc[p].cls != p)
+        continue;
       double s;
       if (D > 0) {
-        if (mult[p] > D) continue;
+        if (mult[p] > D)
+          continue;
         s = (ideal[p] - (double)c->pc[p].units) / ideal[p];
       } else {
-        if (c->pc[p].units <= 1 || mult[p] > -D) continue;
+        if (c->pc[p].units <= 1 || mult[p] > -D)
+          continue;
         s = ((double)c->pc[p].units - ideal[p]) / ideal[p];
       }
-      if (s > bs) bs = s, best = p;
+      if (s > bs)
+        bs = s, best = p;
     }
     if (best == PM_NONE && D < 0) { /* odd excess with only pairs left: overshoot once */
       for (uint32_t p = 0; p < c->np; p++)
         if ((uint32_t)c->pc[p].cls == p && c->pc[p].units > 1) {
           double s = ((double)c->pc[p].units - ideal[p]) / ideal[p];
-          if (s > bs) bs = s, best = p;
+          if (s > bs)
+            bs = s, best = p;
         }
     }
-    if (best == PM_NONE) break;
+    if (best == PM_NONE)
+      break;
     c->pc[best].units += D > 0 ? 1 : -1;
     sum += D > 0 ? mult[best] : -mult[best];
   }
-  for (uint32_t p = 0; p < c->np; p++) c->pc[p].units = c->pc[c->pc[p].cls].units;
+  for (uint32_t p = 0; p < c->np; p++)
+    c->pc[p].units = c->pc[c->pc[p].cls].units;
   free(ideal);
   free(mult);
 }
@@ -190,24 +225,29 @@ static void allocate_units(ctx *c) {
 static int place_piece(const ctx *c, const piece *p, const pin *pins, int npins, int64_t *t) {
   uint32_t k = p->edges;
   int64_t N = p->units * (U / c->L);
-  if ((int64_t)k > N) return 0;
+  if ((int64_t)k > N)
+    return 0;
   uint32_t aj = 0;
   int64_t at = 0;
   t[0] = 0;
   for (int i = 0; i <= npins; i++) {
     uint32_t bj = i < npins ? pins[i].j : k;
     int64_t bt = i < npins ? pins[i].t : N;
-    if (i < npins && i > 0 && pins[i].j == pins[i - 1].j) continue;
+    if (i < npins && i > 0 && pins[i].j == pins[i - 1].j)
+      continue;
     double ca = piece_arc(c, p, aj), cb = piece_arc(c, p, bj);
     for (uint32_t j = aj + 1; j < bj; j++) {
       double f = cb > ca ? (piece_arc(c, p, j) - ca) / (cb - ca) : (double)(j - aj) / (bj - aj);
       int64_t v = at + llround(f * (double)(bt - at));
-      if (v < t[j - 1] + 1) v = t[j - 1] + 1;
-      if (v > bt - (int64_t)(bj - j)) v = bt - (int64_t)(bj - j);
+      if (v < t[j - 1] + 1)
+        v = t[j - 1] + 1;
+      if (v > bt - (int64_t)(bj - j))
+        v = bt - (int64_t)(bj - j);
       t[j] = v;
     }
     t[bj] = bt;
-    if (bj > aj && t[bj] <= t[bj - 1]) return 0;
+    if (bj > aj && t[bj] <= t[bj - 1])
+      return 0;
     aj = bj;
     at = bt;
   }
@@ -223,7 +263,8 @@ static gf_status disk_corners(ctx *c, const pm_layout_options *o, uint32_t corne
     for (int k = 0; k < 4; k++) {
       corner[k] = PM_NONE;
       for (uint32_t i = 0; i < n; i++)
-        if (d->work_vertex[d->bvert[i]] == o->fixed_work[k]) corner[k] = i;
+        if (d->work_vertex[d->bvert[i]] == o->fixed_work[k])
+          corner[k] = i;
       if (corner[k] == PM_NONE)
         return gf_error_set(err, GF_ERR_ARGUMENT, "corner %d is not a boundary vertex", k + 1);
     }
@@ -238,25 +279,32 @@ static gf_status disk_corners(ctx *c, const pm_layout_options *o, uint32_t corne
   double total = c->cum[n];
   uint32_t sharp = 0;
   for (uint32_t i = 1; i < n; i++)
-    if (d->angle[i] < d->angle[sharp]) sharp = i;
+    if (d->angle[i] < d->angle[sharp])
+      sharp = i;
   if (o->rule != GF_PARAM_CORNERS_LENGTH) {
     /* Greedy: sharpest first, at least 1/8 of the boundary from the others. */
     uint32_t chosen[4], count = 0;
     uint8_t *used = calloc(n, 1);
-    if (!used) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    if (!used)
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
     while (count < 4) {
       uint32_t best = PM_NONE;
       for (uint32_t i = 0; i < n; i++) {
-        if (used[i] || PI - d->angle[i] < PI / 6) continue;
+        if (used[i] || PI - d->angle[i] < PI / 6)
+          continue;
         int ok = 1;
         for (uint32_t k = 0; k < count && ok; k++) {
           double a = fabs(c->cum[i] - c->cum[chosen[k]]);
-          if (a > total - a) a = total - a;
-          if (a < total / 8) ok = 0;
+          if (a > total - a)
+            a = total - a;
+          if (a < total / 8)
+            ok = 0;
         }
-        if (ok && (best == PM_NONE || d->angle[i] < d->angle[best])) best = i;
+        if (ok && (best == PM_NONE || d->angle[i] < d->angle[best]))
+          best = i;
       }
-      if (best == PM_NONE) break;
+      if (best == PM_NONE)
+        break;
       used[best] = 1;
       chosen[count++] = best;
     }
@@ -281,13 +329,16 @@ static gf_status disk_corners(ctx *c, const pm_layout_options *o, uint32_t corne
   corner[0] = sharp;
   for (int k = 1; k < 4; k++) {
     double want = c->cum[sharp] + total * k / 4.0;
-    if (want >= total) want -= total;
+    if (want >= total)
+      want -= total;
     uint32_t best = 0;
     double bd = INFINITY;
     for (uint32_t i = 0; i < n; i++) {
       double dd = fabs(c->cum[i] - want);
-      if (dd > total - dd) dd = total - dd;
-      if (dd < bd) bd = dd, best = i;
+      if (dd > total - dd)
+        dd = total - dd;
+      if (dd < bd)
+        bd = dd, best = i;
     }
     corner[k] = best;
   }
@@ -295,8 +346,10 @@ static gf_status disk_corners(ctx *c, const pm_layout_options *o, uint32_t corne
   for (int k = 1; k < 4; k++) {
     uint32_t prev = (corner[k - 1] + n - sharp) % n, r = (corner[k] + n - sharp) % n;
     uint32_t maxr = n - (uint32_t)(4 - k);
-    if (r <= prev) r = prev + 1;
-    if (r > maxr) r = maxr;
+    if (r <= prev)
+      r = prev + 1;
+    if (r > maxr)
+      r = maxr;
     corner[k] = (sharp + r) % n;
   }
   return GF_OK;
@@ -323,7 +376,8 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
   lay->sigma = malloc(n * sizeof *lay->sigma);
   lay->on_border = calloc(d->mesh.nv + 1, 1);
   t = malloc((n + 1) * sizeof *t);
-  if (!c.elen || !c.cum || !c.pc || !brk || !lay->sigma || !lay->on_border || !t) goto nomem;
+  if (!c.elen || !c.cum || !c.pc || !brk || !lay->sigma || !lay->on_border || !t)
+    goto nomem;
   c.cum[0] = 0;
   for (uint32_t i = 0; i < n; i++) {
     const double *p = d->mesh.pos + 3 * (size_t)d->bvert[i];
@@ -334,7 +388,8 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
     lay->on_border[d->bvert[i]] = 1;
   }
   int any_cut = 0;
-  for (uint32_t i = 0; i < n; i++) any_cut |= d->is_cut[i];
+  for (uint32_t i = 0; i < n; i++)
+    any_cut |= d->is_cut[i];
 
   /* Breaks and pieces. */
   uint32_t nb = 0;
@@ -342,23 +397,30 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
   if (!any_cut) {
     uint32_t corner[4];
     s = disk_corners(&c, o, corner, err);
-    if (s) goto fail;
-    for (int k = 0; k < 4; k++) brk[nb++] = corner[k];
+    if (s)
+      goto fail;
+    for (int k = 0; k < 4; k++)
+      brk[nb++] = corner[k];
   } else {
     for (uint32_t i = 0; i < n; i++)
-      if (d->cut_degree[d->work_vertex[d->bvert[i]]] != 2) brk[nb++] = i;
+      if (d->cut_degree[d->work_vertex[d->bvert[i]]] != 2)
+        brk[nb++] = i;
     if (o->path_start != PM_NONE) { /* genus 0: start at the path's first vertex */
       uint32_t r = 0;
-      while (r < nb && d->work_vertex[d->bvert[brk[r]]] != o->path_start) r++;
+      while (r < nb && d->work_vertex[d->bvert[brk[r]]] != o->path_start)
+        r++;
       if (r < nb) {
         uint32_t *tmp = malloc((nb + 1) * sizeof *tmp);
-        if (!tmp) goto nomem;
-        for (uint32_t k = 0; k < nb; k++) tmp[k] = brk[(k + r) % nb];
+        if (!tmp)
+          goto nomem;
+        for (uint32_t k = 0; k < nb; k++)
+          tmp[k] = brk[(k + r) % nb];
         memcpy(brk, tmp, nb * sizeof *brk);
         free(tmp);
       }
     }
-    if (nb == 0) brk[nb++] = 0;
+    if (nb == 0)
+      brk[nb++] = 0;
   }
   c.np = nb;
   for (uint32_t p = 0; p < nb; p++) {
@@ -366,7 +428,8 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
     pc->start = brk[p];
     uint32_t next = p + 1 < nb ? brk[p + 1] : brk[0];
     pc->edges = (next + n - brk[p]) % n;
-    if (pc->edges == 0) pc->edges = n;
+    if (pc->edges == 0)
+      pc->edges = n;
     pc->mate = PM_NONE;
     pc->cls = p;
     pc->len = piece_arc(&c, pc, pc->edges);
@@ -380,13 +443,17 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
       free(piece_of);
       goto nomem;
     }
-    for (size_t h = 0; h < nh; h++) pos_of[h] = PM_NONE;
-    for (uint32_t i = 0; i < n; i++) pos_of[d->border[i]] = i;
+    for (size_t h = 0; h < nh; h++)
+      pos_of[h] = PM_NONE;
+    for (uint32_t i = 0; i < n; i++)
+      pos_of[d->border[i]] = i;
     for (uint32_t p = 0; p < nb; p++)
-      for (uint32_t j = 0; j < c.pc[p].edges; j++) piece_of[(c.pc[p].start + j) % n] = p;
+      for (uint32_t j = 0; j < c.pc[p].edges; j++)
+        piece_of[(c.pc[p].start + j) % n] = p;
     for (uint32_t p = 0; p < nb; p++) {
       piece *pc = &c.pc[p];
-      if (!d->is_cut[pc->start]) continue;
+      if (!d->is_cut[pc->start])
+        continue;
       int32_t tw = work->twin[d->border[pc->start]];
       uint32_t qpos = tw >= 0 ? pos_of[tw] : PM_NONE;
       uint32_t q = qpos != PM_NONE ? piece_of[qpos] : PM_NONE;
@@ -407,40 +474,55 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
     free(piece_of);
   }
   for (uint32_t p = 0; p < nb; p++)
-    if (c.pc[p].mate != PM_NONE && c.pc[p].cls == p) lay->seam_pairs++;
+    if (c.pc[p].mate != PM_NONE && c.pc[p].cls == p)
+      lay->seam_pairs++;
 
   /* Lengths, rotation and corners; double L when the pieces do not fit. */
   pins = malloc(8 * sizeof *pins);
-  if (!pins) goto nomem;
+  if (!pins)
+    goto nomem;
   int64_t best_o = -1;
   pin best_pins[4];
   int best_count = 0;
   for (; c.L <= 1024; c.L *= 2) {
     if (!any_cut) {
-      for (uint32_t p = 0; p < nb; p++) c.pc[p].units = c.L;
+      for (uint32_t p = 0; p < nb; p++)
+        c.pc[p].units = c.L;
     } else {
-      if ((int64_t)nb > 4 * c.L) continue;
+      if ((int64_t)nb > 4 * c.L)
+        continue;
       allocate_units(&c);
     }
     int64_t x = 0, sum = 0;
     for (uint32_t p = 0; p < nb; p++) {
       c.pc[p].x = x;
       x += c.pc[p].units;
-      if (c.pc[p].units < 1) sum = -1;
+      if (c.pc[p].units < 1)
+        sum = -1;
     }
-    if (x != 4 * c.L || sum < 0) continue;
+    if (x != 4 * c.L || sum < 0)
+      continue;
     double best = INFINITY;
-    int64_t o_count = (!any_cut || o->path_start != PM_NONE) ? 1 : c.L;
-    for (int64_t off = 0; off < o_count; off++) {
+    /* Rotations by multiples of 1/L. A disk's pieces are its sides (no
+     * rotation); a genus-0 path starts at (1,0), so that its sides are
+     * right+top and left+bottom and its leaves sit at (1,0) and (0,1). */
+    int64_t o_first = 0, o_count = c.L;
+    if (!any_cut)
+      o_count = 1;
+    if (o->path_start != PM_NONE)
+      o_first = c.L, o_count = c.L + 1;
+    for (int64_t off = o_first; off < o_count; off++) {
       double cost = 0;
       int count = 0;
       for (int k = 0; k < 4 && isfinite(cost); k++) {
         int64_t X = ((int64_t)k * c.L - off + 4 * c.L) % (4 * c.L);
         pin pn;
-        cost += corner_cost(&c, X, &pn);
-        if (pn.cls != PM_NONE) pins[count++] = pn;
+        cost += corner_cost(&c, X, k, &pn);
+        if (pn.cls != PM_NONE)
+          pins[count++] = pn;
       }
-      if (!isfinite(cost) || !pins_consistent(pins, count)) continue;
+      if (!isfinite(cost) || !pins_consistent(pins, count))
+        continue;
       if (cost < best - 1e-12) {
         best = cost;
         best_o = off;
@@ -448,30 +530,31 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
         memcpy(best_pins, pins, (size_t)count * sizeof *pins);
       }
     }
-    if (best_o >= 0) break;
+    if (best_o >= 0)
+      break;
   }
   if (best_o < 0) {
-    s = gf_error_set(err, GF_ERR_INTERNAL, "no layout of the %u border pieces fits the square",
-                     nb);
+    s = gf_error_set(err, GF_ERR_INTERNAL, "no layout of the %u border pieces fits the square", nb);
     goto fail;
   }
   lay->grid = (unsigned)c.L;
-  if (getenv("PM_DEBUG")) {
-    fprintf(stderr, "layout: %u pieces, L=%lld, offset %lld, pins %d\n", nb, (long long)c.L, (long long)best_o, best_count);
-    for (uint32_t p = 0; p < nb; p++) fprintf(stderr, "  piece %u start %u edges %u mate %d units %lld len %.3f angle0 %.2f deg %u\n", p, c.pc[p].start, c.pc[p].edges, (int)c.pc[p].mate, (long long)c.pc[p].units, c.pc[p].len, d->angle[c.pc[p].start], d->cut_degree[d->work_vertex[d->bvert[c.pc[p].start]]]);
-  }
 
   /* Place every class on its representative, mirror onto the mate. */
   for (uint32_t p = 0; p < nb; p++) {
     const piece *pc = &c.pc[p];
-    if (pc->cls != p) continue;
+    if (pc->cls != p)
+      continue;
     int first = 0;
-    while (first < best_count && best_pins[first].cls != p) first++;
+    while (first < best_count && best_pins[first].cls != p)
+      first++;
     int last = first;
-    while (last < best_count && best_pins[last].cls == p) last++;
+    while (last < best_count && best_pins[last].cls == p)
+      last++;
     if (!place_piece(&c, pc, best_pins + first, last - first, t)) {
-      s = gf_error_set(err, GF_ERR_LIMIT, "a border piece of %u edges does not fit its %lld/%lld "
-                       "of the perimeter", pc->edges, (long long)pc->units, (long long)c.L);
+      s = gf_error_set(err, GF_ERR_LIMIT,
+                       "a border piece of %u edges does not fit its %lld/%lld "
+                       "of the perimeter",
+                       pc->edges, (long long)pc->units, (long long)c.L);
       goto fail;
     }
     int64_t N = pc->units * (U / c.L);
@@ -505,7 +588,8 @@ done:
 
 static unsigned side_mask(int64_t s) {
   unsigned k = (unsigned)(s / U) & 3;
-  if (s % U == 0) return (1u << k) | (1u << ((k + 3) & 3));
+  if (s % U == 0)
+    return (1u << k) | (1u << ((k + 3) & 3));
   return 1u << k;
 }
 
@@ -514,8 +598,10 @@ gf_status pm_split_dividing_edges(pm_disk *d, pm_layout *lay, size_t *splits, gf
   pm_mesh *m = &d->mesh;
   for (int round = 0; round < 64; round++) {
     unsigned *mask = calloc((size_t)m->nv + 1, sizeof *mask);
-    if (!mask) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
-    for (uint32_t i = 0; i < d->border_count; i++) mask[d->bvert[i]] = side_mask(lay->sigma[i]);
+    if (!mask)
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    for (uint32_t i = 0; i < d->border_count; i++)
+      mask[d->bvert[i]] = side_mask(lay->sigma[i]);
     size_t nh = 3 * (size_t)m->nf, found = 0;
     uint8_t *touched = calloc((size_t)m->nf + 1, 1);
     uint32_t *list = NULL;
@@ -526,12 +612,15 @@ gf_status pm_split_dividing_edges(pm_disk *d, pm_layout *lay, size_t *splits, gf
     }
     for (size_t h = 0; h < nh; h++) {
       int32_t tw = m->twin[h];
-      if (tw < 0 || (size_t)tw < h) continue;
+      if (tw < 0 || (size_t)tw < h)
+        continue;
       uint32_t a = m->faces[h], b = m->faces[pm_next((uint32_t)h)];
-      if (!(mask[a] & mask[b])) continue;
+      if (!(mask[a] & mask[b]))
+        continue;
       found++;
       uint32_t f1 = (uint32_t)(h / 3), f2 = (uint32_t)tw / 3;
-      if (touched[f1] || touched[f2]) continue;
+      if (touched[f1] || touched[f2])
+        continue;
       touched[f1] = touched[f2] = 1;
       uint32_t *nl = realloc(list, (nlist + 1) * sizeof *nl);
       if (!nl) {
@@ -552,8 +641,10 @@ gf_status pm_split_dividing_edges(pm_disk *d, pm_layout *lay, size_t *splits, gf
     gf_status s = pm_mesh_reserve(m, (size_t)m->nv + nlist, (size_t)m->nf + 2 * nlist, err);
     uint32_t *wv = s ? NULL : realloc(d->work_vertex, ((size_t)m->nv + nlist + 1) * sizeof *wv);
     uint8_t *ob = wv ? realloc(lay->on_border, (size_t)m->nv + nlist + 1) : NULL;
-    if (wv) d->work_vertex = wv;
-    if (ob) lay->on_border = ob;
+    if (wv)
+      d->work_vertex = wv;
+    if (ob)
+      lay->on_border = ob;
     if (!ob) {
       free(list);
       return s ? s : gf_error_set(err, GF_ERR_NOMEM, "out of memory");
@@ -576,7 +667,8 @@ gf_status pm_split_dividing_edges(pm_disk *d, pm_layout *lay, size_t *splits, gf
     free(list);
     pm_link_issues iss;
     s = pm_mesh_link(m, &iss, err);
-    if (s) return s;
+    if (s)
+      return s;
   }
   return gf_error_set(err, GF_ERR_INTERNAL, "splitting dividing edges did not converge");
 }

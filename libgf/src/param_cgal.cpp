@@ -8,17 +8,19 @@
 // unit of gf that includes CGAL: it is slow to compile.
 #include "param_cgal.h"
 
+#include <cmath>
 #include <cstdio>
-#include <chrono>
 #include <cstdlib>
 #include <exception>
+#include <iostream>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <vector>
 
+#include <CGAL/Eigen_solver_traits.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/Eigen_solver_traits.h>
 #include <CGAL/Surface_mesh_parameterization/Barycentric_mapping_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Discrete_authalic_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Discrete_conformal_map_parameterizer_3.h>
@@ -41,7 +43,7 @@ typedef boost::graph_traits<Mesh>::halfedge_descriptor halfedge_descriptor;
 namespace SMP = CGAL::Surface_mesh_parameterization;
 
 typedef CGAL::Eigen_solver_traits<
-    Eigen::SparseLU<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::COLAMDOrdering<int> > >
+    Eigen::SparseLU<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::COLAMDOrdering<int>>>
     Solver;
 
 // A border parameterizer that copies uv gf-param has already chosen.
@@ -56,14 +58,17 @@ public:
     for (halfedge_descriptor h : CGAL::halfedges_around_face(bhd, mesh)) {
       vertex_descriptor v = CGAL::source(h, mesh);
       std::size_t i = v.idx();
-      if (!fixed_[i]) return SMP::ERROR_NON_CONVEX_BORDER;
+      if (!fixed_[i])
+        return SMP::ERROR_NON_CONVEX_BORDER;
       put(uvmap, v, Point_2(uv_[2 * i], uv_[2 * i + 1]));
       put(vpmap, v, true);
     }
     return SMP::OK;
   }
 
-  bool is_border_convex() const { return true; }
+  bool is_border_convex() const {
+    return true;
+  }
 
 private:
   const double *uv_;
@@ -79,8 +84,8 @@ SMP::Error_code run(Parameterizer &p, Mesh &mesh, halfedge_descriptor bhd) {
 }
 
 int solve(gf_param_method method, std::size_t nv, const double *pos, std::size_t nf,
-          const uint32_t *faces, const uint8_t *fixed, double *uv, unsigned iterations,
-          char *msg, std::size_t msg_size) {
+          const uint32_t *faces, const uint8_t *fixed, double *uv, unsigned iterations, char *msg,
+          std::size_t msg_size) {
   Mesh mesh;
   mesh.reserve(nv, 3 * nf / 2 + nv, nf);
   for (std::size_t v = 0; v < nv; v++)
@@ -109,7 +114,8 @@ int solve(gf_param_method method, std::size_t nv, const double *pos, std::size_t
   auto uvmap = mesh.add_property_map<vertex_descriptor, Point_2>("v:uv").first;
   auto vimap = mesh.add_property_map<vertex_descriptor, int>("v:index").first;
   mesh.add_property_map<vertex_descriptor, bool>("v:fixed", false);
-  for (vertex_descriptor v : mesh.vertices()) put(vimap, v, static_cast<int>(v.idx()));
+  for (vertex_descriptor v : mesh.vertices())
+    put(vimap, v, static_cast<int>(v.idx()));
 
   Given_border border(uv, fixed);
   SMP::Error_code status = SMP::OK;
@@ -139,7 +145,21 @@ int solve(gf_param_method method, std::size_t nv, const double *pos, std::size_t
     auto vpmap = mesh.property_map<vertex_descriptor, bool>("v:fixed").first;
     unsigned it = iterations ? iterations : 15;
     double error = 0;
-    status = p.parameterize(mesh, bhd, uvmap, vimap, vpmap, it, error);
+    // CGAL 5.5 hard-wires a debug print of every iteration to std::cout
+    // (DEBUG_L0 in Iterative_authalic_parameterizer_3.h); libgf never prints,
+    // so std::cout is muted for the call (under a lock, for our own threads).
+    static std::mutex cout_lock;
+    std::lock_guard<std::mutex> guard(cout_lock);
+    std::streambuf *saved = std::cout.rdbuf(nullptr);
+    try {
+      status = p.parameterize(mesh, bhd, uvmap, vimap, vpmap, it, error);
+    } catch (...) {
+      std::cout.rdbuf(saved);
+      std::cout.clear();
+      throw;
+    }
+    std::cout.rdbuf(saved);
+    std::cout.clear();
     break;
   }
   case GF_PARAM_LSCM: {
@@ -158,7 +178,8 @@ int solve(gf_param_method method, std::size_t nv, const double *pos, std::size_t
   }
   for (vertex_descriptor v : mesh.vertices()) {
     std::size_t i = v.idx();
-    if (fixed[i]) continue;
+    if (fixed[i])
+      continue;
     const Point_2 &p = get(uvmap, v);
     uv[2 * i] = p.x();
     uv[2 * i + 1] = p.y();
@@ -193,17 +214,17 @@ struct pm_lsolver {
   bool analyzed = false;
   SpMat A;
   std::vector<int> slot; // pattern entry -> index into A's value array, or -1
-  Eigen::SimplicialLDLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int> > ldlt;
-  Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int> > lu;
+  Eigen::SimplicialLLT<SpMat, Eigen::Lower, Eigen::AMDOrdering<int>> chol;
+  Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
 };
 
-extern "C" pm_lsolver *pm_lsolver_create(uint32_t n, const uint32_t *rowptr,
-                                         const uint32_t *cols, int symmetric) {
+extern "C" pm_lsolver *pm_lsolver_create(uint32_t n, const uint32_t *rowptr, const uint32_t *cols,
+                                         int symmetric) {
   try {
     std::unique_ptr<pm_lsolver> s(new pm_lsolver);
     s->n = static_cast<int>(n);
     s->symmetric = symmetric != 0;
-    std::vector<Eigen::Triplet<double> > trip;
+    std::vector<Eigen::Triplet<double>> trip;
     trip.reserve(rowptr[n]);
     for (uint32_t r = 0; r < n; r++)
       for (uint32_t k = rowptr[r]; k < rowptr[r + 1]; k++)
@@ -217,14 +238,17 @@ extern "C" pm_lsolver *pm_lsolver_create(uint32_t n, const uint32_t *rowptr,
     for (uint32_t r = 0; r < n; r++)
       for (uint32_t k = rowptr[r]; k < rowptr[r + 1]; k++) {
         uint32_t c = cols[k];
-        if (s->symmetric && c > r) continue;
+        if (s->symmetric && c > r)
+          continue;
         int begin = s->A.outerIndexPtr()[c], end = s->A.outerIndexPtr()[c + 1];
         const int *rows = s->A.innerIndexPtr();
         int lo = begin, hi = end;
         while (lo < hi) {
           int mid = (lo + hi) / 2;
-          if (rows[mid] < static_cast<int>(r)) lo = mid + 1;
-          else hi = mid;
+          if (rows[mid] < static_cast<int>(r))
+            lo = mid + 1;
+          else
+            hi = mid;
         }
         s->slot[k] = lo;
       }
@@ -234,38 +258,42 @@ extern "C" pm_lsolver *pm_lsolver_create(uint32_t n, const uint32_t *rowptr,
   }
 }
 
-extern "C" int pm_lsolver_solve(pm_lsolver *s, const double *values, const double *b,
-                                double *x) {
+extern "C" int pm_lsolver_solve(pm_lsolver *s, const double *values, const double *b, double *x) {
   try {
     double *val = s->A.valuePtr();
-    for (int k = 0; k < s->A.nonZeros(); k++) val[k] = 0;
+    for (int k = 0; k < s->A.nonZeros(); k++)
+      val[k] = 0;
     for (std::size_t k = 0; k < s->slot.size(); k++)
-      if (s->slot[k] >= 0) val[s->slot[k]] += values[k];
+      if (s->slot[k] >= 0)
+        val[s->slot[k]] += values[k];
     Eigen::Map<const Eigen::MatrixXd> B(b, s->n, 2);
     Eigen::Map<Eigen::MatrixXd> X(x, s->n, 2);
     if (s->symmetric) {
-      auto T0 = std::chrono::steady_clock::now();
-      if (!s->analyzed) s->ldlt.analyzePattern(s->A);
+      if (!s->analyzed)
+        s->chol.analyzePattern(s->A);
       s->analyzed = true;
-      auto T1 = std::chrono::steady_clock::now();
-      s->ldlt.factorize(s->A);
-      auto T2 = std::chrono::steady_clock::now();
-      if (getenv("PM_DEBUG")) fprintf(stderr, "n %d nnzA %ld nnzL %ld analyze %.3f factor %.3f\n", s->n, (long)s->A.nonZeros(), (long)s->ldlt.matrixL().nestedExpression().nonZeros(), std::chrono::duration<double>(T1-T0).count(), std::chrono::duration<double>(T2-T1).count());
-      if (s->ldlt.info() != Eigen::Success) return 1;
-      X = s->ldlt.solve(B);
+      s->chol.factorize(s->A);
+      if (s->chol.info() != Eigen::Success)
+        return 1;
+      X = s->chol.solve(B);
     } else {
-      if (!s->analyzed) s->lu.analyzePattern(s->A);
+      if (!s->analyzed)
+        s->lu.analyzePattern(s->A);
       s->analyzed = true;
       s->lu.factorize(s->A);
-      if (s->lu.info() != Eigen::Success) return 1;
+      if (s->lu.info() != Eigen::Success)
+        return 1;
       X = s->lu.solve(B);
     }
     for (int i = 0; i < 2 * s->n; i++)
-      if (!std::isfinite(x[i])) return 1;
+      if (!std::isfinite(x[i]))
+        return 1;
     return 0;
   } catch (...) {
     return 1;
   }
 }
 
-extern "C" void pm_lsolver_free(pm_lsolver *s) { delete s; }
+extern "C" void pm_lsolver_free(pm_lsolver *s) {
+  delete s;
+}

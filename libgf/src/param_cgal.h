@@ -24,8 +24,10 @@ int pm_cgal_solve(gf_param_method method, size_t nv, const double *pos, size_t n
                   char *msg, size_t msg_size);
 
 /* A sparse square system of fixed pattern, factored anew for each set of
- * values: Eigen's SimplicialLDLT when symmetric (then only the pattern's
- * lower triangle, column <= row, is read), else SparseLU with COLAMD. */
+ * values: Eigen's SimplicialLLT (Cholesky, AMD ordering) when symmetric
+ * positive definite (then only the pattern's lower triangle, column <= row,
+ * is read), else SparseLU with COLAMD. The ordering and symbolic analysis
+ * are done once, on the first solve. */
 typedef struct pm_lsolver pm_lsolver;
 
 /* rowptr: n + 1 offsets into cols; cols sorted within each row. NULL when out

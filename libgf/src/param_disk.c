@@ -31,7 +31,8 @@ static double corner_angle(const pm_mesh *m, uint32_t h) {
 }
 
 void pm_disk_free(pm_disk *d) {
-  if (!d) return;
+  if (!d)
+    return;
   pm_mesh_free(&d->mesh);
   free(d->work_vertex);
   free(d->border);
@@ -51,17 +52,21 @@ gf_status pm_disk_build(const pm_mesh *m, const pm_edges *e, const pm_cut *cut, 
   uint32_t *corners = malloc((nh ? nh : 1) * sizeof *corners);
   double *wangle = NULL;
   gf_status s = GF_OK;
-  if (!wedge || !cstart || !corners) goto nomem;
+  if (!wedge || !cstart || !corners)
+    goto nomem;
   for (size_t h = 0; h < nh; h++) {
     wedge[h] = PM_NONE;
     cstart[m->faces[h] + 1]++;
   }
-  for (uint32_t v = 0; v < m->nv; v++) cstart[v + 1] += cstart[v];
+  for (uint32_t v = 0; v < m->nv; v++)
+    cstart[v + 1] += cstart[v];
   {
     uint32_t *fill = malloc(((size_t)m->nv + 1) * sizeof *fill);
-    if (!fill) goto nomem;
+    if (!fill)
+      goto nomem;
     memcpy(fill, cstart, ((size_t)m->nv + 1) * sizeof *fill);
-    for (size_t h = 0; h < nh; h++) corners[fill[m->faces[h]]++] = (uint32_t)h;
+    for (size_t h = 0; h < nh; h++)
+      corners[fill[m->faces[h]]++] = (uint32_t)h;
     free(fill);
   }
   /* Wedges, numbered vertex by vertex so that the order is deterministic. */
@@ -69,35 +74,45 @@ gf_status pm_disk_build(const pm_mesh *m, const pm_edges *e, const pm_cut *cut, 
   for (uint32_t v = 0; v < m->nv; v++) {
     for (uint32_t i = cstart[v]; i < cstart[v + 1]; i++) {
       uint32_t h = corners[i];
-      if (wedge[h] != PM_NONE) continue;
+      if (wedge[h] != PM_NONE)
+        continue;
       uint32_t g = h; /* walk back (across g itself) to the wedge's first corner */
       for (size_t guard = 0; guard < nh; guard++) {
-        if (blocked(m, e, cut, g)) break;
+        if (blocked(m, e, cut, g))
+          break;
         uint32_t g2 = pm_next((uint32_t)m->twin[g]);
-        if (g2 == h) break;
+        if (g2 == h)
+          break;
         g = g2;
       }
       uint32_t cur = g;
       for (size_t guard = 0; guard < nh; guard++) {
         wedge[cur] = nw;
         uint32_t p = pm_prev(cur);
-        if (blocked(m, e, cut, p)) break;
+        if (blocked(m, e, cut, p))
+          break;
         cur = (uint32_t)m->twin[p];
-        if (cur == g) break;
+        if (cur == g)
+          break;
       }
       nw++;
     }
   }
   /* The disk mesh. */
   pm_mesh *dm = &d->mesh;
-  if (m->normals) dm->normals = malloc(1);
-  if (m->colors) dm->colors = malloc(1);
-  if ((m->normals && !dm->normals) || (m->colors && !dm->colors)) goto nomem;
+  if (m->normals)
+    dm->normals = malloc(1);
+  if (m->colors)
+    dm->colors = malloc(1);
+  if ((m->normals && !dm->normals) || (m->colors && !dm->colors))
+    goto nomem;
   s = pm_mesh_reserve(dm, nw, m->nf, err);
-  if (s) goto fail;
+  if (s)
+    goto fail;
   d->work_vertex = malloc(((size_t)nw + 1) * sizeof *d->work_vertex);
   wangle = calloc((size_t)nw + 1, sizeof *wangle);
-  if (!d->work_vertex || !wangle) goto nomem;
+  if (!d->work_vertex || !wangle)
+    goto nomem;
   dm->nv = nw;
   dm->nf = m->nf;
   for (size_t h = 0; h < nh; h++) {
@@ -109,8 +124,10 @@ gf_status pm_disk_build(const pm_mesh *m, const pm_edges *e, const pm_cut *cut, 
   for (uint32_t w = 0; w < nw; w++) {
     uint32_t v = d->work_vertex[w];
     memcpy(dm->pos + 3 * (size_t)w, m->pos + 3 * (size_t)v, 3 * sizeof(double));
-    if (dm->normals) memcpy(dm->normals + 3 * (size_t)w, m->normals + 3 * (size_t)v, 12);
-    if (dm->colors) memcpy(dm->colors + 3 * (size_t)w, m->colors + 3 * (size_t)v, 12);
+    if (dm->normals)
+      memcpy(dm->normals + 3 * (size_t)w, m->normals + 3 * (size_t)v, 12);
+    if (dm->colors)
+      memcpy(dm->colors + 3 * (size_t)w, m->colors + 3 * (size_t)v, 12);
     dm->src[w] = m->src[v];
   }
   /* The border loop. */
@@ -118,7 +135,8 @@ gf_status pm_disk_build(const pm_mesh *m, const pm_edges *e, const pm_cut *cut, 
   uint32_t first = PM_NONE;
   for (size_t h = 0; h < nh; h++)
     if (blocked(m, e, cut, (uint32_t)h)) {
-      if (first == PM_NONE) first = (uint32_t)h;
+      if (first == PM_NONE)
+        first = (uint32_t)h;
       nb++;
     }
   d->border = malloc((nb ? nb : 1) * sizeof *d->border);
@@ -126,12 +144,14 @@ gf_status pm_disk_build(const pm_mesh *m, const pm_edges *e, const pm_cut *cut, 
   d->angle = malloc((nb ? nb : 1) * sizeof *d->angle);
   d->is_cut = malloc(nb ? nb : 1);
   d->cut_degree = calloc((size_t)m->nv + 1, sizeof *d->cut_degree);
-  if (!d->border || !d->bvert || !d->angle || !d->is_cut || !d->cut_degree) goto nomem;
+  if (!d->border || !d->bvert || !d->angle || !d->is_cut || !d->cut_degree)
+    goto nomem;
   size_t count = 0;
   if (first != PM_NONE) {
     uint32_t h = first;
     do {
-      if (count == nb) break;
+      if (count == nb)
+        break;
       d->border[count] = h;
       d->bvert[count] = wedge[h];
       d->angle[count] = wangle[wedge[h]];
@@ -142,7 +162,8 @@ gf_status pm_disk_build(const pm_mesh *m, const pm_edges *e, const pm_cut *cut, 
         g = pm_next((uint32_t)m->twin[g]);
       h = g;
     } while (h != first);
-    if (h != first) count = 0;
+    if (h != first)
+      count = 0;
   }
   for (uint32_t i = 0; i < e->count; i++) {
     uint32_t h = e->edge_h[i];
@@ -156,7 +177,8 @@ gf_status pm_disk_build(const pm_mesh *m, const pm_edges *e, const pm_cut *cut, 
   {
     size_t interior = 0;
     for (size_t h = 0; h < nh; h++)
-      if (!blocked(m, e, cut, (uint32_t)h)) interior++;
+      if (!blocked(m, e, cut, (uint32_t)h))
+        interior++;
     long chi = (long)nw - (long)(interior / 2 + nb) + (long)m->nf;
     if (count != nb || nb < 3 || chi != 1) {
       s = gf_error_set(err, GF_ERR_INTERNAL,
@@ -169,7 +191,8 @@ gf_status pm_disk_build(const pm_mesh *m, const pm_edges *e, const pm_cut *cut, 
   {
     pm_link_issues iss;
     s = pm_mesh_link(dm, &iss, err);
-    if (s) goto fail;
+    if (s)
+      goto fail;
   }
   goto done;
 nomem:

@@ -10,7 +10,8 @@
 #include "param_internal.h"
 
 void pm_mesh_free(pm_mesh *m) {
-  if (!m) return;
+  if (!m)
+    return;
   free(m->pos);
   free(m->normals);
   free(m->colors);
@@ -22,7 +23,8 @@ void pm_mesh_free(pm_mesh *m) {
 
 static int grow(void **p, size_t count, size_t elem) {
   void *q = realloc(*p, (count ? count : 1) * elem);
-  if (!q) return 0;
+  if (!q)
+    return 0;
   *p = q;
   return 1;
 }
@@ -54,7 +56,8 @@ uint32_t pm_mesh_add_midpoint(pm_mesh *m, uint32_t a, uint32_t b) {
   uint32_t v = m->nv++;
   for (int k = 0; k < 3; k++) {
     m->pos[3 * v + k] = 0.5 * (m->pos[3 * a + k] + m->pos[3 * b + k]);
-    if (m->colors) m->colors[3 * v + k] = 0.5f * (m->colors[3 * a + k] + m->colors[3 * b + k]);
+    if (m->colors)
+      m->colors[3 * v + k] = 0.5f * (m->colors[3 * a + k] + m->colors[3 * b + k]);
   }
   if (m->normals) {
     float n[3], len = 0;
@@ -63,7 +66,8 @@ uint32_t pm_mesh_add_midpoint(pm_mesh *m, uint32_t a, uint32_t b) {
       len += n[k] * n[k];
     }
     len = len > 0 ? 1.0f / sqrtf(len) : 0.0f;
-    for (int k = 0; k < 3; k++) m->normals[3 * v + k] = n[k] * len;
+    for (int k = 0; k < 3; k++)
+      m->normals[3 * v + k] = n[k] * len;
   }
   m->src[v] = PM_NONE;
   return v;
@@ -91,7 +95,8 @@ gf_status pm_mesh_link(pm_mesh *m, pm_link_issues *iss, gf_error *err) {
     corners[a]++;
     m->twin[h] = -1;
   }
-  for (size_t v = 0; v < nv; v++) start[v + 1] += start[v];
+  for (size_t v = 0; v < nv; v++)
+    start[v + 1] += start[v];
   {
     uint32_t *fill = malloc((nv + 1) * sizeof(uint32_t));
     if (!fill) {
@@ -112,17 +117,22 @@ gf_status pm_mesh_link(pm_mesh *m, pm_link_issues *iss, gf_error *err) {
   for (size_t v = 0; v < nv; v++) {
     for (uint32_t i = start[v]; i < start[v + 1]; i++) {
       uint32_t h = bucket[i];
-      if (h == PM_NONE) continue;
+      if (h == PM_NONE)
+        continue;
       uint32_t a = F[h], b = F[pm_next(h)], other = a == (uint32_t)v ? b : a;
       uint32_t count = 1, mate = PM_NONE, same = 0;
       for (uint32_t j = i + 1; j < start[v + 1]; j++) {
         uint32_t g = bucket[j];
-        if (g == PM_NONE) continue;
+        if (g == PM_NONE)
+          continue;
         uint32_t ga = F[g], gb = F[pm_next(g)], gother = ga == (uint32_t)v ? gb : ga;
-        if (gother != other) continue;
+        if (gother != other)
+          continue;
         count++;
-        if (ga == a) same++;
-        else if (mate == PM_NONE) mate = g;
+        if (ga == a)
+          same++;
+        else if (mate == PM_NONE)
+          mate = g;
         bucket[j] = PM_NONE;
       }
       if (count == 2 && mate != PM_NONE) {
@@ -130,8 +140,10 @@ gf_status pm_mesh_link(pm_mesh *m, pm_link_issues *iss, gf_error *err) {
         m->twin[mate] = (int32_t)h;
       } else if (count > 1) {
         /* Leave the faces unlinked along this edge: the caller refuses the mesh. */
-        if (count > 2) iss->nonmanifold_edges++;
-        else iss->inconsistent_edges++;
+        if (count > 2)
+          iss->nonmanifold_edges++;
+        else
+          iss->inconsistent_edges++;
         if (iss->edge_a == PM_NONE) {
           iss->edge_a = a;
           iss->edge_b = b;
@@ -149,32 +161,38 @@ gf_status pm_mesh_link(pm_mesh *m, pm_link_issues *iss, gf_error *err) {
   }
   for (size_t h0 = 0; h0 < nh; h0++) {
     uint32_t v = F[h0];
-    if (seen[v]) continue;
+    if (seen[v])
+      continue;
     seen[v] = 1;
     uint32_t fan = 1, h = (uint32_t)h0;
     int closed = 0;
     for (;;) { /* forward: across prev(h) */
       int32_t t = m->twin[pm_prev(h)];
-      if (t < 0) break;
+      if (t < 0)
+        break;
       h = (uint32_t)t;
       if (h == h0) {
         closed = 1;
         break;
       }
-      if (++fan > corners[v]) break;
+      if (++fan > corners[v])
+        break;
     }
     if (!closed) {
       h = (uint32_t)h0;
       for (;;) { /* backward: across h */
         int32_t t = m->twin[h];
-        if (t < 0) break;
+        if (t < 0)
+          break;
         h = pm_next((uint32_t)t);
-        if (++fan > corners[v]) break;
+        if (++fan > corners[v])
+          break;
       }
     }
     if (fan != corners[v]) {
       iss->nonmanifold_vertices++;
-      if (iss->bad_vertex == PM_NONE) iss->bad_vertex = v;
+      if (iss->bad_vertex == PM_NONE)
+        iss->bad_vertex = v;
     }
   }
   free(seen);
@@ -183,7 +201,8 @@ gf_status pm_mesh_link(pm_mesh *m, pm_link_issues *iss, gf_error *err) {
 }
 
 void pm_edges_free(pm_edges *e) {
-  if (!e) return;
+  if (!e)
+    return;
   free(e->edge_of);
   free(e->edge_h);
   free(e->adj_start);
@@ -199,7 +218,8 @@ gf_status pm_edges_build(const pm_mesh *m, pm_edges *e, gf_error *err) {
   e->edge_of = malloc((nh ? nh : 1) * sizeof(uint32_t));
   e->edge_h = malloc((nh ? nh : 1) * sizeof(uint32_t));
   e->adj_start = calloc((size_t)m->nv + 2, sizeof(uint32_t));
-  if (!e->edge_of || !e->edge_h || !e->adj_start) goto nomem;
+  if (!e->edge_of || !e->edge_h || !e->adj_start)
+    goto nomem;
   uint32_t count = 0;
   for (size_t h = 0; h < nh; h++) {
     int32_t t = m->twin[h];
@@ -214,7 +234,8 @@ gf_status pm_edges_build(const pm_mesh *m, pm_edges *e, gf_error *err) {
   e->adj_edge = malloc(2 * (size_t)(count ? count : 1) * sizeof(uint32_t));
   e->adj_other = malloc(2 * (size_t)(count ? count : 1) * sizeof(uint32_t));
   e->length = malloc((size_t)(count ? count : 1) * sizeof(double));
-  if (!e->adj_edge || !e->adj_other || !e->length) goto nomem;
+  if (!e->adj_edge || !e->adj_other || !e->length)
+    goto nomem;
   for (uint32_t i = 0; i < count; i++) {
     uint32_t h = e->edge_h[i], a = m->faces[h], b = m->faces[pm_next(h)];
     e->adj_start[a + 1]++;
@@ -223,10 +244,12 @@ gf_status pm_edges_build(const pm_mesh *m, pm_edges *e, gf_error *err) {
     double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
     e->length[i] = sqrt(dx * dx + dy * dy + dz * dz);
   }
-  for (uint32_t v = 0; v < m->nv; v++) e->adj_start[v + 1] += e->adj_start[v];
+  for (uint32_t v = 0; v < m->nv; v++)
+    e->adj_start[v + 1] += e->adj_start[v];
   {
     uint32_t *fill = malloc(((size_t)m->nv + 1) * sizeof(uint32_t));
-    if (!fill) goto nomem;
+    if (!fill)
+      goto nomem;
     memcpy(fill, e->adj_start, ((size_t)m->nv + 1) * sizeof(uint32_t));
     for (uint32_t i = 0; i < count; i++) {
       uint32_t h = e->edge_h[i], a = m->faces[h], b = m->faces[pm_next(h)];
@@ -246,16 +269,19 @@ nomem:
 size_t pm_boundary_loops(const pm_mesh *m) {
   size_t nh = 3 * (size_t)m->nf, loops = 0;
   uint8_t *done = calloc(nh ? nh : 1, 1);
-  if (!done) return 0;
+  if (!done)
+    return 0;
   for (size_t h0 = 0; h0 < nh; h0++) {
-    if (m->twin[h0] >= 0 || done[h0]) continue;
+    if (m->twin[h0] >= 0 || done[h0])
+      continue;
     loops++;
     uint32_t h = (uint32_t)h0;
     for (size_t guard = 0; guard <= nh && !done[h]; guard++) {
       done[h] = 1;
       /* the boundary halfedge leaving the target of h */
       uint32_t g = pm_next(h);
-      while (m->twin[g] >= 0) g = pm_next((uint32_t)m->twin[g]);
+      while (m->twin[g] >= 0)
+        g = pm_next((uint32_t)m->twin[g]);
       h = g;
     }
   }

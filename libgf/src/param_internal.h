@@ -15,19 +15,23 @@
 
 #define PM_NONE UINT32_MAX
 
-static inline uint32_t pm_next(uint32_t h) { return h % 3 == 2 ? h - 2 : h + 1; }
-static inline uint32_t pm_prev(uint32_t h) { return h % 3 == 0 ? h + 2 : h - 1; }
+static inline uint32_t pm_next(uint32_t h) {
+  return h % 3 == 2 ? h - 2 : h + 1;
+}
+static inline uint32_t pm_prev(uint32_t h) {
+  return h % 3 == 0 ? h + 2 : h - 1;
+}
 
 /* An indexed triangle mesh that can grow (edge splits). */
 typedef struct pm_mesh {
   uint32_t nv, nf;
   size_t cap_v, cap_f;
-  double *pos;      /* 3 nv */
-  float *normals;   /* 3 nv or NULL */
-  float *colors;    /* 3 nv or NULL */
-  uint32_t *src;    /* nv: input vertex copied, or PM_NONE for a midpoint */
-  uint32_t *faces;  /* 3 nf */
-  int32_t *twin;    /* 3 nf, valid after pm_mesh_link() */
+  double *pos;     /* 3 nv */
+  float *normals;  /* 3 nv or NULL */
+  float *colors;   /* 3 nv or NULL */
+  uint32_t *src;   /* nv: input vertex copied, or PM_NONE for a midpoint */
+  uint32_t *faces; /* 3 nf */
+  int32_t *twin;   /* 3 nf, valid after pm_mesh_link() */
 } pm_mesh;
 
 void pm_mesh_free(pm_mesh *m);
@@ -37,11 +41,11 @@ uint32_t pm_mesh_add_midpoint(pm_mesh *m, uint32_t a, uint32_t b);
 
 /* Problems pm_mesh_link() finds. */
 typedef struct pm_link_issues {
-  size_t nonmanifold_edges;   /* more than two faces */
-  size_t inconsistent_edges;  /* two faces using the edge in one direction */
+  size_t nonmanifold_edges;  /* more than two faces */
+  size_t inconsistent_edges; /* two faces using the edge in one direction */
   size_t nonmanifold_vertices;
-  uint32_t edge_a, edge_b;    /* first bad edge (work vertex indices) */
-  uint32_t bad_vertex;        /* first non-manifold vertex */
+  uint32_t edge_a, edge_b; /* first bad edge (work vertex indices) */
+  uint32_t bad_vertex;     /* first non-manifold vertex */
 } pm_link_issues;
 
 /* Fills m->twin (allocating it) and checks manifoldness and orientation.
@@ -68,10 +72,10 @@ size_t pm_boundary_loops(const pm_mesh *m);
 /* ---- Cut graph (param_cut.c) -------------------------------------------- */
 
 typedef struct pm_cut {
-  uint8_t *cut;         /* per edge: 1 when the interior edge is cut open */
+  uint8_t *cut; /* per edge: 1 when the interior edge is cut open */
   size_t cut_edges;
   double cut_length;
-  uint32_t path_start;  /* genus 0 closed: the path's first vertex, else PM_NONE */
+  uint32_t path_start; /* genus 0 closed: the path's first vertex, else PM_NONE */
 } pm_cut;
 
 /* Chooses the cut graph: nothing for a disk; the shortest path between two
@@ -106,11 +110,11 @@ typedef struct pm_disk {
   /* The border loop, counter-clockwise: border[i] is a work halfedge whose
    * source is disk vertex bvert[i]. */
   uint32_t border_count;
-  uint32_t *border;      /* work halfedges */
-  uint32_t *bvert;       /* disk vertices */
-  double *angle;         /* per border position: interior angle of the wedge (3D) */
-  uint8_t *is_cut;       /* per border position: border[i] is a cut edge side */
-  uint32_t *cut_degree;  /* per work vertex: cut edges + boundary edges */
+  uint32_t *border;     /* work halfedges */
+  uint32_t *bvert;      /* disk vertices */
+  double *angle;        /* per border position: interior angle of the wedge (3D) */
+  uint8_t *is_cut;      /* per border position: border[i] is a cut edge side */
+  uint32_t *cut_degree; /* per work vertex: cut edges + boundary edges */
 } pm_disk;
 
 /* Splits the work mesh along the cut; fails (GF_ERR_INTERNAL) when the result
@@ -124,10 +128,10 @@ void pm_disk_free(pm_disk *d);
 #define PM_UV_ONE ((int64_t)1 << GF_PARAM_UV_BITS)
 
 typedef struct pm_layout {
-  int64_t *sigma;        /* per border position, in units of 2^-24, in [0, 4 * 2^24) */
-  unsigned grid;         /* L */
+  int64_t *sigma; /* per border position, in units of 2^-24, in [0, 4 * 2^24) */
+  unsigned grid;  /* L */
   size_t seam_pairs;
-  uint8_t *on_border;    /* per disk vertex */
+  uint8_t *on_border; /* per disk vertex */
 } pm_layout;
 
 typedef struct pm_layout_options {
@@ -148,18 +152,28 @@ void pm_sigma_to_uv(int64_t s, int64_t uv[2]);
 /* Splits every interior disk edge whose two ends lie on one side of the
  * square (they would make a zero-area triangle); the new midpoints are
  * interior. Returns the number of splits in *splits. Relinks d->mesh. */
-gf_status pm_split_dividing_edges(pm_disk *d, pm_layout *lay, size_t *splits,
-                                  gf_error *err);
+gf_status pm_split_dividing_edges(pm_disk *d, pm_layout *lay, size_t *splits, gf_error *err);
 
 /* ---- Solving (param_run.c, param_cgal.cpp, param_stretch.c) ------------- */
 
-/* uv: 2 * nv doubles; the border entries (fixed[v] != 0) are inputs. */
-gf_status pm_solve(const pm_mesh *disk, const uint8_t *fixed, gf_param_method method,
-                   int iterations, double *uv, int *iterations_run, gf_error *err);
+typedef struct pm_stretch_ctx pm_stretch_ctx;
 
-/* gf's stretch-minimizing map (param_stretch.c); disk must be linked. */
-gf_status pm_stretch_map(const pm_mesh *disk, const uint8_t *fixed, int iterations, double *uv,
-                         int *iterations_run, gf_error *err);
+/* uv: 2 * nv doubles; the border entries (fixed[v] != 0) are inputs.
+ * seeded: uv already holds the first solve of the stretch method (the
+ * clamped-cotangent harmonic map), which it then skips. */
+gf_status pm_solve(const pm_mesh *disk, const uint8_t *fixed, gf_param_method method,
+                   int iterations, int seeded, double *uv, int *iterations_run,
+                   pm_stretch_ctx **cache, gf_error *err);
+
+/* gf's stretch-minimizing map (param_stretch.c); disk must be linked. One
+ * iteration is the harmonic map of clamped cotangent weights. cache, when
+ * non-NULL, keeps the disk's system and analyzed solver between calls on the
+ * same disk (free with pm_stretch_free). */
+gf_status pm_stretch_map(const pm_mesh *disk, const uint8_t *fixed, int iterations, int seeded,
+                         double *uv, int *iterations_run, pm_stretch_ctx **cache, gf_error *err);
+void pm_stretch_free(pm_stretch_ctx *ctx);
+/* The disk the context belongs to moved (same contents, new address). */
+void pm_stretch_rebind(pm_stretch_ctx *ctx, const pm_mesh *disk);
 
 /* ---- Exact geometry (param_measure.c) ----------------------------------- */
 
@@ -171,8 +185,7 @@ int pm_orient2d(const double *a, const double *b, const double *c);
 /* Singular values big >= small of the Jacobian of the affine map from the uv
  * triangle (t0, t1, t2) to the 3D triangle (q0, q1, q2) (Sander et al. 2001).
  * Returns the signed uv area; 0 (and zero singular values) when degenerate. */
-double pm_triangle_stretch(const double *q0, const double *q1, const double *q2,
-                           const double *t0, const double *t1, const double *t2, double *big,
-                           double *small);
+double pm_triangle_stretch(const double *q0, const double *q1, const double *q2, const double *t0,
+                           const double *t1, const double *t2, double *big, double *small);
 
 #endif

@@ -32,17 +32,21 @@ static int grow_expansion(int n, double *e, double b) {
     double qn, hh;
     two_sum(q, e[i], &qn, &hh);
     q = qn;
-    if (hh != 0) e[k++] = hh;
+    if (hh != 0)
+      e[k++] = hh;
   }
-  if (q != 0 || k == 0) e[k++] = q;
+  if (q != 0 || k == 0)
+    e[k++] = q;
   return k;
 }
 
 int pm_orient2d(const double *a, const double *b, const double *c) {
   double l = (b[0] - a[0]) * (c[1] - a[1]), r = (b[1] - a[1]) * (c[0] - a[0]);
   double det = l - r, bound = 3.3306690738754716e-16 * (fabs(l) + fabs(r));
-  if (det > bound) return 1;
-  if (-det > bound) return -1;
+  if (det > bound)
+    return 1;
+  if (-det > bound)
+    return -1;
   /* det = bx cy - bx ay - ax cy - by cx + by ax + ay cx (the ax ay terms cancel) */
   const double pa[6] = {b[0], -b[0], -a[0], -b[1], b[1], a[1]};
   const double pb[6] = {c[1], a[1], c[1], c[0], a[0], c[0]};
@@ -59,13 +63,13 @@ int pm_orient2d(const double *a, const double *b, const double *c) {
 
 /* Singular values of the Jacobian of the map uv -> surface over one
  * triangle; returns the signed uv area (0: degenerate). */
-double pm_triangle_stretch(const double *q0, const double *q1, const double *q2,
-                           const double *t0, const double *t1, const double *t2, double *big,
-                           double *small) {
+double pm_triangle_stretch(const double *q0, const double *q1, const double *q2, const double *t0,
+                           const double *t1, const double *t2, double *big, double *small) {
   double s1 = t1[0] - t0[0], v1 = t1[1] - t0[1], s2 = t2[0] - t0[0], v2 = t2[1] - t0[1];
   double A2 = s1 * v2 - s2 * v1; /* twice the uv area */
   *big = *small = 0;
-  if (A2 == 0) return 0;
+  if (A2 == 0)
+    return 0;
   double Ss[3], St[3];
   for (int k = 0; k < 3; k++) {
     double d1 = q1[k] - q0[k], d2 = q2[k] - q0[k];
@@ -90,10 +94,12 @@ static double tri_area3(const double *p, const double *q, const double *r) {
 }
 
 gf_status gf_param_measure(const gf_mesh *m, gf_param_quality *q, gf_error *err) {
-  if (!m || !q) return gf_error_set(err, GF_ERR_ARGUMENT, "gf_param_measure: NULL argument");
+  if (!m || !q)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_param_measure: NULL argument");
   memset(q, 0, sizeof *q);
   q->has_uv = m->uv != NULL;
-  if (!m->uv) return GF_OK;
+  if (!m->uv)
+    return GF_OK;
   size_t nv = m->vertex_count;
   q->uv_in_unit_square = 1;
   q->uv_min[0] = q->uv_min[1] = DBL_MAX;
@@ -102,21 +108,27 @@ gf_status gf_param_measure(const gf_mesh *m, gf_param_quality *q, gf_error *err)
   /* First pass: totals, counts, uv range. */
   for (size_t f = 0; f < m->face_count; f++) {
     const uint32_t *F = m->faces + 3 * f;
-    if (F[0] >= nv || F[1] >= nv || F[2] >= nv) continue;
+    if (F[0] >= nv || F[1] >= nv || F[2] >= nv)
+      continue;
     q->faces++;
     for (int k = 0; k < 3; k++) {
       const double *t = m->uv + 2 * (size_t)F[k];
       for (int j = 0; j < 2; j++) {
-        if (!(t[j] >= 0 && t[j] <= 1)) q->uv_in_unit_square = 0;
-        if (t[j] < q->uv_min[j]) q->uv_min[j] = t[j];
-        if (t[j] > q->uv_max[j]) q->uv_max[j] = t[j];
+        if (!(t[j] >= 0 && t[j] <= 1))
+          q->uv_in_unit_square = 0;
+        if (t[j] < q->uv_min[j])
+          q->uv_min[j] = t[j];
+        if (t[j] > q->uv_max[j])
+          q->uv_max[j] = t[j];
       }
     }
     const double *t0 = m->uv + 2 * (size_t)F[0], *t1 = m->uv + 2 * (size_t)F[1],
                  *t2 = m->uv + 2 * (size_t)F[2];
     int o = pm_orient2d(t0, t1, t2);
-    if (o < 0) q->flipped_triangles++;
-    if (o == 0) q->degenerate_triangles++;
+    if (o < 0)
+      q->flipped_triangles++;
+    if (o == 0)
+      q->degenerate_triangles++;
     double a3 = tri_area3(m->positions + 3 * (size_t)F[0], m->positions + 3 * (size_t)F[1],
                           m->positions + 3 * (size_t)F[2]);
     if (!(a3 > 0)) {
@@ -133,30 +145,37 @@ gf_status gf_param_measure(const gf_mesh *m, gf_param_quality *q, gf_error *err)
     q->uv_min[0] = q->uv_min[1] = q->uv_max[0] = q->uv_max[1] = 0;
     return GF_OK;
   }
-  if (!(a3_total > 0) || !(auv_total > 0)) return GF_OK;
+  if (!(a3_total > 0) || !(auv_total > 0))
+    return GF_OK;
   double scale = sqrt(auv_total / a3_total); /* normalizes stretch to 1 for an isometry */
   double w = 0, qc_sum = 0, area_sum = 0, l2_sum = 0;
   for (size_t f = 0; f < m->face_count; f++) {
     const uint32_t *F = m->faces + 3 * f;
-    if (F[0] >= nv || F[1] >= nv || F[2] >= nv) continue;
+    if (F[0] >= nv || F[1] >= nv || F[2] >= nv)
+      continue;
     const double *p0 = m->positions + 3 * (size_t)F[0], *p1 = m->positions + 3 * (size_t)F[1],
                  *p2 = m->positions + 3 * (size_t)F[2];
     const double *t0 = m->uv + 2 * (size_t)F[0], *t1 = m->uv + 2 * (size_t)F[1],
                  *t2 = m->uv + 2 * (size_t)F[2];
     double a3 = tri_area3(p0, p1, p2);
-    if (!(a3 > 0) || pm_orient2d(t0, t1, t2) == 0) continue;
+    if (!(a3 > 0) || pm_orient2d(t0, t1, t2) == 0)
+      continue;
     double big, small;
     double auv = fabs(pm_triangle_stretch(p0, p1, p2, t0, t1, t2, &big, &small));
-    if (!(auv > 0) || !(small > 0) || !isfinite(big)) continue;
+    if (!(auv > 0) || !(small > 0) || !isfinite(big))
+      continue;
     double qc = big / small;
     double r = (auv / auv_total) / (a3 / a3_total), ad = r > 1 ? r : 1 / r;
     w += a3;
     qc_sum += a3 * qc;
     area_sum += a3 * ad;
     l2_sum += a3 * 0.5 * (big * big + small * small);
-    if (qc > q->qc_max) q->qc_max = qc;
-    if (ad > q->area_max) q->area_max = ad;
-    if (big * scale > q->stretch_max) q->stretch_max = big * scale;
+    if (qc > q->qc_max)
+      q->qc_max = qc;
+    if (ad > q->area_max)
+      q->area_max = ad;
+    if (big * scale > q->stretch_max)
+      q->stretch_max = big * scale;
   }
   if (w > 0) {
     q->qc_mean = qc_sum / w;

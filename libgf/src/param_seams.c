@@ -9,7 +9,8 @@
 #include "param_internal.h"
 
 void gf_param_border_free(gf_param_border *b) {
-  if (!b) return;
+  if (!b)
+    return;
   free(b->vertices);
   free(b->sigma);
   free(b->seams);
@@ -30,7 +31,8 @@ typedef struct bedge {
 
 static int key_cmp(const uint64_t *a, const uint64_t *b) {
   for (int k = 0; k < 6; k++)
-    if (a[k] != b[k]) return a[k] < b[k] ? -1 : 1;
+    if (a[k] != b[k])
+      return a[k] < b[k] ? -1 : 1;
   return 0;
 }
 
@@ -47,24 +49,33 @@ static int u64_cmp(const void *pa, const void *pb) {
 
 static int sigma_of(const double *t, double *s) {
   double u = t[0], v = t[1];
-  if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1)) return 0;
-  if (v == 0 && u < 1) *s = u;
-  else if (u == 1 && v < 1) *s = 1 + v;
-  else if (v == 1 && u > 0) *s = 3 - u;
-  else if (u == 0 && v > 0) *s = 4 - v;
-  else return 0;
+  if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1))
+    return 0;
+  if (v == 0 && u < 1)
+    *s = u;
+  else if (u == 1 && v < 1)
+    *s = 1 + v;
+  else if (v == 1 && u > 0)
+    *s = 3 - u;
+  else if (u == 0 && v > 0)
+    *s = 4 - v;
+  else
+    return 0;
   return 1;
 }
 
 static double mod4(double x) {
-  while (x < 0) x += 4;
-  while (x >= 4) x -= 4;
+  while (x < 0)
+    x += 4;
+  while (x >= 4)
+    x -= 4;
   return x;
 }
 
 gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error *err) {
   *out = NULL;
-  if (!m->uv) return gf_error_set(err, GF_ERR_INVALID, "the mesh has no uv");
+  if (!m->uv)
+    return gf_error_set(err, GF_ERR_INVALID, "the mesh has no uv");
   size_t nf = m->face_count, nv = m->vertex_count, nh = 3 * nf;
   for (size_t i = 0; i < nh; i++)
     if (m->faces[i] >= nv)
@@ -75,15 +86,18 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   uint32_t *next = NULL, *loop = NULL, *mate = NULL;
   bedge *be = NULL;
   gf_param_border *b = calloc(1, sizeof *b);
-  if (!dir || !b) goto nomem;
+  if (!dir || !b)
+    goto nomem;
   for (size_t i = 0; i < nh; i++) {
     uint64_t a = m->faces[i], c = m->faces[i % 3 == 2 ? i - 2 : i + 1];
     dir[i] = a << 32 | c;
   }
   qsort(dir, nh, sizeof *dir, u64_cmp);
   next = malloc((nv + 1) * sizeof *next);
-  if (!next) goto nomem;
-  for (size_t v = 0; v < nv; v++) next[v] = PM_NONE;
+  if (!next)
+    goto nomem;
+  for (size_t v = 0; v < nv; v++)
+    next[v] = PM_NONE;
   size_t nb = 0;
   for (size_t i = 0; i < nh; i++) {
     if (i + 1 < nh && dir[i + 1] == dir[i]) {
@@ -92,7 +106,8 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
       goto fail;
     }
     uint64_t rev = (dir[i] & 0xffffffffu) << 32 | dir[i] >> 32;
-    if (bsearch(&rev, dir, nh, sizeof *dir, u64_cmp)) continue;
+    if (bsearch(&rev, dir, nh, sizeof *dir, u64_cmp))
+      continue;
     uint32_t a = (uint32_t)(dir[i] >> 32), c = (uint32_t)(dir[i] & 0xffffffffu);
     if (next[a] != PM_NONE) {
       s = gf_error_set(err, GF_ERR_INVALID, "the border passes vertex %u twice", a);
@@ -109,13 +124,16 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   loop = malloc(nb * sizeof *loop);
   b->sigma = malloc(nb * sizeof *b->sigma);
   b->vertices = malloc(nb * sizeof *b->vertices);
-  if (!loop || !b->sigma || !b->vertices) goto nomem;
+  if (!loop || !b->sigma || !b->vertices)
+    goto nomem;
   uint32_t v0 = PM_NONE;
   for (size_t v = 0; v < nv && v0 == PM_NONE; v++)
-    if (next[v] != PM_NONE) v0 = (uint32_t)v;
+    if (next[v] != PM_NONE)
+      v0 = (uint32_t)v;
   size_t count = 0;
   for (uint32_t v = v0; count < nb; v = next[v]) {
-    if (v == PM_NONE || (count > 0 && v == v0)) break;
+    if (v == PM_NONE || (count > 0 && v == v0))
+      break;
     loop[count++] = v;
   }
   if (count != nb || next[loop[nb - 1]] != v0) {
@@ -130,12 +148,14 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   for (size_t i = 0; i < nb; i++) {
     double sg;
     if (!sigma_of(m->uv + 2 * (size_t)loop[i], &sg)) {
-      s = gf_error_set(err, GF_ERR_INVALID, "border vertex %u has uv (%.17g, %.17g), off the "
-                       "square's border", loop[i], m->uv[2 * (size_t)loop[i]],
-                       m->uv[2 * (size_t)loop[i] + 1]);
+      s = gf_error_set(err, GF_ERR_INVALID,
+                       "border vertex %u has uv (%.17g, %.17g), off the "
+                       "square's border",
+                       loop[i], m->uv[2 * (size_t)loop[i]], m->uv[2 * (size_t)loop[i] + 1]);
       goto fail;
     }
-    if (sg < smin) smin = sg, start = i;
+    if (sg < smin)
+      smin = sg, start = i;
   }
   for (size_t i = 0; i < nb; i++) {
     b->vertices[i] = loop[(start + i) % nb];
@@ -143,7 +163,8 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
     if (i > 0 && !(b->sigma[i] > b->sigma[i - 1])) {
       s = gf_error_set(err, GF_ERR_INVALID,
                        "the border does not run counter-clockwise once around the square "
-                       "(at vertex %u)", b->vertices[i]);
+                       "(at vertex %u)",
+                       b->vertices[i]);
       goto fail;
     }
   }
@@ -151,11 +172,13 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   /* Mates by bitwise positions. */
   be = malloc(nb * sizeof *be);
   mate = malloc(nb * sizeof *mate);
-  if (!be || !mate) goto nomem;
+  if (!be || !mate)
+    goto nomem;
   for (size_t i = 0; i < nb; i++) {
     const double *p = m->positions + 3 * (size_t)b->vertices[i];
     const double *q = m->positions + 3 * (size_t)b->vertices[(i + 1) % nb];
-    for (int k = 0; k < 3; k++) be[i].key[k] = bits(p[k]), be[i].key[3 + k] = bits(q[k]);
+    for (int k = 0; k < 3; k++)
+      be[i].key[k] = bits(p[k]), be[i].key[3 + k] = bits(q[k]);
     be[i].index = (uint32_t)i;
     mate[i] = PM_NONE;
   }
@@ -164,16 +187,20 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
     const double *p = m->positions + 3 * (size_t)b->vertices[i];
     const double *q = m->positions + 3 * (size_t)b->vertices[(i + 1) % nb];
     uint64_t want[6];
-    for (int k = 0; k < 3; k++) want[k] = bits(q[k]), want[3 + k] = bits(p[k]);
+    for (int k = 0; k < 3; k++)
+      want[k] = bits(q[k]), want[3 + k] = bits(p[k]);
     size_t lo = 0, hi = nb;
     while (lo < hi) {
       size_t mid = (lo + hi) / 2;
-      if (key_cmp(be[mid].key, want) < 0) lo = mid + 1;
-      else hi = mid;
+      if (key_cmp(be[mid].key, want) < 0)
+        lo = mid + 1;
+      else
+        hi = mid;
     }
     size_t found = 0;
     for (size_t j = lo; j < nb && !key_cmp(be[j].key, want); j++) {
-      if (be[j].index == i) continue;
+      if (be[j].index == i)
+        continue;
       mate[i] = be[j].index;
       found++;
     }
@@ -195,14 +222,17 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
    * fold back onto itself there. */
   size_t first_break = PM_NONE, mated = 0;
   uint8_t *brk = malloc(nb);
-  if (!brk) goto nomem;
+  if (!brk)
+    goto nomem;
   for (size_t i = 0; i < nb; i++) {
     size_t p = (i + nb - 1) % nb;
     int cont = mate[p] != PM_NONE && mate[i] != PM_NONE && mate[i] == (mate[p] + nb - 1) % nb &&
                mate[p] != i;
     brk[i] = !cont;
-    if (brk[i] && first_break == PM_NONE) first_break = i;
-    if (mate[i] != PM_NONE) mated++;
+    if (brk[i] && first_break == PM_NONE)
+      first_break = i;
+    if (mate[i] != PM_NONE)
+      mated++;
   }
   if (mated && first_break == PM_NONE) {
     free(brk);
@@ -213,26 +243,35 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   size_t cap = 0;
   for (size_t k = 0; mated && k < nb; k++) {
     size_t i = (first_break + k) % nb;
-    if (!brk[i] || mate[i] == PM_NONE) continue;
+    if (!brk[i] || mate[i] == PM_NONE)
+      continue;
     size_t len = 1;
-    while (!brk[(i + len) % nb]) len++;
+    while (!brk[(i + len) % nb])
+      len++;
     size_t last = (i + len - 1) % nb, bstart = mate[last];
     if (!brk[bstart] || (size_t)((mate[i] + 1) % nb) != (bstart + len) % nb) {
       b->mirrored = 0; /* mates of one run straddle a break: not a clean pair */
       continue;
     }
-    if (bstart < i) continue; /* recorded from the other side */
+    if (bstart < i)
+      continue; /* recorded from the other side */
     double a0 = b->sigma[i], b0 = b->sigma[bstart];
     double la = mod4(b->sigma[(i + len) % nb] - a0), lb = mod4(b->sigma[(bstart + len) % nb] - b0);
-    if (la == 0) la = 4;
-    if (lb == 0) lb = 4;
-    if (la != lb) b->mirrored = 0;
+    if (la == 0)
+      la = 4;
+    if (lb == 0)
+      lb = 4;
+    if (la != lb)
+      b->mirrored = 0;
     for (size_t j = 0; j <= len && b->mirrored; j++) {
       double xa = mod4(b->sigma[(i + j) % nb] - a0);
       double xb = mod4(b->sigma[(bstart + len - j) % nb] - b0);
-      if (j == len) xa = la;
-      if (j == 0) xb = lb;
-      if (xa + xb != la) b->mirrored = 0;
+      if (j == len)
+        xa = la;
+      if (j == 0)
+        xb = lb;
+      if (xa + xb != la)
+        b->mirrored = 0;
     }
     if (b->seam_count == cap) {
       cap = cap ? 2 * cap : 16;
@@ -257,7 +296,8 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   for (size_t k = 0; k < b->seam_count; k++) {
     const double xs[3] = {b->seams[k].a0, b->seams[k].b0, b->seams[k].length};
     for (int j = 0; j < 3; j++)
-      while (b->grid < PM_UV_ONE && floor(xs[j] * b->grid) != xs[j] * b->grid) b->grid *= 2;
+      while (b->grid < PM_UV_ONE && floor(xs[j] * b->grid) != xs[j] * b->grid)
+        b->grid *= 2;
   }
   *out = b;
   b = NULL;
@@ -276,18 +316,23 @@ done:
 }
 
 long gf_param_border_mate_pixel(const gf_param_border *b, uint32_t size, long k) {
-  if (!b || size < 2) return -1;
+  if (!b || size < 2)
+    return -1;
   long n1 = (long)size - 1, per = 4 * n1;
-  if (k < 0 || k >= per) return -1;
+  if (k < 0 || k >= per)
+    return -1;
   for (size_t i = 0; i < b->seam_count; i++) {
     const gf_param_seam *sm = &b->seams[i];
     double A = sm->a0 * n1, B = sm->b0 * n1, Ln = sm->length * n1;
-    if (A != floor(A) || B != floor(B) || Ln != floor(Ln)) continue;
+    if (A != floor(A) || B != floor(B) || Ln != floor(Ln))
+      continue;
     long a = (long)A, bb = (long)B, len = (long)Ln;
     long x = ((k - a) % per + per) % per;
-    if (x <= len) return ((bb + len - x) % per + per) % per;
+    if (x <= len)
+      return ((bb + len - x) % per + per) % per;
     x = ((k - bb) % per + per) % per;
-    if (x <= len) return ((a + len - x) % per + per) % per;
+    if (x <= len)
+      return ((a + len - x) % per + per) % per;
   }
   return -1;
 }

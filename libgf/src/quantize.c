@@ -6,8 +6,10 @@
 #include "pack_internal.h"
 
 uint16_t gfq_unorm16(double x) {
-  if (!(x > 0)) return 0; /* also NaN */
-  if (x >= 1) return 65535;
+  if (!(x > 0))
+    return 0; /* also NaN */
+  if (x >= 1)
+    return 65535;
   return (uint16_t)lrint(x * 65535.0);
 }
 
@@ -22,23 +24,26 @@ void gfq_uv_encode(float u, float v, uint16_t q[2]) {
 }
 
 int gfq_uv_decode(const uint16_t q[2], float *u, float *v) {
-  if (q[0] == GFP_UV16_MISS || q[1] == GFP_UV16_MISS) return 0;
+  if (q[0] == GFP_UV16_MISS || q[1] == GFP_UV16_MISS)
+    return 0;
   *u = (float)(q[0] / GFP_UV16_SCALE);
   *v = (float)(q[1] / GFP_UV16_SCALE);
   return 1;
 }
 
-void gfq_position_encode(const float p[3], const double lo[3], const double hi[3],
-                         uint16_t q[3]) {
-  for (int k = 0; k < 3; k++) q[k] = gfq_unorm16((p[k] - lo[k]) / (hi[k] - lo[k]));
+void gfq_position_encode(const float p[3], const double lo[3], const double hi[3], uint16_t q[3]) {
+  for (int k = 0; k < 3; k++)
+    q[k] = gfq_unorm16((p[k] - lo[k]) / (hi[k] - lo[k]));
 }
 
-void gfq_position_decode(const uint16_t q[3], const double lo[3], const double hi[3],
-                         float p[3]) {
-  for (int k = 0; k < 3; k++) p[k] = (float)(lo[k] + (hi[k] - lo[k]) * (q[k] / 65535.0));
+void gfq_position_decode(const uint16_t q[3], const double lo[3], const double hi[3], float p[3]) {
+  for (int k = 0; k < 3; k++)
+    p[k] = (float)(lo[k] + (hi[k] - lo[k]) * (q[k] / 65535.0));
 }
 
-static double sign_not_zero(double x) { return x < 0 ? -1.0 : 1.0; }
+static double sign_not_zero(double x) {
+  return x < 0 ? -1.0 : 1.0;
+}
 
 /* The octahedral map of a unit vector to [-1,1]^2. */
 static void oct_project(const float n[3], double e[2]) {
@@ -85,7 +90,8 @@ void gfq_oct_encode(const float n[3], uint16_t q[2]) {
   for (int dy = 0; dy <= 1; dy++)
     for (int dx = 0; dx <= 1; dx++) {
       double cx = fx + dx, cy = fy + dy;
-      if (cx < 0 || cx > 65535 || cy < 0 || cy > 65535) continue;
+      if (cx < 0 || cx > 65535 || cy < 0 || cy > 65535)
+        continue;
       uint16_t c[2] = {(uint16_t)cx, (uint16_t)cy};
       float d[3];
       gfq_oct_decode(c, d);
@@ -96,5 +102,6 @@ void gfq_oct_encode(const float n[3], uint16_t q[2]) {
         q[1] = c[1];
       }
     }
-  if (best == -2) q[0] = q[1] = 32768; /* unreachable for finite input */
+  if (best == -2)
+    q[0] = q[1] = 32768; /* unreachable for finite input */
 }

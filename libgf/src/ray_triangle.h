@@ -23,6 +23,16 @@
 
 #include <math.h>
 
+/* Bit-for-bit agreement between the scalar test, the SIMD kernels and the
+ * brute-force reference needs every operation rounded on its own: no fused
+ * multiply-add contraction, whatever the build's flags (C11 mode already
+ * turns it off; GNU mode with -march=native would not). */
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off")
+#endif
+
 /* A ray in the test's frame: kz is the axis of the direction's largest
  * magnitude (the lowest axis on ties), kx and ky the next two cyclically. */
 typedef struct rt_ray {
@@ -35,10 +45,13 @@ typedef struct rt_ray {
 static inline int rt_ray_setup(rt_ray *r, const float org[3], const float dir[3]) {
   float ax = fabsf(dir[0]), ay = fabsf(dir[1]), az = fabsf(dir[2]);
   int kz = 0;
-  if (ay > ax) kz = 1;
-  if (az > (kz == 0 ? ax : ay)) kz = 2;
+  if (ay > ax)
+    kz = 1;
+  if (az > (kz == 0 ? ax : ay))
+    kz = 2;
   float m = fabsf(dir[kz]);
-  if (!(m > 0) || !isfinite(dir[0]) || !isfinite(dir[1]) || !isfinite(dir[2])) return 0;
+  if (!(m > 0) || !isfinite(dir[0]) || !isfinite(dir[1]) || !isfinite(dir[2]))
+    return 0;
   r->org[0] = org[0];
   r->org[1] = org[1];
   r->org[2] = org[2];
@@ -53,8 +66,8 @@ static inline int rt_ray_setup(rt_ray *r, const float org[3], const float dir[3]
 
 /* The fallback for an edge function that came out exactly 0 in float: the
  * products of floats are exact in double, so the sign is exact (ray_triangle.c). */
-void rt_edges_double(float ax, float ay, float bx, float by, float cx, float cy, float *u,
-                     float *v, float *w);
+void rt_edges_double(float ax, float ay, float bx, float by, float cx, float cy, float *u, float *v,
+                     float *w);
 
 /* Tests the triangle whose corners, already moved by -org, are a, b, c.
  * Returns 1 and sets *t and the barycentrics *b1, *b2 of b and c. */
@@ -71,16 +84,20 @@ static inline int rt_intersect_rel(const rt_ray *r, const float a[3], const floa
   float U = Cx * By - Cy * Bx;
   float V = Ax * Cy - Ay * Cx;
   float W = Bx * Ay - By * Ax;
-  if (U == 0.0f || V == 0.0f || W == 0.0f) rt_edges_double(Ax, Ay, Bx, By, Cx, Cy, &U, &V, &W);
-  if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f)) return 0;
+  if (U == 0.0f || V == 0.0f || W == 0.0f)
+    rt_edges_double(Ax, Ay, Bx, By, Cx, Cy, &U, &V, &W);
+  if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f))
+    return 0;
   const float det = U + V + W;
-  if (det == 0.0f) return 0;
+  if (det == 0.0f)
+    return 0;
   const float Az = r->sz * a[kz];
   const float Bz = r->sz * b[kz];
   const float Cz = r->sz * c[kz];
   const float T = U * Az + V * Bz + W * Cz;
   const float tt = T / det;
-  if (!(tt > tmin && tt <= tmax)) return 0;
+  if (!(tt > tmin && tt <= tmax))
+    return 0;
   *t = tt;
   *b1 = V / det;
   *b2 = W / det;

@@ -12,15 +12,15 @@ struct gf_tracer {
   uint32_t n, N, S;            /* field n, image size, samples 6 n^2 */
   double lo[3], hi[3], ext[3]; /* the field's box */
   double box_diagonal;
-  double diagonal;             /* of the image's positions */
-  float *uvf;                  /* 2 S^2 floats (-1 miss), or NULL */
-  uint16_t *uvq;               /* 2 S^2 uv16 codes, or NULL */
-  float *pos;                  /* 3 N^2 */
-  float *nrm;                  /* 3 N^2, or NULL */
+  double diagonal; /* of the image's positions */
+  float *uvf;      /* 2 S^2 floats (-1 miss), or NULL */
+  uint16_t *uvq;   /* 2 S^2 uv16 codes, or NULL */
+  float *pos;      /* 3 N^2 */
+  float *nrm;      /* 3 N^2, or NULL */
   /* Seams: the border pixels in perimeter order (tr_border_pixel), each
    * linked to the next one holding bitwise the same position (itself when
    * none): the cut's two sides, which the walk crosses. */
-  uint32_t *mate;              /* 4 (N - 1) */
+  uint32_t *mate; /* 4 (N - 1) */
   /* Min-max boxes of the quads, a square level at a time (level 0: one per
    * quad; each next level halves the side, rounding up, to 1 x 1): refine's
    * exact fallback (tr_refine_exact). 6 floats per node: lo xyz, hi xyz. */
@@ -73,8 +73,8 @@ typedef struct tr_refine_state {
   tr_whit best;
 } tr_refine_state;
 
-void tr_refine_begin(tr_refine_state *st, const gf_tracer *tr, const double o[3],
-                     const double d[3], double tmin, double tmax);
+void tr_refine_begin(tr_refine_state *st, const gf_tracer *tr, const double o[3], const double d[3],
+                     double tmin, double tmax);
 /* Walks from the seeds (sorted in place); 1 once a hit is found. */
 int tr_refine_walk(tr_refine_state *st, tr_seed *seeds, int count);
 /* The exact first hit by the box hierarchy, for when the walks find none. */
@@ -97,9 +97,12 @@ static inline void tr_border_pixel(uint32_t N, uint32_t k, uint32_t *x, uint32_t
 /* The perimeter index of a border pixel (x, y). */
 static inline uint32_t tr_border_index(uint32_t N, uint32_t x, uint32_t y) {
   uint32_t m = N - 1;
-  if (y == 0 && x < m) return x;
-  if (x == m && y < m) return m + y;
-  if (y == m && x > 0) return 2 * m + (m - x);
+  if (y == 0 && x < m)
+    return x;
+  if (x == m && y < m)
+    return m + y;
+  if (y == m && x > 0)
+    return 2 * m + (m - x);
   return 3 * m + (m - y);
 }
 

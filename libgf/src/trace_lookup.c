@@ -34,7 +34,8 @@ int gf_lookup_from_name(const char *name, gf_lookup *mode) {
 /* ---- Making a tracer -------------------------------------------------------- */
 
 void gf_tracer_free(gf_tracer *tr) {
-  if (!tr) return;
+  if (!tr)
+    return;
   free(tr->uvf);
   free(tr->uvq);
   free(tr->pos);
@@ -54,7 +55,8 @@ static gf_status tracer_alloc(uint32_t n, uint32_t N, const double lo[3], const 
                               int normals, gf_tracer **out, gf_error *err) {
   *out = NULL;
   gf_tracer *tr = calloc(1, sizeof *tr);
-  if (!tr) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!tr)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   tr->n = n;
   tr->N = N;
   tr->S = 6 * n * n;
@@ -81,18 +83,20 @@ static gf_status finish(gf_tracer *tr, gf_error *err) {
   for (size_t i = 0; i < (size_t)tr->N * tr->N; i++)
     for (int k = 0; k < 3; k++) {
       double p = tr->pos[3 * i + k];
-      if (p < lo[k]) lo[k] = p;
-      if (p > hi[k]) hi[k] = p;
+      if (p < lo[k])
+        lo[k] = p;
+      if (p > hi[k])
+        hi[k] = p;
     }
   tr->diagonal = dist3(lo, hi);
-  if (!(tr->diagonal > 0)) tr->diagonal = tr->box_diagonal;
+  if (!(tr->diagonal > 0))
+    tr->diagonal = tr->box_diagonal;
   if (!tr_build_structures(tr))
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the seams and box hierarchy");
   return GF_OK;
 }
 
-gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **out,
-                           gf_error *err) {
+gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **out, gf_error *err) {
   *out = NULL;
   /* The checks of the writer, on a throwaway zero-size encode would cost a
    * copy; repeat the few that the lookup relies on instead. */
@@ -118,7 +122,8 @@ gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **ou
   size_t entries = (size_t)S * S;
   for (size_t e = 0; e < entries; e++) {
     float u = f->uv[2 * e], v = f->uv[2 * e + 1];
-    if (u == -1.0f && v == -1.0f) continue;
+    if (u == -1.0f && v == -1.0f)
+      continue;
     if (!(u >= -1e-5f && u <= 1 + 1e-5f && v >= -1e-5f && v <= 1 + 1e-5f))
       return gf_error_set(err, GF_ERR_INVALID,
                           "field entry (%zu, %zu) has uv (%g, %g): neither a miss nor in [0,1]^2",
@@ -128,7 +133,8 @@ gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **ou
   double hi[3] = {f->box_max[0], f->box_max[1], f->box_max[2]};
   gf_tracer *tr;
   gf_status st = tracer_alloc(f->n, g->size, lo, hi, g->normals != NULL, &tr, err);
-  if (st) return st;
+  if (st)
+    return st;
   tr->uvf = malloc(entries * 2 * sizeof(float));
   if (!tr->uvf) {
     gf_tracer_free(tr);
@@ -140,7 +146,8 @@ gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **ou
     tr->uvf[e] = u == -1.0f ? u : u < 0 ? 0 : u > 1 ? 1 : u;
   }
   memcpy(tr->pos, g->positions, pixels * 3 * sizeof(float));
-  if (tr->nrm) memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
+  if (tr->nrm)
+    memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
   st = finish(tr, err);
   if (st) {
     gf_tracer_free(tr);
@@ -157,7 +164,8 @@ gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *er
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_tracer_from_pack: the field was not decoded");
   gf_gimage *g;
   gf_status st = gf_pack_decode_gimage(pack, &g, err);
-  if (st) return st;
+  if (st)
+    return st;
   gf_tracer *tr;
   st = tracer_alloc(pack->n, pack->gimage_size, pack->box_min, pack->box_max, g->normals != NULL,
                     &tr, err);
@@ -167,14 +175,16 @@ gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *er
   }
   size_t pixels = (size_t)g->size * g->size;
   memcpy(tr->pos, g->positions, pixels * 3 * sizeof(float));
-  if (tr->nrm) memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
+  if (tr->nrm)
+    memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
   gf_gimage_free(g);
   size_t entries = (size_t)tr->S * tr->S;
   const unsigned char *d = fs->data;
   if (fs->encoding == GF_PACK_UV16) {
     tr->uvq = malloc(entries * 2 * sizeof(uint16_t));
     if (tr->uvq)
-      for (size_t e = 0; e < 2 * entries; e++) tr->uvq[e] = (uint16_t)gfp_get16(d + 2 * e);
+      for (size_t e = 0; e < 2 * entries; e++)
+        tr->uvq[e] = (uint16_t)gfp_get16(d + 2 * e);
     tr->bytes += entries * 2 * sizeof(uint16_t);
   } else {
     tr->uvf = malloc(entries * 2 * sizeof(float));
@@ -202,7 +212,8 @@ gf_status gf_tracer_load(const char *path, gf_tracer **out, gf_error *err) {
   *out = NULL;
   gf_pack *pack;
   gf_status st = gf_pack_read(path, NULL, &pack, err);
-  if (st) return st;
+  if (st)
+    return st;
   st = gf_tracer_from_pack(pack, out, err);
   gf_pack_free(pack);
   return st;
@@ -233,7 +244,8 @@ static void face_axes(int face, int *a, int *b) {
 }
 
 int gf_tracer_sample_position(const gf_tracer *tr, uint32_t i, double p[3]) {
-  if (i >= tr->S) return 0;
+  if (i >= tr->S)
+    return 0;
   uint32_t nn = tr->n * tr->n;
   int face = (int)(i / nn);
   uint32_t r = i % nn / tr->n, c = i % tr->n;
@@ -243,7 +255,8 @@ int gf_tracer_sample_position(const gf_tracer *tr, uint32_t i, double p[3]) {
   q[k] = face & 1;
   q[a] = (c + 0.5) / tr->n;
   q[b] = (r + 0.5) / tr->n;
-  for (int m = 0; m < 3; m++) p[m] = tr->lo[m] + q[m] * tr->ext[m];
+  for (int m = 0; m < 3; m++)
+    p[m] = tr->lo[m] + q[m] * tr->ext[m];
   return 1;
 }
 
@@ -252,13 +265,15 @@ static inline int fetch(const gf_tracer *tr, uint32_t i, uint32_t j, double *u, 
   size_t e = 2 * ((size_t)i * tr->S + j);
   if (tr->uvq) {
     float fu, fv;
-    if (!gfq_uv_decode(tr->uvq + e, &fu, &fv)) return 0;
+    if (!gfq_uv_decode(tr->uvq + e, &fu, &fv))
+      return 0;
     *u = fu;
     *v = fv;
     return 1;
   }
   float fu = tr->uvf[e], fv = tr->uvf[e + 1];
-  if (fu < 0) return 0;
+  if (fu < 0)
+    return 0;
   *u = fu;
   *v = fv;
   return 1;
@@ -283,10 +298,14 @@ static void face_kernel(const gf_tracer *tr, int face, const double q[3], kernel
     c0 = r0 = 0;
     wc = wr = 0;
   }
-  if (c0 < 0) c0 = 0, wc = 0;
-  if (r0 < 0) r0 = 0, wr = 0;
-  if (n > 1 && c0 > n - 2) c0 = n - 2, wc = 1;
-  if (n > 1 && r0 > n - 2) r0 = n - 2, wr = 1;
+  if (c0 < 0)
+    c0 = 0, wc = 0;
+  if (r0 < 0)
+    r0 = 0, wr = 0;
+  if (n > 1 && c0 > n - 2)
+    c0 = n - 2, wc = 1;
+  if (n > 1 && r0 > n - 2)
+    r0 = n - 2, wr = 1;
   int c1 = n > 1 ? c0 + 1 : c0, r1 = n > 1 ? r0 + 1 : r0;
   uint32_t base = (uint32_t)face * tr->n * tr->n;
   K->index[0] = base + (uint32_t)(r0 * n + c0);
@@ -323,7 +342,8 @@ void tr_normal_at(const gf_tracer *tr, uint32_t qx, uint32_t qy, int upper, doub
   }
   double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   if (len > 0)
-    for (int k = 0; k < 3; k++) n[k] /= len;
+    for (int k = 0; k < 3; k++)
+      n[k] /= len;
 }
 
 /* The surface point and normal at a looked-up uv. */
@@ -332,10 +352,14 @@ static void surface_at(const gf_tracer *tr, double u, double v, double p[3], dou
   gfp_gimage_eval(tr->pos, N, u, v, p);
   double x = u * (N - 1), y = v * (N - 1);
   long qx = (long)x, qy = (long)y;
-  if (qx > (long)N - 2) qx = (long)N - 2;
-  if (qy > (long)N - 2) qy = (long)N - 2;
-  if (qx < 0) qx = 0;
-  if (qy < 0) qy = 0;
+  if (qx > (long)N - 2)
+    qx = (long)N - 2;
+  if (qy > (long)N - 2)
+    qy = (long)N - 2;
+  if (qx < 0)
+    qx = 0;
+  if (qy < 0)
+    qy = 0;
   tr_normal_at(tr, (uint32_t)qx, (uint32_t)qy, (x - qx) < (y - qy), x, y, nrm);
 }
 
@@ -345,12 +369,12 @@ static double project_t(const double o[3], const double d[3], double dd, const d
 
 /* One chord's lookup from the `from` side to the `to` side, nearest or
  * linear. Returns 1 with the candidate in *h (t not yet range-checked). */
-static int lookup_chord(const gf_tracer *tr, gf_lookup mode, const kernel *from,
-                        const kernel *to, const double o[3], const double d[3], double dd,
-                        gf_trace_hit *h) {
+static int lookup_chord(const gf_tracer *tr, gf_lookup mode, const kernel *from, const kernel *to,
+                        const double o[3], const double d[3], double dd, gf_trace_hit *h) {
   double u, v;
   if (mode == GF_LOOKUP_NEAREST) {
-    if (!fetch(tr, from->nearest, to->nearest, &u, &v)) return 0;
+    if (!fetch(tr, from->nearest, to->nearest, &u, &v))
+      return 0;
     surface_at(tr, u, v, h->position, h->normal);
     h->uv[0] = u;
     h->uv[1] = v;
@@ -361,8 +385,10 @@ static int lookup_chord(const gf_tracer *tr, gf_lookup mode, const kernel *from,
   for (int a = 0; a < 4; a++)
     for (int b = 0; b < 4; b++) {
       double w = from->weight[a] * to->weight[b];
-      if (!(w > 0)) continue;
-      if (!fetch(tr, from->index[a], to->index[b], &u, &v)) continue;
+      if (!(w > 0))
+        continue;
+      if (!fetch(tr, from->index[a], to->index[b], &u, &v))
+        continue;
       double q[3], m[3];
       surface_at(tr, u, v, q, m);
       for (int k = 0; k < 3; k++) {
@@ -376,7 +402,8 @@ static int lookup_chord(const gf_tracer *tr, gf_lookup mode, const kernel *from,
         h->uv[1] = v;
       }
     }
-  if (!(wsum >= 0.5)) return 0;
+  if (!(wsum >= 0.5))
+    return 0;
   double len = sqrt(nr[0] * nr[0] + nr[1] * nr[1] + nr[2] * nr[2]);
   for (int k = 0; k < 3; k++) {
     h->position[k] = p[k] / wsum;
@@ -387,12 +414,13 @@ static int lookup_chord(const gf_tracer *tr, gf_lookup mode, const kernel *from,
 }
 
 /* The 16 entries of a chord as refinement seeds. */
-static int add_seeds(const gf_tracer *tr, const kernel *from, const kernel *to,
-                     const double o[3], const double d[3], double dd, tr_seed *seeds, int count) {
+static int add_seeds(const gf_tracer *tr, const kernel *from, const kernel *to, const double o[3],
+                     const double d[3], double dd, tr_seed *seeds, int count) {
   for (int a = 0; a < 4; a++)
     for (int b = 0; b < 4; b++) {
       double u, v;
-      if (!fetch(tr, from->index[a], to->index[b], &u, &v)) continue;
+      if (!fetch(tr, from->index[a], to->index[b], &u, &v))
+        continue;
       double p[3];
       gfp_gimage_eval(tr->pos, tr->N, u, v, p);
       seeds[count].x = u * (tr->N - 1);
@@ -427,15 +455,19 @@ int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode
         ta = tb;
         tb = s;
       }
-      if (ta > t0) t0 = ta, ax0 = k;
-      if (tb < t1) t1 = tb, ax1 = k;
+      if (ta > t0)
+        t0 = ta, ax0 = k;
+      if (tb < t1)
+        t1 = tb, ax1 = k;
     } else if (q[k] < 0 || q[k] > 1) {
       return 0;
     }
   }
-  if (ax0 < 0 || ax1 < 0 || !(t0 < t1) || t1 <= tmin || t0 > tmax) return 0;
+  if (ax0 < 0 || ax1 < 0 || !(t0 < t1) || t1 <= tmin || t0 > tmax)
+    return 0;
   int f0 = 2 * ax0 + (dq[ax0] < 0), f1 = 2 * ax1 + (dq[ax1] > 0);
-  if (f0 == f1) return 0;
+  if (f0 == f1)
+    return 0;
   double pe[3], px[3];
   for (int k = 0; k < 3; k++) {
     pe[k] = q[k] + t0 * dq[k];
@@ -457,9 +489,20 @@ int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode
     tr_refine_state st;
     tr_refine_begin(&st, tr, o, d, tmin, tmax);
     int count = add_seeds(tr, &ke, &kx, o, d, dd, seeds, 0);
-    if (inside) count = add_seeds(tr, &kx, &ke, o, d, dd, seeds, count);
-    if (count == 0) return 0;
-    if (!tr_refine_walk(&st, seeds, count) && !tr_refine_exact(&st)) return 0;
+    if (inside)
+      count = add_seeds(tr, &kx, &ke, o, d, dd, seeds, count);
+    if (count == 0)
+      return 0;
+    if (!tr_refine_walk(&st, seeds, count)) {
+      /* The walks found nothing. When the ray's own nearest chord misses
+       * too, the ray passes the surface by: a miss, as the walks say.
+       * Otherwise it slipped past what the chords hit: ask the hierarchy. */
+      double u, v;
+      int nearest_hits = fetch(tr, ke.nearest, kx.nearest, &u, &v) ||
+                         (inside && fetch(tr, kx.nearest, ke.nearest, &u, &v));
+      if (!nearest_hits || !tr_refine_exact(&st))
+        return 0;
+    }
     tr_refine_end(&st, hit);
     hit->entry = ke.nearest;
     hit->exit = kx.nearest;
@@ -468,15 +511,19 @@ int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode
 
   gf_trace_hit h;
   memset(&h, 0, sizeof h);
-  if (!lookup_chord(tr, mode, &ke, &kx, o, d, dd, &h)) return 0;
+  if (!lookup_chord(tr, mode, &ke, &kx, o, d, dd, &h))
+    return 0;
   if (h.t > tmin) {
-    if (h.t > tmax) return 0;
+    if (h.t > tmax)
+      return 0;
     h.entry = ke.nearest;
     h.exit = kx.nearest;
   } else {
     /* The line's first hit lies behind the origin: look from the exit side. */
-    if (!inside || !lookup_chord(tr, mode, &kx, &ke, o, d, dd, &h)) return 0;
-    if (!(h.t > tmin && h.t <= tmax)) return 0;
+    if (!inside || !lookup_chord(tr, mode, &kx, &ke, o, d, dd, &h))
+      return 0;
+    if (!(h.t > tmin && h.t <= tmax))
+      return 0;
     h.entry = ke.nearest;
     h.exit = kx.nearest;
     h.reverse = 1;

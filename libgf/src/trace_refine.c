@@ -34,8 +34,10 @@
 
 static void wray_setup(tr_wray *r, const double o[3], const double d[3], double tmin, double tmax) {
   int kz = 0;
-  if (fabs(d[1]) > fabs(d[kz])) kz = 1;
-  if (fabs(d[2]) > fabs(d[kz])) kz = 2;
+  if (fabs(d[1]) > fabs(d[kz]))
+    kz = 1;
+  if (fabs(d[2]) > fabs(d[kz]))
+    kz = 2;
   r->kz = kz;
   r->kx = kz == 2 ? 0 : kz + 1;
   r->ky = r->kx == 2 ? 0 : r->kx + 1;
@@ -63,11 +65,14 @@ static inline int tri_hit(const tr_wray *r, wv A, wv B, wv C, double *t, double 
   double U = C.x * B.y - C.y * B.x;
   double V = A.x * C.y - A.y * C.x;
   double W = B.x * A.y - B.y * A.x;
-  if ((U < 0 || V < 0 || W < 0) && (U > 0 || V > 0 || W > 0)) return 0;
+  if ((U < 0 || V < 0 || W < 0) && (U > 0 || V > 0 || W > 0))
+    return 0;
   double det = U + V + W;
-  if (det == 0) return 0;
+  if (det == 0)
+    return 0;
   double tt = (U * A.z + V * B.z + W * C.z) / det;
-  if (!(tt > r->tmin && tt <= r->tmax)) return 0;
+  if (!(tt > r->tmin && tt <= r->tmax))
+    return 0;
   *t = tt;
   *b1 = V / det;
   *b2 = W / det;
@@ -80,10 +85,14 @@ static inline int tri_hit(const tr_wray *r, wv A, wv B, wv C, double *t, double 
 static void test_window(const gf_tracer *tr, const tr_wray *r, long x0, long x1, long y0, long y1,
                         tr_whit *best) {
   uint32_t N = tr->N;
-  if (x0 < 0) x0 = 0;
-  if (y0 < 0) y0 = 0;
-  if (x1 > (long)N - 2) x1 = (long)N - 2;
-  if (y1 > (long)N - 2) y1 = (long)N - 2;
+  if (x0 < 0)
+    x0 = 0;
+  if (y0 < 0)
+    y0 = 0;
+  if (x1 > (long)N - 2)
+    x1 = (long)N - 2;
+  if (y1 > (long)N - 2)
+    y1 = (long)N - 2;
   wv grid[4][4];
   for (long y = y0; y <= y1 + 1; y++)
     for (long x = x0; x <= x1 + 1; x++)
@@ -96,7 +105,8 @@ static void test_window(const gf_tracer *tr, const tr_wray *r, long x0, long x1,
       for (int upper = 0; upper < 2; upper++) {
         int ok = upper ? tri_hit(r, p00, p11, p01, &t, &b1, &b2)
                        : tri_hit(r, p00, p10, p11, &t, &b1, &b2);
-        if (!ok) continue;
+        if (!ok)
+          continue;
         int better = !best->found || t < best->t;
         if (!better && t == best->t) {
           uint64_t mine = 2 * ((uint64_t)y * (N - 1) + x) + upper;
@@ -120,8 +130,7 @@ static void test_window(const gf_tracer *tr, const tr_wray *r, long x0, long x1,
  * solves a S_x + b S_y - t d = o - S. Returns 0 when the ray is parallel to
  * the tangent plane (or the patch is degenerate there). */
 static int newton_step(const gf_tracer *tr, uint32_t qx, uint32_t qy, double fx, double fy,
-                       const double o[3], const double d[3], double *a, double *b,
-                       double *dist) {
+                       const double o[3], const double d[3], double *a, double *b, double *dist) {
   uint32_t N = tr->N;
   const float *p00 = tr->pos + 3 * ((size_t)qy * N + qx), *p10 = p00 + 3,
               *p01 = p00 + 3 * (size_t)N, *p11 = p01 + 3;
@@ -146,7 +155,8 @@ static int newton_step(const gf_tracer *tr, uint32_t qx, uint32_t qy, double fx,
   double scale = sqrt((Sx[0] * Sx[0] + Sx[1] * Sx[1] + Sx[2] * Sx[2]) *
                       (Sy[0] * Sy[0] + Sy[1] * Sy[1] + Sy[2] * Sy[2]) *
                       (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
-  if (!(fabs(det) > 1e-9 * scale)) return 0;
+  if (!(fabs(det) > 1e-9 * scale))
+    return 0;
   double c_rm[3] = {rhs[1] * m[2] - rhs[2] * m[1], rhs[2] * m[0] - rhs[0] * m[2],
                     rhs[0] * m[1] - rhs[1] * m[0]};
   *a = (rhs[0] * c_ym[0] + rhs[1] * c_ym[1] + rhs[2] * c_ym[2]) / det;
@@ -156,13 +166,16 @@ static int newton_step(const gf_tracer *tr, uint32_t qx, uint32_t qy, double fx,
 
 static int was_visited(const tr_visited *v, uint32_t x, uint32_t y) {
   for (int i = 0; i < v->count; i++)
-    if (v->x[i] == x && v->y[i] == y) return 1;
+    if (v->x[i] == x && v->y[i] == y)
+      return 1;
   return 0;
 }
 
 static uint32_t clamp_quad(double c, uint32_t N) {
-  if (!(c > 0)) return 0;
-  if (c >= N - 2) return N - 2;
+  if (!(c > 0))
+    return 0;
+  if (c >= N - 2)
+    return N - 2;
   return (uint32_t)c;
 }
 
@@ -174,7 +187,8 @@ typedef struct border_key {
 static int border_key_cmp(const void *pa, const void *pb) {
   const border_key *a = pa, *b = pb;
   for (int k = 0; k < 3; k++)
-    if (a->bits[k] != b->bits[k]) return a->bits[k] < b->bits[k] ? -1 : 1;
+    if (a->bits[k] != b->bits[k])
+      return a->bits[k] < b->bits[k] ? -1 : 1;
   return a->index < b->index ? -1 : a->index > b->index;
 }
 
@@ -187,11 +201,13 @@ static int build_tree(gf_tracer *tr) {
     tr->level_offset[tr->levels] = total;
     total += (size_t)side * side;
     tr->levels++;
-    if (side == 1) break;
+    if (side == 1)
+      break;
     side = (side + 1) / 2;
   }
   tr->tree = malloc(total * 6 * sizeof(float));
-  if (!tr->tree) return 0;
+  if (!tr->tree)
+    return 0;
   tr->bytes += total * 6 * sizeof(float);
   for (uint32_t y = 0; y + 1 < N; y++)
     for (uint32_t x = 0; x + 1 < N; x++) {
@@ -229,7 +245,8 @@ static int build_tree(gf_tracer *tr) {
 }
 
 int tr_build_structures(gf_tracer *tr) {
-  if (!build_tree(tr)) return 0;
+  if (!build_tree(tr))
+    return 0;
   uint32_t N = tr->N, M = 4 * (N - 1);
   tr->bytes += M * sizeof(uint32_t);
   tr->mate = malloc(M * sizeof(uint32_t));
@@ -244,14 +261,17 @@ int tr_build_structures(gf_tracer *tr) {
     memcpy(keys[k].bits, tr->pos + 3 * ((size_t)y * N + x), 12);
     /* +0 and -0 are one point. */
     for (int c = 0; c < 3; c++)
-      if (keys[k].bits[c] == 0x80000000u) keys[k].bits[c] = 0;
+      if (keys[k].bits[c] == 0x80000000u)
+        keys[k].bits[c] = 0;
     keys[k].index = k;
   }
   qsort(keys, M, sizeof *keys, border_key_cmp);
   for (uint32_t a = 0; a < M;) {
     uint32_t b = a + 1;
-    while (b < M && memcmp(keys[b].bits, keys[a].bits, 12) == 0) b++;
-    for (uint32_t i = a; i < b; i++) tr->mate[keys[i].index] = keys[i + 1 < b ? i + 1 : a].index;
+    while (b < M && memcmp(keys[b].bits, keys[a].bits, 12) == 0)
+      b++;
+    for (uint32_t i = a; i < b; i++)
+      tr->mate[keys[i].index] = keys[i + 1 < b ? i + 1 : a].index;
     a = b;
   }
   free(keys);
@@ -263,21 +283,31 @@ int tr_build_structures(gf_tracer *tr) {
 static int exit_pixel(uint32_t N, double x, double y, double a, double b, uint32_t *px,
                       uint32_t *py) {
   double m = N - 1, s = 1;
-  if (x + a < 0) s = fmin(s, -x / a);
-  if (x + a > m) s = fmin(s, (m - x) / a);
-  if (y + b < 0) s = fmin(s, -y / b);
-  if (y + b > m) s = fmin(s, (m - y) / b);
-  if (s >= 1) return 0;
+  if (x + a < 0)
+    s = fmin(s, -x / a);
+  if (x + a > m)
+    s = fmin(s, (m - x) / a);
+  if (y + b < 0)
+    s = fmin(s, -y / b);
+  if (y + b > m)
+    s = fmin(s, (m - y) / b);
+  if (s >= 1)
+    return 0;
   double ex = x + s * a, ey = y + s * b;
   long ix = lround(ex), iy = lround(ey);
   ix = ix < 0 ? 0 : ix > (long)m ? (long)m : ix;
   iy = iy < 0 ? 0 : iy > (long)m ? (long)m : iy;
   /* Snap the exit side exactly onto the border. */
-  if (x + a < 0 && s == -x / a) ix = 0;
-  if (x + a > m && s == (m - x) / a) ix = (long)m;
-  if (y + b < 0 && s == -y / b) iy = 0;
-  if (y + b > m && s == (m - y) / b) iy = (long)m;
-  if (ix != 0 && ix != (long)m && iy != 0 && iy != (long)m) return 0;
+  if (x + a < 0 && s == -x / a)
+    ix = 0;
+  if (x + a > m && s == (m - x) / a)
+    ix = (long)m;
+  if (y + b < 0 && s == -y / b)
+    iy = 0;
+  if (y + b > m && s == (m - y) / b)
+    iy = (long)m;
+  if (ix != 0 && ix != (long)m && iy != 0 && iy != (long)m)
+    return 0;
   *px = (uint32_t)ix;
   *py = (uint32_t)iy;
   return 1;
@@ -291,26 +321,30 @@ static int walk(const gf_tracer *tr, const tr_wray *r, const double o[3], const 
   int stalls = 0;
   for (int step = 0; step <= TR_MAX_STEPS; step++) {
     uint32_t qx = clamp_quad(x, N), qy = clamp_quad(y, N);
-    if (was_visited(vis, qx, qy) || vis->count >= TR_MAX_VISITED) return 0;
+    if (was_visited(vis, qx, qy) || vis->count >= TR_MAX_VISITED)
+      return 0;
     vis->x[vis->count] = qx;
     vis->y[vis->count] = qy;
     vis->count++;
     test_window(tr, r, (long)qx - 1, (long)qx + 1, (long)qy - 1, (long)qy + 1, best);
 
-    if (best->found) return 1;
+    if (best->found)
+      return 1;
     double fx = x - qx, fy = y - qy;
     fx = fx < 0 ? 0 : fx > 1 ? 1 : fx;
     fy = fy < 0 ? 0 : fy > 1 ? 1 : fy;
     double a, b;
     double dist;
-    if (!newton_step(tr, qx, qy, fx, fy, o, d, &a, &b, &dist)) return 0;
+    if (!newton_step(tr, qx, qy, fx, fy, o, d, &a, &b, &dist))
+      return 0;
     /* Newton closes in on a hit fast; a ray that passes the surface by
      * makes it wander instead. */
     if (dist < 0.7 * closest)
       stalls = 0;
     else if (++stalls >= 2)
       return 0;
-    if (dist < closest) closest = dist;
+    if (dist < closest)
+      closest = dist;
     double len = fabs(a) > fabs(b) ? fabs(a) : fabs(b);
     if (len > max_step) {
       a *= max_step / len;
@@ -324,31 +358,35 @@ static int walk(const gf_tracer *tr, const tr_wray *r, const double o[3], const 
       for (; m != k; m = tr->mate[m]) {
         uint32_t mx, my;
         tr_border_pixel(N, m, &mx, &my);
-        if (was_visited(vis, clamp_quad(mx, N), clamp_quad(my, N))) continue;
+        if (was_visited(vis, clamp_quad(mx, N), clamp_quad(my, N)))
+          continue;
         x = mx;
         y = my;
         jumped = 1;
         break;
       }
-      if (jumped) continue;
+      if (jumped)
+        continue;
     }
     x = qx + fx + a;
     y = qy + fy + b;
     x = x < 0 ? 0 : x > N - 1 ? N - 1 : x;
     y = y < 0 ? 0 : y > N - 1 ? N - 1 : y;
-    if (clamp_quad(x, N) == qx && clamp_quad(y, N) == qy) return 0;
+    if (clamp_quad(x, N) == qx && clamp_quad(y, N) == qy)
+      return 0;
   }
   return 0;
 }
 
 static int seed_before(const tr_seed *a, const tr_seed *b, double tmin) {
   int ta = !(a->t > tmin), tb = !(b->t > tmin);
-  if (ta != tb) return ta < tb;
+  if (ta != tb)
+    return ta < tb;
   return ta ? a->t > b->t : a->t < b->t;
 }
 
-void tr_refine_begin(tr_refine_state *st, const gf_tracer *tr, const double o[3],
-                     const double d[3], double tmin, double tmax) {
+void tr_refine_begin(tr_refine_state *st, const gf_tracer *tr, const double o[3], const double d[3],
+                     double tmin, double tmax) {
   memset(st, 0, sizeof *st);
   st->tr = tr;
   memcpy(st->o, o, sizeof st->o);
@@ -367,14 +405,16 @@ int tr_refine_walk(tr_refine_state *st, tr_seed *seeds, int count) {
   for (int i = 1; i < count; i++) {
     tr_seed s = seeds[i];
     int j = i;
-    for (; j > 0 && seed_before(&s, &seeds[j - 1], tmin); j--) seeds[j] = seeds[j - 1];
+    for (; j > 0 && seed_before(&s, &seeds[j - 1], tmin); j--)
+      seeds[j] = seeds[j - 1];
     seeds[j] = s;
   }
   int walks = 0;
   for (int i = 0; i < count && walks < TR_MAX_WALKS && !st->best.found; i++) {
     /* Seeds farther than two cells behind tmin (or beyond tmax) cannot lead
      * to a hit in range any sooner than the others. */
-    if (seeds[i].t < tmin - st->slack || seeds[i].t > tmax + st->slack) continue;
+    if (seeds[i].t < tmin - st->slack || seeds[i].t > tmax + st->slack)
+      continue;
     if (was_visited(&st->vis, clamp_quad(seeds[i].x, tr->N), clamp_quad(seeds[i].y, tr->N)))
       continue;
     walks++;
@@ -398,11 +438,14 @@ static double box_entry(const tr_refine_state *st, const double inv[3], const fl
       hi = s;
     }
     if (st->d[k] == 0) {
-      if (st->o[k] < box[k] - pad || st->o[k] > box[3 + k] + pad) return INFINITY;
+      if (st->o[k] < box[k] - pad || st->o[k] > box[3 + k] + pad)
+        return INFINITY;
       continue;
     }
-    if (lo > t0) t0 = lo;
-    if (hi < t1) t1 = hi;
+    if (lo > t0)
+      t0 = lo;
+    if (hi < t1)
+      t1 = hi;
   }
   return t0 <= t1 ? t0 : INFINITY;
 }
@@ -410,7 +453,8 @@ static double box_entry(const tr_refine_state *st, const double inv[3], const fl
 int tr_refine_exact(tr_refine_state *st) {
   const gf_tracer *tr = st->tr;
   double inv[3];
-  for (int k = 0; k < 3; k++) inv[k] = st->d[k] != 0 ? 1.0 / st->d[k] : 0;
+  for (int k = 0; k < 3; k++)
+    inv[k] = st->d[k] != 0 ? 1.0 / st->d[k] : 0;
   double pad = 1e-7 * tr->box_diagonal;
   struct {
     uint32_t level, x, y;
@@ -419,7 +463,8 @@ int tr_refine_exact(tr_refine_state *st) {
   int top = 0;
   uint32_t L = tr->levels - 1;
   double t = box_entry(st, inv, tr->tree + 6 * tr->level_offset[L], pad, st->r.tmax);
-  if (t == INFINITY) return st->best.found;
+  if (t == INFINITY)
+    return st->best.found;
   stack[top].level = L;
   stack[top].x = stack[top].y = 0;
   stack[top].t = t;
@@ -428,7 +473,8 @@ int tr_refine_exact(tr_refine_state *st) {
     top--;
     uint32_t level = stack[top].level, x = stack[top].x, y = stack[top].y;
     double limit = st->best.found ? st->best.t : st->r.tmax;
-    if (stack[top].t > limit) continue;
+    if (stack[top].t > limit)
+      continue;
     if (level == 0) {
       test_window(tr, &st->r, x, x, y, y, &st->best);
       continue;
@@ -440,9 +486,11 @@ int tr_refine_exact(tr_refine_state *st) {
     for (uint32_t cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
       for (uint32_t cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {
         double ct = box_entry(st, inv, child + 6 * ((size_t)cy * cs + cx), pad, limit);
-        if (ct == INFINITY) continue;
+        if (ct == INFINITY)
+          continue;
         int j = top++;
-        for (; j > first && stack[j - 1].t < ct; j--) stack[j] = stack[j - 1];
+        for (; j > first && stack[j - 1].t < ct; j--)
+          stack[j] = stack[j - 1];
         stack[j].level = level - 1;
         stack[j].x = cx;
         stack[j].y = cy;
@@ -466,7 +514,8 @@ void tr_refine_end(const tr_refine_state *st, gf_trace_hit *hit) {
   }
   hit->hit = 1;
   hit->t = best->t;
-  for (int k = 0; k < 3; k++) hit->position[k] = st->o[k] + best->t * st->d[k];
+  for (int k = 0; k < 3; k++)
+    hit->position[k] = st->o[k] + best->t * st->d[k];
   hit->uv[0] = x / (N - 1);
   hit->uv[1] = y / (N - 1);
   tr_normal_at(tr, best->qx, best->qy, best->upper, x, y, hit->normal);

@@ -15,19 +15,23 @@ typedef struct png_failure {
 
 static void on_png_error(png_structp png, png_const_charp msg) {
   png_failure *f = png_get_error_ptr(png);
-  if (f) snprintf(f->message, sizeof f->message, "%s", msg);
+  if (f)
+    snprintf(f->message, sizeof f->message, "%s", msg);
   png_longjmp(png, 1);
 }
 
-static void on_png_warning(png_structp png, png_const_charp msg) { (void)png, (void)msg; }
+static void on_png_warning(png_structp png, png_const_charp msg) {
+  (void)png, (void)msg;
+}
 
 /* Separate from tool_png_write so that nothing the setjmp may return to
  * lives in a register that longjmp clobbers. */
 static int encode(FILE *fp, uint32_t width, uint32_t height, int channels, const uint8_t *pixels,
                   size_t stride, png_failure *failure) {
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, on_png_error,
-                                            on_png_warning);
-  if (!png) return -1;
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, on_png_error, on_png_warning);
+  if (!png)
+    return -1;
   png_infop info = png_create_info_struct(png);
   if (!info) {
     png_destroy_write_struct(&png, NULL);
@@ -38,10 +42,12 @@ static int encode(FILE *fp, uint32_t width, uint32_t height, int channels, const
     return -1;
   }
   png_init_io(png, fp);
-  png_set_IHDR(png, info, width, height, 8, channels == 4 ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, width, height, 8,
+               channels == 4 ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
-  for (uint32_t y = 0; y < height; y++) png_write_row(png, (png_const_bytep)(pixels + (size_t)y * stride));
+  for (uint32_t y = 0; y < height; y++)
+    png_write_row(png, (png_const_bytep)(pixels + (size_t)y * stride));
   png_write_end(png, NULL);
   png_destroy_write_struct(&png, &info);
   return 0;
@@ -57,7 +63,8 @@ gf_status tool_png_write(const char *path, uint32_t width, uint32_t height, int 
   gf_atomic_file *f = NULL;
   FILE *fp = NULL;
   gf_status s = gf_atomic_open(path, &f, &fp, err);
-  if (s) return s;
+  if (s)
+    return s;
   png_failure failure = {{0}};
   if (encode(fp, width, height, channels, pixels, stride, &failure)) {
     gf_atomic_abort(f);
@@ -70,11 +77,14 @@ gf_status tool_png_write(const char *path, uint32_t width, uint32_t height, int 
 void tool_colormap(double t, uint8_t rgb[3]) {
   static const double anchor[5][3] = {
       {13, 8, 135}, {126, 3, 168}, {204, 71, 120}, {248, 149, 64}, {240, 249, 33}};
-  if (!(t > 0)) t = 0;
-  if (t > 1) t = 1;
+  if (!(t > 0))
+    t = 0;
+  if (t > 1)
+    t = 1;
   double x = t * 4;
   int i = (int)x;
-  if (i > 3) i = 3;
+  if (i > 3)
+    i = 3;
   double a = x - i;
   for (int k = 0; k < 3; k++) {
     double v = anchor[i][k] * (1 - a) + anchor[i + 1][k] * a;
@@ -83,8 +93,10 @@ void tool_colormap(double t, uint8_t rgb[3]) {
 }
 
 uint8_t tool_srgb8(double v) {
-  if (!(v > 0)) return 0;
-  if (v >= 1) return 255;
+  if (!(v > 0))
+    return 0;
+  if (v >= 1)
+    return 255;
   double s = v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1 / 2.4) - 0.055;
   return (uint8_t)(s * 255 + 0.5);
 }
@@ -96,7 +108,8 @@ gf_status tool_png_write_scalar(const char *path, uint32_t width, uint32_t heigh
     return gf_error_set(err, GF_ERR_ARGUMENT, "%s: cannot write a %u x %u picture", path, width,
                         height);
   uint8_t *rgb = malloc((size_t)width * height * 3);
-  if (!rgb) return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %u x %u picture", width, height);
+  if (!rgb)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %u x %u picture", width, height);
   double range = hi - lo;
   for (uint32_t y = 0; y < height; y++)
     for (uint32_t x = 0; x < width; x++) {

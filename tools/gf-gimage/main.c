@@ -34,15 +34,17 @@ static const tool_option options[] = {
     TOOL_OPT_JSON("print the sizes, timings and errors as one JSON object on stdout"),
     TOOL_OPT_THREADS,
     TOOL_OPT_PROGRESS,
-    {OPT_SIZE, 's', "size", "N", "N x N pixels (default 257); N-1 should be a multiple of the seam step"},
-    {OPT_TARGET, 0, "target-error", "E", "pick the smallest size whose error meets E (a fraction of the diagonal)"},
+    {OPT_SIZE, 's', "size", "N", "N x N pixels (default 257, or L+1 for a seam step L > 256)"},
+    {OPT_TARGET, 0, "target-error", "E",
+     "pick the smallest size whose error meets E (a fraction of the diagonal)"},
     {OPT_METRIC, 0, "metric", "M", "the error --target-error bounds: hausdorff (default) or rms"},
     {OPT_MAX_SIZE, 0, "max-size", "N", "the largest size --target-error tries (default 1025)"},
     {OPT_NO_NORMALS, 0, "no-normals", NULL, "leave out the normal channels N.X N.Y N.Z"},
     {OPT_NO_COLOR, 0, "no-color", NULL, "leave out the color channels R G B"},
     {OPT_TEXTURE, 0, "texture", "PNG", "colors from a texture, looked up through --texture-mesh"},
     {OPT_TEXTURE_MESH, 0, "texture-mesh", "MESH", "the original mesh whose uv address --texture"},
-    {OPT_COMPRESSION, 0, "compression", "C", "EXR compression: zip (default), zips, piz, rle or none"},
+    {OPT_COMPRESSION, 0, "compression", "C",
+     "EXR compression: zip (default), zips, piz, rle or none"},
     {OPT_NO_ERROR, 0, "no-error", NULL, "do not measure the error against the mesh"},
     {0, 0, NULL, NULL, NULL}};
 
@@ -53,15 +55,16 @@ static const tool_info info = {
     "holds the surface point at uv = (x/(N-1), y/(N-1)) in channels P.X P.Y P.Z, with unit\n"
     "normals N.X N.Y N.Z and, when IN has vertex colors or a texture is given, R G B.\n"
     "Where the cut's two sides meet on the border, mated pixels are made bitwise equal, so\n"
-    "the image of a closed mesh is watertight when the seam step L divides N-1 (the default\n"
-    "257 suits every L up to 256). The error of the image's surface against IN (Hausdorff,\n"
+    "the image of a closed mesh is watertight when the seam step L divides N-1 (as the\n"
+    "default size always does). The error of the image's surface against IN (Hausdorff,\n"
     "RMS, PSNR, normals) is measured and shown unless --no-error.",
     options};
 
 static int parse_compression(const char *v) {
   static const char *names[] = {"zip", "none", "zips", "piz", "rle"};
   for (int i = 0; i < 5; i++)
-    if (strcmp(v, names[i]) == 0) return i;
+    if (strcmp(v, names[i]) == 0)
+      return i;
   tool_usage_error("--compression: unknown compression '%s' (zip, zips, piz, rle or none)", v);
 }
 
@@ -90,7 +93,8 @@ static int read_texture(const char *path, gf_gimage_texture *tex, float **store)
     png_image_free(&im);
     return -1;
   }
-  for (size_t i = 0; i < count; i++) rgb[i] = px[i] / 65535.0f;
+  for (size_t i = 0; i < count; i++)
+    rgb[i] = px[i] / 65535.0f;
   free(px);
   tex->width = im.width;
   tex->height = im.height;
@@ -121,7 +125,8 @@ static gf_status build(run_state *st, uint32_t n, int measure, gf_gimage **out,
   t->size = n;
   t->seconds = tool_seconds() - t0;
   memset(&t->err, 0, sizeof t->err);
-  if (s || !measure) return s;
+  if (s || !measure)
+    return s;
   s = gf_gimage_measure_error(*out, st->mesh, &st->eopt, &t->err, err);
   if (s) {
     gf_gimage_free(*out);
@@ -130,7 +135,9 @@ static gf_status build(run_state *st, uint32_t n, int measure, gf_gimage **out,
   return s;
 }
 
-static double metric_of(const trial *t, int rms) { return rms ? t->err.rms : t->err.hausdorff; }
+static double metric_of(const trial *t, int rms) {
+  return rms ? t->err.rms : t->err.hausdorff;
+}
 
 int main(int argc, char **argv) {
   tool_args args;
@@ -151,12 +158,16 @@ int main(int argc, char **argv) {
       break;
     case OPT_TARGET: target = tool_parse_double("--target-error", value, 1e-9, 1); break;
     case OPT_METRIC:
-      if (strcmp(value, "rms") == 0) use_rms = 1;
-      else if (strcmp(value, "hausdorff") == 0) use_rms = 0;
-      else tool_usage_error("--metric: '%s' is not hausdorff or rms", value);
+      if (strcmp(value, "rms") == 0)
+        use_rms = 1;
+      else if (strcmp(value, "hausdorff") == 0)
+        use_rms = 0;
+      else
+        tool_usage_error("--metric: '%s' is not hausdorff or rms", value);
       break;
     case OPT_MAX_SIZE:
-      max_size = (uint32_t)tool_parse_long("--max-size", value, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+      max_size = (uint32_t)tool_parse_long("--max-size", value, GF_GIMAGE_MIN_SIZE,
+                                           GF_GIMAGE_MAX_MEASURED_SIZE);
       break;
     case OPT_NO_NORMALS: omit |= GF_MESH_NORMAL; break;
     case OPT_NO_COLOR: omit |= GF_MESH_COLOR; break;
@@ -167,21 +178,29 @@ int main(int argc, char **argv) {
     default: break;
     }
   }
-  if (args.operand_count != 1) tool_usage_error("expected one input mesh, got %d", args.operand_count);
-  if (!args.output) tool_usage_error("no output file (-o OUT.exr, or -o - for standard output)");
+  if (args.operand_count != 1)
+    tool_usage_error("expected one input mesh, got %d", args.operand_count);
+  if (!args.output)
+    tool_usage_error("no output file (-o OUT.exr, or -o - for standard output)");
   if (args.json && strcmp(args.output, "-") == 0)
     tool_usage_error("--json and -o - both want standard output");
-  if (target > 0 && size_given) tool_usage_error("--size and --target-error exclude each other");
-  if (target > 0 && no_error) tool_usage_error("--target-error needs the error: drop --no-error");
-  if (texture && !texture_mesh) tool_usage_error("--texture needs --texture-mesh (the original textured mesh)");
-  if (texture_mesh && !texture) tool_usage_error("--texture-mesh needs --texture");
-  if (texture && (omit & GF_MESH_COLOR)) tool_usage_error("--texture and --no-color exclude each other");
+  if (target > 0 && size_given)
+    tool_usage_error("--size and --target-error exclude each other");
+  if (target > 0 && no_error)
+    tool_usage_error("--target-error needs the error: drop --no-error");
+  if (texture && !texture_mesh)
+    tool_usage_error("--texture needs --texture-mesh (the original textured mesh)");
+  if (texture_mesh && !texture)
+    tool_usage_error("--texture-mesh needs --texture");
+  if (texture && (omit & GF_MESH_COLOR))
+    tool_usage_error("--texture and --no-color exclude each other");
   const char *in = args.operands[0];
 
   gf_error err = {0};
   gf_mesh *mesh = NULL;
   double t_read = tool_seconds();
-  if (gf_mesh_read(in, NULL, &mesh, &err)) return tool_fail(&err);
+  if (gf_mesh_read(in, NULL, &mesh, &err))
+    return tool_fail(&err);
   t_read = tool_seconds() - t_read;
   const char *name = strcmp(in, "-") == 0 ? "standard input" : in;
   if (!mesh->uv) {
@@ -241,8 +260,10 @@ int main(int argc, char **argv) {
     }
     long lo = 0, hi = -1; /* k = lo misses (0: none tried), k = hi meets */
     long k = (16 + L - 1) / L;
-    if (k < 1) k = 1;
-    if (k > kmax) k = kmax;
+    if (k < 1)
+      k = 1;
+    if (k > kmax)
+      k = kmax;
     for (;;) {
       gf_gimage *g = NULL;
       trial t;
@@ -251,21 +272,25 @@ int main(int argc, char **argv) {
         goto out;
       }
       gf_gimage_free(g);
-      if (ntried < 64) tried[ntried++] = t;
+      if (ntried < 64)
+        tried[ntried++] = t;
       if (args.verbose)
         tool_note(&args, "%s: size %u: hausdorff %.4g, rms %.4g", name, t.size, t.err.hausdorff,
                   t.err.rms);
       if (metric_of(&t, use_rms) <= target) {
         hi = k;
-        if (hi - lo <= 1) break;
+        if (hi - lo <= 1)
+          break;
         k = (lo + hi) / 2;
       } else {
         lo = k;
         if (hi < 0) {
-          if (k == kmax) break;
+          if (k == kmax)
+            break;
           k = k * 2 > kmax ? kmax : k * 2;
         } else {
-          if (hi - lo <= 1) break;
+          if (hi - lo <= 1)
+            break;
           k = (lo + hi) / 2;
         }
       }
@@ -273,7 +298,8 @@ int main(int argc, char **argv) {
     if (hi < 0) {
       double best = INFINITY;
       for (int i = 0; i < ntried; i++)
-        if (metric_of(&tried[i], use_rms) < best) best = metric_of(&tried[i], use_rms);
+        if (metric_of(&tried[i], use_rms) < best)
+          best = metric_of(&tried[i], use_rms);
       tool_progress_end(&prog);
       tool_error("%s: no size up to %u meets --target-error %g (%s %.4g at best)", name,
                  (unsigned)(kmax * L + 1), target, use_rms ? "rms" : "hausdorff", best);
@@ -281,6 +307,24 @@ int main(int argc, char **argv) {
       goto out;
     }
     size = (uint32_t)(hi * L + 1);
+  }
+  if (target <= 0 && !size_given) {
+    /* The default must keep the seam on pixels: 257 does for L <= 256, a
+     * larger L gets L + 1. */
+    if (gf_gimage_seam_step(mesh, &step, &err)) {
+      rc = tool_fail(&err);
+      goto out;
+    }
+    if (step > GF_GIMAGE_DEFAULT_SIZE - 1 && step < GF_GIMAGE_MAX_SIZE) {
+      size = step + 1;
+      tool_note(&args, "%s: seam step %u: using --size %u so that the image is watertight", name,
+                step, size);
+    }
+  }
+  if (!no_error && size > GF_GIMAGE_MAX_MEASURED_SIZE) {
+    tool_note(&args, "%s: the error is not measured above %d pixels a side (memory)", name,
+              GF_GIMAGE_MAX_MEASURED_SIZE);
+    no_error = 1;
   }
   if (build(&st, size, !no_error, &img, &rep, &final, &err)) {
     tool_progress_end(&prog);

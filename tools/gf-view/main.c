@@ -28,7 +28,9 @@ enum {
   OPT_FRAMES,
   OPT_MIN_PSNR,
   OPT_MIN_REFLECTION_PSNR,
-  OPT_EXIT_AFTER
+  OPT_EXIT_AFTER,
+  OPT_ASSETS,
+  OPT_REFERENCE_GIMAGE
 };
 
 static const tool_option options[] = {
@@ -36,17 +38,27 @@ static const tool_option options[] = {
     TOOL_OPT_VERSION,
     TOOL_OPT_QUIET,
     TOOL_OPT_VERBOSE,
-    {OPT_SNAPSHOT, 0, "snapshot", "OUT.png", "render one frame without a window and write it as PNG"},
+    {OPT_SNAPSHOT, 0, "snapshot", "OUT.png",
+     "render one frame without a window and write it as PNG"},
     TOOL_OPT_OUTPUT("the same as --snapshot"),
     {OPT_SIZE, 0, "size", "WxH", "image or window size (default: the scene's, else 512x512)"},
-    {OPT_REFERENCE, 0, "reference", NULL, "render with the exact CPU ray tracer of the original meshes"},
-    {OPT_COMPARE, 0, "compare", NULL, "render with both and print the GL image's PSNR against the reference"},
-    {OPT_SAVE_REFERENCE, 0, "save-reference", "FILE", "with --compare: write the reference image too"},
+    {OPT_REFERENCE, 0, "reference", NULL,
+     "render with the exact CPU ray tracer of the original meshes"},
+    {OPT_REFERENCE_GIMAGE, 0, "reference-gimage", NULL,
+     "the reference traces the geometry images' meshes instead (the lookup's error alone)"},
+    {OPT_COMPARE, 0, "compare", NULL,
+     "render with both and print the GL image's PSNR against the reference"},
+    {OPT_SAVE_REFERENCE, 0, "save-reference", "FILE",
+     "with --compare: write the reference image too"},
     {OPT_SAVE_DIFF, 0, "save-diff", "FILE", "with --compare: write 4 x |GL - reference| as PNG"},
-    {OPT_LOOKUP, 0, "lookup", "MODE", "field lookup: nearest, linear or refine (default: the scene's)"},
-    {OPT_DEPTH, 0, "depth", "N", "bounces of reflection and refraction, 0 to 8 (default: the scene's)"},
+    {OPT_ASSETS, 0, "assets", "DIR", "look for the scene's relative .gfp paths in DIR"},
+    {OPT_LOOKUP, 0, "lookup", "MODE",
+     "field lookup: nearest, linear or refine (default: the scene's)"},
+    {OPT_DEPTH, 0, "depth", "N",
+     "bounces of reflection and refraction, 0 to 8 (default: the scene's)"},
     {OPT_FRAMES, 0, "frames", "N", "headless: draw N frames and report the median frame time"},
-    {OPT_MIN_PSNR, 0, "min-psnr", "DB", "with --compare: fail (exit 1) when the image's PSNR is lower"},
+    {OPT_MIN_PSNR, 0, "min-psnr", "DB",
+     "with --compare: fail (exit 1) when the image's PSNR is lower"},
     {OPT_MIN_REFLECTION_PSNR, 0, "min-reflection-psnr", "DB",
      "with --compare: fail when the PSNR over the reflection pixels is lower"},
     {OPT_EXIT_AFTER, 0, "exit-after", "N", "window: close after N drawn frames (for tests)"},
@@ -59,7 +71,8 @@ static const tool_info info = {
     "Render a scene of geometry-field objects (.gfp) with mirror and glass inter-reflections.",
     "Without --snapshot, --reference or --compare, opens a window: drag with the left button to\n"
     "orbit, wheel to zoom, Tab to select an instance, arrows / PageUp / PageDown to move it,\n"
-    "R / Shift-R to rotate it, L to switch the lookup, 0-8 to set the depth, Esc to quit.\n"
+    "R and T (Shift: the other way) to rotate it, L to switch the lookup, 0-8 to set the\n"
+    "depth, Esc to quit. A frame is drawn only when something changed.\n"
     "Headless rendering uses EGL (Mesa's llvmpipe where there is no GPU). The reference ray\n"
     "traces each object's original mesh (the scene's 'mesh' clause) exactly, on the CPU, with\n"
     "the same camera and shading: the ground truth for the GL image. --compare prints the PSNR\n"
@@ -97,8 +110,10 @@ static gf_status load_objects(const scene *s, loaded *l, gf_error *err) {
     const char *path = s->objects[i].gfp;
     l->count = i + 1;
     gf_status st = gf_pack_read(path, NULL, &l->pack[i], err);
-    if (!st) st = gf_pack_decode_gimage(l->pack[i], &l->gimage[i], err);
-    if (st) return st;
+    if (!st)
+      st = gf_pack_decode_gimage(l->pack[i], &l->gimage[i], err);
+    if (st)
+      return st;
     const gf_pack *p = l->pack[i];
     const gf_pack_section *fs = gf_pack_find(p, GF_PACK_FIELD_UV);
     if (!fs || !fs->data)
@@ -115,7 +130,8 @@ static gf_status load_objects(const scene *s, loaded *l, gf_error *err) {
       v->field_miss16 = 65535;
     } else {
       st = gf_pack_decode_field(p, &l->uvf[i], err);
-      if (st) return st;
+      if (st)
+        return st;
       v->field_uv = l->uvf[i];
     }
     memcpy(v->box_min, p->box_min, sizeof v->box_min);
@@ -129,8 +145,10 @@ static gf_status load_objects(const scene *s, loaded *l, gf_error *err) {
 static gf_status write_rgb(const char *path, int w, int h, const uint8_t *rgba, gf_error *err) {
   size_t n = (size_t)w * h;
   uint8_t *rgb = malloc(n * 3);
-  if (!rgb) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
-  for (size_t i = 0; i < n; i++) memcpy(rgb + 3 * i, rgba + 4 * i, 3);
+  if (!rgb)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  for (size_t i = 0; i < n; i++)
+    memcpy(rgb + 3 * i, rgba + 4 * i, 3);
   gf_status st = tool_png_write(path, (uint32_t)w, (uint32_t)h, 3, rgb, (size_t)w * 3, err);
   free(rgb);
   return st;
@@ -143,7 +161,8 @@ typedef struct comparison {
 } comparison;
 
 static double psnr_of(double sq, size_t samples) {
-  if (samples == 0) return NAN;
+  if (samples == 0)
+    return NAN;
   double mse = sq / samples;
   /* Identical images: report 100 dB rather than infinity. */
   return mse > 0 ? fmin(100.0, 10 * log10(255.0 * 255.0 / mse)) : 100.0;
@@ -163,8 +182,10 @@ static void compare_images(const uint8_t *a, const uint8_t *b, size_t n, compari
     int ka = a[4 * i + 3] > 192 ? 2 : a[4 * i + 3] > 64 ? 1 : 0;
     int kb = b[4 * i + 3] > 192 ? 2 : b[4 * i + 3] > 64 ? 1 : 0;
     agree += ka == kb;
-    if (ka == 2 && kb == 2) sq_r += e, nr++;
-    if (ka == 1 && kb == 1) sq_d += e, nd++;
+    if (ka == 2 && kb == 2)
+      sq_r += e, nr++;
+    if (ka == 1 && kb == 1)
+      sq_d += e, nd++;
   }
   c->psnr = psnr_of(sq, 3 * n);
   c->psnr_reflection = psnr_of(sq_r, 3 * nr);
@@ -178,7 +199,8 @@ static gf_status write_diff(const char *path, int w, int h, const uint8_t *a, co
                             gf_error *err) {
   size_t n = (size_t)w * h;
   uint8_t *d = malloc(n * 4);
-  if (!d) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!d)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   for (size_t i = 0; i < n; i++) {
     for (int k = 0; k < 3; k++) {
       int v = 4 * abs((int)a[4 * i + k] - (int)b[4 * i + k]);
@@ -201,17 +223,19 @@ static int cmp_double(const void *a, const void *b) {
 typedef struct run_options {
   const char *snapshot, *save_reference, *save_diff;
   int width, height;
-  int reference, compare, frames, exit_after;
+  int reference, compare, frames, exit_after, reference_gimage;
   double min_psnr, min_reflection_psnr;
 } run_options;
 
 static void parse_size(const char *v, int *w, int *h) {
   char *end;
   long a = strtol(v, &end, 10);
-  if (end == v || (*end != 'x' && *end != 'X')) tool_usage_error("--size: '%s' is not WxH", v);
+  if (end == v || (*end != 'x' && *end != 'X'))
+    tool_usage_error("--size: '%s' is not WxH", v);
   const char *hs = end + 1;
   long b = strtol(hs, &end, 10);
-  if (end == hs || *end) tool_usage_error("--size: '%s' is not WxH", v);
+  if (end == hs || *end)
+    tool_usage_error("--size: '%s' is not WxH", v);
   if (a < 1 || b < 1 || a > SCENE_MAX_SIZE || b > SCENE_MAX_SIZE)
     tool_usage_error("--size: width and height must be in [1, %d]", SCENE_MAX_SIZE);
   *w = (int)a, *h = (int)b;
@@ -238,10 +262,13 @@ static int run(tool_args *args, const run_options *o, scene *s) {
     gl_headless *ctx = NULL;
     gl_renderer *r = NULL;
     gf_status st = load_objects(s, &l, &err);
-    if (!st) st = gl_headless_create(&ctx, &err);
-    if (!st) st = gl_renderer_create(s, l.view, &r, &err);
+    if (!st)
+      st = gl_headless_create(&ctx, &err);
+    if (!st)
+      st = gl_renderer_create(s, l.view, &r, &err);
     loaded_free(&l); /* the GL has its copy */
-    if (!st && !(gl_img = malloc(npix * 4))) st = gf_error_set(&err, GF_ERR_NOMEM, "out of memory");
+    if (!st && !(gl_img = malloc(npix * 4)))
+      st = gf_error_set(&err, GF_ERR_NOMEM, "out of memory");
     for (int f = 0; !st && f < o->frames; f++) {
       st = gl_renderer_snapshot(r, s, o->width, o->height, gl_img, &frame_times[f], &err);
       frames = f + 1;
@@ -250,8 +277,10 @@ static int run(tool_args *args, const run_options *o, scene *s) {
       gpu_bytes = gl_renderer_memory(r);
       gi = *gl_renderer_info(r);
       gl_seconds = frame_times[0];
-      qsort(frame_times, (size_t)frames, sizeof(double), cmp_double);
-      median = frame_times[frames / 2];
+      /* The first frame also compiles the shaders: with more, leave it out. */
+      int skip = frames > 1;
+      qsort(frame_times + skip, (size_t)(frames - skip), sizeof(double), cmp_double);
+      median = frame_times[skip + (frames - skip) / 2];
     }
     gl_renderer_free(r);
     gl_headless_free(ctx);
@@ -259,18 +288,22 @@ static int run(tool_args *args, const run_options *o, scene *s) {
       free(gl_img);
       return tool_fail(&err);
     }
-    tool_note(args, "GL (%s): %dx%d, lookup %s, depth %d: %.1f ms (median of %d), %.1f MB of textures",
+    tool_note(args, "GL (%s): %dx%d, lookup %s, depth %d: %.1f ms (%s), %.1f MB of textures",
               gi.renderer, o->width, o->height, scene_lookup_name(s->lookup), s->depth,
-              median * 1e3, frames, gpu_bytes / 1e6);
+              median * 1e3, frames > 1 ? "median after the first frame" : "one frame",
+              gpu_bytes / 1e6);
   }
   if (want_ref) {
     ref_scene *rs = NULL;
     double t0 = tool_seconds();
-    gf_status st = ref_scene_create(s, &rs, &err);
-    if (!st && !(ref_img = malloc(npix * 4))) st = gf_error_set(&err, GF_ERR_NOMEM, "out of memory");
-    if (!st) st = ref_render(rs, s, o->width, o->height, tool_threads(args), ref_img, &err);
+    gf_status st = ref_scene_create(s, o->reference_gimage, &rs, &err);
+    if (!st && !(ref_img = malloc(npix * 4)))
+      st = gf_error_set(&err, GF_ERR_NOMEM, "out of memory");
+    if (!st)
+      st = ref_render(rs, s, o->width, o->height, tool_threads(args), ref_img, &err);
     ref_seconds = tool_seconds() - t0;
-    if (!st) tool_note(args, "reference: %zu triangles, %.2f s", ref_scene_triangles(rs), ref_seconds);
+    if (!st)
+      tool_note(args, "reference: %zu triangles, %.2f s", ref_scene_triangles(rs), ref_seconds);
     ref_scene_free(rs);
     if (st) {
       free(gl_img);
@@ -280,14 +313,17 @@ static int run(tool_args *args, const run_options *o, scene *s) {
   }
   gf_status st = GF_OK;
   const uint8_t *shown = o->reference && !o->compare ? ref_img : gl_img;
-  if (o->snapshot) st = write_rgb(o->snapshot, o->width, o->height, shown, &err);
+  if (o->snapshot)
+    st = write_rgb(o->snapshot, o->width, o->height, shown, &err);
   if (!st && o->compare && o->save_reference)
     st = write_rgb(o->save_reference, o->width, o->height, ref_img, &err);
   if (!st && o->compare) {
     compare_images(gl_img, ref_img, npix, &cmp);
-    if (o->save_diff) st = write_diff(o->save_diff, o->width, o->height, gl_img, ref_img, &err);
+    if (o->save_diff)
+      st = write_diff(o->save_diff, o->width, o->height, gl_img, ref_img, &err);
   }
-  if (st) rc = tool_fail(&err);
+  if (st)
+    rc = tool_fail(&err);
   if (rc == TOOL_EXIT_OK && args->json) {
     tool_json j;
     json_begin(&j, stdout, 0);
@@ -365,7 +401,7 @@ int main(int argc, char **argv) {
   run_options o;
   memset(&o, 0, sizeof o);
   o.frames = 1;
-  const char *value, *lookup = NULL;
+  const char *value, *lookup = NULL, *assets = NULL;
   int depth = -1, id;
   while ((id = tool_next_option(&args, &value))) {
     switch (id) {
@@ -373,12 +409,15 @@ int main(int argc, char **argv) {
     case OPT_OUTPUT: o.snapshot = value; break;
     case OPT_SIZE: parse_size(value, &o.width, &o.height); break;
     case OPT_REFERENCE: o.reference = 1; break;
+    case OPT_REFERENCE_GIMAGE: o.reference_gimage = 1; break;
     case OPT_COMPARE: o.compare = 1; break;
     case OPT_SAVE_REFERENCE: o.save_reference = value; break;
     case OPT_SAVE_DIFF: o.save_diff = value; break;
+    case OPT_ASSETS: assets = value; break;
     case OPT_LOOKUP: {
       scene_lookup m;
-      if (scene_lookup_parse(value, &m)) tool_usage_error("--lookup: '%s' is not nearest, linear or refine", value);
+      if (scene_lookup_parse(value, &m))
+        tool_usage_error("--lookup: '%s' is not nearest, linear or refine", value);
       lookup = value;
       break;
     }
@@ -388,13 +427,19 @@ int main(int argc, char **argv) {
     case OPT_MIN_REFLECTION_PSNR:
       o.min_reflection_psnr = tool_parse_double("--min-reflection-psnr", value, 0, 200);
       break;
-    case OPT_EXIT_AFTER: o.exit_after = (int)tool_parse_long("--exit-after", value, 1, 1000000); break;
+    case OPT_EXIT_AFTER:
+      o.exit_after = (int)tool_parse_long("--exit-after", value, 1, 1000000);
+      break;
     default: break;
     }
   }
-  if (args.operand_count != 1) tool_usage_error("give exactly one scene file");
-  if ((o.save_reference || o.save_diff || o.min_psnr > 0 || o.min_reflection_psnr > 0) && !o.compare)
+  if (args.operand_count != 1)
+    tool_usage_error("give exactly one scene file");
+  if ((o.save_reference || o.save_diff || o.min_psnr > 0 || o.min_reflection_psnr > 0) &&
+      !o.compare)
     tool_usage_error("--save-reference, --save-diff and --min-*psnr need --compare");
+  if (o.reference_gimage && !o.reference && !o.compare)
+    tool_usage_error("--reference-gimage needs --reference or --compare");
   if (o.reference && !o.compare && !o.snapshot)
     tool_usage_error("--reference needs --snapshot OUT.png (or --compare)");
   const char *path = args.operands[0];
@@ -404,8 +449,15 @@ int main(int argc, char **argv) {
     free(args.operands);
     return tool_fail(&err);
   }
-  if (lookup) scene_lookup_parse(lookup, &s->lookup);
-  if (depth >= 0) s->depth = depth;
+  if (assets && scene_set_assets(s, assets, &err) != GF_OK) {
+    scene_free(s);
+    free(args.operands);
+    return tool_fail(&err);
+  }
+  if (lookup)
+    scene_lookup_parse(lookup, &s->lookup);
+  if (depth >= 0)
+    s->depth = depth;
   if (!o.width) {
     o.width = s->width ? s->width : 512;
     o.height = s->height ? s->height : 512;
@@ -419,7 +471,8 @@ int main(int argc, char **argv) {
   } else {
     loaded l;
     gf_status st = load_objects(s, &l, &err);
-    if (!st) st = window_run(s, l.view, o.width, o.height, o.exit_after, args.quiet, &err);
+    if (!st)
+      st = window_run(s, l.view, o.width, o.height, o.exit_after, args.quiet, &err);
     loaded_free(&l);
     rc = st ? tool_fail(&err) : TOOL_EXIT_OK;
   }

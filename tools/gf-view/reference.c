@@ -11,7 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gf/gimage.h"
 #include "gf/mesh.h"
+#include "gf/pack.h"
 
 #define BINS 16
 #define LEAF_SIZE 4
@@ -25,10 +27,10 @@ typedef struct bvh_node {
 
 typedef struct ref_object {
   gf_mesh *mesh;
-  float *normals;     /* 3 per vertex, unit */
+  float *normals; /* 3 per vertex, unit */
   bvh_node *nodes;
   uint32_t node_count;
-  uint32_t *order;    /* triangle indices, leaves point into it */
+  uint32_t *order; /* triangle indices, leaves point into it */
 } ref_object;
 
 struct ref_scene {
@@ -41,34 +43,40 @@ struct ref_scene {
 
 typedef struct build_ctx {
   const gf_mesh *m;
-  float *centroid; /* 3 per triangle */
-  float *tlo, *thi;  /* triangle boxes */
+  float *centroid;  /* 3 per triangle */
+  float *tlo, *thi; /* triangle boxes */
   uint32_t *order;
   bvh_node *nodes;
   uint32_t node_count;
 } build_ctx;
 
 static void box_empty(float lo[3], float hi[3]) {
-  for (int i = 0; i < 3; i++) lo[i] = FLT_MAX, hi[i] = -FLT_MAX;
+  for (int i = 0; i < 3; i++)
+    lo[i] = FLT_MAX, hi[i] = -FLT_MAX;
 }
 
 static void box_grow(float lo[3], float hi[3], const float plo[3], const float phi[3]) {
   for (int i = 0; i < 3; i++) {
-    if (plo[i] < lo[i]) lo[i] = plo[i];
-    if (phi[i] > hi[i]) hi[i] = phi[i];
+    if (plo[i] < lo[i])
+      lo[i] = plo[i];
+    if (phi[i] > hi[i])
+      hi[i] = phi[i];
   }
 }
 
 static double box_area(const float lo[3], const float hi[3]) {
   double d[3];
-  for (int i = 0; i < 3; i++) d[i] = hi[i] > lo[i] ? (double)hi[i] - lo[i] : 0.0;
+  for (int i = 0; i < 3; i++)
+    d[i] = hi[i] > lo[i] ? (double)hi[i] - lo[i] : 0.0;
   return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
 }
 
 /* Builds the subtree over order[first, first + count) into node `ni`. Uses
  * an explicit stack so that deep trees cannot overflow the C stack. */
 static void build(build_ctx *c, uint32_t root_first, uint32_t root_count) {
-  struct item { uint32_t node, first, count; } stack[128];
+  struct item {
+    uint32_t node, first, count;
+  } stack[128];
   int sp = 0;
   c->node_count = 1;
   stack[sp++] = (struct item){0, root_first, root_count};
@@ -89,15 +97,19 @@ static void build(build_ctx *c, uint32_t root_first, uint32_t root_count) {
     if (it.count > LEAF_SIZE && sp < 126) {
       for (int a = 0; a < 3; a++) {
         float ext = chi[a] - clo[a];
-        if (!(ext > 0)) continue;
+        if (!(ext > 0))
+          continue;
         uint32_t cnt[BINS] = {0};
         float blo[BINS][3], bhi[BINS][3];
-        for (int b = 0; b < BINS; b++) box_empty(blo[b], bhi[b]);
+        for (int b = 0; b < BINS; b++)
+          box_empty(blo[b], bhi[b]);
         for (uint32_t k = 0; k < it.count; k++) {
           uint32_t t = c->order[it.first + k];
           int b = (int)((c->centroid[3 * t + a] - clo[a]) / ext * BINS);
-          if (b >= BINS) b = BINS - 1;
-          if (b < 0) b = 0;
+          if (b >= BINS)
+            b = BINS - 1;
+          if (b < 0)
+            b = 0;
           cnt[b]++;
           box_grow(blo[b], bhi[b], c->tlo + 3 * t, c->thi + 3 * t);
         }
@@ -118,7 +130,8 @@ static void build(build_ctx *c, uint32_t root_first, uint32_t root_count) {
         for (int b = 0; b < BINS - 1; b++) {
           box_grow(llo, lhi, blo[b], bhi[b]);
           lc += cnt[b];
-          if (lc == 0 || right_cnt[b + 1] == 0) continue;
+          if (lc == 0 || right_cnt[b + 1] == 0)
+            continue;
           /* Traversal cost of one box test per child against one triangle. */
           double cost = 0.5 * box_area(n->lo, n->hi) + lc * box_area(llo, lhi) +
                         right_cnt[b + 1] * right_area[b + 1];
@@ -141,8 +154,10 @@ static void build(build_ctx *c, uint32_t root_first, uint32_t root_count) {
     while (i < j) {
       uint32_t t = c->order[i];
       int b = (int)((c->centroid[3 * t + axis] - clo[axis]) / ext * BINS);
-      if (b >= BINS) b = BINS - 1;
-      if (b < 0) b = 0;
+      if (b >= BINS)
+        b = BINS - 1;
+      if (b < 0)
+        b = 0;
       if (b < split_bin) {
         i++;
       } else {
@@ -168,9 +183,13 @@ static void build(build_ctx *c, uint32_t root_first, uint32_t root_count) {
 static gf_status object_build(ref_object *o, const char *name, gf_error *err) {
   const gf_mesh *m = o->mesh;
   size_t nt = m->face_count;
-  build_ctx c = {m, malloc(nt * 3 * sizeof(float)), malloc(nt * 3 * sizeof(float)),
-                 malloc(nt * 3 * sizeof(float)), malloc(nt * sizeof(uint32_t)),
-                 malloc((2 * nt + 1) * sizeof(bvh_node)), 0};
+  build_ctx c = {m,
+                 malloc(nt * 3 * sizeof(float)),
+                 malloc(nt * 3 * sizeof(float)),
+                 malloc(nt * 3 * sizeof(float)),
+                 malloc(nt * sizeof(uint32_t)),
+                 malloc((2 * nt + 1) * sizeof(bvh_node)),
+                 0};
   o->normals = calloc(m->vertex_count * 3, sizeof(float));
   if (!c.centroid || !c.tlo || !c.thi || !c.order || !c.nodes || !o->normals) {
     free(c.centroid), free(c.tlo), free(c.thi), free(c.order), free(c.nodes);
@@ -198,14 +217,17 @@ static gf_status object_build(ref_object *o, const char *name, gf_error *err) {
       fn[1] = e1[2] * e2[0] - e1[0] * e2[2];
       fn[2] = e1[0] * e2[1] - e1[1] * e2[0];
       for (int k = 0; k < 3; k++)
-        for (int i = 0; i < 3; i++) o->normals[3 * f[k] + i] += (float)fn[i];
+        for (int i = 0; i < 3; i++)
+          o->normals[3 * f[k] + i] += (float)fn[i];
     }
   }
-  if (m->normals) memcpy(o->normals, m->normals, m->vertex_count * 3 * sizeof(float));
+  if (m->normals)
+    memcpy(o->normals, m->normals, m->vertex_count * 3 * sizeof(float));
   for (size_t v = 0; v < m->vertex_count; v++) {
     float *n = o->normals + 3 * v;
     float l = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (l > 0) n[0] /= l, n[1] /= l, n[2] /= l;
+    if (l > 0)
+      n[0] /= l, n[1] /= l, n[2] /= l;
   }
   build(&c, 0, (uint32_t)nt);
   free(c.centroid), free(c.tlo), free(c.thi);
@@ -215,15 +237,43 @@ static gf_status object_build(ref_object *o, const char *name, gf_error *err) {
   return GF_OK;
 }
 
-gf_status ref_scene_create(const scene *s, ref_scene **out, gf_error *err) {
+static gf_status read_gimage_mesh(const char *path, gf_mesh **out, gf_error *err) {
+  gf_pack *pack = NULL;
+  gf_gimage *g = NULL;
+  gf_pack_read_options ro = {0};
+  gf_status st = gf_pack_read(path, &ro, &pack, err);
+  if (!st)
+    st = gf_pack_decode_gimage(pack, &g, err);
+  if (!st)
+    st = gf_gimage_to_mesh(g, out, err);
+  gf_gimage_free(g);
+  gf_pack_free(pack);
+  return st;
+}
+
+gf_status ref_scene_create(const scene *s, int use_gimage, ref_scene **out, gf_error *err) {
   *out = NULL;
   ref_scene *r = calloc(1, sizeof *r);
-  if (!r) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!r)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   for (int i = 0; i < s->object_count; i++) {
     const scene_object *so = &s->objects[i];
+    if (use_gimage) {
+      ref_object *o = &r->objects[i];
+      r->object_count = i + 1;
+      gf_status st = read_gimage_mesh(so->gfp, &o->mesh, err);
+      if (!st)
+        st = object_build(o, so->gfp, err);
+      if (st) {
+        ref_scene_free(r);
+        return st;
+      }
+      r->triangles += o->mesh->face_count;
+      continue;
+    }
     if (!so->mesh) {
       ref_scene_free(r);
-      return gf_error_set(err, GF_ERR_ARGUMENT,
+      return gf_error_set(err, GF_ERR_INVALID,
                           "%s: object '%s' has no 'mesh' clause: the reference renderer traces "
                           "the original mesh",
                           s->path, so->name);
@@ -231,12 +281,14 @@ gf_status ref_scene_create(const scene *s, ref_scene **out, gf_error *err) {
     ref_object *o = &r->objects[i];
     r->object_count = i + 1;
     gf_status st = gf_mesh_read(so->mesh, NULL, &o->mesh, err);
-    if (!st) st = gf_mesh_require(o->mesh, GF_REQUIRE_BASIC, so->mesh, err);
+    if (!st)
+      st = gf_mesh_require(o->mesh, GF_REQUIRE_BASIC, so->mesh, err);
     if (!st && o->mesh->face_count == 0)
       st = gf_error_set(err, GF_ERR_INVALID, "%s: the mesh has no faces", so->mesh);
     if (!st && o->mesh->face_count > UINT32_MAX / 2)
       st = gf_error_set(err, GF_ERR_LIMIT, "%s: too many faces", so->mesh);
-    if (!st) st = object_build(o, so->mesh, err);
+    if (!st)
+      st = object_build(o, so->mesh, err);
     if (st) {
       ref_scene_free(r);
       return st;
@@ -248,7 +300,8 @@ gf_status ref_scene_create(const scene *s, ref_scene **out, gf_error *err) {
 }
 
 void ref_scene_free(ref_scene *r) {
-  if (!r) return;
+  if (!r)
+    return;
   for (int i = 0; i < r->object_count; i++) {
     gf_mesh_free(r->objects[i].mesh);
     free(r->objects[i].normals);
@@ -258,7 +311,9 @@ void ref_scene_free(ref_scene *r) {
   free(r);
 }
 
-size_t ref_scene_triangles(const ref_scene *r) { return r->triangles; }
+size_t ref_scene_triangles(const ref_scene *r) {
+  return r->triangles;
+}
 
 /* ---- Ray casting ---------------------------------------------------------------- */
 
@@ -266,12 +321,24 @@ typedef struct vec3 {
   double x, y, z;
 } vec3;
 
-static vec3 v3(double x, double y, double z) { return (vec3){x, y, z}; }
-static vec3 add(vec3 a, vec3 b) { return v3(a.x + b.x, a.y + b.y, a.z + b.z); }
-static vec3 sub(vec3 a, vec3 b) { return v3(a.x - b.x, a.y - b.y, a.z - b.z); }
-static vec3 mul(vec3 a, double k) { return v3(a.x * k, a.y * k, a.z * k); }
-static vec3 mulv(vec3 a, vec3 b) { return v3(a.x * b.x, a.y * b.y, a.z * b.z); }
-static double dot(vec3 a, vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static vec3 v3(double x, double y, double z) {
+  return (vec3){x, y, z};
+}
+static vec3 add(vec3 a, vec3 b) {
+  return v3(a.x + b.x, a.y + b.y, a.z + b.z);
+}
+static vec3 sub(vec3 a, vec3 b) {
+  return v3(a.x - b.x, a.y - b.y, a.z - b.z);
+}
+static vec3 mul(vec3 a, double k) {
+  return v3(a.x * k, a.y * k, a.z * k);
+}
+static vec3 mulv(vec3 a, vec3 b) {
+  return v3(a.x * b.x, a.y * b.y, a.z * b.z);
+}
+static double dot(vec3 a, vec3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 static vec3 cross(vec3 a, vec3 b) {
   return v3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
 }
@@ -279,16 +346,20 @@ static vec3 normalize(vec3 a) {
   double l = sqrt(dot(a, a));
   return l > 0 ? mul(a, 1.0 / l) : a;
 }
-static vec3 reflect(vec3 d, vec3 n) { return sub(d, mul(n, 2.0 * dot(n, d))); }
+static vec3 reflect(vec3 d, vec3 n) {
+  return sub(d, mul(n, 2.0 * dot(n, d)));
+}
 /* GLSL's refract(): zero on total internal reflection. */
 static vec3 refract(vec3 d, vec3 n, double eta) {
   double c = dot(n, d);
   double k = 1.0 - eta * eta * (1.0 - c * c);
-  if (k < 0) return v3(0, 0, 0);
+  if (k < 0)
+    return v3(0, 0, 0);
   return sub(mul(d, eta), mul(n, eta * c + sqrt(k)));
 }
 static vec3 xform_p(const double m[12], vec3 p) {
-  return v3(m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3], m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
+  return v3(m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3],
+            m[4] * p.x + m[5] * p.y + m[6] * p.z + m[7],
             m[8] * p.x + m[9] * p.y + m[10] * p.z + m[11]);
 }
 static vec3 xform_v(const double m[12], vec3 p) {
@@ -313,20 +384,24 @@ static int box_test(const bvh_node *n, vec3 o, vec3 inv, double tmin, double tma
       t0 = t1, t1 = t;
     }
     /* NaN (0 * inf on a box face) keeps the bound: conservative. */
-    if (t0 > tmin) tmin = t0;
-    if (t1 < tmax) tmax = t1;
+    if (t0 > tmin)
+      tmin = t0;
+    if (t1 < tmax)
+      tmax = t1;
   }
   *tnear = tmin;
   return tmin <= tmax;
 }
 
 /* Nearest hit with tmin < t < best->t in object space; updates best. */
-static void object_cast(const ref_object *ob, int inst, vec3 o, vec3 d, double tmin, ref_hit *best) {
+static void object_cast(const ref_object *ob, int inst, vec3 o, vec3 d, double tmin,
+                        ref_hit *best) {
   vec3 inv = v3(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
   uint32_t stack[128];
   int sp = 0;
   double tn;
-  if (!box_test(&ob->nodes[0], o, inv, tmin, best->t, &tn)) return;
+  if (!box_test(&ob->nodes[0], o, inv, tmin, best->t, &tn))
+    return;
   stack[sp++] = 0;
   const double *P = ob->mesh->positions;
   while (sp > 0) {
@@ -355,14 +430,17 @@ static void object_cast(const ref_object *ob, int inst, vec3 o, vec3 d, double t
       vec3 e2 = sub(v3(P[3 * f[2]], P[3 * f[2] + 1], P[3 * f[2] + 2]), a);
       vec3 pv = cross(d, e2);
       double det = dot(e1, pv);
-      if (det == 0) continue;
+      if (det == 0)
+        continue;
       double id = 1.0 / det;
       vec3 tv = sub(o, a);
       double u = dot(tv, pv) * id;
-      if (u < 0 || u > 1) continue;
+      if (u < 0 || u > 1)
+        continue;
       vec3 qv = cross(tv, e1);
       double v = dot(d, qv) * id;
-      if (v < 0 || u + v > 1) continue;
+      if (v < 0 || u + v > 1)
+        continue;
       double th = dot(e2, qv) * id;
       if (th > tmin && th < best->t) {
         best->t = th;
@@ -433,7 +511,8 @@ static void hit_surface(const ref_scene *r, const scene *s, const inst_cache *ic
   }
   *p = add(o, mul(d, h->t));
   *n = normalize(xform_v(ic->m[h->inst], nl));
-  if (dot(*n, *n) == 0) *n = v3(0, 0, 1);
+  if (dot(*n, *n) == 0)
+    *n = v3(0, 0, 1);
   *albedo = m->colormap && ob->mesh->colors ? c : v3(m->diffuse[0], m->diffuse[1], m->diffuse[2]);
 }
 
@@ -467,11 +546,14 @@ static void shade_hit(shade_state *st, const scene *s, const pray *ray, int inst
     vec3 l = L->point ? normalize(sub(v3(L->pos[0], L->pos[1], L->pos[2]), p))
                       : v3(L->pos[0], L->pos[1], L->pos[2]);
     double c = dot(nf, l);
-    if (c > 0) light = add(light, mul(v3(L->color[0], L->color[1], L->color[2]), c));
+    if (c > 0)
+      light = add(light, mul(v3(L->color[0], L->color[1], L->color[2]), c));
   }
   double mr = m->mirror;
   st->radiance = add(st->radiance, mul(mulv(mulv(ray->w, albedo), light), 1.0 - mr));
-  if (mr > 0) push(st, s, add(p, mul(nf, eps)), reflect(ray->d, nf), mul(ray->w, mr), ray->level + 1, inst, -1);
+  if (mr > 0)
+    push(st, s, add(p, mul(nf, eps)), reflect(ray->d, nf), mul(ray->w, mr), ray->level + 1, inst,
+         -1);
 }
 
 static void trace_ray(const ref_scene *r, const scene *s, const inst_cache *ic, const pray *q,
@@ -482,20 +564,22 @@ static void trace_ray(const ref_scene *r, const scene *s, const inst_cache *ic, 
     return;
   }
   for (int k = 0; k < s->instance_count; k++) {
-    if (k == q->from && !s->materials[s->instances[k].material].self) continue;
+    if (k == q->from && !s->materials[s->instances[k].material].self)
+      continue;
     cast_instance(r, s, ic, k, q->o, q->d, eps, best);
   }
 }
 
 /* One pixel: returns linear RGB and the kind of the first hit. */
-static vec3 shade_pixel(const ref_scene *r, const scene *s, const inst_cache *ic, vec3 eye, vec3 dir,
-                        int *kind) {
+static vec3 shade_pixel(const ref_scene *r, const scene *s, const inst_cache *ic, vec3 eye,
+                        vec3 dir, int *kind) {
   shade_state st;
   st.sp = 0;
   st.radiance = v3(0, 0, 0);
   vec3 bg = v3(s->background[0], s->background[1], s->background[2]);
   ref_hit h = {INFINITY, -1, 0, 0, 0};
-  for (int k = 0; k < s->instance_count; k++) cast_instance(r, s, ic, k, eye, dir, 0.0, &h);
+  for (int k = 0; k < s->instance_count; k++)
+    cast_instance(r, s, ic, k, eye, dir, 0.0, &h);
   if (h.inst < 0) {
     *kind = 0;
     return bg;
@@ -528,7 +612,8 @@ double ref_trace(const ref_scene *r, const scene *s, const double origin[3], con
   }
   ref_hit h = {INFINITY, -1, 0, 0, 0};
   vec3 o = v3(origin[0], origin[1], origin[2]), d = v3(dir[0], dir[1], dir[2]);
-  for (int k = 0; k < s->instance_count; k++) cast_instance(r, s, &ic, k, o, d, 0.0, &h);
+  for (int k = 0; k < s->instance_count; k++)
+    cast_instance(r, s, &ic, k, o, d, 0.0, &h);
   return h.inst < 0 ? -1.0 : h.t;
 }
 
@@ -561,8 +646,10 @@ static void *render_rows(void *arg) {
 
 gf_status ref_render(const ref_scene *r, const scene *s, int width, int height, int threads,
                      uint8_t *rgba, gf_error *err) {
-  if (threads < 1) threads = 1;
-  if (threads > 64) threads = 64;
+  if (threads < 1)
+    threads = 1;
+  if (threads > 64)
+    threads = 64;
   inst_cache ic;
   for (int k = 0; k < s->instance_count; k++) {
     scene_instance_matrix(&s->instances[k], ic.m[k]);
@@ -571,7 +658,8 @@ gf_status ref_render(const ref_scene *r, const scene *s, int width, int height, 
   render_job jobs[64];
   pthread_t tid[64];
   int running[64] = {0};
-  for (int i = 0; i < threads; i++) jobs[i] = (render_job){r, s, &ic, width, height, threads, i, rgba};
+  for (int i = 0; i < threads; i++)
+    jobs[i] = (render_job){r, s, &ic, width, height, threads, i, rgba};
   for (int i = 1; i < threads; i++)
     running[i] = pthread_create(&tid[i], NULL, render_rows, &jobs[i]) == 0;
   render_rows(&jobs[0]);

@@ -13,8 +13,11 @@
 typedef struct ref_scene ref_scene;
 
 /* Reads every object's mesh and builds its BVH. Fails naming the object when
- * one has no mesh clause or its mesh cannot be read. */
-gf_status ref_scene_create(const scene *s, ref_scene **out, gf_error *err);
+ * one has no mesh clause or its mesh cannot be read. With use_gimage, traces
+ * instead the triangle mesh of each object's geometry image (read from its
+ * .gfp, gf_gimage_to_mesh): the surface the fields were built from, so that
+ * a comparison measures the lookup's error alone. */
+gf_status ref_scene_create(const scene *s, int use_gimage, ref_scene **out, gf_error *err);
 void ref_scene_free(ref_scene *r);
 
 /* Triangles in all objects' meshes. */

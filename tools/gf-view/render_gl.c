@@ -21,8 +21,6 @@ extern const char gfv_glsl_depth_frag[];
 extern const char gfv_glsl_trace[];
 
 #define STACK_SIZE (SCENE_MAX_DEPTH + 2)
-#define REFINE_STEPS 12
-#define REFINE_JUMP 64
 
 /* ---- Headless context ------------------------------------------------------ */
 
@@ -44,19 +42,56 @@ static const char *egl_error_string(EGLint e) {
   }
 }
 
+/* A hardware EGL device (EGL_EXT_platform_device), so that a machine with a
+ * GPU renders on it even where Mesa's surfaceless platform is also there;
+ * EGL_NO_DISPLAY when there is none. */
+static EGLDisplay hardware_device_display(PFNEGLGETPLATFORMDISPLAYEXTPROC get_platform_display,
+                                          const char *client) {
+  if (!client || !strstr(client, "EGL_EXT_platform_device"))
+    return EGL_NO_DISPLAY;
+  PFNEGLQUERYDEVICESEXTPROC query_devices =
+      (PFNEGLQUERYDEVICESEXTPROC)eglGetProcAddress("eglQueryDevicesEXT");
+  PFNEGLQUERYDEVICESTRINGEXTPROC device_string =
+      (PFNEGLQUERYDEVICESTRINGEXTPROC)eglGetProcAddress("eglQueryDeviceStringEXT");
+  EGLDeviceEXT devices[16];
+  EGLint count = 0;
+  if (!query_devices || !device_string || !query_devices(16, devices, &count))
+    return EGL_NO_DISPLAY;
+  for (EGLint i = 0; i < count; i++) {
+    const char *ext = device_string(devices[i], EGL_EXTENSIONS);
+    if (ext && strstr(ext, "EGL_MESA_device_software"))
+      continue; /* llvmpipe */
+    EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[i], NULL);
+    EGLint major, minor;
+    if (d != EGL_NO_DISPLAY && eglInitialize(d, &major, &minor))
+      return d;
+  }
+  return EGL_NO_DISPLAY;
+}
+
 gf_status gl_headless_create(gl_headless **out, gf_error *err) {
   *out = NULL;
   gl_headless *h = calloc(1, sizeof *h);
-  if (!h) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!h)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   PFNEGLGETPLATFORMDISPLAYEXTPROC get_platform_display =
       (PFNEGLGETPLATFORMDISPLAYEXTPROC)eglGetProcAddress("eglGetPlatformDisplayEXT");
   const char *client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  /* GF_VIEW_EGL=surfaceless skips the GPU search (for comparing with llvmpipe). */
+  const char *choice = getenv("GF_VIEW_EGL");
+  int want_device = !choice || strcmp(choice, "surfaceless") != 0;
   h->display = EGL_NO_DISPLAY;
-  /* Surfaceless first: it needs no X server, GPU device or DRM node. */
-  if (get_platform_display && client && strstr(client, "EGL_MESA_platform_surfaceless"))
-    h->display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
   EGLint major = 0, minor = 0;
-  if (h->display == EGL_NO_DISPLAY || !eglInitialize(h->display, &major, &minor)) {
+  if (get_platform_display && want_device)
+    h->display = hardware_device_display(get_platform_display, client);
+  /* Then Mesa's surfaceless platform: no X server, GPU or DRM node needed. */
+  if (h->display == EGL_NO_DISPLAY && get_platform_display && client &&
+      strstr(client, "EGL_MESA_platform_surfaceless")) {
+    h->display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, NULL);
+    if (h->display != EGL_NO_DISPLAY && !eglInitialize(h->display, &major, &minor))
+      h->display = EGL_NO_DISPLAY;
+  }
+  if (h->display == EGL_NO_DISPLAY) {
     h->display = eglGetDisplay(EGL_DEFAULT_DISPLAY);
     if (h->display == EGL_NO_DISPLAY || !eglInitialize(h->display, &major, &minor)) {
       free(h);
@@ -74,10 +109,15 @@ gf_status gl_headless_create(gl_headless **out, gf_error *err) {
                                           EGL_OPENGL_BIT, EGL_NONE};
   EGLConfig config = NULL;
   EGLint count = 0;
-  if (!eglChooseConfig(h->display, config_attribs, &config, 1, &count)) count = 0;
-  static const EGLint context_attribs[] = {
-      EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-      EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  if (!eglChooseConfig(h->display, config_attribs, &config, 1, &count))
+    count = 0;
+  static const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                           3,
+                                           EGL_CONTEXT_MINOR_VERSION,
+                                           3,
+                                           EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                           EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                           EGL_NONE};
   /* Without a pbuffer config, EGL_KHR_no_config_context still gives one. */
   h->context = eglCreateContext(h->display, count > 0 ? config : (EGLConfig)0, EGL_NO_CONTEXT,
                                 context_attribs);
@@ -100,9 +140,11 @@ gf_status gl_headless_create(gl_headless **out, gf_error *err) {
 }
 
 void gl_headless_free(gl_headless *h) {
-  if (!h) return;
+  if (!h)
+    return;
   eglMakeCurrent(h->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-  if (h->context != EGL_NO_CONTEXT) eglDestroyContext(h->display, h->context);
+  if (h->context != EGL_NO_CONTEXT)
+    eglDestroyContext(h->display, h->context);
   eglTerminate(h->display);
   eglReleaseThread();
   free(h);
@@ -136,7 +178,9 @@ typedef struct index_buffer {
 
 struct gl_renderer {
   gl_info info;
-  GLuint prog_shade, prog_depth;
+  GLuint prog_shade[3], prog_depth; /* shading: one program per lookup mode, made on first use */
+  uint16_t miss16;
+  int has_glass, has_self, has_colormap;
   GLuint vao, ubo;
   GLuint tex_pos, tex_nrm, tex_col, tex_field;
   int tex_shift, field_shift;
@@ -169,7 +213,8 @@ static gf_status compile(GLenum kind, const char **parts, int count, GLuint *out
     glGetShaderInfoLog(s, sizeof log, NULL, log);
     glDeleteShader(s);
     for (char *c = log; *c; c++)
-      if (*c == '\n') *c = ' ';
+      if (*c == '\n')
+        *c = ' ';
     return gf_error_set(err, GF_ERR_INTERNAL, "the %s shader does not compile: %s",
                         kind == GL_VERTEX_SHADER ? "vertex" : "fragment", log);
   }
@@ -197,39 +242,66 @@ static gf_status link_program(GLuint vs, GLuint fs, GLuint *out, gf_error *err) 
 static void bind_program_slots(GLuint p, int has_field) {
   glUseProgram(p);
   GLuint block = glGetUniformBlockIndex(p, "SceneBlock");
-  if (block != GL_INVALID_INDEX) glUniformBlockBinding(p, block, 0);
+  if (block != GL_INVALID_INDEX)
+    glUniformBlockBinding(p, block, 0);
   glUniform1i(glGetUniformLocation(p, "uPos"), 0);
   glUniform1i(glGetUniformLocation(p, "uNrm"), 1);
   glUniform1i(glGetUniformLocation(p, "uCol"), 2);
-  if (has_field) glUniform1i(glGetUniformLocation(p, "uField"), 3);
+  if (has_field)
+    glUniform1i(glGetUniformLocation(p, "uField"), 3);
 }
 
-static gf_status build_programs(gl_renderer *r, uint16_t miss16, gf_error *err) {
-  char defines[512];
-  snprintf(defines, sizeof defines,
-           "#version 330 core\n"
-           "#define MAXI %d\n#define MAXO %d\n#define MAXM %d\n#define MAXL %d\n"
-           "#define STACK %d\n#define REFINE_STEPS %d\n#define REFINE_JUMP %d\n"
-           "#define FIELD_UNORM %d\n#define FIELD_MISS16 %uu\n",
-           SCENE_MAX_INSTANCES, SCENE_MAX_OBJECTS, SCENE_MAX_MATERIALS, SCENE_MAX_LIGHTS,
-           STACK_SIZE, REFINE_STEPS, REFINE_JUMP, r->field_unorm, (unsigned)miss16);
+static void make_defines(const gl_renderer *r, int lookup, char *out, size_t size) {
+  snprintf(
+      out, size,
+      "#version 330 core\n"
+      "#define MAXI %d\n#define MAXO %d\n#define MAXM %d\n#define MAXL %d\n"
+      "#define STACK %d\n#define FIELD_UNORM %d\n#define FIELD_MISS16 %uu\n"
+      "#define LOOKUP %d\n#define HAS_GLASS %d\n#define HAS_SELF %d\n#define HAS_COLORMAP %d\n",
+      SCENE_MAX_INSTANCES, SCENE_MAX_OBJECTS, SCENE_MAX_MATERIALS, SCENE_MAX_LIGHTS, STACK_SIZE,
+      r->field_unorm, (unsigned)r->miss16, lookup, r->has_glass, r->has_self, r->has_colormap);
+}
+
+static gf_status build_program(gl_renderer *r, int lookup, int depth_only, GLuint *out,
+                               gf_error *err) {
+  char defines[768];
+  make_defines(r, lookup, defines, sizeof defines);
   const char *vparts[] = {defines, gfv_glsl_common, gfv_glsl_raster_vert};
   const char *fparts[] = {defines, gfv_glsl_common, gfv_glsl_trace, gfv_glsl_raster_frag};
   const char *dparts[] = {defines, gfv_glsl_common, gfv_glsl_depth_frag};
-  GLuint vs = 0, fs = 0, ds = 0;
+  GLuint vs = 0, fs = 0;
   gf_status st = compile(GL_VERTEX_SHADER, vparts, 3, &vs, err);
-  if (!st) st = compile(GL_FRAGMENT_SHADER, fparts, 4, &fs, err);
-  if (!st) st = compile(GL_FRAGMENT_SHADER, dparts, 3, &ds, err);
-  if (!st) st = link_program(vs, fs, &r->prog_shade, err);
-  if (!st) st = link_program(vs, ds, &r->prog_depth, err);
-  if (vs) glDeleteShader(vs);
-  if (fs) glDeleteShader(fs);
-  if (ds) glDeleteShader(ds);
-  if (st) return st;
-  bind_program_slots(r->prog_shade, 1);
-  bind_program_slots(r->prog_depth, 0);
+  if (!st)
+    st = depth_only ? compile(GL_FRAGMENT_SHADER, dparts, 3, &fs, err)
+                    : compile(GL_FRAGMENT_SHADER, fparts, 4, &fs, err);
+  if (!st)
+    st = link_program(vs, fs, out, err);
+  if (vs)
+    glDeleteShader(vs);
+  if (fs)
+    glDeleteShader(fs);
+  if (st)
+    return st;
+  bind_program_slots(*out, !depth_only);
   glUseProgram(0);
   return GF_OK;
+}
+
+static gf_status build_programs(gl_renderer *r, const scene *s, uint16_t miss16, gf_error *err) {
+  r->miss16 = miss16;
+  for (int i = 0; i < s->material_count; i++) {
+    const scene_material *m = &s->materials[i];
+    r->has_glass |= m->ior > 0;
+    r->has_self |= m->self || m->ior > 0; /* rays inside glass trace their own instance */
+    if (m->colormap)
+      for (int k = 0; k < s->object_count; k++)
+        r->has_colormap |= r->has_color[k];
+  }
+  gf_status st = build_program(r, 0, 1, &r->prog_depth, err);
+  /* The scene's own mode now, so that a bad shader fails at start. */
+  if (!st)
+    st = build_program(r, (int)s->lookup, 0, &r->prog_shade[s->lookup], err);
+  return st;
 }
 
 /* ---- Linearly addressed textures --------------------------------------------- */
@@ -238,11 +310,14 @@ static gf_status build_programs(gl_renderer *r, uint16_t miss16, gf_error *err) 
  * holds them, so that both sides stay within the limit as long as possible. */
 static int pick_layout(size_t texels, int max_size, int *shift, int *height) {
   int s = 0;
-  while (((size_t)1 << (2 * s)) < texels && (1 << (s + 1)) <= max_size) s++;
+  while (((size_t)1 << (2 * s)) < texels && (1 << (s + 1)) <= max_size)
+    s++;
   size_t w = (size_t)1 << s;
   size_t h = (texels + w - 1) / w;
-  if (h == 0) h = 1;
-  if (h > (size_t)max_size) return -1;
+  if (h == 0)
+    h = 1;
+  if (h > (size_t)max_size)
+    return -1;
   *shift = s;
   *height = (int)h;
   return 0;
@@ -287,7 +362,8 @@ static GLuint new_texture(int shift, int height, GLenum internal, GLenum format,
  * normal map: the sum of the adjacent triangles' area-weighted normals. */
 static float *normals_from_positions(uint32_t n, const float *p) {
   float *nr = calloc((size_t)3 * n * n, sizeof *nr);
-  if (!nr) return NULL;
+  if (!nr)
+    return NULL;
   for (uint32_t y = 0; y + 1 < n; y++)
     for (uint32_t x = 0; x + 1 < n; x++) {
       uint32_t q[4] = {y * n + x, y * n + x + 1, (y + 1) * n + x + 1, (y + 1) * n + x};
@@ -299,13 +375,15 @@ static float *normals_from_positions(uint32_t n, const float *p) {
         float fn[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
                        e1[0] * e2[1] - e1[1] * e2[0]};
         for (int k = 0; k < 3; k++)
-          for (int i = 0; i < 3; i++) nr[3 * tri[t][k] + i] += fn[i];
+          for (int i = 0; i < 3; i++)
+            nr[3 * tri[t][k] + i] += fn[i];
       }
     }
   for (size_t i = 0; i < (size_t)n * n; i++) {
     float *v = nr + 3 * i;
     float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (l > 0) v[0] /= l, v[1] /= l, v[2] /= l;
+    if (l > 0)
+      v[0] /= l, v[1] /= l, v[2] /= l;
   }
   return nr;
 }
@@ -336,10 +414,13 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     memcpy(r->box_max[i], o->box_max, sizeof o->box_max);
     pix_total += pix;
     field_total += m * m;
-    if (o->field_uv) any_float = 1;
-    if (o->colors) any_color = 1;
+    if (o->field_uv)
+      any_float = 1;
+    if (o->colors)
+      any_color = 1;
     if (o->field_uv16) {
-      if (have_miss16 && o->field_miss16 != miss16) any_float = 1;
+      if (have_miss16 && o->field_miss16 != miss16)
+        any_float = 1;
       miss16 = o->field_miss16, have_miss16 = 1;
     }
   }
@@ -350,19 +431,21 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
                         "the scene's geometry images (%zu pixels) do not fit a %dx%d texture",
                         pix_total, maxsz, maxsz);
   if (pick_layout(field_total, maxsz, &r->field_shift, &field_h))
-    return gf_error_set(err, GF_ERR_LIMIT,
-                        "the scene's fields (%zu entries) do not fit a %dx%d texture (GL_MAX_TEXTURE_SIZE): "
-                        "use a smaller n",
-                        field_total, maxsz, maxsz);
+    return gf_error_set(
+        err, GF_ERR_LIMIT,
+        "the scene's fields (%zu entries) do not fit a %dx%d texture (GL_MAX_TEXTURE_SIZE): "
+        "use a smaller n",
+        field_total, maxsz, maxsz);
   size_t wpix = (size_t)1 << r->tex_shift, wfield = (size_t)1 << r->field_shift;
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   r->tex_pos = new_texture(r->tex_shift, pix_h, GL_RGB32F, GL_RGB, GL_FLOAT);
   r->tex_nrm = new_texture(r->tex_shift, pix_h, GL_RGB32F, GL_RGB, GL_FLOAT);
-  r->tex_col = new_texture(any_color ? r->tex_shift : 0, any_color ? pix_h : 1, GL_RGB16F,
-                           GL_RGB, GL_FLOAT);
+  r->tex_col =
+      new_texture(any_color ? r->tex_shift : 0, any_color ? pix_h : 1, GL_RGB16F, GL_RGB, GL_FLOAT);
   r->memory += wpix * pix_h * 24 + (any_color ? wpix * pix_h * 6 : 6);
   if (r->field_unorm)
-    r->tex_field = new_texture(r->field_shift, field_h, GL_RG16UI, GL_RG_INTEGER, GL_UNSIGNED_SHORT);
+    r->tex_field =
+        new_texture(r->field_shift, field_h, GL_RG16UI, GL_RG_INTEGER, GL_UNSIGNED_SHORT);
   else
     r->tex_field = new_texture(r->field_shift, field_h, GL_RG32F, GL_RG, GL_FLOAT);
   r->memory += wfield * field_h * (r->field_unorm ? 4 : 8);
@@ -395,7 +478,8 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
       /* Mixed encodings: widen this object's unorm16 entries, one row of the
        * field at a time. */
       float *row = malloc(m * 2 * sizeof *row);
-      if (!row) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+      if (!row)
+        return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
       for (size_t a = 0; a < m; a++) {
         const uint16_t *src = o->field_uv16 + 2 * a * m;
         for (size_t b = 0; b < m; b++) {
@@ -413,7 +497,7 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     return gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
   if (e != GL_NO_ERROR)
     return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x while uploading the scene", e);
-  return build_programs(r, miss16, err);
+  return build_programs(r, s, miss16, err);
 }
 
 static gf_status build_index_buffers(gl_renderer *r, const scene *s, gf_error *err) {
@@ -421,11 +505,13 @@ static gf_status build_index_buffers(gl_renderer *r, const scene *s, gf_error *e
     uint32_t n = r->gimage_n[i];
     int found = -1;
     for (int k = 0; k < r->ib_count; k++)
-      if (r->ib[k].n == n) found = k;
+      if (r->ib[k].n == n)
+        found = k;
     if (found < 0) {
       size_t quads = (size_t)(n - 1) * (n - 1);
       uint32_t *idx = malloc(quads * 6 * sizeof *idx);
-      if (!idx) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+      if (!idx)
+        return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
       size_t k = 0;
       for (uint32_t y = 0; y + 1 < n; y++)
         for (uint32_t x = 0; x + 1 < n; x++) {
@@ -451,7 +537,8 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
                              gf_error *err) {
   *out = NULL;
   gl_renderer *r = calloc(1, sizeof *r);
-  if (!r) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!r)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   const char *rs = (const char *)glGetString(GL_RENDERER);
   const char *vs = (const char *)glGetString(GL_VERSION);
   snprintf(r->info.renderer, sizeof r->info.renderer, "%s", rs ? rs : "?");
@@ -470,7 +557,8 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
   glBufferData(GL_UNIFORM_BUFFER, sizeof(scene_block), NULL, GL_DYNAMIC_DRAW);
   r->memory += sizeof(scene_block);
   gf_status st = upload_objects(r, s, objects, err);
-  if (!st) st = build_index_buffers(r, s, err);
+  if (!st)
+    st = build_index_buffers(r, s, err);
   if (st) {
     gl_renderer_free(r);
     return st;
@@ -480,22 +568,36 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
 }
 
 void gl_renderer_free(gl_renderer *r) {
-  if (!r) return;
-  if (r->prog_shade) glDeleteProgram(r->prog_shade);
-  if (r->prog_depth) glDeleteProgram(r->prog_depth);
+  if (!r)
+    return;
+  for (int i = 0; i < 3; i++)
+    if (r->prog_shade[i])
+      glDeleteProgram(r->prog_shade[i]);
+  if (r->prog_depth)
+    glDeleteProgram(r->prog_depth);
   GLuint tex[4] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field};
   glDeleteTextures(4, tex);
-  for (int i = 0; i < r->ib_count; i++) glDeleteBuffers(1, &r->ib[i].ebo);
-  if (r->ubo) glDeleteBuffers(1, &r->ubo);
-  if (r->vao) glDeleteVertexArrays(1, &r->vao);
-  if (r->fbo) glDeleteFramebuffers(1, &r->fbo);
-  if (r->rb_color) glDeleteRenderbuffers(1, &r->rb_color);
-  if (r->rb_depth) glDeleteRenderbuffers(1, &r->rb_depth);
+  for (int i = 0; i < r->ib_count; i++)
+    glDeleteBuffers(1, &r->ib[i].ebo);
+  if (r->ubo)
+    glDeleteBuffers(1, &r->ubo);
+  if (r->vao)
+    glDeleteVertexArrays(1, &r->vao);
+  if (r->fbo)
+    glDeleteFramebuffers(1, &r->fbo);
+  if (r->rb_color)
+    glDeleteRenderbuffers(1, &r->rb_color);
+  if (r->rb_depth)
+    glDeleteRenderbuffers(1, &r->rb_depth);
   free(r);
 }
 
-size_t gl_renderer_memory(const gl_renderer *r) { return r->memory; }
-const gl_info *gl_renderer_info(const gl_renderer *r) { return &r->info; }
+size_t gl_renderer_memory(const gl_renderer *r) {
+  return r->memory;
+}
+const gl_info *gl_renderer_info(const gl_renderer *r) {
+  return &r->info;
+}
 
 /* ---- Drawing ---------------------------------------------------------------------- */
 
@@ -557,7 +659,8 @@ static void mat4_mul(const float a[16], const float b[16], float out[16]) {
   for (int c = 0; c < 4; c++)
     for (int rr = 0; rr < 4; rr++) {
       float v = 0;
-      for (int k = 0; k < 4; k++) v += a[k * 4 + rr] * b[c * 4 + k];
+      for (int k = 0; k < 4; k++)
+        v += a[k * 4 + rr] * b[c * 4 + k];
       out[c * 4 + rr] = v;
     }
 }
@@ -580,6 +683,13 @@ static void draw_instances(const gl_renderer *r, const scene *s, GLuint prog, co
 }
 
 void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, int height) {
+  if (!r->prog_shade[s->lookup]) {
+    gf_error err;
+    /* The same sources compiled at create time with another LOOKUP: cannot fail
+     * unless the driver does; then nothing is drawn. */
+    if (build_program(r, (int)s->lookup, 0, &r->prog_shade[s->lookup], &err))
+      return;
+  }
   scene_block block;
   fill_block(r, s, &block);
   glBindBuffer(GL_UNIFORM_BUFFER, r->ubo);
@@ -611,7 +721,7 @@ void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, i
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthMask(GL_FALSE);
   glDepthFunc(GL_EQUAL);
-  draw_instances(r, s, r->prog_shade, vp);
+  draw_instances(r, s, r->prog_shade[s->lookup], vp);
   glDepthMask(GL_TRUE);
   glDepthFunc(GL_LESS);
   glBindVertexArray(0);
@@ -623,8 +733,8 @@ static double now_seconds(void) {
   return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int height,
-                               uint8_t *rgba, double *seconds, gf_error *err) {
+gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int height, uint8_t *rgba,
+                               double *seconds, gf_error *err) {
   if (width > r->info.max_texture_size || height > r->info.max_texture_size)
     return gf_error_set(err, GF_ERR_LIMIT, "%dx%d is larger than the GL's %d", width, height,
                         r->info.max_texture_size);
@@ -650,18 +760,22 @@ gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int he
   double t0 = now_seconds();
   gl_renderer_draw(r, s, r->fbo, width, height);
   glFinish();
-  if (seconds) *seconds = now_seconds() - t0;
+  if (seconds)
+    *seconds = now_seconds() - t0;
   glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   size_t row = (size_t)width * 4;
   uint8_t *tmp = malloc(row * height);
-  if (!tmp) return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  if (!tmp)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, tmp);
   /* GL's row 0 is the bottom one. */
-  for (int y = 0; y < height; y++) memcpy(rgba + (size_t)y * row, tmp + (size_t)(height - 1 - y) * row, row);
+  for (int y = 0; y < height; y++)
+    memcpy(rgba + (size_t)y * row, tmp + (size_t)(height - 1 - y) * row, row);
   free(tmp);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   GLenum e = glGetError();
-  if (e != GL_NO_ERROR) return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x while drawing", e);
+  if (e != GL_NO_ERROR)
+    return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x while drawing", e);
   return GF_OK;
 }

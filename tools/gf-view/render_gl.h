@@ -30,9 +30,9 @@ typedef struct view_object {
   uint32_t field_n;       /* n: the field has (6 n^2)^2 entries */
   /* Entry (i, j) at index i * 6n^2 + j: the uv of the first hit from sample i
    * toward sample j. Exactly one of the two arrays is given. */
-  const float *field_uv;      /* 2 floats per entry; U < 0 marks a miss */
-  const uint16_t *field_uv16; /* 2 unorm16 per entry (uv = value / 65535) */
-  uint16_t field_miss16;      /* with field_uv16: U == this value marks a miss */
+  const float *field_uv;         /* 2 floats per entry; U < 0 marks a miss */
+  const uint16_t *field_uv16;    /* 2 unorm16 per entry (uv = value / 65535) */
+  uint16_t field_miss16;         /* with field_uv16: U == this value marks a miss */
   double box_min[3], box_max[3]; /* the field's cube (formats/field.md) */
 } view_object;
 
@@ -76,7 +76,7 @@ void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, i
 /* Draws into an off-screen framebuffer and reads it back: rgba receives
  * width * height * 4 bytes, top row first. *seconds (when non-NULL) gets the
  * time of the draw alone, to glFinish. */
-gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int height,
-                               uint8_t *rgba, double *seconds, gf_error *err);
+gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int height, uint8_t *rgba,
+                               double *seconds, gf_error *err);
 
 #endif

@@ -38,7 +38,7 @@ typedef struct parser {
   gf_error *err;
   char *tok[MAX_TOKENS];
   int ntok;
-  int pos; /* next token */
+  int pos;        /* next token */
   char *base_dir; /* folder of the scene file, with a trailing '/', or "" */
 } parser;
 
@@ -53,12 +53,16 @@ static gf_status tokenize(parser *p, char *s) {
   p->ntok = 0;
   p->pos = 0;
   for (;;) {
-    while (*s == ' ' || *s == '\t' || *s == '\r') s++;
-    if (*s == '\0' || *s == '#') return GF_OK;
-    if (p->ntok == MAX_TOKENS) return fail(p, "more than 64 words on a line", NULL, NULL);
+    while (*s == ' ' || *s == '\t' || *s == '\r')
+      s++;
+    if (*s == '\0' || *s == '#')
+      return GF_OK;
+    if (p->ntok == MAX_TOKENS)
+      return fail(p, "more than 64 words on a line", NULL, NULL);
     if (*s == '"') {
       char *end = strchr(s + 1, '"');
-      if (!end) return fail(p, "unterminated quoted word", NULL, NULL);
+      if (!end)
+        return fail(p, "unterminated quoted word", NULL, NULL);
       *end = '\0';
       p->tok[p->ntok++] = s + 1;
       s = end + 1;
@@ -68,18 +72,23 @@ static gf_status tokenize(parser *p, char *s) {
     }
     p->tok[p->ntok++] = s;
     while (*s && *s != ' ' && *s != '\t' && *s != '\r') {
-      if ((unsigned char)*s < 0x20) return fail(p, "control character in the line", NULL, NULL);
+      if ((unsigned char)*s < 0x20)
+        return fail(p, "control character in the line", NULL, NULL);
       s++;
     }
-    if (*s) *s++ = '\0';
+    if (*s)
+      *s++ = '\0';
   }
 }
 
-static int more(const parser *p) { return p->pos < p->ntok; }
+static int more(const parser *p) {
+  return p->pos < p->ntok;
+}
 
 static gf_status number(parser *p, const char *clause, double lo, double hi, double *out) {
   *out = 0;
-  if (!more(p)) return fail(p, "'%s' needs more numbers", clause, NULL);
+  if (!more(p))
+    return fail(p, "'%s' needs more numbers", clause, NULL);
   const char *t = p->tok[p->pos++];
   char *end;
   errno = 0;
@@ -98,7 +107,8 @@ static gf_status number(parser *p, const char *clause, double lo, double hi, dou
 static gf_status vec3d(parser *p, const char *clause, double lo, double hi, double v[3]) {
   for (int i = 0; i < 3; i++) {
     gf_status s = number(p, clause, lo, hi, &v[i]);
-    if (s) return s;
+    if (s)
+      return s;
   }
   return GF_OK;
 }
@@ -106,20 +116,23 @@ static gf_status vec3d(parser *p, const char *clause, double lo, double hi, doub
 static gf_status vec3f(parser *p, const char *clause, double lo, double hi, float v[3]) {
   double d[3];
   gf_status s = vec3d(p, clause, lo, hi, d);
-  for (int i = 0; i < 3 && !s; i++) v[i] = (float)d[i];
+  for (int i = 0; i < 3 && !s; i++)
+    v[i] = (float)d[i];
   return s;
 }
 
 static gf_status word(parser *p, const char *clause, const char **out) {
   *out = "";
-  if (!more(p)) return fail(p, "'%s' needs a value", clause, NULL);
+  if (!more(p))
+    return fail(p, "'%s' needs a value", clause, NULL);
   *out = p->tok[p->pos++];
   return GF_OK;
 }
 
 static gf_status name_of(parser *p, const char *what, const char *t, char dst[SCENE_MAX_NAME + 1]) {
   size_t n = strlen(t);
-  if (n == 0 || n > SCENE_MAX_NAME) return fail(p, "%s name '%s' must have 1 to 63 characters", what, t);
+  if (n == 0 || n > SCENE_MAX_NAME)
+    return fail(p, "%s name '%s' must have 1 to 63 characters", what, t);
   for (size_t i = 0; i < n; i++) {
     unsigned char c = (unsigned char)t[i];
     if (!(isalnum(c) || c == '_' || c == '-' || c == '.'))
@@ -132,7 +145,8 @@ static gf_status name_of(parser *p, const char *what, const char *t, char dst[SC
 static char *resolve(parser *p, const char *rel) {
   size_t nb = rel[0] == '/' ? 0 : strlen(p->base_dir), nr = strlen(rel);
   char *s = malloc(nb + nr + 1);
-  if (!s) return NULL;
+  if (!s)
+    return NULL;
   memcpy(s, p->base_dir, nb);
   memcpy(s + nb, rel, nr + 1);
   return s;
@@ -150,7 +164,8 @@ static void cross3(const double a[3], const double b[3], double c[3]) {
 
 void scene_instance_rotate(scene_instance *inst, const double axis[3], double degrees) {
   double len = sqrt(dot3(axis, axis));
-  if (!(len > 0)) return;
+  if (!(len > 0))
+    return;
   double x = axis[0] / len, y = axis[1] / len, z = axis[2] / len;
   double a = degrees * (3.14159265358979323846 / 180.0), c = cos(a), s = sin(a), t = 1 - c;
   /* Rodrigues' rotation matrix. */
@@ -167,7 +182,8 @@ void scene_instance_rotate(scene_instance *inst, const double axis[3], double de
 
 void scene_instance_matrix(const scene_instance *inst, double m[12]) {
   for (int i = 0; i < 3; i++) {
-    for (int j = 0; j < 3; j++) m[4 * i + j] = inst->rotate[3 * i + j] * inst->scale;
+    for (int j = 0; j < 3; j++)
+      m[4 * i + j] = inst->rotate[3 * i + j] * inst->scale;
     m[4 * i + 3] = inst->translate[i];
   }
 }
@@ -193,7 +209,8 @@ static double dist3(const double a[3], const double b[3]) {
 static void normalize3(double v[3]) {
   double l = sqrt(dot3(v, v));
   if (l > 0)
-    for (int i = 0; i < 3; i++) v[i] /= l;
+    for (int i = 0; i < 3; i++)
+      v[i] /= l;
 }
 
 double scene_epsilon(const scene *s) {
@@ -204,12 +221,14 @@ void scene_camera_planes(const scene *s, double *near_plane, double *far_plane) 
   double d = dist3(s->camera.eye, s->camera.target);
   *near_plane = s->camera.near > 0 ? s->camera.near : 0.01 * d;
   *far_plane = s->camera.far > 0 ? s->camera.far : 100 * d;
-  if (!(*far_plane > *near_plane)) *far_plane = *near_plane * 1e4;
+  if (!(*far_plane > *near_plane))
+    *far_plane = *near_plane * 1e4;
 }
 
 void scene_camera_frame(const scene *s, double right[3], double up[3], double forward[3]) {
   const scene_camera *c = &s->camera;
-  for (int i = 0; i < 3; i++) forward[i] = c->target[i] - c->eye[i];
+  for (int i = 0; i < 3; i++)
+    forward[i] = c->target[i] - c->eye[i];
   normalize3(forward);
   cross3(forward, c->up, right);
   normalize3(right);
@@ -222,7 +241,8 @@ void scene_camera_ray(const scene *s, int width, int height, int px, int py, dou
   double th = tan(s->camera.fov * (3.14159265358979323846 / 360.0));
   double x = (2.0 * (px + 0.5) / width - 1.0) * th * ((double)width / height);
   double y = (1.0 - 2.0 * (py + 0.5) / height) * th;
-  for (int i = 0; i < 3; i++) dir[i] = f[i] + x * r[i] + y * u[i];
+  for (int i = 0; i < 3; i++)
+    dir[i] = f[i] + x * r[i] + y * u[i];
   normalize3(dir);
 }
 
@@ -231,12 +251,13 @@ void scene_camera_matrices(const scene *s, double aspect, float view[16], float 
   const double *e = s->camera.eye;
   scene_camera_frame(s, r, u, f);
   scene_camera_planes(s, &n, &fa);
-  double v[16] = {r[0], u[0], -f[0], 0, r[1], u[1], -f[1], 0, r[2], u[2], -f[2], 0,
-                  -dot3(r, e), -dot3(u, e), dot3(f, e), 1};
+  double v[16] = {r[0], u[0], -f[0], 0, r[1],        u[1],        -f[1],      0,
+                  r[2], u[2], -f[2], 0, -dot3(r, e), -dot3(u, e), dot3(f, e), 1};
   double fy = 1.0 / tan(s->camera.fov * (3.14159265358979323846 / 360.0));
-  double p[16] = {fy / aspect, 0, 0, 0, 0, fy, 0, 0, 0, 0, (fa + n) / (n - fa), -1,
-                  0, 0, 2 * fa * n / (n - fa), 0};
-  for (int i = 0; i < 16; i++) view[i] = (float)v[i], proj[i] = (float)p[i];
+  double p[16] = {fy / aspect,           0, 0, 0, 0, fy, 0, 0, 0, 0, (fa + n) / (n - fa), -1, 0, 0,
+                  2 * fa * n / (n - fa), 0};
+  for (int i = 0; i < 16; i++)
+    view[i] = (float)v[i], proj[i] = (float)p[i];
 }
 
 unsigned char scene_srgb8(double c) {
@@ -247,13 +268,15 @@ unsigned char scene_srgb8(double c) {
 
 static int find_material(const scene *s, const char *name) {
   for (int i = 0; i < s->material_count; i++)
-    if (strcmp(s->materials[i].name, name) == 0) return i;
+    if (strcmp(s->materials[i].name, name) == 0)
+      return i;
   return -1;
 }
 
 static int find_object(const scene *s, const char *name) {
   for (int i = 0; i < s->object_count; i++)
-    if (strcmp(s->objects[i].name, name) == 0) return i;
+    if (strcmp(s->objects[i].name, name) == 0)
+      return i;
   return -1;
 }
 
@@ -263,20 +286,30 @@ static gf_status parse_camera(parser *p, scene *s, int *have_camera) {
   gf_status st = GF_OK;
   while (more(p) && !st) {
     const char *k = p->tok[p->pos++];
-    if (strcmp(k, "eye") == 0) st = vec3d(p, k, -1e30, 1e30, c->eye), have_eye = 1;
-    else if (strcmp(k, "target") == 0) st = vec3d(p, k, -1e30, 1e30, c->target), have_target = 1;
-    else if (strcmp(k, "up") == 0) st = vec3d(p, k, -1e30, 1e30, c->up);
-    else if (strcmp(k, "fov") == 0) st = number(p, k, 1e-3, 179.0, &c->fov);
-    else if (strcmp(k, "near") == 0) st = number(p, k, 1e-30, 1e30, &c->near);
-    else if (strcmp(k, "far") == 0) st = number(p, k, 1e-30, 1e30, &c->far);
-    else return fail(p, "camera: unknown clause '%s' (eye, target, up, fov, near, far)", k, NULL);
+    if (strcmp(k, "eye") == 0)
+      st = vec3d(p, k, -1e30, 1e30, c->eye), have_eye = 1;
+    else if (strcmp(k, "target") == 0)
+      st = vec3d(p, k, -1e30, 1e30, c->target), have_target = 1;
+    else if (strcmp(k, "up") == 0)
+      st = vec3d(p, k, -1e30, 1e30, c->up);
+    else if (strcmp(k, "fov") == 0)
+      st = number(p, k, 1e-3, 179.0, &c->fov);
+    else if (strcmp(k, "near") == 0)
+      st = number(p, k, 1e-30, 1e30, &c->near);
+    else if (strcmp(k, "far") == 0)
+      st = number(p, k, 1e-30, 1e30, &c->far);
+    else
+      return fail(p, "camera: unknown clause '%s' (eye, target, up, fov, near, far)", k, NULL);
   }
-  if (st) return st;
-  if (!have_eye || !have_target) return fail(p, "camera needs 'eye X Y Z' and 'target X Y Z'", NULL, NULL);
+  if (st)
+    return st;
+  if (!have_eye || !have_target)
+    return fail(p, "camera needs 'eye X Y Z' and 'target X Y Z'", NULL, NULL);
   double d[3] = {c->target[0] - c->eye[0], c->target[1] - c->eye[1], c->target[2] - c->eye[2]};
   double x[3];
   cross3(d, c->up, x);
-  if (!(dot3(d, d) > 0)) return fail(p, "camera: eye and target are the same point", NULL, NULL);
+  if (!(dot3(d, d) > 0))
+    return fail(p, "camera: eye and target are the same point", NULL, NULL);
   if (!(dot3(x, x) > 1e-12 * dot3(d, d) * dot3(c->up, c->up)))
     return fail(p, "camera: 'up' must not be parallel to the view direction", NULL, NULL);
   if (c->near > 0 && c->far > 0 && !(c->far > c->near))
@@ -286,66 +319,94 @@ static gf_status parse_camera(parser *p, scene *s, int *have_camera) {
 }
 
 static gf_status parse_material(parser *p, scene *s) {
-  if (s->material_count == SCENE_MAX_MATERIALS) return fail(p, "more than 32 materials", NULL, NULL);
+  if (s->material_count == SCENE_MAX_MATERIALS)
+    return fail(p, "more than 32 materials", NULL, NULL);
   scene_material m;
   memset(&m, 0, sizeof m);
   m.diffuse[0] = m.diffuse[1] = m.diffuse[2] = 0.8f;
   m.tint[0] = m.tint[1] = m.tint[2] = 1.0f;
   const char *n;
   gf_status st = word(p, "material", &n);
-  if (!st) st = name_of(p, "material", n, m.name);
-  if (st) return st;
-  if (find_material(s, m.name) >= 0) return fail(p, "material '%s' is defined twice", m.name, NULL);
+  if (!st)
+    st = name_of(p, "material", n, m.name);
+  if (st)
+    return st;
+  if (find_material(s, m.name) >= 0)
+    return fail(p, "material '%s' is defined twice", m.name, NULL);
   while (more(p) && !st) {
     const char *k = p->tok[p->pos++];
     double v;
-    if (strcmp(k, "diffuse") == 0) st = vec3f(p, k, 0, 1, m.diffuse);
-    else if (strcmp(k, "colormap") == 0) m.colormap = 1;
+    if (strcmp(k, "diffuse") == 0)
+      st = vec3f(p, k, 0, 1, m.diffuse);
+    else if (strcmp(k, "colormap") == 0)
+      m.colormap = 1;
     else if (strcmp(k, "mirror") == 0) {
       st = number(p, k, 0, 1, &v);
       m.mirror = (float)v;
     } else if (strcmp(k, "glass") == 0) {
       st = number(p, k, 1.0, 4.0, &v);
       m.ior = (float)v;
-    } else if (strcmp(k, "tint") == 0) st = vec3f(p, k, 0, 1, m.tint);
-    else if (strcmp(k, "self") == 0) m.self = 1;
+    } else if (strcmp(k, "tint") == 0)
+      st = vec3f(p, k, 0, 1, m.tint);
+    else if (strcmp(k, "self") == 0)
+      m.self = 1;
     else
       return fail(p, "material: unknown clause '%s' (diffuse, colormap, mirror, glass, tint, self)",
                   k, NULL);
   }
-  if (st) return st;
+  if (st)
+    return st;
   s->materials[s->material_count++] = m;
   return GF_OK;
 }
 
 static gf_status parse_object(parser *p, scene *s) {
-  if (s->object_count == SCENE_MAX_OBJECTS) return fail(p, "more than 16 objects", NULL, NULL);
+  if (s->object_count == SCENE_MAX_OBJECTS)
+    return fail(p, "more than 16 objects", NULL, NULL);
   scene_object *o = &s->objects[s->object_count];
   memset(o, 0, sizeof *o);
   const char *n;
   gf_status st = word(p, "object", &n);
-  if (!st) st = name_of(p, "object", n, o->name);
-  if (st) return st;
-  if (find_object(s, o->name) >= 0) return fail(p, "object '%s' is defined twice", o->name, NULL);
+  if (!st)
+    st = name_of(p, "object", n, o->name);
+  if (st)
+    return st;
+  if (find_object(s, o->name) >= 0)
+    return fail(p, "object '%s' is defined twice", o->name, NULL);
   s->object_count++; /* counted now, so that scene_free releases the paths on failure */
   while (more(p) && !st) {
     const char *k = p->tok[p->pos++], *v;
-    char **dst = strcmp(k, "gfp") == 0 ? &o->gfp : strcmp(k, "mesh") == 0 ? &o->mesh : NULL;
-    if (!dst) return fail(p, "object: unknown clause '%s' (gfp, mesh)", k, NULL);
-    if (*dst) return fail(p, "object: '%s' given twice", k, NULL);
+    int is_gfp = strcmp(k, "gfp") == 0;
+    char **dst = is_gfp ? &o->gfp_given : strcmp(k, "mesh") == 0 ? &o->mesh : NULL;
+    if (!dst)
+      return fail(p, "object: unknown clause '%s' (gfp, mesh)", k, NULL);
+    if (*dst)
+      return fail(p, "object: '%s' given twice", k, NULL);
     st = word(p, k, &v);
-    if (st) return st;
-    if (!*v) return fail(p, "object: empty path", NULL, NULL);
-    *dst = resolve(p, v);
-    if (!*dst) return gf_error_set(p->err, GF_ERR_NOMEM, "%s: out of memory", p->path);
+    if (st)
+      return st;
+    if (!*v)
+      return fail(p, "object: empty path", NULL, NULL);
+    if (is_gfp) {
+      *dst = malloc(strlen(v) + 1);
+      if (*dst)
+        strcpy(*dst, v);
+    } else {
+      *dst = resolve(p, v);
+    }
+    if (!*dst)
+      return gf_error_set(p->err, GF_ERR_NOMEM, "%s: out of memory", p->path);
   }
-  if (st) return st;
-  if (!o->gfp) return fail(p, "object '%s' needs 'gfp PATH'", o->name, NULL);
+  if (st)
+    return st;
+  if (!o->gfp_given)
+    return fail(p, "object '%s' needs 'gfp PATH'", o->name, NULL);
   return GF_OK;
 }
 
 static gf_status parse_instance(parser *p, scene *s) {
-  if (s->instance_count == SCENE_MAX_INSTANCES) return fail(p, "more than 32 instances", NULL, NULL);
+  if (s->instance_count == SCENE_MAX_INSTANCES)
+    return fail(p, "more than 32 instances", NULL, NULL);
   scene_instance in;
   memset(&in, 0, sizeof in);
   in.rotate[0] = in.rotate[4] = in.rotate[8] = 1;
@@ -353,36 +414,45 @@ static gf_status parse_instance(parser *p, scene *s) {
   in.material = -1;
   const char *n;
   gf_status st = word(p, "instance", &n);
-  if (st) return st;
+  if (st)
+    return st;
   in.object = find_object(s, n);
-  if (in.object < 0) return fail(p, "instance: no object named '%s' defined before", n, NULL);
+  if (in.object < 0)
+    return fail(p, "instance: no object named '%s' defined before", n, NULL);
   while (more(p) && !st) {
     const char *k = p->tok[p->pos++];
     if (strcmp(k, "material") == 0) {
       st = word(p, k, &n);
-      if (st) return st;
+      if (st)
+        return st;
       in.material = find_material(s, n);
-      if (in.material < 0) return fail(p, "instance: no material named '%s' defined before", n, NULL);
+      if (in.material < 0)
+        return fail(p, "instance: no material named '%s' defined before", n, NULL);
     } else if (strcmp(k, "translate") == 0) {
       st = vec3d(p, k, -1e30, 1e30, in.translate);
     } else if (strcmp(k, "rotate") == 0) {
       double axis[3], deg;
       st = vec3d(p, k, -1e30, 1e30, axis);
-      if (!st) st = number(p, k, -1e6, 1e6, &deg);
-      if (!st && !(dot3(axis, axis) > 0)) return fail(p, "rotate: the axis must not be zero", NULL, NULL);
-      if (!st) scene_instance_rotate(&in, axis, deg);
+      if (!st)
+        st = number(p, k, -1e6, 1e6, &deg);
+      if (!st && !(dot3(axis, axis) > 0))
+        return fail(p, "rotate: the axis must not be zero", NULL, NULL);
+      if (!st)
+        scene_instance_rotate(&in, axis, deg);
     } else if (strcmp(k, "scale") == 0) {
       st = number(p, k, 1e-12, 1e12, &in.scale);
     } else {
       return fail(p, "instance: unknown clause '%s' (material, translate, rotate, scale)", k, NULL);
     }
   }
-  if (st) return st;
+  if (st)
+    return st;
   if (in.material < 0) {
     /* The default material: plain grey diffuse, added once on demand. */
     int d = find_material(s, "default");
     if (d < 0) {
-      if (s->material_count == SCENE_MAX_MATERIALS) return fail(p, "more than 32 materials", NULL, NULL);
+      if (s->material_count == SCENE_MAX_MATERIALS)
+        return fail(p, "more than 32 materials", NULL, NULL);
       scene_material *m = &s->materials[d = s->material_count++];
       memset(m, 0, sizeof *m);
       strcpy(m->name, "default");
@@ -396,7 +466,8 @@ static gf_status parse_instance(parser *p, scene *s) {
 }
 
 static gf_status parse_light(parser *p, scene *s) {
-  if (s->light_count == SCENE_MAX_LIGHTS) return fail(p, "more than 8 lights", NULL, NULL);
+  if (s->light_count == SCENE_MAX_LIGHTS)
+    return fail(p, "more than 8 lights", NULL, NULL);
   scene_light l;
   memset(&l, 0, sizeof l);
   l.color[0] = l.color[1] = l.color[2] = 1;
@@ -405,7 +476,8 @@ static gf_status parse_light(parser *p, scene *s) {
   while (more(p) && !st) {
     const char *k = p->tok[p->pos++];
     if (strcmp(k, "direction") == 0 || strcmp(k, "point") == 0) {
-      if (have_pos) return fail(p, "light: give one of 'direction' or 'point'", NULL, NULL);
+      if (have_pos)
+        return fail(p, "light: give one of 'direction' or 'point'", NULL, NULL);
       l.point = k[0] == 'p';
       st = vec3f(p, k, -1e30, 1e30, l.pos);
       have_pos = 1;
@@ -417,11 +489,14 @@ static gf_status parse_light(parser *p, scene *s) {
       return fail(p, "light: unknown clause '%s' (direction, point, color)", k, NULL);
     }
   }
-  if (st) return st;
-  if (!have_pos) return fail(p, "light needs 'direction X Y Z' or 'point X Y Z'", NULL, NULL);
+  if (st)
+    return st;
+  if (!have_pos)
+    return fail(p, "light needs 'direction X Y Z' or 'point X Y Z'", NULL, NULL);
   if (!l.point) {
     float len = sqrtf(l.pos[0] * l.pos[0] + l.pos[1] * l.pos[1] + l.pos[2] * l.pos[2]);
-    for (int i = 0; i < 3; i++) l.pos[i] /= len;
+    for (int i = 0; i < 3; i++)
+      l.pos[i] /= len;
   }
   s->lights[s->light_count++] = l;
   return GF_OK;
@@ -432,21 +507,29 @@ static gf_status statement(parser *p, scene *s, int *have_camera) {
   double v, w;
   gf_status st;
   if (strcmp(k, "camera") == 0) {
-    if (*have_camera) return fail(p, "a second camera statement", NULL, NULL);
+    if (*have_camera)
+      return fail(p, "a second camera statement", NULL, NULL);
     return parse_camera(p, s, have_camera);
   }
-  if (strcmp(k, "material") == 0) return parse_material(p, s);
-  if (strcmp(k, "object") == 0) return parse_object(p, s);
-  if (strcmp(k, "instance") == 0) return parse_instance(p, s);
-  if (strcmp(k, "light") == 0) return parse_light(p, s);
+  if (strcmp(k, "material") == 0)
+    return parse_material(p, s);
+  if (strcmp(k, "object") == 0)
+    return parse_object(p, s);
+  if (strcmp(k, "instance") == 0)
+    return parse_instance(p, s);
+  if (strcmp(k, "light") == 0)
+    return parse_light(p, s);
   if (strcmp(k, "size") == 0) {
     st = number(p, k, 1, SCENE_MAX_SIZE, &v);
-    if (!st) st = number(p, k, 1, SCENE_MAX_SIZE, &w);
-    if (!st && (v != floor(v) || w != floor(w))) return fail(p, "size: whole numbers, please", NULL, NULL);
+    if (!st)
+      st = number(p, k, 1, SCENE_MAX_SIZE, &w);
+    if (!st && (v != floor(v) || w != floor(w)))
+      return fail(p, "size: whole numbers, please", NULL, NULL);
     s->width = (int)v, s->height = (int)w;
   } else if (strcmp(k, "depth") == 0) {
     st = number(p, k, 0, SCENE_MAX_DEPTH, &v);
-    if (!st && v != floor(v)) return fail(p, "depth: a whole number, please", NULL, NULL);
+    if (!st && v != floor(v))
+      return fail(p, "depth: a whole number, please", NULL, NULL);
     s->depth = (int)v;
   } else if (strcmp(k, "lookup") == 0) {
     const char *m;
@@ -457,12 +540,22 @@ static gf_status statement(parser *p, scene *s, int *have_camera) {
     st = vec3f(p, k, 0, 1e6, s->background);
   } else if (strcmp(k, "ambient") == 0) {
     st = vec3f(p, k, 0, 1e6, s->ambient);
+  } else if (strcmp(k, "assets") == 0) {
+    const char *d;
+    st = word(p, k, &d);
+    if (!st && s->assets)
+      return fail(p, "a second assets statement", NULL, NULL);
+    if (!st && !*d)
+      return fail(p, "assets: empty path", NULL, NULL);
+    if (!st && !(s->assets = resolve(p, d)))
+      return gf_error_set(p->err, GF_ERR_NOMEM, "%s: out of memory", p->path);
   } else if (strcmp(k, "epsilon") == 0) {
     st = number(p, k, 1e-30, 1e30, &s->epsilon);
   } else {
     return fail(p, "unknown statement '%s'", k, NULL);
   }
-  if (!st && more(p)) return fail(p, "%s: unexpected '%s'", k, p->tok[p->pos]);
+  if (!st && more(p))
+    return fail(p, "%s: unexpected '%s'", k, p->tok[p->pos]);
   return st;
 }
 
@@ -491,14 +584,16 @@ gf_status scene_parse(const char *text, size_t size, const char *path, scene **o
   s->camera.fov = 45;
   s->depth = 2;
   s->lookup = SCENE_LOOKUP_REFINE;
-  for (int i = 0; i < 3; i++) s->ambient[i] = 0.1f;
+  for (int i = 0; i < 3; i++)
+    s->ambient[i] = 0.1f;
   gf_status st = GF_OK;
   int have_header = 0, have_camera = 0;
   size_t at = 0;
   while (at < size && !st) {
     p.line++;
     size_t end = at;
-    while (end < size && text[end] != '\n') end++;
+    while (end < size && text[end] != '\n')
+      end++;
     if (end - at > SCENE_MAX_LINE) {
       st = fail(&p, "line longer than 4096 bytes", NULL, NULL);
       break;
@@ -511,7 +606,8 @@ gf_status scene_parse(const char *text, size_t size, const char *path, scene **o
     buf[end - at] = '\0';
     at = end + 1;
     st = tokenize(&p, buf);
-    if (st || p.ntok == 0) continue;
+    if (st || p.ntok == 0)
+      continue;
     if (!have_header) {
       if (strcmp(p.tok[0], "gf-scene") != 0 || p.ntok != 2) {
         st = fail(&p, "not a gf scene: the first statement must be 'gf-scene 1'", NULL, NULL);
@@ -521,19 +617,25 @@ gf_status scene_parse(const char *text, size_t size, const char *path, scene **o
         if (e == p.tok[1] || (*e != '\0' && *e != '.'))
           st = fail(&p, "bad version '%s'", p.tok[1], NULL);
         else if (major != 1)
-          st = gf_error_set(err, GF_ERR_UNSUPPORTED, "%s:%d: scene version %s is not supported (1.x is)",
-                            path, p.line, p.tok[1]);
+          st = gf_error_set(err, GF_ERR_UNSUPPORTED,
+                            "%s:%d: scene version %s is not supported (1.x is)", path, p.line,
+                            p.tok[1]);
       }
       have_header = 1;
       continue;
     }
     st = statement(&p, s, &have_camera);
   }
-  if (!st && !have_header) st = gf_error_set(err, GF_ERR_FORMAT, "%s: empty scene (no 'gf-scene 1' line)", path);
-  if (!st && !have_camera) st = gf_error_set(err, GF_ERR_FORMAT, "%s: no camera statement", path);
-  if (!st && s->instance_count == 0) st = gf_error_set(err, GF_ERR_FORMAT, "%s: no instance", path);
+  if (!st && !have_header)
+    st = gf_error_set(err, GF_ERR_FORMAT, "%s: empty scene (no 'gf-scene 1' line)", path);
+  if (!st && !have_camera)
+    st = gf_error_set(err, GF_ERR_FORMAT, "%s: no camera statement", path);
+  if (!st && s->instance_count == 0)
+    st = gf_error_set(err, GF_ERR_FORMAT, "%s: no instance", path);
   free(buf);
   free(p.base_dir);
+  if (!st)
+    st = scene_set_assets(s, NULL, err);
   if (st) {
     scene_free(s);
     return st;
@@ -542,23 +644,63 @@ gf_status scene_parse(const char *text, size_t size, const char *path, scene **o
   return GF_OK;
 }
 
+gf_status scene_set_assets(scene *s, const char *dir, gf_error *err) {
+  char *base = NULL;
+  if (dir) {
+    base = malloc(strlen(dir) + 2);
+    if (base)
+      sprintf(base, "%s/", dir);
+  } else if (s->assets) {
+    base = malloc(strlen(s->assets) + 2);
+    if (base)
+      sprintf(base, "%s/", s->assets);
+  } else {
+    const char *slash = strrchr(s->path, '/');
+    size_t nd = slash ? (size_t)(slash - s->path) + 1 : 0;
+    base = malloc(nd + 1);
+    if (base)
+      memcpy(base, s->path, nd), base[nd] = '\0';
+  }
+  if (!base)
+    return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", s->path);
+  for (int i = 0; i < s->object_count; i++) {
+    const char *g = s->objects[i].gfp_given;
+    size_t nb = g[0] == '/' ? 0 : strlen(base);
+    char *r = malloc(nb + strlen(g) + 1);
+    if (!r) {
+      free(base);
+      return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", s->path);
+    }
+    memcpy(r, base, nb);
+    strcpy(r + nb, g);
+    free(s->objects[i].gfp);
+    s->objects[i].gfp = r;
+  }
+  free(base);
+  return GF_OK;
+}
+
 gf_status scene_read(const char *path, scene **out, gf_error *err) {
   void *data = NULL;
   size_t size = 0;
   *out = NULL;
   gf_status st = gf_read_file(path, SCENE_MAX_BYTES, &data, &size, err);
-  if (st) return st;
+  if (st)
+    return st;
   st = scene_parse(data, size, path, out, err);
   gf_free(data);
   return st;
 }
 
 void scene_free(scene *s) {
-  if (!s) return;
+  if (!s)
+    return;
   for (int i = 0; i < s->object_count; i++) {
+    free(s->objects[i].gfp_given);
     free(s->objects[i].gfp);
     free(s->objects[i].mesh);
   }
+  free(s->assets);
   free(s->path);
   free(s);
 }

@@ -43,15 +43,17 @@ typedef struct scene_material {
 } scene_material;
 
 typedef struct scene_light {
-  int point;       /* 0: directional (pos is the direction towards the light), 1: point */
+  int point; /* 0: directional (pos is the direction towards the light), 1: point */
   float pos[3];
   float color[3];
 } scene_light;
 
 typedef struct scene_object {
   char name[SCENE_MAX_NAME + 1];
-  char *gfp;  /* path, resolved against the scene's folder */
-  char *mesh; /* original mesh for the reference renderer, or NULL */
+  char *gfp_given; /* the gfp clause as written */
+  char *gfp;       /* resolved: against the assets folder (scene_set_assets), else the scene's */
+  char *mesh;      /* original mesh for the reference renderer, resolved against the
+                      scene's folder, or NULL */
 } scene_object;
 
 typedef struct scene_instance {
@@ -69,7 +71,8 @@ typedef struct scene_camera {
 } scene_camera;
 
 typedef struct scene {
-  char *path; /* as given */
+  char *path;        /* as given */
+  char *assets;      /* the assets statement resolved against the scene's folder, or NULL */
   int width, height; /* 0: not given */
   scene_camera camera;
   int depth;
@@ -87,13 +90,17 @@ typedef struct scene {
 /* Parses scene text (size bytes; need not be NUL-terminated). `path` names the
  * file in messages and is the base that relative paths in the scene are
  * resolved against. Free with scene_free(). */
-gf_status scene_parse(const char *text, size_t size, const char *path, scene **out,
-                      gf_error *err);
+gf_status scene_parse(const char *text, size_t size, const char *path, scene **out, gf_error *err);
 
 /* Reads and parses a scene file (at most SCENE_MAX_BYTES). */
 gf_status scene_read(const char *path, scene **out, gf_error *err);
 
 void scene_free(scene *s);
+
+/* Resolves every object's relative gfp path against `dir` (relative to the
+ * working directory), or, for dir NULL, against the scene's assets folder
+ * or else the scene's own folder. Absolute paths stay as written. */
+gf_status scene_set_assets(scene *s, const char *dir, gf_error *err);
 
 /* ---- Conventions both renderers share (formats/scene.md, "Rendering") ---- */
 

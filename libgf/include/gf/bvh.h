@@ -80,8 +80,8 @@ GF_API gf_status gf_bvh_build(const float *positions, size_t vertex_count,
                               const gf_bvh_options *options, gf_bvh **out, gf_error *err);
 
 /* Same over a gf_mesh (positions rounded to float; triangle i is face i). */
-GF_API gf_status gf_bvh_build_mesh(const gf_mesh *mesh, const gf_bvh_options *options,
-                                   gf_bvh **out, gf_error *err);
+GF_API gf_status gf_bvh_build_mesh(const gf_mesh *mesh, const gf_bvh_options *options, gf_bvh **out,
+                                   gf_error *err);
 
 GF_API void gf_bvh_free(gf_bvh *bvh);
 

@@ -47,22 +47,23 @@ extern "C" {
 /* The value of u and v for a miss or a same-face pair. */
 #define GF_FIELD_MISS (-1.0f)
 
-/* The field file format version (header attribute gfFieldVersion). */
-#define GF_FIELD_FORMAT_VERSION 1
+/* The field file format version, major * 100 + minor (header attribute
+ * gfFieldVersion): readers accept any minor version of major 1. */
+#define GF_FIELD_FORMAT_VERSION 100
 
 /* Faces in sample order. */
 enum { GF_FACE_NEG_X, GF_FACE_POS_X, GF_FACE_NEG_Y, GF_FACE_POS_Y, GF_FACE_NEG_Z, GF_FACE_POS_Z };
 
 /* A field, or one band of its rows. */
 typedef struct gf_field {
-  uint32_t n;                    /* samples per face side */
-  uint32_t samples;              /* S = 6 n^2: the table is S x S */
-  uint32_t row_begin, row_end;   /* rows held: [row_begin, row_end); the full field is [0, S) */
-  float box_min[3], box_max[3];  /* the padded box mapped onto [0,1]^3 (object coordinates) */
-  uint32_t gimage_size;          /* N of the geometry image it was built from */
-  uint64_t gimage_hash;          /* gf_field_gimage_hash() of that image */
-  float *uv;                     /* 2 floats (u, v) per entry: entry (i, j) at
-                                    2 * ((i - row_begin) * S + j); GF_FIELD_MISS for none */
+  uint32_t n;                   /* samples per face side */
+  uint32_t samples;             /* S = 6 n^2: the table is S x S */
+  uint32_t row_begin, row_end;  /* rows held: [row_begin, row_end); the full field is [0, S) */
+  float box_min[3], box_max[3]; /* the padded box mapped onto [0,1]^3 (object coordinates) */
+  uint32_t gimage_size;         /* N of the geometry image it was built from */
+  uint64_t gimage_hash;         /* gf_field_gimage_hash() of that image */
+  float *uv;                    /* 2 floats (u, v) per entry: entry (i, j) at
+                                   2 * ((i - row_begin) * S + j); GF_FIELD_MISS for none */
 } gf_field;
 
 /* How a build traces. */
@@ -72,26 +73,26 @@ typedef enum gf_field_method {
 } gf_field_method;
 
 typedef struct gf_field_options {
-  uint32_t n;                   /* 0: GF_FIELD_DEFAULT_N */
-  uint32_t row_begin, row_end;  /* 0, 0: all rows */
-  int threads;                  /* 0: all online cores; output is the same for any count */
-  size_t max_bytes;             /* refuse when the table needs more (0: 4 GiB) */
+  uint32_t n;                  /* 0: GF_FIELD_DEFAULT_N */
+  uint32_t row_begin, row_end; /* 0, 0: all rows */
+  int threads;                 /* 0: all online cores; output is the same for any count */
+  size_t max_bytes;            /* refuse when gf_field_build_bytes() is more (0: 4 GiB) */
   gf_field_method method;
-  gf_progress_fn progress;      /* called from the calling thread; may be NULL */
+  gf_progress_fn progress; /* called from the calling thread; may be NULL */
   void *progress_user;
 } gf_field_options;
 
 /* What a build did. Pair counts are over the band's entries. */
 typedef struct gf_field_stats {
-  uint64_t entries;    /* rows * S */
-  uint64_t same_face;  /* not traced: both samples on one face */
-  uint64_t culled;     /* not traced: the segment misses the surface's (padded) bounds */
-  uint64_t traced;     /* segments traced */
-  uint64_t hits;       /* entries with a hit */
-  size_t triangles;    /* of the geometry image's mesh, degenerate ones left out */
-  size_t table_bytes;  /* memory of the uv table */
+  uint64_t entries;   /* rows * S */
+  uint64_t same_face; /* not traced: both samples on one face */
+  uint64_t culled;    /* not traced: the segment misses the surface's (padded) bounds */
+  uint64_t traced;    /* segments traced */
+  uint64_t hits;      /* entries with a hit */
+  size_t triangles;   /* of the geometry image's mesh, degenerate ones left out */
+  size_t table_bytes; /* memory of the uv table */
   size_t bvh_bytes;
-  double bvh_seconds;  /* building the BVH */
+  double bvh_seconds; /* building the BVH */
   double trace_seconds;
   int threads;
 } gf_field_stats;
@@ -99,6 +100,11 @@ typedef struct gf_field_stats {
 /* Bytes the uv table of `rows` rows of a field of size n takes
  * (rows * 6n^2 * 8); rows 0 means all. SIZE_MAX when that overflows. */
 GF_API size_t gf_field_table_bytes(uint32_t n, uint32_t rows);
+
+/* Bytes a build of `rows` rows (0: all) from an image of N = gimage_size
+ * needs in all: the table, the BVH with its copy of the image, and the
+ * samples. gf_field_build checks this against options->max_bytes. */
+GF_API size_t gf_field_build_bytes(uint32_t n, uint32_t rows, uint32_t gimage_size);
 
 /* The padded box of a geometry image (see above). Fails with GF_ERR_INVALID
  * when a position is not finite or all positions coincide. */
@@ -115,10 +121,11 @@ GF_API void gf_field_sample_position(uint32_t n, const float box_min[3], const f
 GF_API uint64_t gf_field_gimage_hash(const gf_gimage *image);
 
 /* Builds the field (or the band of rows options ask for) of a geometry
- * image. Checks n against [GF_FIELD_MIN_N, GF_FIELD_MAX_N], the rows against
- * [0, 6n^2] and the table's size against options->max_bytes before
- * allocating (GF_ERR_LIMIT, naming the bound, and --rows for bands). stats
- * may be NULL. Free with gf_field_free(). */
+ * image. Checks n against [GF_FIELD_MIN_N, GF_FIELD_MAX_N] and the rows
+ * against [0, 6n^2] (GF_ERR_ARGUMENT), and gf_field_build_bytes() against
+ * options->max_bytes before allocating anything (GF_ERR_LIMIT, naming both
+ * numbers and pointing to bands). stats may be NULL. Free with
+ * gf_field_free(). */
 GF_API gf_status gf_field_build(const gf_gimage *image, const gf_field_options *options,
                                 gf_field **out, gf_field_stats *stats, gf_error *err);
 
@@ -158,7 +165,7 @@ typedef struct gf_field_info {
   float box_min[3], box_max[3];
   uint32_t gimage_size;
   uint64_t gimage_hash;
-  int version;
+  int version;     /* gfFieldVersion: major * 100 + minor */
   int compression; /* OpenEXR's compression code (exr_compression_t) */
 } gf_field_info;
 
@@ -170,6 +177,7 @@ GF_API gf_status gf_field_read_info(const char *path, gf_field_info *info, gf_er
 typedef struct gf_field_read_options {
   size_t max_bytes;            /* refuse larger tables (0: 4 GiB) */
   uint32_t row_begin, row_end; /* 0, 0: every row the file holds; else a sub-range of them */
+  int threads;                 /* decompression threads; 0: all online cores */
 } gf_field_read_options;
 
 /* Reads a field file (or the rows of it asked for). Safe on untrusted input:
@@ -183,9 +191,8 @@ GF_API gf_status gf_field_read(const char *path, const gf_field_read_options *op
  * cover [0, 6n^2) exactly once, in any order of the paths) into a whole field
  * file, byte-identical to writing the one-shot build with the same options.
  * Streams: memory is a few chunks, not the table. */
-GF_API gf_status gf_field_merge(const char *const *band_paths, size_t band_count,
-                                const char *path, const gf_field_write_options *options,
-                                gf_error *err);
+GF_API gf_status gf_field_merge(const char *const *band_paths, size_t band_count, const char *path,
+                                const gf_field_write_options *options, gf_error *err);
 
 #ifdef __cplusplus
 }

@@ -22,15 +22,16 @@
  * border pixel of one copy has a mate pixel on the other, and
  * gf_gimage_from_mesh() copies positions, normals and colors from the copy
  * that comes first in sigma to its mate, bitwise: the image's mesh is then
- * watertight wherever the input was closed.
+ * watertight wherever the input was closed (formats/gimage.md, section 4.3,
+ * also says what happens when L does not divide N-1).
  *
  * File format: formats/gimage.md.
  */
 #ifndef GF_GIMAGE_H
 #define GF_GIMAGE_H
 
-#include <stdint.h>
 #include "gf/mesh.h"
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -72,32 +73,33 @@ GF_API uint64_t gf_gimage_source_hash(const gf_mesh *mesh);
 /* ---- Resampling a parameterized mesh ------------------------------------ */
 
 typedef struct gf_gimage_options {
-  uint32_t size;  /* N; 0: GF_GIMAGE_DEFAULT_SIZE */
-  unsigned omit;  /* mask of GF_MESH_NORMAL, GF_MESH_COLOR: channels to leave out.
-                     Normals are otherwise always made; colors when the mesh has them */
-  int threads;    /* 0: every online core. The output does not depend on it */
+  uint32_t size;           /* N; 0: GF_GIMAGE_DEFAULT_SIZE */
+  unsigned omit;           /* mask of GF_MESH_NORMAL, GF_MESH_COLOR: channels to leave out.
+                              Normals are otherwise always made; colors when the mesh has them */
+  int threads;             /* 0: every online core. The output does not depend on it */
   gf_progress_fn progress; /* may be NULL */
   void *progress_user;
 } gf_gimage_options;
 
 /* What gf_gimage_from_mesh() found and did. */
 typedef struct gf_gimage_report {
-  size_t zero_area_faces;  /* uv triangles of zero area (they cover no pixel) */
-  double uv_area;          /* sum of the uv triangles' areas (1 for a cover of the square) */
-  size_t snapped_pixels;   /* pixels on an input vertex's uv: hold its position exactly */
-  size_t outside_pixels;   /* pixels a hair outside every triangle, clamped to the nearest */
-  uint32_t seam_step;      /* L: the smallest power of two whose multiples hold every
-                              seam segment's end points; 0 when there is no seam, or
-                              when some end point is no multiple of any 1/L, L <= 65536 */
-  size_t seam_segments;    /* pairs of mated maximal cut segments found on the border */
+  size_t zero_area_faces;      /* uv triangles of zero area (they cover no pixel) */
+  double uv_area;              /* sum of the uv triangles' areas (1 for a cover of the square) */
+  size_t snapped_pixels;       /* pixels on an input vertex's uv: hold its position exactly */
+  size_t outside_pixels;       /* pixels a hair outside every triangle, clamped to the nearest */
+  uint32_t seam_step;          /* L: the smallest power of two whose multiples hold every
+                                  seam segment's end points; 0 when there is no seam, or
+                                  when some end point is no multiple of any 1/L, L <= 65536 */
+  size_t seam_segments;        /* pairs of mated maximal cut segments found on the border */
   size_t seam_segments_copied; /* of those, pairs whose pixels were made identical */
-  size_t seam_pixels;      /* border pixels that received their mate's values */
-  int seam_aligned;        /* 1 when every seam segment was copied (or there is none): the
-                              image is watertight along the cut */
-  double seam_max_gap;     /* largest distance between mated pixels before the copy,
-                              in the mesh's units (what the copy closed) */
-  size_t boundary_edges;   /* boundary edges of the uv mesh */
-  size_t open_boundary_edges; /* of those, edges with no mate: the input's own boundary */
+  size_t seam_pixels;          /* border pixels that received their mate's values */
+  int seam_aligned;            /* 1 when every seam segment was copied and every end of one
+                                  at a node of the cut (not a leaf) fell on a pixel, or there
+                                  is no seam: the image is watertight along the cut */
+  double seam_max_gap;         /* largest distance between mated pixels before the copy,
+                                  in the mesh's units (what the copy closed) */
+  size_t boundary_edges;       /* boundary edges of the uv mesh */
+  size_t open_boundary_edges;  /* of those, edges with no mate: the input's own boundary */
 } gf_gimage_report;
 
 /* Resamples a mesh with uv in [0,1]^2 (formats/mesh-uv.md) into an N x N
@@ -106,20 +108,19 @@ typedef struct gf_gimage_report {
  * the result does not depend on the thread count) and the three vertices'
  * positions are interpolated in double, then rounded to float. A pixel on an
  * input vertex's uv (within 1e-9 pixel) takes that vertex's position exactly.
- * Normals are the input's vertex normals (or, without them, area-weighted
+ * Normals are the input's vertex normals (or, without finite ones, area-weighted
  * face normals summed over bitwise-equal positions, so the seam's two sides
  * agree) interpolated the same way and normalized; colors likewise.
  * Seam mates are then made bitwise equal (see the top of this header).
  *
  * Fails, with a message naming the count and the first offender, on: no uv
- * (GF_ERR_INVALID), NaN/Inf positions or uv, indices out of range, uv
+ * (GF_ERR_INVALID), NaN/Inf positions, uv or colors, indices out of range, uv
  * outside [0,1]^2, negatively oriented (flipped) uv triangles, uv triangles
  * whose areas do not sum to 1 (overlap or gaps), pixels that no triangle
  * covers; N outside [GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE] is
  * GF_ERR_LIMIT. report may be NULL. Free *out with gf_gimage_free(). */
 GF_API gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *options,
-                                     gf_gimage **out, gf_gimage_report *report,
-                                     gf_error *err);
+                                     gf_gimage **out, gf_gimage_report *report, gf_error *err);
 
 /* The seam step L of a parameterized mesh (see gf_gimage_report.seam_step)
  * without resampling it: sizes N with (N-1) % L == 0 are watertight. 0 when
@@ -174,23 +175,27 @@ typedef struct gf_gimage_error_options {
 
 /* Distances between the image's surface and the mesh, found by exact
  * closest-point queries (a BVH on each side), as fractions of the mesh's
- * bounding-box diagonal. Image side: every edge midpoint and triangle
- * centroid of the image mesh (RMS by the edge-midpoint rule, exact for a
- * quadratic). Mesh side: the vertices, and each face split into k^2
- * sub-triangles (k from its longest edge over the image's mean pixel
- * spacing, at most 32) at their centroids and lattice points. */
+ * bounding-box diagonal. Image side: every edge midpoint of the image mesh
+ * (RMS by the edge-midpoint rule, exact for a quadratic). Mesh side: the
+ * vertices, and each face split into k^2 sub-triangles of about the image's
+ * mean pixel spacing (k <= 32) at their centroids. */
 typedef struct gf_gimage_error_stats {
-  double hausdorff;   /* max of the two one-sided Hausdorff distances */
-  double rms;         /* max of the two one-sided RMS distances */
-  double psnr;        /* Gu 2002: 20 log10(peak / rms), peak = the bbox diagonal, in dB */
+  double hausdorff; /* max of the two one-sided Hausdorff distances */
+  double rms;       /* max of the two one-sided RMS distances */
+  double psnr;      /* Gu 2002: 20 log10(peak / rms), peak = the bbox diagonal, in dB */
   double hausdorff_image_to_mesh, hausdorff_mesh_to_image;
   double rms_image_to_mesh, rms_mesh_to_image;
   double normal_error_deg;     /* area-weighted mean angle between each image triangle's
-                                  normal and that of the mesh face nearest its centroid */
+                                  normal and that of the mesh face nearest the midpoint of
+                                  its quad's diagonal */
   double normal_error_max_deg; /* the largest such angle */
   double diagonal;             /* the mesh's bbox diagonal, in its units */
   size_t image_samples, mesh_samples;
 } gf_gimage_error_stats;
+
+/* The largest N gf_gimage_measure_error() takes: it needs about 90 bytes a
+ * pixel (1.5 GB at this size). */
+#define GF_GIMAGE_MAX_MEASURED_SIZE 4097
 
 GF_API gf_status gf_gimage_measure_error(const gf_gimage *image, const gf_mesh *mesh,
                                          const gf_gimage_error_options *options,
@@ -201,8 +206,8 @@ GF_API gf_status gf_gimage_measure_error(const gf_gimage *image, const gf_mesh *
 typedef enum gf_gimage_compression {
   GF_GIMAGE_ZIP = 0, /* zlib, 16 lines a chunk (the default) */
   GF_GIMAGE_NONE,
-  GF_GIMAGE_ZIPS,    /* zlib, 1 line a chunk */
-  GF_GIMAGE_PIZ,     /* wavelet + Huffman */
+  GF_GIMAGE_ZIPS, /* zlib, 1 line a chunk */
+  GF_GIMAGE_PIZ,  /* wavelet + Huffman */
   GF_GIMAGE_RLE
 } gf_gimage_compression;
 
@@ -239,25 +244,25 @@ GF_API gf_status gf_gimage_read_memory(const void *data, size_t size, const char
  * tell a geometry image (channels P.X P.Y P.Z) from a geometry field
  * (channels U V and an int attribute gfFieldN) and to summarize either. */
 typedef struct gf_exr_info {
-  int width, height;          /* of the data window */
-  int tiled;                  /* 0: scanline */
-  int compression;            /* OpenEXR's compression number */
-  char compression_name[16];  /* "zip", "none", "piz", ... */
-  int channel_count;          /* all channels, even beyond GF_EXR_MAX_CHANNELS */
+  int width, height;                      /* of the data window */
+  int tiled;                              /* 0: scanline */
+  int compression;                        /* OpenEXR's compression number */
+  char compression_name[16];              /* "zip", "none", "piz", ... */
+  int channel_count;                      /* all channels, even beyond GF_EXR_MAX_CHANNELS */
   char channels[GF_EXR_MAX_CHANNELS][32]; /* names, in the file's (sorted) order */
   int channel_types[GF_EXR_MAX_CHANNELS]; /* 0 uint, 1 half, 2 float */
-  int is_gimage;              /* has P.X, P.Y and P.Z */
+  int is_gimage;                          /* has P.X, P.Y and P.Z */
   int has_normals, has_colors;
-  int gimage_version;         /* gfGimageVersion, or -1 */
-  int gimage_size;            /* gfSize, or -1 */
-  int field_n;                /* gfFieldN, or -1 */
-  int seam_step;              /* gfSeamStep, or -1 */
-  int seam_aligned;           /* gfSeamAligned, or -1 */
-  int has_bounds;             /* gfBoundsMin/Max present */
+  int gimage_version; /* gfGimageVersion, or -1 */
+  int gimage_size;    /* gfSize, or -1 */
+  int field_n;        /* gfFieldN, or -1 */
+  int seam_step;      /* gfSeamStep, or -1 */
+  int seam_aligned;   /* gfSeamAligned, or -1 */
+  int has_bounds;     /* gfBoundsMin/Max present */
   float bounds_min[3], bounds_max[3];
   int has_source_hash;
-  uint64_t source_hash;       /* gfSourceHash */
-  char software[128];         /* gfSoftware, or "" */
+  uint64_t source_hash; /* gfSourceHash */
+  char software[128];   /* gfSoftware, or "" */
 } gf_exr_info;
 
 /* Parses an OpenEXR header from memory (no pixel data is decoded). Fails

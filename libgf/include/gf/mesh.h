@@ -2,9 +2,10 @@
  *
  * A gf_mesh is a plain struct the caller may read and fill directly. Positions
  * are double precision in memory (every later stage computes in double where
- * it matters). Formats parsed by OpenMesh (OBJ, PLY, OFF, STL) reach us at the
- * precision OpenMesh reads them: float32 for OBJ, OFF and STL and for PLY float
- * properties, double for PLY double properties. Draco positions are float32.
+ * it matters). The OBJ, PLY, OFF and STL readers are OpenMesh's, which parse
+ * every value as float32 (PLY double properties are rounded to float32).
+ * Draco positions are float32. NaN and infinite positions are kept; validation
+ * counts them.
  *
  * Faces are counter-clockwise triangles (v0, v1, v2) seen from outside.
  * Polygons in the input are split into fans at read time.
@@ -41,8 +42,8 @@ typedef struct gf_mesh {
   float *normals;    /* 3 * vertex_count or NULL */
   float *colors;     /* 3 * vertex_count or NULL */
   uint32_t *faces;   /* 3 * face_count vertex indices */
-  /* Set by readers: how many vertices received two different uv (or normal)
-   * values from different corners (OBJ "f v/vt"). The first one is kept; the
+  /* Set by readers: how many vertices received two different uv values
+   * from different corners (normals also keep the first, uncounted) (OBJ "f v/vt"). The first one is kept; the
    * mesh's connectivity always follows positions, never texture seams. */
   size_t uv_conflicts;
 } gf_mesh;
@@ -116,7 +117,7 @@ typedef struct gf_mesh_write_options {
 /* Writes OBJ (with "vt" and "f v/vt" when the mesh has uv, "vn" for normals)
  * or PLY (ASCII or binary; properties x y z [nx ny nz] [u v] [red green blue]).
  * Numbers are written with the shortest round-trip precision, so reading the
- * file back gives the same doubles (float for OBJ readers that parse float).
+ * file back gives the same doubles (libgf's own readers give them rounded to float32, exact for float32 values).
  * Atomic (gf/io.h); path "-" writes to standard output. */
 GF_API gf_status gf_mesh_write(const char *path, const gf_mesh *mesh,
                                const gf_mesh_write_options *options, gf_error *err);

@@ -47,10 +47,10 @@ extern "C" {
 #define GF_PACK_SECTION_ENTRY_SIZE 64
 
 typedef enum gf_pack_kind {
-  GF_PACK_FIELD_UV = 1,   /* (6n^2) x (6n^2) texels: entry (i, j) at row i, column j */
-  GF_PACK_POSITIONS = 2,  /* N x N texels: pixel (x, y) at row y, column x */
-  GF_PACK_NORMALS = 3,    /* N x N, optional */
-  GF_PACK_COLORS = 4      /* N x N, optional */
+  GF_PACK_FIELD_UV = 1,  /* (6n^2) x (6n^2) texels: entry (i, j) at row i, column j */
+  GF_PACK_POSITIONS = 2, /* N x N texels: pixel (x, y) at row y, column x */
+  GF_PACK_NORMALS = 3,   /* N x N, optional */
+  GF_PACK_COLORS = 4     /* N x N, optional */
 } gf_pack_kind;
 
 typedef enum gf_pack_encoding {
@@ -69,10 +69,10 @@ typedef enum gf_pack_compression {
 enum { GF_PACK_OMIT_NORMALS = 1u << 0, GF_PACK_OMIT_COLORS = 1u << 1 };
 
 typedef struct gf_pack_options {
-  int lossless;      /* 1: float32 for every section (exact round trip) */
-  int level;         /* zstd level 1..19; 0: 3; negative: store uncompressed */
-  int threads;       /* compression threads; 0: 2. The bytes written never depend on it */
-  unsigned omit;     /* mask of GF_PACK_OMIT_* */
+  int lossless;            /* 1: float32 for every section (exact round trip) */
+  int level;               /* zstd level 1..19; 0: 3; negative: store uncompressed */
+  int threads;             /* compression threads; 0: 2. The bytes written never depend on it */
+  unsigned omit;           /* mask of GF_PACK_OMIT_* */
   gf_progress_fn progress; /* may be NULL */
   void *progress_user;
 } gf_pack_options;
@@ -81,16 +81,16 @@ typedef struct gf_pack_options {
  * the geometry image's bounding box; 0 where a section is float32 or
  * absent. */
 typedef struct gf_pack_report {
-  double uv_error;           /* largest |uv - decoded uv| over the field's hits (uv units) */
-  double uv_position_error;  /* largest distance between the surface points at the
-                                stored and the decoded uv, over every field hit */
-  double uv_position_bound;  /* the documented bound of uv_position_error (formats/gfp.md) */
-  double position_error;     /* largest distance between a pixel and its decoded position */
-  double position_bound;     /* its bound: half a 16-bit step of each box side */
-  double normal_error_deg;   /* largest angle between a normal and its decoded normal */
-  double color_error;        /* largest |color - decoded color| */
-  size_t field_hits;         /* field entries that are hits */
-  uint64_t bytes;            /* size of the file */
+  double uv_error;          /* largest |uv - decoded uv| over the field's hits (uv units) */
+  double uv_position_error; /* largest distance between the surface points at the
+                               stored and the decoded uv, over every field hit */
+  double uv_position_bound; /* the documented bound of uv_position_error (formats/gfp.md) */
+  double position_error;    /* largest distance between a pixel and its decoded position */
+  double position_bound;    /* its bound: half a 16-bit step of each box side */
+  double normal_error_deg;  /* largest angle between a normal and its decoded normal */
+  double color_error;       /* largest |color - decoded color| */
+  size_t field_hits;        /* field entries that are hits */
+  uint64_t bytes;           /* size of the file */
   uint32_t section_count;
   struct {
     uint32_t kind, encoding, compression;
@@ -103,7 +103,7 @@ typedef struct gf_pack_report {
  * GF_GIMAGE_MAX_SIZE] and equal field->gimage_size, n in [GF_FIELD_MIN_N,
  * GF_PACK_MAX_N]; the field's gimage_hash, when not 0, must be the image's
  * gf_field_gimage_hash(); every value must be finite, every entry a miss
- * (-1, -1) or a uv in [0,1]^2 (within 1e-5; clamped when quantized), the box
+ * (-1, -1) or a uv in [0,1]^2 (within 1e-5, then clamped to it), the box
  * non-empty on every axis and holding every position (GF_ERR_INVALID
  * otherwise). The bytes
  * depend only on the inputs and the options other than threads. *data is
@@ -113,9 +113,9 @@ GF_API gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
                                 gf_pack_report *report, gf_error *err);
 
 /* The same, written atomically to path (gf/io.h); "-" is standard output. */
-GF_API gf_status gf_pack_write(const char *path, const gf_gimage *gimage,
-                               const gf_field *field, const gf_pack_options *options,
-                               gf_pack_report *report, gf_error *err);
+GF_API gf_status gf_pack_write(const char *path, const gf_gimage *gimage, const gf_field *field,
+                               const gf_pack_options *options, gf_pack_report *report,
+                               gf_error *err);
 
 /* ---- Reading --------------------------------------------------------------- */
 
@@ -124,9 +124,9 @@ GF_API gf_status gf_pack_write(const char *path, const gf_gimage *gimage,
  * upload), or NULL for a section kind this libgf does not know (skipped). */
 typedef struct gf_pack_section {
   uint32_t kind, encoding, compression;
-  uint32_t width, height;     /* texels */
-  uint32_t components;        /* per texel */
-  uint32_t component_bytes;   /* 2 or 4 */
+  uint32_t width, height;   /* texels */
+  uint32_t components;      /* per texel */
+  uint32_t component_bytes; /* 2 or 4 */
   uint64_t offset, stored_size, raw_size;
   uint32_t stored_crc, raw_crc; /* CRC-32C (Castagnoli) */
   void *data;
@@ -134,11 +134,11 @@ typedef struct gf_pack_section {
 
 typedef struct gf_pack {
   uint32_t version_major, version_minor;
-  uint32_t n;             /* field n */
-  uint32_t gimage_size;   /* N */
+  uint32_t n;                          /* field n */
+  uint32_t gimage_size;                /* N */
   double box_min[3], box_max[3];       /* the field's box, mapped onto [0,1]^3 */
   double bounds_min[3], bounds_max[3]; /* bounding box of the geometry image's positions */
-  uint64_t source_hash;   /* of the source mesh, 0 if unknown */
+  uint64_t source_hash;                /* of the source mesh, 0 if unknown */
   uint64_t file_size;
   uint32_t section_count;
   gf_pack_section sections[GF_PACK_MAX_SECTIONS];
@@ -157,8 +157,8 @@ GF_API gf_status gf_pack_read_memory(const void *data, size_t size, const char *
                                      gf_error *err);
 
 /* The same from a file. */
-GF_API gf_status gf_pack_read(const char *path, const gf_pack_read_options *options,
-                              gf_pack **out, gf_error *err);
+GF_API gf_status gf_pack_read(const char *path, const gf_pack_read_options *options, gf_pack **out,
+                              gf_error *err);
 
 GF_API void gf_pack_free(gf_pack *pack);
 

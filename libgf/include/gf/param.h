@@ -82,22 +82,24 @@ typedef enum gf_param_corner_rule {
 typedef struct gf_param_options {
   gf_param_method method;           /* 0: GF_PARAM_METHOD_DEFAULT */
   gf_param_corner_rule corner_rule; /* 0: AUTO */
-  int keep_largest;      /* nonzero: parameterize the largest component (most faces;
-                            ties: the one with the lowest face index) instead of
-                            failing on several components */
-  int fixed_corners;     /* nonzero: corner_vertices names the corners (disks only) */
-  uint32_t corner_vertices[4]; /* input vertex indices, counter-clockwise along the
-                            boundary; the first lands on uv (0,0) */
-  unsigned seam_grid;    /* L, the grid of seam endpoints (a power of two in [4,1024]);
-                            0: 32. Raised automatically when the cut has more
-                            pieces than L per side allows (the report says so). */
-  int iterations;        /* iterative methods (stretch, iterative authalic); 0: default */
-  int augment;           /* cut augmentation (Gu et al. 2002): at most this many paths
-                            from the most compressed point to the cut; 0: the default
-                            (see formats/mesh-uv.md), negative: none */
-  int no_fallback;       /* nonzero: fail (GF_ERR_NUMERIC) rather than fall back
-                            to the mean value map when the method flips triangles */
-  int threads;           /* 0: all cores. The output never depends on it. */
+  int keep_largest;                 /* nonzero: parameterize the largest component (most faces;
+                                       ties: the one with the lowest face index) instead of
+                                       failing on several components */
+  int fixed_corners;                /* nonzero: corner_vertices names the corners (disks only) */
+  uint32_t corner_vertices[4];      /* input vertex indices, counter-clockwise along the
+                                 boundary; the first lands on uv (0,0) */
+  unsigned seam_grid;               /* L, the grid of seam endpoints (a power of two in [4,1024]);
+                                       0: 32. Raised automatically when the cut has more
+                                       pieces than L per side allows (the report says so). */
+  int iterations;          /* iterative methods (stretch, iterative authalic); 0: default */
+  int augment;             /* cut augmentation (Gu et al. 2002): at most this many paths
+                              from the most compressed point to the cut; 0: the default
+                              (see formats/mesh-uv.md), negative: none */
+  int no_fallback;         /* nonzero: fail (GF_ERR_NUMERIC) rather than fall back
+                              to the mean value map when the method flips triangles */
+  int threads;           /* 0: all cores; 1: only the calling thread. With 2 or more, the
+                            stretch map of the unaugmented cut runs on a second thread
+                            during cut augmentation. The output never depends on it. */
   gf_progress_fn progress; /* may be NULL */
   void *progress_user;
 } gf_param_options;
@@ -136,28 +138,28 @@ typedef struct gf_param_report {
   size_t vertices, faces;             /* of the component parameterized */
   long euler;                         /* V - E + F of that component */
   long genus;
-  size_t boundary_loops;              /* before cutting */
-  size_t cut_edges;                   /* interior edges cut open */
-  int augmentations;                  /* paths added by cut augmentation */
-  double cut_length;                  /* their total 3D length */
-  double cut_length_relative;         /* cut_length / bounding-box diagonal */
-  size_t seam_pairs;                  /* mated pairs of border runs (formats/mesh-uv.md) */
-  unsigned seam_grid;                 /* L actually used */
-  size_t split_edges;                 /* edges split at their midpoint */
+  size_t boundary_loops;      /* before cutting */
+  size_t cut_edges;           /* interior edges cut open */
+  int augmentations;          /* paths added by cut augmentation */
+  double cut_length;          /* their total 3D length */
+  double cut_length_relative; /* cut_length / bounding-box diagonal */
+  size_t seam_pairs;          /* mated pairs of border runs (formats/mesh-uv.md) */
+  unsigned seam_grid;         /* L actually used */
+  size_t split_edges;         /* edges split at their midpoint */
   size_t output_vertices, output_faces;
-  gf_param_method method;             /* requested (never DEFAULT: resolved) */
-  gf_param_method method_used;        /* what produced the output */
-  int fallback;                       /* 1 when method_used != method */
-  size_t method_flips;                /* flipped or zero-area uv triangles the
-                                         requested method left (0 when no fallback) */
-  int iterations;                     /* iterations run by an iterative method */
-  gf_param_quality quality;           /* of the output */
-  double seconds_prepare;             /* validation, components, halfedges */
-  double seconds_cut;                 /* cut graph and disk */
-  double seconds_layout;              /* border layout */
-  double seconds_solve;               /* linear solves (and reweighting) */
-  double seconds_check;               /* rounding, exact checks, measurements */
-  double seconds;                     /* all of gf_param_run */
+  gf_param_method method;      /* requested (never DEFAULT: resolved) */
+  gf_param_method method_used; /* what produced the output */
+  int fallback;                /* 1 when method_used != method */
+  size_t method_flips;         /* flipped or zero-area uv triangles the
+                                  requested method left (0 when no fallback) */
+  int iterations;              /* iterations run by an iterative method */
+  gf_param_quality quality;    /* of the output */
+  double seconds_prepare;      /* validation, components, halfedges */
+  double seconds_cut;          /* cut graph and disk */
+  double seconds_layout;       /* border layout */
+  double seconds_solve;        /* linear solves (and reweighting) */
+  double seconds_check;        /* rounding, exact checks, measurements */
+  double seconds;              /* all of gf_param_run */
 } gf_param_report;
 
 /* Parameterizes `in` onto the unit square (see the top of this file).
@@ -175,9 +177,8 @@ typedef struct gf_param_report {
  * UINT32_MAX for a vertex inserted at an edge midpoint. report may be NULL.
  * Deterministic: the same input and options give the same output on any
  * machine with IEEE doubles, whatever options->threads is. */
-GF_API gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options,
-                              gf_mesh **out, uint32_t **source_vertex,
-                              gf_param_report *report, gf_error *err);
+GF_API gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_mesh **out,
+                              uint32_t **source_vertex, gf_param_report *report, gf_error *err);
 
 /* ---- The seam contract, read back (formats/mesh-uv.md) ------------------ */
 
@@ -192,17 +193,17 @@ typedef struct gf_param_seam {
 } gf_param_seam;
 
 typedef struct gf_param_border {
-  size_t count;           /* border vertices (= border edges) */
-  uint32_t *vertices;     /* count vertex indices, counter-clockwise, starting at the
-                             vertex with the smallest sigma */
-  double *sigma;          /* count perimeter coordinates in [0,4): (u,0) -> u,
-                             (1,v) -> 1+v, (u,1) -> 3-u, (0,v) -> 4-v */
+  size_t count;       /* border vertices (= border edges) */
+  uint32_t *vertices; /* count vertex indices, counter-clockwise, starting at the
+                         vertex with the smallest sigma */
+  double *sigma;      /* count perimeter coordinates in [0,4): (u,0) -> u,
+                         (1,v) -> 1+v, (u,1) -> 3-u, (0,v) -> 4-v */
   size_t seam_count;
-  gf_param_seam *seams;   /* seam_count pairs, ordered by a0; a0 < b0 */
-  unsigned grid;          /* smallest power of two L <= 2^24 such that every a0, b0
-                             and length is a multiple of 1/L; 1 when no seams */
-  int mirrored;           /* 1 when every seam vertex sits exactly at its mirrored
-                             sigma (always, for gf_param_run output) */
+  gf_param_seam *seams; /* seam_count pairs, ordered by a0; a0 < b0 */
+  unsigned grid;        /* smallest power of two L <= 2^24 such that every a0, b0
+                           and length is a multiple of 1/L; 1 when no seams */
+  int mirrored;         /* 1 when every seam vertex sits exactly at its mirrored
+                           sigma (always, for gf_param_run output) */
 } gf_param_border;
 
 /* Finds the border loop of a mesh with uv on the unit square and the mated
@@ -211,8 +212,7 @@ typedef struct gf_param_border {
  * GF_ERR_INVALID when the mesh has no uv, its border is not one loop, a border
  * vertex is off the square's border, or mates are ambiguous. Free the result
  * with gf_param_border_free(). Safe on untrusted input. */
-GF_API gf_status gf_param_border_find(const gf_mesh *mesh, gf_param_border **out,
-                                      gf_error *err);
+GF_API gf_status gf_param_border_find(const gf_mesh *mesh, gf_param_border **out, gf_error *err);
 
 GF_API void gf_param_border_free(gf_param_border *border);
 

@@ -19,8 +19,15 @@
  *    image's triangle mesh (gimage.h's split), found locally: starting from
  *    the uv of the 16 entries of the linear kernel, nearest first, a walk of
  *    Newton steps on the image's bilinear patches tests the triangles of the
- *    3 x 3 quads around it, until one is hit (trace_refine.c). The result is
- *    the mesh's own hit, to double precision, wherever the walk reaches it.
+ *    3 x 3 quads around it until one is hit, crossing the cut where border
+ *    pixels hold bitwise the same position (trace_refine.c). When no walk
+ *    gets there although some of the 16 entries hit (the ray slips past the
+ *    surface the neighbouring chords hit), an exact traversal of a min-max
+ *    box hierarchy over the image's quads decides. When none of the 16
+ *    entries hits, the ray misses: like the other modes, refine does not see
+ *    what lies wholly between neighbouring chords (features thinner than a
+ *    cell of the field). A hit is the mesh's own first hit with t > tmin, to
+ *    double precision on the float positions, whatever n is.
  *
  * t: for refine, the exact ray parameter of the hit (position = o + t d).
  * For nearest and linear, the position is the looked-up surface point, which
@@ -39,9 +46,12 @@
  * the origin; it is the right answer whenever the ray crosses the surface at
  * most once after the origin (any convex piece, a ray leaving a closed
  * surface), and a farther hit than the first when it crosses it more often.
- * Otherwise the ray misses. Refine walks from both ends' seeds and returns
- * the nearest exact hit it reaches with t > tmin. Set tmin a little above 0
- * for rays that start on the surface, or the surface itself is hit at t ~ 0.
+ * Otherwise the ray misses. Refine walks from both ends' seeds (then the
+ * exact fallback) and returns an exact hit with t > tmin: the first one
+ * after the origin, unless a seed led to a hit beyond another crossing.
+ * Rays that start on the surface need tmin a little above 0 (refine: a hair;
+ * nearest and linear: above their lookup error, about a cell), or the
+ * surface itself is hit at t ~ 0.
  *
  * Thread safety: a gf_tracer is immutable once made; any number of threads
  * may trace through it at once.
@@ -75,8 +85,8 @@ typedef struct gf_tracer gf_tracer;
 /* Makes a tracer from a geometry image and a field in memory (copied: the
  * caller keeps and frees both). The field's uv stay float32. Checks as
  * gf_pack_encode() does. Free with gf_tracer_free(). */
-GF_API gf_status gf_tracer_create(const gf_gimage *gimage, const gf_field *field,
-                                  gf_tracer **out, gf_error *err);
+GF_API gf_status gf_tracer_create(const gf_gimage *gimage, const gf_field *field, gf_tracer **out,
+                                  gf_error *err);
 
 /* From a read .gfp: the field keeps its stored encoding (uv16 or float32) and
  * is looked up as the shader samples it; positions and normals are decoded
@@ -93,7 +103,7 @@ GF_API void gf_tracer_free(gf_tracer *tracer);
 typedef struct gf_tracer_info {
   uint32_t n, gimage_size, samples; /* samples = 6 n^2 */
   double box_min[3], box_max[3];
-  double diagonal;     /* of the geometry image's bounding box */
+  double diagonal; /* of the geometry image's bounding box */
   int has_normals;
   int quantized_field; /* 1: uv16 entries */
   size_t bytes;        /* memory held */
@@ -115,14 +125,14 @@ typedef struct gf_trace_ray {
 } gf_trace_ray;
 
 typedef struct gf_trace_hit {
-  int hit;             /* 1 on a hit; then the fields below are set */
+  int hit; /* 1 on a hit; then the fields below are set */
   double t;
-  double position[3];  /* object space */
-  double normal[3];    /* unit: the normal map's, else the triangle's (p10-p00) x (p11-p00) */
-  double uv[2];        /* the geometry image's uv */
+  double position[3];   /* object space */
+  double normal[3];     /* unit: the normal map's, else the triangle's (p10-p00) x (p11-p00) */
+  double uv[2];         /* the geometry image's uv */
   uint32_t entry, exit; /* the nearest samples of the chord used (entry (i, j) or, from
                            the exit side, (j, i) with reverse = 1) */
-  int reverse;         /* 1 when the hit comes from the exit side (origin inside the box) */
+  int reverse;          /* 1 when the hit comes from the exit side (origin inside the box) */
 } gf_trace_hit;
 
 /* Traces one ray. Returns hit->hit. A ray with a zero or non-finite

@@ -4,13 +4,19 @@
 // same shading with exact ray casting of the original meshes; keep them in
 // step.
 
+// Compiled once per lookup mode: render_gl.c defines LOOKUP (one of the
+// three below), and HAS_GLASS, HAS_SELF, HAS_COLORMAP (0 or 1) from the
+// scene's materials, so that a program holds only the code it runs. That
+// matters on a CPU rasterizer (Mesa's llvmpipe runs both sides of every
+// branch, masked), and every heavy function has a single call site for the
+// same reason: GLSL inlines everything.
 #define LOOKUP_NEAREST 0
 #define LOOKUP_LINEAR 1
 #define LOOKUP_REFINE 2
 #define INF 1e30
 
 #if FIELD_UNORM
-uniform usampler2D uField; // RG16UI: u, v as value / 65535; u == FIELD_MISS16 is a miss
+uniform usampler2D uField; // RG16UI: u, v as code / 65534; FIELD_MISS16 (65535) is a miss
 #else
 uniform sampler2D uField; // RG32F: u < 0 is a miss
 #endif
@@ -55,6 +61,13 @@ Surf gimageAt(int obj, vec2 uv) {
   s.n = dot(n, n) > 0.0 ? normalize(n) : vec3(0.0, 0.0, 1.0);
   s.uv = uv;
   return s;
+}
+
+vec3 gimagePos(int obj, vec2 uv) {
+  int i0, i1, i2;
+  vec3 w;
+  gimageTri(obj, uv, i0, i1, i2, w);
+  return w.x * pixPos(i0) + w.y * pixPos(i1) + w.z * pixPos(i2);
 }
 
 vec3 gimageColor(int obj, vec2 uv) {
@@ -120,30 +133,31 @@ Kernel faceKernel(int f, vec3 q, int n) {
 // entry) or linear (the paper's 16 entries, misses left out, a hit when the
 // hits weigh at least 1/2; positions and normals blend, uv is the heaviest
 // hit's). t is the projection of the surface point onto the ray.
-bool lookupChord(int obj, int mode, Kernel a, Kernel b, vec3 o, vec3 d, out Surf s, out float t) {
+bool lookupChord(int obj, Kernel a, Kernel b, vec3 o, vec3 d, out Surf s, out float t) {
   vec2 uv;
-  if (mode == LOOKUP_NEAREST) {
-    if (!fieldUV(obj, a.nearest, b.nearest, uv)) return false;
-    s = gimageAt(obj, uv);
-  } else {
-    vec3 P = vec3(0.0), N = vec3(0.0);
-    float W = 0.0, wbest = -1.0;
-    vec2 uvbest = vec2(0.0);
-    for (int i = 0; i < 4; i++)
-      for (int j = 0; j < 4; j++) {
-        float w = a.w[i] * b.w[j];
-        if (!(w > 0.0) || !fieldUV(obj, a.idx[i], b.idx[j], uv)) continue;
-        Surf q = gimageAt(obj, uv);
-        P += w * q.p;
-        N += w * q.n;
-        W += w;
-        if (w > wbest) wbest = w, uvbest = uv;
-      }
-    if (!(W >= 0.5)) return false;
-    s.p = P / W;
-    s.n = dot(N, N) > 0.0 ? normalize(N) : vec3(0.0, 0.0, 1.0);
-    s.uv = uvbest;
-  }
+  t = 0.0;
+#if LOOKUP == LOOKUP_NEAREST
+  if (!fieldUV(obj, a.nearest, b.nearest, uv)) return false;
+  s = gimageAt(obj, uv);
+#else
+  vec3 P = vec3(0.0), N = vec3(0.0);
+  float W = 0.0, wbest = -1.0;
+  vec2 uvbest = vec2(0.0);
+  for (int i = 0; i < 4; i++)
+    for (int j = 0; j < 4; j++) {
+      float w = a.w[i] * b.w[j];
+      if (!(w > 0.0) || !fieldUV(obj, a.idx[i], b.idx[j], uv)) continue;
+      Surf q = gimageAt(obj, uv);
+      P += w * q.p;
+      N += w * q.n;
+      W += w;
+      if (w > wbest) wbest = w, uvbest = uv;
+    }
+  if (!(W >= 0.5)) return false;
+  s.p = P / W;
+  s.n = dot(N, N) > 0.0 ? normalize(N) : vec3(0.0, 0.0, 1.0);
+  s.uv = uvbest;
+#endif
   t = dot(s.p - o, d) / dot(d, d);
   return true;
 }
@@ -154,6 +168,7 @@ bool lookupChord(int obj, int mode, Kernel a, Kernel b, vec3 o, vec3 d, out Surf
 // watertight test (Woop, Benthin and Wald 2013) and, when none is hit, takes
 // a Newton step on the current quad's bilinear patch (trace_refine.c).
 
+#if LOOKUP == LOOKUP_REFINE
 #define MAX_WALKS 4
 #define MAX_STEPS 12
 #define MAX_VISITED 52
@@ -231,8 +246,7 @@ void testWindow(int obj, WRay r, int x0, int x1, int y0, int y1, inout WHit best
       vec3 p00 = g[c], p10 = g[c + 1], p01 = g[c + 4], p11 = g[c + 5];
       for (int upper = 0; upper < 2; upper++) {
         float t, b1, b2;
-        bool ok = upper == 1 ? triHit(r, p00, p11, p01, t, b1, b2) : triHit(r, p00, p10, p11, t, b1, b2);
-        if (!ok) continue;
+        if (!triHit(r, p00, upper == 1 ? p11 : p10, upper == 1 ? p01 : p11, t, b1, b2)) continue;
         bool better = !best.found || t < best.t;
         if (!better && t == best.t)
           better = 2 * (y * (n - 1) + x) + upper < 2 * (best.qy * (n - 1) + best.qx) + best.upper;
@@ -301,14 +315,16 @@ bool walk(int obj, WRay r, vec3 o, vec3 d, vec2 xy, inout WHit best) {
   return false;
 }
 
-void addSeeds(int obj, Kernel a, Kernel b, vec3 o, vec3 d) {
+// The 16 entries of a chord as seeds. With tcut > -INF, seeds at or before
+// tcut are left out.
+void addSeeds(int obj, Kernel a, Kernel b, vec3 o, vec3 d, float tcut) {
   float fn = float(objInfo[obj].x - 1);
   for (int i = 0; i < 4; i++)
     for (int j = 0; j < 4; j++) {
       vec2 uv;
       if (!fieldUV(obj, a.idx[i], b.idx[j], uv)) continue;
-      Surf s = gimageAt(obj, uv);
-      seeds[nseeds++] = Seed(uv * fn, dot(s.p - o, d) / dot(d, d));
+      float t = dot(gimagePos(obj, uv) - o, d) / dot(d, d);
+      if (t > tcut) seeds[nseeds++] = Seed(uv * fn, t);
     }
 }
 
@@ -343,6 +359,8 @@ bool refine(int obj, vec3 o, vec3 d, float tmin, float tmax, out Surf s, out flo
   t = best.t;
   return true;
 }
+
+#endif
 
 struct Hit {
   float t;
@@ -381,12 +399,13 @@ void traceInstance(int k, vec3 ow, vec3 dw, bool self, inout Hit best) {
       return;
     }
   }
-  int mode = counts.w;
   float tmin = background.w, tmax = best.t;
+#if LOOKUP != LOOKUP_REFINE
   // Without refinement the looked-up point of a ray leaving the surface can
   // be that surface itself, up to a field cell off: such rays start one cell
   // further out.
-  if (self && mode != LOOKUP_REFINE) tmin += length(toWorldV(k, ext)) / float(n);
+  if (self) tmin += length(toWorldV(k, ext)) / float(n);
+#endif
   if (ax0 < 0 || ax1 < 0 || !(t0 < t1) || t1 <= tmin || t0 > tmax) return;
   int f0 = 2 * ax0 + (dq[ax0] < 0.0 ? 1 : 0), f1 = 2 * ax1 + (dq[ax1] > 0.0 ? 1 : 0);
   if (f0 == f1) return;
@@ -394,20 +413,30 @@ void traceInstance(int k, vec3 ow, vec3 dw, bool self, inout Hit best) {
   bool inside = t0 <= tmin;
   Surf s;
   float t;
-  if (mode == LOOKUP_REFINE) {
-    nseeds = 0;
-    addSeeds(obj, ke, kx, o, d);
-    if (inside) addSeeds(obj, kx, ke, o, d);
-    if (nseeds == 0 || !refine(obj, o, d, tmin, tmax, s, t)) return;
-  } else {
-    if (!lookupChord(obj, mode, ke, kx, o, d, s, t)) return;
+#if LOOKUP == LOOKUP_REFINE
+  // An origin inside the box: the entry side's seeds at or within two cells
+  // past the origin are the surface the ray leaves (a ray inside glass, a
+  // self-reflection) or lie behind it, and would use up the walks; the hit
+  // ahead is then found from the exit side's seeds.
+  nseeds = 0;
+  float cells = 2.0 * length(ext) / float(n) / length(d);
+  for (int pass = 0; pass < (inside ? 2 : 1); pass++)
+    addSeeds(obj, pass == 0 ? ke : kx, pass == 0 ? kx : ke, o, d, inside && pass == 0 ? tmin + cells : -INF);
+  if (nseeds == 0 || !refine(obj, o, d, tmin, tmax, s, t)) return;
+#else
+  // The chord from the entry side; from the exit side when its hit lies
+  // behind an origin inside the box.
+  bool ok = false;
+  for (int pass = 0; pass < 2; pass++) {
+    if (!lookupChord(obj, pass == 0 ? ke : kx, pass == 0 ? kx : ke, o, d, s, t)) break;
     if (t > tmin) {
-      if (t > tmax) return;
-    } else {
-      if (!inside || !lookupChord(obj, mode, kx, ke, o, d, s, t)) return;
-      if (!(t > tmin && t <= tmax)) return;
+      ok = t <= tmax;
+      break;
     }
+    if (!inside) break;
   }
+  if (!ok) return;
+#endif
   best.t = t;
   best.inst = k;
   best.p = toWorldP(k, s.p);
@@ -430,24 +459,51 @@ PRay stk[STACK];
 int sp;
 vec3 radiance;
 
-void traceRay(PRay r, inout Hit best) {
-  if (r.inside >= 0) {
-    traceInstance(r.inside, r.o, r.d, true, best);
-    return;
-  }
-  for (int k = 0; k < counts.x; k++) {
-    bool self = k == r.from;
-    if (self && matInfo[instInfo[k].y].y == 0) continue;
-    traceInstance(k, r.o, r.d, self, best);
-  }
+// Where the ray enters instance k's box (its parameter), or INF when it
+// misses the box.
+float boxEntry(int k, vec3 ow, vec3 dw) {
+  int obj = instInfo[k].x;
+  vec3 o = toLocalP(k, ow), d = toLocalV(k, dw);
+  vec3 lo = objMin[obj].xyz, hi = objMax[obj].xyz;
+  vec3 dd = vec3(abs(d.x) < 1e-30 ? 1e-30 : d.x, abs(d.y) < 1e-30 ? 1e-30 : d.y,
+                 abs(d.z) < 1e-30 ? 1e-30 : d.z);
+  vec3 ta = (lo - o) / dd, tb = (hi - o) / dd;
+  vec3 tn = min(ta, tb), tf = max(ta, tb);
+  float t0 = max(max(tn.x, tn.y), tn.z), t1 = min(min(tf.x, tf.y), tf.z);
+  return t1 >= max(t0, 0.0) ? t0 : INF;
 }
 
-void push(vec3 o, vec3 d, vec3 w, int level, int from, int inside) {
-  if (level > counts.z || sp >= STACK) {
-    radiance += w * background.rgb;
-    return;
+void traceRay(PRay r, inout Hit best) {
+  // The instances whose boxes the ray meets, nearest entry first; the loop
+  // over them stops at the first box beyond the best hit. (On llvmpipe a
+  // loop ends when every lane is done, so a ray costs only the boxes it
+  // meets.)
+  int cand[MAXI];
+  float cand_t[MAXI];
+  int nc = 0;
+  int k0 = 0, k1 = counts.x;
+#if HAS_GLASS
+  if (r.inside >= 0) k0 = r.inside, k1 = r.inside + 1; // inside glass: its own surface only
+#endif
+  for (int k = k0; k < k1; k++) {
+    bool self = k == r.from || r.inside >= 0;
+#if HAS_SELF
+    if (self && r.inside < 0 && matInfo[instInfo[k].y].y == 0) continue;
+#else
+    if (self) continue;
+#endif
+    float t = boxEntry(k, r.o, r.d);
+    if (t == INF) continue;
+    int j = nc++;
+    for (; j > 0 && cand_t[j - 1] > t; j--) cand[j] = cand[j - 1], cand_t[j] = cand_t[j - 1];
+    cand[j] = k;
+    cand_t[j] = t;
   }
-  stk[sp++] = PRay(o, d, w, level, from, inside);
+  for (int i = 0; i < nc; i++) {
+    if (cand_t[i] > best.t) break;
+    int k = cand[i];
+    traceInstance(k, r.o, r.d, k == r.from || r.inside >= 0, best);
+  }
 }
 
 float schlick(float cosi, float ior) {
@@ -457,37 +513,58 @@ float schlick(float cosi, float ior) {
   return r0 + (1.0 - r0) * m * m * m * m * m;
 }
 
+// Shades a hit: adds its direct light to radiance and pushes the rays it
+// spawns (at most two: reflection and refraction).
 void shadeHit(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
   int mat = instInfo[inst].y, obj = instInfo[inst].x;
   bool back = dot(n, r.d) > 0.0;
   vec3 nf = back ? -n : n; // faces the incoming ray
   float eps = background.w;
+  PRay spawn[2];
+  int count = 0;
+#if HAS_GLASS
   float ior = matGlass[mat].w;
   if (ior > 0.0) {
     if (r.inside < 0) {
       float f = schlick(-dot(r.d, nf), ior);
-      push(p + nf * eps, reflect(r.d, nf), r.w * f, r.level + 1, inst, -1);
-      push(p - nf * eps, refract(r.d, nf, 1.0 / ior), r.w * (1.0 - f) * matGlass[mat].rgb,
-           r.level + 1, inst, inst);
+      spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w * f, r.level + 1, inst, -1);
+      spawn[1] = PRay(p - nf * eps, refract(r.d, nf, 1.0 / ior),
+                      r.w * (1.0 - f) * matGlass[mat].rgb, r.level + 1, inst, inst);
+      count = 2;
     } else {
       vec3 tr = refract(r.d, nf, ior);
       if (dot(tr, tr) == 0.0) // total internal reflection
-        push(p + nf * eps, reflect(r.d, nf), r.w, r.level + 1, inst, inst);
+        spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w, r.level + 1, inst, inst);
       else
-        push(p - nf * eps, tr, r.w, r.level + 1, inst, -1);
+        spawn[0] = PRay(p - nf * eps, tr, r.w, r.level + 1, inst, -1);
+      count = 1;
     }
-    return;
+  } else
+#endif
+  {
+    vec3 albedo = matDiffuse[mat].rgb;
+#if HAS_COLORMAP
+    if (matInfo[mat].x != 0 && objFlags[obj].x != 0) albedo = gimageColor(obj, uv);
+#endif
+    vec3 light = ambient.rgb;
+    for (int i = 0; i < counts.y; i++) {
+      vec3 l = lightPos[i].w > 0.5 ? normalize(lightPos[i].xyz - p) : lightPos[i].xyz;
+      light += lightColor[i].rgb * max(dot(nf, l), 0.0);
+    }
+    float m = matDiffuse[mat].w;
+    radiance += r.w * (1.0 - m) * albedo * light;
+    if (m > 0.0) {
+      spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w * m, r.level + 1, inst, -1);
+      count = 1;
+    }
   }
-  vec3 albedo = matDiffuse[mat].rgb;
-  if (matInfo[mat].x != 0 && objFlags[obj].x != 0) albedo = gimageColor(obj, uv);
-  vec3 light = ambient.rgb;
-  for (int i = 0; i < counts.y; i++) {
-    vec3 l = lightPos[i].w > 0.5 ? normalize(lightPos[i].xyz - p) : lightPos[i].xyz;
-    light += lightColor[i].rgb * max(dot(nf, l), 0.0);
+  // Pushed in order, so the last (the refraction) is traced first.
+  for (int i = 0; i < count; i++) {
+    if (spawn[i].level > counts.z || sp >= STACK)
+      radiance += spawn[i].w * background.rgb;
+    else
+      stk[sp++] = spawn[i];
   }
-  float m = matDiffuse[mat].w;
-  radiance += r.w * (1.0 - m) * albedo * light;
-  if (m > 0.0) push(p + nf * eps, reflect(r.d, nf), r.w * m, r.level + 1, inst, -1);
 }
 
 // The color of the camera ray r whose first hit (p, n, uv on instance inst)
@@ -495,13 +572,21 @@ void shadeHit(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
 vec3 shadePixel(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
   radiance = vec3(0.0);
   sp = 0;
-  shadeHit(r, inst, p, n, uv);
-  for (int guard = 0; guard < 1024 && sp > 0; guard++) {
-    PRay q = stk[--sp];
-    Hit h;
-    h.t = INF;
-    h.inst = -1;
-    traceRay(q, h);
+  Hit h;
+  h.t = 0.0;
+  h.inst = inst;
+  h.p = p;
+  h.n = n;
+  h.uv = uv;
+  PRay q = r;
+  for (int it = 0; it < 1024; it++) {
+    if (it > 0) {
+      if (sp == 0) break;
+      q = stk[--sp];
+      h.t = INF;
+      h.inst = -1;
+      traceRay(q, h);
+    }
     if (h.inst < 0)
       radiance += q.w * background.rgb;
     else

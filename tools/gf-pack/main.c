@@ -1,0 +1,222 @@
+/* gf-pack: join a geometry image and its geometry field (or the field's row
+ * bands) into the one .gfp file the renderer loads (formats/gfp.md), with
+ * GPU-ready encodings, and report what the quantization costs. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gf/field.h"
+#include "gf/gimage.h"
+#include "gf/io.h"
+#include "gf/pack.h"
+#include "tool.h"
+
+enum { OPT_LOSSLESS = 100, OPT_LEVEL, OPT_NO_NORMALS, OPT_NO_COLORS };
+
+static const tool_option options[] = {
+    TOOL_OPT_HELP,
+    TOOL_OPT_VERSION,
+    TOOL_OPT_QUIET,
+    TOOL_OPT_OUTPUT("write the .gfp to FILE (- for standard output)"),
+    TOOL_OPT_JSON("print the sizes and the quantization errors as one JSON object on stdout"),
+    TOOL_OPT_THREADS,
+    TOOL_OPT_PROGRESS,
+    {OPT_LOSSLESS, 0, "lossless", NULL, "keep float32 for every section (an exact round trip)"},
+    {OPT_LEVEL, 'l', "level", "L",
+     "zstd level 1..19 (default 3); 0 stores the sections uncompressed"},
+    {OPT_NO_NORMALS, 0, "no-normals", NULL,
+     "leave out the normals (the renderer uses triangle normals)"},
+    {OPT_NO_COLORS, 0, "no-colors", NULL, "leave out the colors"},
+    {0, 0, NULL, NULL, NULL}};
+
+static const tool_info info = {
+    "gf-pack", "[OPTIONS] GIMAGE.exr FIELD.exr [MORE-BANDS.exr...] -o OBJECT.gfp",
+    "Pack a geometry image and its geometry field into one .gfp file for the renderer.",
+    "FIELD.exr is gf-field's output built from GIMAGE.exr; several field files are joined\n"
+    "when they are row bands of one field (gf-field --rows), in any order. By default the\n"
+    "field's uv become 16-bit unorm pairs (65535 reserved for a miss), positions 16-bit\n"
+    "relative to the field's box, normals octahedral 16-bit, colors 16-bit (float32 where a\n"
+    "color lies outside [0,1]); --lossless keeps float32 throughout. Each section is\n"
+    "compressed with zstd; the bytes do not depend on -j. --json reports the largest error\n"
+    "each encoding adds, as fractions of the geometry image's bounding-box diagonal.",
+    options};
+
+/* Reads the field files and joins their rows into one whole field. */
+static gf_field *read_field(char **paths, int count, gf_error *err) {
+  gf_field *whole = NULL;
+  uint32_t S = 0;
+  unsigned char *have = NULL;
+  for (int i = 0; i < count; i++) {
+    gf_field *band = NULL;
+    if (gf_field_read(paths[i], NULL, &band, err))
+      goto fail;
+    if (count == 1 && band->row_begin == 0 && band->row_end == band->samples)
+      return band;
+    if (!whole) {
+      S = band->samples;
+      whole = calloc(1, sizeof *whole);
+      have = calloc(S ? S : 1, 1);
+      if (!whole || !have) {
+        gf_field_free(band);
+        gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+        goto fail;
+      }
+      *whole = *band;
+      whole->row_begin = 0;
+      whole->row_end = S;
+      whole->uv = NULL;
+      size_t bytes = gf_field_table_bytes(band->n, 0);
+      whole->uv = bytes == SIZE_MAX ? NULL : malloc(bytes);
+      if (!whole->uv) {
+        gf_field_free(band);
+        gf_error_set(err, GF_ERR_NOMEM, "out of memory for a field of n = %u", band->n);
+        goto fail;
+      }
+    } else if (band->n != whole->n || band->gimage_hash != whole->gimage_hash ||
+               memcmp(band->box_min, whole->box_min, sizeof whole->box_min) != 0 ||
+               memcmp(band->box_max, whole->box_max, sizeof whole->box_max) != 0) {
+      gf_error_set(err, GF_ERR_INVALID, "%s: not a band of the same field as %s", paths[i],
+                   paths[0]);
+      gf_field_free(band);
+      goto fail;
+    }
+    for (uint32_t r = band->row_begin; r < band->row_end; r++) {
+      if (have[r]) {
+        gf_error_set(err, GF_ERR_INVALID, "%s: row %u is in two of the bands", paths[i], r);
+        gf_field_free(band);
+        goto fail;
+      }
+      have[r] = 1;
+    }
+    memcpy(whole->uv + 2 * (size_t)band->row_begin * S, band->uv,
+           (size_t)(band->row_end - band->row_begin) * S * 2 * sizeof(float));
+    gf_field_free(band);
+  }
+  for (uint32_t r = 0; r < S; r++)
+    if (!have[r]) {
+      gf_error_set(err, GF_ERR_INVALID, "the bands do not cover row %u of %u", r, S);
+      goto fail;
+    }
+  free(have);
+  return whole;
+fail:
+  free(have);
+  gf_field_free(whole);
+  return NULL;
+}
+
+static void print_json(const char *out, const gf_gimage *g, const gf_field *f,
+                       const gf_pack_report *r, int lossless, int level, double seconds) {
+  tool_json j;
+  json_begin(&j, stdout, 1);
+  json_object_begin(&j);
+  json_key(&j, "output"), json_string(&j, out);
+  json_key(&j, "n"), json_uint(&j, f->n);
+  json_key(&j, "gimage_size"), json_uint(&j, g->size);
+  json_key(&j, "lossless"), json_bool(&j, lossless);
+  json_key(&j, "level"), json_int(&j, level);
+  json_key(&j, "bytes"), json_uint(&j, r->bytes);
+  json_key(&j, "field_hits"), json_uint(&j, r->field_hits);
+  json_key(&j, "valid_fraction"),
+      json_double(&j, (double)r->field_hits / ((double)f->samples * f->samples));
+  json_key(&j, "uv_error"), json_double(&j, r->uv_error);
+  json_key(&j, "uv_position_error"), json_double(&j, r->uv_position_error);
+  json_key(&j, "uv_position_bound"), json_double(&j, r->uv_position_bound);
+  json_key(&j, "position_error"), json_double(&j, r->position_error);
+  json_key(&j, "position_bound"), json_double(&j, r->position_bound);
+  json_key(&j, "normal_error_deg"), json_double(&j, r->normal_error_deg);
+  json_key(&j, "color_error"), json_double(&j, r->color_error);
+  /* The nearest lookup's own error is about half a cell of the field's box
+   * (a cell: the largest box side / n), here as a fraction of the diagonal. */
+  double side = 0, diag2 = 0;
+  for (int k = 0; k < 3; k++) {
+    double e = (double)f->box_max[k] - f->box_min[k];
+    if (e > side)
+      side = e;
+    double b = g->bbox_max[k] - g->bbox_min[k];
+    diag2 += b * b;
+  }
+  json_key(&j, "lookup_cell"), json_double(&j, diag2 > 0 ? side / f->n / sqrt(diag2) : 0);
+  json_key(&j, "seconds"), json_double(&j, seconds);
+  json_key(&j, "sections");
+  json_array_begin(&j);
+  for (uint32_t i = 0; i < r->section_count; i++) {
+    json_object_begin(&j);
+    json_key(&j, "kind"), json_string(&j, gf_pack_kind_name(r->sections[i].kind));
+    json_key(&j, "encoding"), json_string(&j, gf_pack_encoding_name(r->sections[i].encoding));
+    json_key(&j, "compression"),
+        json_string(&j, r->sections[i].compression == GF_PACK_ZSTD ? "zstd" : "stored");
+    json_key(&j, "stored_bytes"), json_uint(&j, r->sections[i].stored_size);
+    json_key(&j, "raw_bytes"), json_uint(&j, r->sections[i].raw_size);
+    json_object_end(&j);
+  }
+  json_array_end(&j);
+  json_object_end(&j);
+  json_end(&j);
+}
+
+int main(int argc, char **argv) {
+  tool_args args;
+  tool_init(&args, &info, argc, argv);
+  gf_pack_options po = {0};
+  int level = 3;
+  const char *value;
+  int id;
+  while ((id = tool_next_option(&args, &value))) {
+    switch (id) {
+    case OPT_LOSSLESS: po.lossless = 1; break;
+    case OPT_LEVEL: level = (int)tool_parse_long("--level", value, 0, 19); break;
+    case OPT_NO_NORMALS: po.omit |= GF_PACK_OMIT_NORMALS; break;
+    case OPT_NO_COLORS: po.omit |= GF_PACK_OMIT_COLORS; break;
+    default: break;
+    }
+  }
+  if (args.operand_count < 2)
+    tool_usage_error("expected a geometry image and its field (GIMAGE.exr FIELD.exr)");
+  if (!args.output)
+    tool_usage_error("no output file (-o OBJECT.gfp, or -o - for standard output)");
+  if (args.json && strcmp(args.output, "-") == 0)
+    tool_usage_error("--json and -o - both want standard output");
+  for (int i = 0; i < args.operand_count; i++)
+    if (strcmp(args.operands[i], "-") == 0)
+      tool_usage_error("the inputs are OpenEXR files and must be named ('-' is not supported)");
+  po.level = level == 0 ? -1 : level;
+  po.threads = tool_threads(&args);
+
+  double t0 = tool_seconds();
+  gf_error err = {0};
+  gf_gimage *g = NULL;
+  gf_field *f = NULL;
+  int rc = TOOL_EXIT_OK;
+  if (gf_gimage_read(args.operands[0], &g, &err) ||
+      !(f = read_field(args.operands + 1, args.operand_count - 1, &err))) {
+    rc = tool_fail(&err);
+    goto out;
+  }
+  tool_progress prog;
+  tool_progress_begin(&prog, &args, "packing");
+  po.progress = tool_progress_callback;
+  po.progress_user = &prog;
+  gf_pack_report rep;
+  gf_status st = gf_pack_write(args.output, g, f, &po, &rep, &err);
+  tool_progress_end(&prog);
+  if (st) {
+    /* The writer's own checks name no file: they are about the inputs. */
+    if (st == GF_ERR_INVALID || st == GF_ERR_LIMIT)
+      gf_error_prefix(&err, args.operands[1]);
+    rc = tool_fail(&err);
+    goto out;
+  }
+  double seconds = tool_seconds() - t0;
+  if (args.json)
+    print_json(args.output, g, f, &rep, po.lossless, level, seconds);
+  if (!args.quiet && strcmp(args.output, "-") != 0)
+    tool_note(&args, "%s: n = %u, %ux%u image, %llu bytes in %.2f s%s", args.output, f->n, g->size,
+              g->size, (unsigned long long)rep.bytes, seconds, po.lossless ? " (lossless)" : "");
+out:
+  gf_field_free(f);
+  gf_gimage_free(g);
+  free(args.operands);
+  return rc;
+}

@@ -1,0 +1,322 @@
+/* gf-param: cut a manifold mesh into one disk and map it onto the unit
+ * square, the first stage of a geometry image (Gu, Gortler and Hoppe 2002).
+ * The work is gf_param_run() (gf/param.h); this file reads, writes and
+ * reports. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gf/io.h"
+#include "gf/mesh.h"
+#include "gf/param.h"
+#include "tool.h"
+
+enum {
+  OPT_METHOD = 100,
+  OPT_CORNERS,
+  OPT_CORNER_VERTICES,
+  OPT_LARGEST,
+  OPT_SEAM_GRID,
+  OPT_ITERATIONS,
+  OPT_AUGMENT,
+  OPT_NO_FALLBACK,
+  OPT_FORMAT,
+  OPT_BINARY
+};
+
+static const tool_option options[] = {
+    TOOL_OPT_HELP,
+    TOOL_OPT_VERSION,
+    TOOL_OPT_QUIET,
+    TOOL_OPT_VERBOSE,
+    TOOL_OPT_OUTPUT("write the parameterized mesh to FILE (.obj or .ply; - for standard output)"),
+    TOOL_OPT_JSON("print counts, distortion and timings as one JSON object on stdout"),
+    TOOL_OPT_THREADS,
+    TOOL_OPT_PROGRESS,
+    {OPT_METHOD, 'm', "method", "M",
+     "stretch (default), conformal, mean-value, tutte, authalic, iterative-authalic or lscm"},
+    {OPT_CORNERS, 0, "corners", "RULE", "corners of a disk: auto (default), length or salient"},
+    {OPT_CORNER_VERTICES, 0, "corner-vertices", "A,B,C,D",
+     "put the corners of a disk on these input vertices, counter-clockwise"},
+    {OPT_LARGEST, 0, "largest", NULL, "keep the largest connected component instead of failing"},
+    {OPT_SEAM_GRID, 0, "seam-grid", "L",
+     "seam endpoints on multiples of 1/L (power of two, 4..1024; default 32)"},
+    {OPT_ITERATIONS, 0, "iterations", "N",
+     "at most N iterations of an iterative method (default 12 for stretch)"},
+    {OPT_AUGMENT, 0, "augment", "N",
+     "at most N cut augmentations towards compressed parts (default 8; 0: none)"},
+    {OPT_NO_FALLBACK, 0, "no-fallback", NULL,
+     "fail instead of falling back when the method flips triangles"},
+    {OPT_FORMAT, 'f', "format", "FMT",
+     "output format: obj or ply (default: from the name; obj for -)"},
+    {OPT_BINARY, 0, "binary", NULL, "write PLY as binary little-endian"},
+    {0, 0, NULL, NULL, NULL}};
+
+static const tool_info info = {
+    "gf-param", "[OPTIONS] IN -o OUT",
+    "Cut a manifold triangle mesh into one disk and map it onto the unit square with low "
+    "distortion and no flipped triangle.",
+    "IN (OBJ, PLY, OFF, STL or Draco) must be one manifold, consistently oriented component\n"
+    "(or give --largest). Disks are mapped directly; closed and multiply bounded surfaces of\n"
+    "any genus are cut open first. OUT gets per-vertex uv in [0,1]^2; seam vertices are\n"
+    "duplicated with bitwise equal positions, and the two sides of every cut land on the\n"
+    "square's border mirrored exactly (formats/mesh-uv.md), so that a geometry image of size\n"
+    "N with N-1 a multiple of the seam grid is watertight. The default method minimizes\n"
+    "stretch (area balancing); conformal and the other CGAL maps are available. A map that\n"
+    "flips a triangle is replaced by a bijective one, and the report says so.",
+    options};
+
+static void parse_corners(const char *v, uint32_t c[4]) {
+  const char *p = v;
+  for (int k = 0; k < 4; k++) {
+    char *end;
+    unsigned long long x = strtoull(p, &end, 10);
+    if (end == p || x > 0xfffffffeull || (k < 3 ? *end != ',' : *end != '\0') || *p == '-')
+      tool_usage_error("--corner-vertices: '%s' is not four vertex indices A,B,C,D", v);
+    c[k] = (uint32_t)x;
+    p = end + 1;
+  }
+}
+
+static void json_report(const char *in, const char *out, const gf_param_report *r, double t_read,
+                        double t_write, int threads) {
+  tool_json j;
+  json_begin(&j, stdout, 1);
+  json_object_begin(&j);
+  json_key(&j, "input");
+  json_string(&j, in);
+  json_key(&j, "output");
+  json_string(&j, out);
+  json_key(&j, "input_vertices");
+  json_uint(&j, r->input_vertices);
+  json_key(&j, "input_faces");
+  json_uint(&j, r->input_faces);
+  json_key(&j, "components");
+  json_uint(&j, r->input_components);
+  json_key(&j, "vertices");
+  json_uint(&j, r->vertices);
+  json_key(&j, "faces");
+  json_uint(&j, r->faces);
+  json_key(&j, "euler");
+  json_int(&j, r->euler);
+  json_key(&j, "genus");
+  json_int(&j, r->genus);
+  json_key(&j, "boundary_loops");
+  json_uint(&j, r->boundary_loops);
+  json_key(&j, "cut_edges");
+  json_uint(&j, r->cut_edges);
+  json_key(&j, "cut_length");
+  json_double(&j, r->cut_length);
+  json_key(&j, "cut_length_relative");
+  json_double(&j, r->cut_length_relative);
+  json_key(&j, "augmentations");
+  json_int(&j, r->augmentations);
+  json_key(&j, "seam_pairs");
+  json_uint(&j, r->seam_pairs);
+  json_key(&j, "seam_grid");
+  json_uint(&j, r->seam_grid);
+  json_key(&j, "split_edges");
+  json_uint(&j, r->split_edges);
+  json_key(&j, "output_vertices");
+  json_uint(&j, r->output_vertices);
+  json_key(&j, "output_faces");
+  json_uint(&j, r->output_faces);
+  json_key(&j, "method");
+  json_string(&j, gf_param_method_name(r->method_used));
+  json_key(&j, "method_requested");
+  json_string(&j, gf_param_method_name(r->method));
+  json_key(&j, "fallback");
+  json_bool(&j, r->fallback);
+  json_key(&j, "method_flips");
+  json_uint(&j, r->method_flips);
+  json_key(&j, "iterations");
+  json_int(&j, r->iterations);
+  const gf_param_quality *q = &r->quality;
+  json_key(&j, "flipped_triangles");
+  json_uint(&j, q->flipped_triangles);
+  json_key(&j, "degenerate_triangles");
+  json_uint(&j, q->degenerate_triangles);
+  json_key(&j, "qc_mean");
+  json_double(&j, q->qc_mean);
+  json_key(&j, "qc_max");
+  json_double(&j, q->qc_max);
+  json_key(&j, "area_mean");
+  json_double(&j, q->area_mean);
+  json_key(&j, "area_max");
+  json_double(&j, q->area_max);
+  json_key(&j, "stretch_l2");
+  json_double(&j, q->stretch_l2);
+  json_key(&j, "stretch_max");
+  json_double(&j, q->stretch_max);
+  json_key(&j, "seconds");
+  json_double(&j, r->seconds);
+  json_key(&j, "seconds_steps");
+  json_object_begin(&j);
+  json_key(&j, "prepare");
+  json_double(&j, r->seconds_prepare);
+  json_key(&j, "cut");
+  json_double(&j, r->seconds_cut);
+  json_key(&j, "layout");
+  json_double(&j, r->seconds_layout);
+  json_key(&j, "solve");
+  json_double(&j, r->seconds_solve);
+  json_key(&j, "check");
+  json_double(&j, r->seconds_check);
+  json_object_end(&j);
+  json_key(&j, "read_seconds");
+  json_double(&j, t_read);
+  json_key(&j, "write_seconds");
+  json_double(&j, t_write);
+  json_key(&j, "threads");
+  json_int(&j, threads);
+  json_object_end(&j);
+  json_end(&j);
+}
+
+int main(int argc, char **argv) {
+  tool_args args;
+  tool_init(&args, &info, argc, argv);
+  gf_param_options po;
+  memset(&po, 0, sizeof po);
+  gf_mesh_write_options wo;
+  memset(&wo, 0, sizeof wo);
+  const char *value;
+  int id;
+  while ((id = tool_next_option(&args, &value))) {
+    switch (id) {
+    case OPT_METHOD: {
+      int ok;
+      po.method = gf_param_method_from_name(value, &ok);
+      if (!ok || po.method == GF_PARAM_METHOD_DEFAULT)
+        tool_usage_error("--method: unknown method '%s' (stretch, conformal, mean-value, tutte, "
+                         "authalic, iterative-authalic or lscm)",
+                         value);
+      break;
+    }
+    case OPT_CORNERS:
+      if (!strcmp(value, "auto"))
+        po.corner_rule = GF_PARAM_CORNERS_AUTO;
+      else if (!strcmp(value, "length"))
+        po.corner_rule = GF_PARAM_CORNERS_LENGTH;
+      else if (!strcmp(value, "salient"))
+        po.corner_rule = GF_PARAM_CORNERS_SALIENT;
+      else
+        tool_usage_error("--corners: '%s' is not auto, length or salient", value);
+      break;
+    case OPT_CORNER_VERTICES:
+      parse_corners(value, po.corner_vertices);
+      po.fixed_corners = 1;
+      break;
+    case OPT_LARGEST: po.keep_largest = 1; break;
+    case OPT_SEAM_GRID: {
+      long l = tool_parse_long("--seam-grid", value, 4, 1024);
+      if (l & (l - 1))
+        tool_usage_error("--seam-grid: %ld is not a power of two", l);
+      po.seam_grid = (unsigned)l;
+      break;
+    }
+    case OPT_ITERATIONS:
+      po.iterations = (int)tool_parse_long("--iterations", value, 1, 1000);
+      break;
+    case OPT_AUGMENT: {
+      long n = tool_parse_long("--augment", value, 0, 1000);
+      po.augment = n ? (int)n : -1;
+      break;
+    }
+    case OPT_NO_FALLBACK: po.no_fallback = 1; break;
+    case OPT_FORMAT:
+      if (!strcmp(value, "obj"))
+        wo.format = GF_MESH_FORMAT_OBJ;
+      else if (!strcmp(value, "ply"))
+        wo.format = GF_MESH_FORMAT_PLY;
+      else
+        tool_usage_error("--format: '%s' is not obj or ply", value);
+      break;
+    case OPT_BINARY: wo.binary = 1; break;
+    default: break;
+    }
+  }
+  if (args.operand_count != 1)
+    tool_usage_error("expected one input mesh, got %d", args.operand_count);
+  if (!args.output)
+    tool_usage_error("no output file (-o OUT.obj or OUT.ply, or -o - for standard output)");
+  int to_stdout = strcmp(args.output, "-") == 0;
+  if (args.json && to_stdout)
+    tool_usage_error("--json and -o - both want standard output");
+  if (!wo.format) {
+    gf_mesh_format f = to_stdout ? GF_MESH_FORMAT_OBJ : gf_mesh_format_from_path(args.output);
+    if (f != GF_MESH_FORMAT_OBJ && f != GF_MESH_FORMAT_PLY)
+      tool_usage_error("%s: the output must be .obj or .ply (or give --format)", args.output);
+    wo.format = f;
+  }
+  if (wo.binary && wo.format != GF_MESH_FORMAT_PLY)
+    tool_usage_error("--binary applies to PLY only");
+  const char *in = args.operands[0];
+  const char *name = strcmp(in, "-") == 0 ? "standard input" : in;
+
+  gf_error err = {0};
+  gf_mesh *mesh = NULL, *out = NULL;
+  int rc = TOOL_EXIT_OK;
+  double t_read = tool_seconds();
+  if (gf_mesh_read(in, NULL, &mesh, &err)) {
+    rc = tool_fail(&err);
+    goto done;
+  }
+  t_read = tool_seconds() - t_read;
+  po.threads = tool_threads(&args);
+  tool_progress prog;
+  tool_progress_begin(&prog, &args, "parameterizing");
+  po.progress = tool_progress_callback;
+  po.progress_user = &prog;
+  gf_param_report rep;
+  gf_status s = gf_param_run(mesh, &po, &out, NULL, &rep, &err);
+  tool_progress_end(&prog);
+  if (s) {
+    gf_error_prefix(&err, name);
+    if (s == GF_ERR_INVALID && rep.input_components > 1 && !po.keep_largest)
+      tool_error("%s (--largest keeps the largest)", err.message);
+    else
+      rc = tool_fail(&err);
+    if (!rc)
+      rc = TOOL_EXIT_FAILURE;
+    goto done;
+  }
+  char comment[160];
+  snprintf(comment, sizeof comment, "gf-param %s: %s map onto the unit square", GF_VERSION_STRING,
+           gf_param_method_name(rep.method_used));
+  wo.comment = comment;
+  double t_write = tool_seconds();
+  if (gf_mesh_write(args.output, out, &wo, &err)) {
+    rc = tool_fail(&err);
+    goto done;
+  }
+  t_write = tool_seconds() - t_write;
+  if (!args.quiet) {
+    char fb[128] = "";
+    if (rep.fallback)
+      snprintf(fb, sizeof fb, " (fell back from %s: %zu flipped or flat)",
+               gf_param_method_name(rep.method), rep.method_flips);
+    tool_note(&args,
+              "%s: %zu faces, genus %ld, %zu boundary loops -> disk of %zu vertices; %s%s; qc %.3g "
+              "(max %.3g), stretch %.3g, %zu flipped; %.3f s",
+              to_stdout ? "standard output" : args.output, rep.faces, rep.genus, rep.boundary_loops,
+              rep.output_vertices, gf_param_method_name(rep.method_used), fb, rep.quality.qc_mean,
+              rep.quality.qc_max, rep.quality.stretch_l2, rep.quality.flipped_triangles,
+              rep.seconds);
+    if (args.verbose)
+      tool_note(&args,
+                "cut %zu edges (%.3g of the diagonal, %d augmentations), %zu seam pairs on a 1/%u "
+                "grid, %zu split edges; seconds: prepare %.3f, cut %.3f, layout %.3f, solve %.3f, "
+                "check %.3f",
+                rep.cut_edges, rep.cut_length_relative, rep.augmentations, rep.seam_pairs,
+                rep.seam_grid, rep.split_edges, rep.seconds_prepare, rep.seconds_cut,
+                rep.seconds_layout, rep.seconds_solve, rep.seconds_check);
+  }
+  if (args.json)
+    json_report(in, args.output, &rep, t_read, t_write, po.threads);
+done:
+  gf_mesh_free(mesh);
+  gf_mesh_free(out);
+  free(args.operands);
+  return rc;
+}
