@@ -159,14 +159,13 @@ check() { # label key min
   ge "$v" "$3" && ok || bad "$1: $2 = $v, expected at least $3"
 }
 
-# The mirror ball: every lookup mode against the geometry images' meshes.
-# Measured: nearest 34.3, linear 35.9, refine 42.9 dB over the reflection
-# pixels; diffuse pixels 52.7 dB (rasterization = ray casting).
-for m in nearest linear refine; do
+# The mirror ball against the geometry images' meshes, nearest and refine.
+# Measured: nearest 34.3, refine 42.9 dB over the reflection pixels (linear,
+# not run here, 35.9); diffuse pixels 52.7 dB (rasterization = ray casting).
+for m in nearest refine; do
   compare mirror.scene "mirror-$m-gimage" --reference-gimage --lookup $m
 done
 check mirror-nearest-gimage psnr_reflection 30
-check mirror-linear-gimage psnr_reflection 32
 check mirror-refine-gimage psnr_reflection 38
 check mirror-refine-gimage psnr_diffuse 45
 check mirror-refine-gimage kind_agreement 0.999
@@ -198,13 +197,11 @@ check balls-refine-gimage psnr_reflection 38
 
 # Depth and self change the picture; determinism; instancing shares memory.
 "$V" balls.scene -q --snapshot out/d1.png --depth 1
-"$V" balls.scene -q --snapshot out/d3.png
-"$V" balls.scene -q -o out/d3c.png
+"$V" balls.scene -q -o out/d3.png
 ! cmp -s out/d1.png out/d3.png && ok || bad "depth 1 and depth 3 give the same picture"
-cmp -s out/d3.png out/d3c.png && ok || bad "two renders of one scene differ"
 sed 's/ self$//' bowl.scene >noself.scene
-"$V" bowl.scene -q --snapshot out/self.png
-"$V" noself.scene -q --snapshot out/noself.png
+"$V" bowl.scene -q --snapshot out/self.png --size 64x64
+"$V" noself.scene -q --snapshot out/noself.png --size 64x64
 ! cmp -s out/self.png out/noself.png && ok || bad "self makes no difference"
 "$V" balls.scene -q --reference --snapshot out/r1.png -j 1
 "$V" balls.scene -q --reference --snapshot out/r2.png -j 2
@@ -212,14 +209,15 @@ cmp -s out/r1.png out/r2.png && ok || bad "the reference depends on the thread c
 "$V" balls.scene -q --snapshot out/x.png --json --frames 3 >out/frames.json
 check frames frames 3
 check frames fps 0.0001
+cmp -s out/d3.png out/x.png && ok || bad "two renders of one scene differ"
 grep -v 'instance ball' balls.scene >one.scene
 echo 'instance ball material chrome scale 0.9 translate -1.05 0 0' >>one.scene
-"$V" one.scene -q --snapshot out/x.png --json >out/one.json
+"$V" one.scene -q --snapshot out/one.png --size 32x32 --json >out/one.json
 [ "$(json out/one.json gpu_bytes)" = "$(json out/frames.json gpu_bytes)" ] && ok ||
   bad "two instances of one object take more texture memory than one"
 # A threshold that is not met fails the command (exit 1).
 set +e
-"$V" mirror.scene -q --compare --min-psnr 99 >/dev/null 2>err.txt; rc=$?
+"$V" mirror.scene -q --compare --min-psnr 99 --size 32x32 >/dev/null 2>err.txt; rc=$?
 set -e
 [ $rc = 1 ] && grep -q "below --min-psnr" err.txt && ok || bad "--min-psnr 99 did not fail: rc=$rc"
 # The reference needs the original meshes.

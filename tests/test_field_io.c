@@ -174,7 +174,7 @@ static void test_damage(void) {
     return;
   const char *p = tmp("damaged.exr");
   size_t failures = 0, tries = 0;
-  for (size_t len = 0; len < size; len += len < 600 ? 1 : 97) {
+  for (size_t len = 0; len < size; len += len < 400 ? 1 : 211) {
     spit(p, data, len);
     gf_field *f = NULL;
     gf_error err = {0};

@@ -31,6 +31,25 @@ static int brute(const gf_mesh *m, const float *pf, const gf_ray *ray, gf_hit *h
   return hit->triangle != GF_BVH_MISS;
 }
 
+/* The last hit (largest t, ties to the lowest index) by brute force. */
+static int brute_last(const gf_mesh *m, const float *pf, const gf_ray *ray, gf_hit *hit) {
+  hit->triangle = GF_BVH_MISS;
+  hit->t = hit->u = hit->v = 0;
+  for (size_t f = 0; f < m->face_count; f++) {
+    const uint32_t *t = &m->faces[3 * f];
+    float tt, u, v;
+    if (!gf_ray_triangle(ray, &pf[3 * t[0]], &pf[3 * t[1]], &pf[3 * t[2]], &tt, &u, &v))
+      continue;
+    if (hit->triangle == GF_BVH_MISS || tt > hit->t) {
+      hit->triangle = (uint32_t)f;
+      hit->t = tt;
+      hit->u = u;
+      hit->v = v;
+    }
+  }
+  return hit->triangle != GF_BVH_MISS;
+}
+
 typedef struct counts {
   size_t rays, misses, late, differ;
 } counts;
@@ -54,6 +73,14 @@ static void shoot(const gf_bvh *bvh, const gf_mesh *m, const float *pf, const fl
   if (hit && h.t > 1.0f + 1e-4f)
     c->late++;
   if (h.triangle != r.triangle || (hit && (h.t != r.t || h.u != r.u || h.v != r.v)))
+    c->differ++;
+  /* The other queries: the last hit along the same ray, and occlusion. */
+  gf_hit hl, rl;
+  int last = gf_bvh_intersect_last(bvh, &ray, &hl);
+  brute_last(m, pf, &ray, &rl);
+  if (last != hit || hl.triangle != rl.triangle || (last && hl.t != rl.t))
+    c->differ++;
+  if (gf_bvh_occluded(bvh, &ray) != hit)
     c->differ++;
 }
 

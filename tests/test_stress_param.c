@@ -53,12 +53,15 @@ static outcome check_param(const char *name, const gf_mesh *m, gf_param_method m
   for (size_t f = 0; f < out->face_count; f++) {
     const uint32_t *t = out->faces + 3 * f;
     double a = orient(out->uv + 2 * t[0], out->uv + 2 * t[1], out->uv + 2 * t[2]);
-    if (a < 0) o.flips++;
-    if (a == 0) o.zero++;
+    if (a < 0)
+      o.flips++;
+    if (a == 0)
+      o.zero++;
   }
   for (size_t v = 0; v < out->vertex_count; v++)
     for (int k = 0; k < 2; k++)
-      if (!(out->uv[2 * v + k] >= 0 && out->uv[2 * v + k] <= 1)) o.outside++;
+      if (!(out->uv[2 * v + k] >= 0 && out->uv[2 * v + k] <= 1))
+        o.outside++;
   /* Output positions: the input vertex's, bit for bit (midpoints excepted). */
   size_t moved = 0;
   for (size_t v = 0; v < out->vertex_count; v++)
@@ -76,8 +79,8 @@ static outcome check_param(const char *name, const gf_mesh *m, gf_param_method m
          "area_max %.3g, iterations %d, %.3f s\n",
          name, m->face_count, gf_param_method_name(o.rep.method),
          o.rep.fallback ? " -> fallback " : " used      ", gf_param_method_name(o.rep.method_used),
-         o.flips, out->face_count, o.rep.quality.flipped_triangles, o.zero,
-         o.rep.quality.qc_max, o.rep.quality.area_max, o.rep.iterations, o.rep.seconds);
+         o.flips, out->face_count, o.rep.quality.flipped_triangles, o.zero, o.rep.quality.qc_max,
+         o.rep.quality.area_max, o.rep.iterations, o.rep.seconds);
   /* The report names the solver, and says whether it fell back. */
   CHECK(o.rep.method != GF_PARAM_METHOD_DEFAULT);
   CHECK(o.rep.method_used > GF_PARAM_METHOD_DEFAULT && o.rep.method_used < GF_PARAM_METHOD_COUNT);
@@ -109,7 +112,8 @@ static outcome check_param(const char *name, const gf_mesh *m, gf_param_method m
 /* Each case through the default method and the two that can flip. */
 static void check_all(const char *name, gf_mesh *m) {
   CHECK(m != NULL);
-  if (!m) return;
+  if (!m)
+    return;
   char label[64];
   static const gf_param_method methods[] = {GF_PARAM_METHOD_DEFAULT, GF_PARAM_CONFORMAL,
                                             GF_PARAM_LSCM};
@@ -123,7 +127,9 @@ static void check_all(const char *name, gf_mesh *m) {
 
 /* ---- Cases --------------------------------------------------------------- */
 
-static gf_mesh *grid(int n) { return gf_synth_grid(n, n); }
+static gf_mesh *grid(int n) {
+  return gf_synth_grid(n, n);
+}
 
 /* A zero-area face is rejected, its count and first index named. */
 static void test_zero_area(void) {
@@ -138,7 +144,8 @@ static void test_zero_area(void) {
         a = t[(e + 1) % 3];
         b = t[(e + 2) % 3];
       }
-    if (a != b) break;
+    if (a != b)
+      break;
   }
   for (int k = 0; k < 3; k++)
     m->positions[3 * v + k] = 0.5 * (m->positions[3 * a + k] + m->positions[3 * b + k]);
@@ -173,7 +180,8 @@ static gf_mesh *slivers(void) {
 static gf_mesh *needles(void) {
   int n = 16;
   gf_mesh *m = grid(n);
-  for (int i = 0; i <= n; i++) m->positions[3 * ((size_t)8 * (n + 1) + i) + 2] = 50.0;
+  for (int i = 0; i <= n; i++)
+    m->positions[3 * ((size_t)8 * (n + 1) + i) + 2] = 50.0;
   return m;
 }
 
@@ -195,7 +203,8 @@ static gf_mesh *near_duplicates(void) {
 static gf_mesh *fan(int k, int closed) {
   gf_mesh *m = NULL;
   size_t nv = (size_t)k + 1 + (closed ? 1 : 0), nf = (size_t)k * (closed ? 2 : 1);
-  if (gf_mesh_create(nv, nf, 0, &m, NULL) != GF_OK) return NULL;
+  if (gf_mesh_create(nv, nf, 0, &m, NULL) != GF_OK)
+    return NULL;
   m->positions[0] = m->positions[1] = 0;
   m->positions[2] = closed ? 1 : 0;
   for (int i = 0; i < k; i++) {
@@ -226,7 +235,8 @@ static gf_mesh *fan(int k, int closed) {
  * whose two sides are 1e-6 apart). */
 static gf_mesh *nearly_flat(void) {
   gf_mesh *m = gf_synth_sphere(3);
-  for (size_t v = 0; m && v < m->vertex_count; v++) m->positions[3 * v + 2] *= 1e-6;
+  for (size_t v = 0; m && v < m->vertex_count; v++)
+    m->positions[3 * v + 2] *= 1e-6;
   return m;
 }
 
@@ -262,7 +272,8 @@ static gf_mesh *hairpin(void) {
 static gf_mesh *huge_among_tiny(void) {
   int n = 24;
   gf_mesh *g = grid(n), *m = NULL;
-  if (!g) return NULL;
+  if (!g)
+    return NULL;
   if (gf_mesh_create(g->vertex_count + 1, g->face_count + 1, 0, &m, NULL) != GF_OK) {
     gf_mesh_free(g);
     return NULL;

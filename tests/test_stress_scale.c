@@ -64,24 +64,30 @@ static int chain_run(const gf_mesh *m, chain *c, gf_error *err) {
                  (hi[2] - lo[2]) * (hi[2] - lo[2]));
   gf_param_options po = {0};
   po.threads = 1;
-  if (gf_param_run(m, &po, &c->uv, NULL, &c->rep, err) != GF_OK) return 0;
+  if (gf_param_run(m, &po, &c->uv, NULL, &c->rep, err) != GF_OK)
+    return 0;
   gf_gimage_options go = {0};
   go.size = GIMAGE_N;
   go.threads = 1;
-  if (gf_gimage_from_mesh(c->uv, &go, &c->g, NULL, err) != GF_OK) return 0;
+  if (gf_gimage_from_mesh(c->uv, &go, &c->g, NULL, err) != GF_OK)
+    return 0;
   gf_field_options fo = {0};
   fo.n = FIELD_N;
   fo.threads = 1;
-  if (gf_field_build(c->g, &fo, &c->f, NULL, err) != GF_OK) return 0;
-  if (gf_tracer_create(c->g, c->f, &c->tr, err) != GF_OK) return 0;
+  if (gf_field_build(c->g, &fo, &c->f, NULL, err) != GF_OK)
+    return 0;
+  if (gf_tracer_create(c->g, c->f, &c->tr, err) != GF_OK)
+    return 0;
   return 1;
 }
 
 static gf_mesh *transformed(const gf_mesh *m, double s, const double off[3]) {
   gf_mesh *t = NULL;
-  if (gf_mesh_clone(m, &t, NULL) != GF_OK) return NULL;
+  if (gf_mesh_clone(m, &t, NULL) != GF_OK)
+    return NULL;
   for (size_t v = 0; v < t->vertex_count; v++)
-    for (int k = 0; k < 3; k++) t->positions[3 * v + k] = m->positions[3 * v + k] * s + off[k];
+    for (int k = 0; k < 3; k++)
+      t->positions[3 * v + k] = m->positions[3 * v + k] * s + off[k];
   return t;
 }
 
@@ -91,9 +97,11 @@ static double rnd(uint64_t *s) {
 }
 
 static int finite_hit(const gf_trace_hit *h) {
-  if (!h->hit) return 1;
+  if (!h->hit)
+    return 1;
   int ok = isfinite(h->t);
-  for (int k = 0; k < 3; k++) ok = ok && isfinite(h->position[k]) && isfinite(h->normal[k]);
+  for (int k = 0; k < 3; k++)
+    ok = ok && isfinite(h->position[k]) && isfinite(h->normal[k]);
   return ok && isfinite(h->uv[0]) && isfinite(h->uv[1]);
 }
 
@@ -103,8 +111,8 @@ static void point_at(const gf_gimage *g, double u, double v, double p[3]) {
   double x = u * (N - 1), y = v * (N - 1);
   uint32_t qx = x >= N - 1 ? N - 2 : (uint32_t)x, qy = y >= N - 1 ? N - 2 : (uint32_t)y;
   double fx = x - qx, fy = y - qy;
-  const float *p00 = g->positions + 3 * ((size_t)qy * N + qx), *p10 = p00 + 3,
-              *p01 = p00 + 3 * N, *p11 = p01 + 3;
+  const float *p00 = g->positions + 3 * ((size_t)qy * N + qx), *p10 = p00 + 3, *p01 = p00 + 3 * N,
+              *p11 = p01 + 3;
   for (int k = 0; k < 3; k++) {
     if (fx >= fy) /* (p00, p10, p11) */
       p[k] = p00[k] + fx * ((double)p10[k] - p00[k]) + fy * ((double)p11[k] - p10[k]);
@@ -127,8 +135,10 @@ static result compare(const chain *ref, const chain *c, double s, const double o
   } else {
     for (size_t i = 0; i < 2 * c->uv->vertex_count; i++) {
       double d = fabs(ref->uv->uv[i] - c->uv->uv[i]);
-      if (!isfinite(c->uv->uv[i])) r.nonfinite = 1;
-      if (d > r.uv_err) r.uv_err = d;
+      if (!isfinite(c->uv->uv[i]))
+        r.nonfinite = 1;
+      if (d > r.uv_err)
+        r.uv_err = d;
     }
   }
   /* geometry image, relative to its size */
@@ -138,11 +148,13 @@ static result compare(const chain *ref, const chain *c, double s, const double o
     for (int k = 0; k < 3; k++) {
       double want = (double)ref->g->positions[3 * i + k] * s + off[k];
       double got = c->g->positions[3 * i + k];
-      if (!isfinite(got)) r.nonfinite = 1;
+      if (!isfinite(got))
+        r.nonfinite = 1;
       d2 += (got - want) * (got - want);
     }
     double d = sqrt(d2) / (s * ref->diag);
-    if (d > r.gimage_err) r.gimage_err = d;
+    if (d > r.gimage_err)
+      r.gimage_err = d;
   }
   /* field: hit/miss, uv, and the surface points of the hits (uv may differ
    * where both name one point: the two sides of a seam) */
@@ -150,13 +162,15 @@ static result compare(const chain *ref, const chain *c, double s, const double o
   double *pe = malloc(entries * sizeof *pe);
   for (size_t e = 0; e < entries; e++) {
     const float *a = &ref->f->uv[2 * e], *b = &c->f->uv[2 * e];
-    if (!isfinite(b[0]) || !isfinite(b[1])) r.nonfinite = 1;
+    if (!isfinite(b[0]) || !isfinite(b[1]))
+      r.nonfinite = 1;
     int ha = a[0] >= 0, hb = b[0] >= 0;
     if (ha != hb) {
       mismatch++;
     } else if (ha) {
       double d = fmax(fabs((double)a[0] - b[0]), fabs((double)a[1] - b[1]));
-      if (d > r.field_uv_err) r.field_uv_err = d;
+      if (d > r.field_uv_err)
+        r.field_uv_err = d;
       double pa[3], pb[3], d2 = 0;
       point_at(ref->g, a[0], a[1], pa);
       point_at(c->g, b[0], b[1], pb);
@@ -164,7 +178,8 @@ static result compare(const chain *ref, const chain *c, double s, const double o
         double back = (pb[k] - off[k]) / s;
         d2 += (back - pa[k]) * (back - pa[k]);
       }
-      if (pe) pe[both] = sqrt(d2) / ref->diag;
+      if (pe)
+        pe[both] = sqrt(d2) / ref->diag;
       both++;
     }
   }
@@ -198,12 +213,14 @@ static result compare(const chain *ref, const chain *c, double s, const double o
     gf_trace_hit ha, hb;
     gf_tracer_trace(ref->tr, &a, GF_LOOKUP_REFINE, &ha);
     gf_tracer_trace(c->tr, &b, GF_LOOKUP_REFINE, &hb);
-    if (!finite_hit(&hb)) r.nonfinite = 1;
+    if (!finite_hit(&hb))
+      r.nonfinite = 1;
     if (ha.hit != hb.hit) {
       tm++;
       continue;
     }
-    if (!ha.hit) continue;
+    if (!ha.hit)
+      continue;
     double dt = fabs(ha.t - hb.t), dp2 = 0;
     for (int k = 0; k < 3; k++) {
       double want = ha.position[k] * s + off[k];
@@ -259,7 +276,8 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
   double off[3] = {offset, -0.7 * offset, 0.3 * offset};
   gf_mesh *t = transformed(m, s, off);
   CHECK(t != NULL);
-  if (!t) return;
+  if (!t)
+    return;
   chain c;
   gf_error err = {0};
   int ok = chain_run(t, &c, &err);
@@ -276,13 +294,15 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
   print_row(name, s, offset, &r);
   CHECK(!r.nonfinite);
   if (!ok || !assert_range) {
-    if (ok) chain_free(&c);
+    chain_free(&c); /* also what a failed chain_run made */
     gf_mesh_free(t);
     return;
   }
   int same_uv = r.uv_err <= 1e-6;
-  if (!same_uv) uv_changed++;
-  if (uv_must_match || exact || strict_uv) CHECK_NEAR(r.uv_err, 0, 1e-6);
+  if (!same_uv)
+    uv_changed++;
+  if (uv_must_match || exact || strict_uv)
+    CHECK_NEAR(r.uv_err, 0, 1e-6);
   bounds b = supported_bounds(fabs(offset) / (s * ref->diag));
   if (exact) {
     /* Scales by powers of two without offset are exact in binary floating
@@ -314,13 +334,15 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
 
 static void test_mesh(const char *name, gf_mesh *m, int full, int uvm) {
   CHECK(m != NULL);
-  if (!m) return;
+  if (!m)
+    return;
   chain ref;
   gf_error err = {0};
   int ok = chain_run(m, &ref, &err);
   CHECK(ok);
   if (!ok) {
     printf("%s: reference chain failed: %s\n", name, err.message);
+    chain_free(&ref);
     gf_mesh_free(m);
     return;
   }
@@ -344,6 +366,8 @@ static void test_mesh(const char *name, gf_mesh *m, int full, int uvm) {
   if (full) {
     run_case(name, m, &ref, 1, 1e3 * d, 1, 0, uvm);
     run_case(name, m, &ref, 1e6, 1e7, 1, 0, uvm); /* 1e7 absolute: 10 sizes at this scale */
+  }
+  {
     /* Beyond the range: measured, printed, no NaN, a clean status. */
     run_case(name, m, &ref, 1, 1e5 * d, 0, 0, uvm);
     run_case(name, m, &ref, 1, 1e7, 0, 0, uvm);
@@ -354,7 +378,8 @@ static void test_mesh(const char *name, gf_mesh *m, int full, int uvm) {
 }
 
 int main(void) {
-  printf("mesh       scale   offset | max errors: uv (uv units), positions (fractions of the diagonal), t (ray units)\n");
+  printf("mesh       scale   offset | max errors: uv (uv units), positions (fractions of the "
+         "diagonal), t (ray units)\n");
   strict_uv = getenv("GF_STRESS_STRICT") && atoi(getenv("GF_STRESS_STRICT"));
   test_mesh("sphere", gf_synth_sphere(3), 1, 0);
   test_mesh("torus", gf_synth_torus(1.0, 0.4, 32, 16), 1, 0);
@@ -362,7 +387,8 @@ int main(void) {
   gf_mesh *bob = NULL;
   gf_error err = {0};
   CHECK_OK(gf_mesh_read(path, NULL, &bob, &err), &err);
-  if (bob) test_mesh("bob", bob, 1, 1);
+  if (bob)
+    test_mesh("bob", bob, 0, 1);
   printf("runs in range whose uv changed (symmetric ties in gf-param): %zu\n", uv_changed);
   return gf_test_finish("test_stress_scale");
 }

@@ -491,18 +491,6 @@ static inline void slab(const bvh_node *nd, const float org[3], const float inv[
   *tf = f;
 }
 
-int bvh_ray_reaches(const gf_bvh *b, const float org[3], const float inv[3], float tmax) {
-  if (!b->node_count)
-    return 0;
-  float tn, tf;
-  slab(&b->nodes[0], org, inv, &tn, &tf);
-  if (tn < 0)
-    tn = 0;
-  if (tf > tmax)
-    tf = tmax;
-  return tn <= tf;
-}
-
 enum { QUERY_FIRST, QUERY_LAST, QUERY_ANY };
 
 static int query(const gf_bvh *b, const gf_ray *ray, int mode, gf_hit *hit) {
@@ -749,16 +737,4 @@ size_t bvh_grid_memory(const bvh_grid *G) {
 
 size_t bvh_grid_scratch_size(const bvh_grid *G, int count) {
   return (size_t)(G->depth + 2) * (size_t)(count > 0 ? count : 1);
-}
-
-int bvh_grid_reaches(const bvh_grid *G, const float org[3], const float inv[3], float tmax) {
-  if (!G->node_count)
-    return 0;
-  float tn, tf;
-  slab(&G->nodes[0], org, inv, &tn, &tf);
-  if (tn < 0)
-    tn = 0;
-  if (tf > tmax)
-    tf = tmax;
-  return tn <= tf;
 }

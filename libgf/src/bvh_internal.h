@@ -98,10 +98,6 @@ gf_status bvh_grid_build(const float *positions, uint32_t size, int threads, bvh
 void bvh_grid_free(bvh_grid *grid);
 size_t bvh_grid_memory(const bvh_grid *grid);
 
-/* Conservative test of one ray against the root box: 0 means no triangle can
- * be hit with 0 < t <= tmax. */
-int bvh_grid_reaches(const bvh_grid *grid, const float org[3], const float inv[3], float tmax);
-
 /* ---- Streams of fans (bvh_stream.c) -----------------------------------------
  * `count` fans that share one origin, one kz and one direction octant (the
  * sign of every inv component), traversed together: each node is fetched once

@@ -22,7 +22,7 @@
 
 #define DEFAULT_MAX_BYTES ((size_t)4 << 30)
 #define MAX_THREADS 64
-#define ZIP_LEVEL 1 /* fastest zlib level: see formats/field.md for why */
+#define ZIP_LEVEL 1 /* zlib's fastest: ZIP already costs five times RLE's writing time */
 
 /* ---- Streams -------------------------------------------------------------- */
 
@@ -125,12 +125,12 @@ static gf_status exr_fail(gf_error *err, gf_status st, const char *path, const e
 static exr_compression_t exr_compression_of(gf_field_compression c) {
   switch (c) {
   case GF_FIELD_COMPRESSION_NONE: return EXR_COMPRESSION_NONE;
-  case GF_FIELD_COMPRESSION_RLE: return EXR_COMPRESSION_RLE;
+  case GF_FIELD_COMPRESSION_ZIPS: return EXR_COMPRESSION_ZIPS;
   case GF_FIELD_COMPRESSION_ZIP: return EXR_COMPRESSION_ZIP;
   case GF_FIELD_COMPRESSION_PIZ: return EXR_COMPRESSION_PIZ;
-  case GF_FIELD_COMPRESSION_ZIPS:
+  case GF_FIELD_COMPRESSION_RLE:
   case GF_FIELD_COMPRESSION_DEFAULT:
-  default: return EXR_COMPRESSION_ZIPS;
+  default: return EXR_COMPRESSION_RLE;
   }
 }
 

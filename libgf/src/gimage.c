@@ -14,13 +14,14 @@
 #include "gf/gimage.h"
 #include "gimage_internal.h"
 
-/* A zeroed array of n floats. Large ones are aligned to 2 MiB and offered
- * to the kernel as huge pages: a 1025^2 image is 12 MiB a channel group,
- * and first touching it 4 KiB at a time costs more than filling it. */
+/* A zeroed array of n floats. Arrays from 256 KiB up are aligned to 2 MiB
+ * and offered to the kernel as huge pages: first touching a fresh image 4
+ * KiB at a time costs more (in page faults) than computing it; at 513^2 this
+ * halves the time of gf_gimage_from_mesh(). */
 static float *pixel_array(size_t n) {
   size_t bytes = n * sizeof(float);
   const size_t huge = (size_t)2 << 20;
-  if (bytes < 2 * huge)
+  if (bytes < huge / 8)
     return calloc(n, sizeof(float));
   void *p = NULL;
   size_t rounded = (bytes + huge - 1) / huge * huge;

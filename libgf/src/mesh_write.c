@@ -6,6 +6,7 @@
  * The output depends on the mesh and the options only (no dates, no names),
  * and goes through gf_atomic_open, so a failed write leaves nothing behind.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -21,11 +22,18 @@ typedef struct writer {
   char buf[1 << 16];
   size_t n;
   int failed;
+  int error; /* errno of the first failed write: names the cause (a full disk) */
 } writer;
+
+static void fail(writer *w) {
+  if (!w->failed)
+    w->error = errno;
+  w->failed = 1;
+}
 
 static void flush(writer *w) {
   if (w->n && fwrite(w->buf, 1, w->n, w->fp) != w->n)
-    w->failed = 1;
+    fail(w);
   w->n = 0;
 }
 
@@ -34,7 +42,7 @@ static void emit(writer *w, const void *p, size_t n) {
     flush(w);
   if (n > sizeof w->buf) {
     if (fwrite(p, 1, n, w->fp) != n)
-      w->failed = 1;
+      fail(w);
     return;
   }
   memcpy(w->buf + w->n, p, n);
@@ -307,16 +315,19 @@ gf_status gf_mesh_write(const char *path, const gf_mesh *mesh, const gf_mesh_wri
   w->fp = fp;
   w->n = 0;
   w->failed = 0;
+  w->error = 0;
   if (format == GF_MESH_FORMAT_OBJ)
     write_obj(w, mesh, o.comment);
   else
     write_ply(w, mesh, o.binary, o.comment);
   flush(w);
   int failed = w->failed || ferror(fp);
+  int error = w->failed ? w->error : errno;
   free(w);
   if (failed) {
     gf_atomic_abort(f);
-    return gf_error_set(err, GF_ERR_IO, "%s: write error", path);
+    return gf_error_set(err, GF_ERR_IO, "%s: write error: %s", path,
+                        error ? strerror(error) : "unknown cause");
   }
   return gf_atomic_commit(f, err);
 }

@@ -9,6 +9,7 @@
 #include "param_cgal.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -16,6 +17,7 @@
 #include <memory>
 #include <mutex>
 #include <new>
+#include <stdexcept>
 #include <vector>
 
 #include <CGAL/Eigen_solver_traits.h>
@@ -42,9 +44,80 @@ typedef boost::graph_traits<Mesh>::vertex_descriptor vertex_descriptor;
 typedef boost::graph_traits<Mesh>::halfedge_descriptor halfedge_descriptor;
 namespace SMP = CGAL::Surface_mesh_parameterization;
 
-typedef CGAL::Eigen_solver_traits<
-    Eigen::SparseLU<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::COLAMDOrdering<int>>>
-    Solver;
+// CGAL 5.5's Eigen_sparse_matrix(rows, columns) constructor reads
+// m_is_symmetric before it sets it (undefined behaviour that UBSan stops
+// on). Every matrix of a fixed-border parameterization is square, so this
+// one goes through the (dimension) constructor instead.
+class Square_matrix : public CGAL::Eigen_sparse_matrix<double> {
+  typedef CGAL::Eigen_sparse_matrix<double> Base;
+
+public:
+  Square_matrix(std::size_t rows, std::size_t columns, bool symmetric = false)
+      : Base(static_cast<int>(rows), symmetric) {
+    if (rows != columns)
+      throw std::logic_error("non-square parameterization matrix");
+  }
+  Square_matrix(int rows, int columns, bool symmetric = false) : Base(rows, symmetric) {
+    if (rows != columns)
+      throw std::logic_error("non-square parameterization matrix");
+  }
+};
+
+// SparseLinearAlgebraTraits_d for CGAL's fixed-border parameterizers:
+// Eigen's SparseLU with COLAMD (measurably faster than CGAL's default
+// BiCGSTAB + IncompleteLUT, same result). CGAL solves for u and then for v
+// with the same matrix; the factorization is kept while the matrix (its
+// pattern and values, hashed) is unchanged, which halves the work.
+class Lu_traits {
+public:
+  typedef double NT;
+  typedef Square_matrix Matrix;
+  typedef CGAL::Eigen_vector<double> Vector;
+  typedef CGAL::Eigen_sparse_matrix<double>::EigenType EigenType;
+
+  Lu_traits() : state_(std::make_shared<State>()) {}
+
+  bool linear_solver(const Matrix &A, const Vector &B, Vector &X, NT &D) {
+    D = 1;
+    const EigenType &M = A.eigen_object();
+    std::uint64_t h = hash(M);
+    State &st = *state_;
+    if (!st.factored || h != st.hash || M.rows() != st.rows) {
+      st.lu.analyzePattern(M);
+      st.lu.factorize(M);
+      st.factored = st.lu.info() == Eigen::Success;
+      st.hash = h;
+      st.rows = M.rows();
+      if (!st.factored)
+        return false;
+    }
+    X = st.lu.solve(B);
+    return st.lu.info() == Eigen::Success;
+  }
+
+private:
+  struct State {
+    Eigen::SparseLU<EigenType, Eigen::COLAMDOrdering<int>> lu;
+    bool factored = false;
+    std::uint64_t hash = 0;
+    Eigen::Index rows = 0;
+  };
+  static std::uint64_t hash(const EigenType &M) {
+    std::uint64_t h = 1469598103934665603ull; // FNV-1a over pattern and values
+    auto mix = [&h](const void *p, std::size_t n) {
+      const unsigned char *b = static_cast<const unsigned char *>(p);
+      for (std::size_t i = 0; i < n; i++)
+        h = (h ^ b[i]) * 1099511628211ull;
+    };
+    mix(M.outerIndexPtr(), sizeof(int) * static_cast<std::size_t>(M.outerSize() + 1));
+    mix(M.innerIndexPtr(), sizeof(int) * static_cast<std::size_t>(M.nonZeros()));
+    mix(M.valuePtr(), sizeof(double) * static_cast<std::size_t>(M.nonZeros()));
+    return h;
+  }
+  std::shared_ptr<State> state_;
+};
+
+typedef Lu_traits Solver;
 
 // A border parameterizer that copies uv gf-param has already chosen.
 class Given_border {

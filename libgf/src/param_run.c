@@ -482,8 +482,8 @@ typedef struct final_job {
 static void *final_stretch(void *arg) {
   final_job *j = arg;
   stage *st = j->st;
-  j->status = pm_stretch_map(&st->d.mesh, st->fixed, j->iterations, 1, st->raw,
-                             &j->iterations_run, &st->ctx, &j->err);
+  j->status = pm_stretch_map(&st->d.mesh, st->fixed, j->iterations, 1, st->raw, &j->iterations_run,
+                             &st->ctx, &j->err);
   if (j->status == GF_OK) {
     uint32_t worst;
     j->bad = round_and_repair(&st->d.mesh, st->fixed, st->raw, st->uv);
@@ -530,9 +530,9 @@ gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_me
   stage st = {0};
   gf_mesh *res = NULL;
   gf_param_border *border = NULL;
-  int seeded = 0;    /* st.raw holds the harmonic map of st */
-  int solved = 0;    /* st.raw and st.uv hold the final stretch map */
-  stage alt = {0};   /* the unaugmented cut, competing (see below) */
+  int seeded = 0;  /* st.raw holds the harmonic map of st */
+  int solved = 0;  /* st.raw and st.uv hold the final stretch map */
+  stage alt = {0}; /* the unaugmented cut, competing (see below) */
   pm_cut alt_cut = {0};
   int have_alt = 0, alt_running = 0;
   final_job job;
@@ -572,7 +572,6 @@ gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_me
     s = pm_split_work_edge(&w, &e, longest, err);
     if (s)
       goto fail;
-    rep.split_edges++;
   }
   t = now();
   rep.seconds_prepare = t - t0;
@@ -766,6 +765,9 @@ gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_me
   rep.cut_length_relative = bbox_diag > 0 ? cut.cut_length / bbox_diag : 0;
   rep.seam_grid = st.lay.grid;
   rep.seam_pairs = st.lay.seam_pairs;
+  for (uint32_t v = 0; v < w.nv; v++) /* splits of the work mesh (tiny meshes) */
+    if (w.src[v] == PM_NONE)
+      rep.split_edges++;
   rep.split_edges += st.splits;
   size_t nv = st.d.mesh.nv;
   double t2 = now();

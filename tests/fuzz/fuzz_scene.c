@@ -10,7 +10,8 @@
 #include "scene.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-  if (size > SCENE_MAX_BYTES) return 0;
+  if (size > SCENE_MAX_BYTES)
+    return 0;
   scene *s = NULL;
   gf_error err;
   if (scene_parse((const char *)data, size, "fuzz/dir/input.scene", &s, &err) == GF_OK) {
@@ -21,18 +22,22 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     scene_camera_ray(s, 7, 5, 3, 2, dir);
     float view[16], proj[16];
     scene_camera_matrices(s, 1.5, view, proj);
-    if (!isfinite(scene_epsilon(s)) || !isfinite(nearp) || !isfinite(farp)) abort();
+    if (!isfinite(scene_epsilon(s)) || !isfinite(nearp) || !isfinite(farp))
+      abort();
     for (int i = 0; i < s->instance_count; i++) {
       double m[12], inv[12];
       scene_instance_matrix(&s->instances[i], m);
       scene_instance_inverse(&s->instances[i], inv);
       for (int k = 0; k < 12; k++)
-        if (!isfinite(m[k]) || !isfinite(inv[k])) abort();
+        if (!isfinite(m[k]) || !isfinite(inv[k]))
+          abort();
     }
     for (int k = 0; k < 16; k++)
-      if (isnan(view[k]) || isnan(proj[k])) abort();
+      if (isnan(view[k]) || isnan(proj[k]))
+        abort();
     for (int k = 0; k < 3; k++)
-      if (isnan(dir[k])) abort();
+      if (isnan(dir[k]))
+        abort();
   }
   scene_free(s);
   return 0;

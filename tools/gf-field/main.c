@@ -149,9 +149,8 @@ static int do_merge(const tool_args *args, gf_field_compression comp) {
   return TOOL_EXIT_OK;
 }
 
-int main(int argc, char **argv) {
-  tool_args args;
-  tool_init(&args, &info, argc, argv);
+static int run(tool_args *argsp) {
+  tool_args args = *argsp;
   const char *value;
   int id;
   long n = GF_FIELD_DEFAULT_N, row_a = -1, row_b = -1, tile_k = 0, tile_count = 0;
@@ -321,4 +320,12 @@ int main(int argc, char **argv) {
   gf_field_free(field);
   gf_gimage_free(img);
   return TOOL_EXIT_OK;
+}
+
+int main(int argc, char **argv) {
+  tool_args args;
+  tool_init(&args, &info, argc, argv);
+  int rc = run(&args);
+  free(args.operands);
+  return rc;
 }

@@ -145,7 +145,10 @@ void gl_headless_free(gl_headless *h) {
   eglMakeCurrent(h->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   if (h->context != EGL_NO_CONTEXT)
     eglDestroyContext(h->display, h->context);
-  eglTerminate(h->display);
+  /* No eglTerminate: the display is the process's until it exits, and
+   * terminating it unloads Mesa's driver, whose few allocations kept for the
+   * process's life would then show to LeakSanitizer with no module name to
+   * suppress them by (tests/lsan-mesa.supp). */
   eglReleaseThread();
   free(h);
 }

@@ -139,11 +139,11 @@ static inline const float *gf_field_entry(const gf_field *f, uint32_t i, uint32_
 /* ---- Files (formats/field.md): scanline OpenEXR, channels U and V ------- */
 
 typedef enum gf_field_compression {
-  GF_FIELD_COMPRESSION_DEFAULT = 0, /* ZIPS (zlib, one scanline a chunk): see formats/field.md */
+  GF_FIELD_COMPRESSION_DEFAULT = 0, /* RLE: writing stays far below computing (formats/field.md) */
   GF_FIELD_COMPRESSION_NONE,
   GF_FIELD_COMPRESSION_RLE,
   GF_FIELD_COMPRESSION_ZIPS,
-  GF_FIELD_COMPRESSION_ZIP,
+  GF_FIELD_COMPRESSION_ZIP, /* about a third smaller than RLE, five times slower to write */
   GF_FIELD_COMPRESSION_PIZ
 } gf_field_compression;
 

@@ -4,4 +4,10 @@
 #include "gf/status.h"
 #include "gf/io.h"
 #include "gf/mesh.h"
+#include "gf/param.h"
+#include "gf/gimage.h"
+#include "gf/bvh.h"
+#include "gf/field.h"
+#include "gf/pack.h"
+#include "gf/trace.h"
 #endif

@@ -97,9 +97,9 @@ typedef struct gf_param_options {
                               (see formats/mesh-uv.md), negative: none */
   int no_fallback;         /* nonzero: fail (GF_ERR_NUMERIC) rather than fall back
                               to the mean value map when the method flips triangles */
-  int threads;           /* 0: all cores; 1: only the calling thread. With 2 or more, the
-                            stretch map of the unaugmented cut runs on a second thread
-                            during cut augmentation. The output never depends on it. */
+  int threads;             /* 0: all cores; 1: only the calling thread. With 2 or more, the
+                              stretch map of the unaugmented cut runs on a second thread
+                              during cut augmentation. The output never depends on it. */
   gf_progress_fn progress; /* may be NULL */
   void *progress_user;
 } gf_param_options;
@@ -145,7 +145,8 @@ typedef struct gf_param_report {
   double cut_length_relative; /* cut_length / bounding-box diagonal */
   size_t seam_pairs;          /* mated pairs of border runs (formats/mesh-uv.md) */
   unsigned seam_grid;         /* L actually used */
-  size_t split_edges;         /* edges split at their midpoint */
+  size_t split_edges;                 /* edges split at their midpoint (a midpoint on the
+                                         cut has two copies, like any seam vertex) */
   size_t output_vertices, output_faces;
   gf_param_method method;      /* requested (never DEFAULT: resolved) */
   gf_param_method method_used; /* what produced the output */

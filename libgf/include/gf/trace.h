@@ -128,7 +128,7 @@ typedef struct gf_trace_hit {
   int hit; /* 1 on a hit; then the fields below are set */
   double t;
   double position[3];   /* object space */
-  double normal[3];     /* unit: the normal map's, else the triangle's (p10-p00) x (p11-p00) */
+  double normal[3];     /* unit: the normal map's, else the hit triangle's (b-a) x (c-a) */
   double uv[2];         /* the geometry image's uv */
   uint32_t entry, exit; /* the nearest samples of the chord used (entry (i, j) or, from
                            the exit side, (j, i) with reverse = 1) */
