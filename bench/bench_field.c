@@ -5,7 +5,9 @@
  * triangle) beside the BVH build on a small image, with a bit-for-bit check.
  * CSV on stdout:
  *   mesh,triangles,n,threads,method,entries,traced,culled,bvh_s,trace_s,
- *   compute_s,mrays_s,write_rle_s,rle_mb,write_zip_s,zip_mb,equal
+ *   compute_s,mrays_s,write_rle_s,rle_mb,write_zip_s,zip_mb,equal,cpu_s
+ * cpu_s: the tracing threads' processor time divided by their number, the
+ * tracing time idle cores would give when the machine is shared.
  * Usage: bench_field [-r REPEAT] [-j THREADS] [-n 16,24,32] [-s SIZE] [GIMAGE.exr...]
  * Without images: a bumpy sphere and a torus of SIZE x SIZE (default 257). */
 #include <stdio.h>
@@ -57,7 +59,7 @@ static void run(const char *name, const gf_gimage *g, uint32_t n, int repeat, in
   o.threads = threads;
   o.method = method;
   o.max_bytes = (size_t)16 << 30;
-  double bvh[64], trace[64], rate[64];
+  double bvh[64], trace[64], rate[64], cpu[64];
   gf_field *f = NULL;
   gf_field_stats st = {0};
   if (repeat > 64)
@@ -73,6 +75,7 @@ static void run(const char *name, const gf_gimage *g, uint32_t n, int repeat, in
     bvh[r] = st.bvh_seconds;
     trace[r] = st.trace_seconds;
     rate[r] = st.traced / st.trace_seconds / 1e6;
+    cpu[r] = st.trace_cpu_seconds / st.threads;
   }
   double wr = 0, wz = 0, mr = 0, mz = 0;
   if (write) {
@@ -102,10 +105,11 @@ static void run(const char *name, const gf_gimage *g, uint32_t n, int repeat, in
     unlink(tmp_path("zip"));
   }
   double b = median(bvh, repeat), tr = median(trace, repeat);
-  printf("%s,%zu,%u,%d,%s,%llu,%llu,%llu,%.4f,%.4f,%.4f,%.3f,%.4f,%.2f,%.4f,%.2f,\n", name,
+  printf("%s,%zu,%u,%d,%s,%llu,%llu,%llu,%.4f,%.4f,%.4f,%.3f,%.4f,%.2f,%.4f,%.2f,,%.4f\n", name,
          st.triangles, n, st.threads, method == GF_FIELD_BVH ? "bvh" : "brute",
          (unsigned long long)st.entries, (unsigned long long)st.traced,
-         (unsigned long long)st.culled, b, tr, b + tr, median(rate, repeat), wr, mr, wz, mz);
+         (unsigned long long)st.culled, b, tr, b + tr, median(rate, repeat), wr, mr, wz, mz,
+         median(cpu, repeat));
   fflush(stdout);
   gf_field_free(f);
 }
@@ -128,12 +132,13 @@ static void reference(int threads) {
   int equal = memcmp(a->uv, b->uv, gf_field_table_bytes(n, 0)) == 0;
   const gf_field_stats *s[2] = {&sa, &sb};
   for (int k = 0; k < 2; k++)
-    printf("sphere-33 (reference),%zu,%u,%d,%s,%llu,%llu,%llu,%.4f,%.4f,%.4f,%.4f,0,0,0,0,%s\n",
+    printf("sphere-33 (reference),%zu,%u,%d,%s,%llu,%llu,%llu,%.4f,%.4f,%.4f,%.4f,0,0,0,0,%s,"
+           "%.4f\n",
            s[k]->triangles, n, s[k]->threads, k ? "brute" : "bvh",
            (unsigned long long)s[k]->entries, (unsigned long long)s[k]->traced,
            (unsigned long long)s[k]->culled, s[k]->bvh_seconds, s[k]->trace_seconds,
            s[k]->bvh_seconds + s[k]->trace_seconds, s[k]->traced / s[k]->trace_seconds / 1e6,
-           equal ? "yes" : "NO");
+           equal ? "yes" : "NO", s[k]->trace_cpu_seconds / s[k]->threads);
   gf_field_free(a);
   gf_field_free(b);
   gf_gimage_free(g);
@@ -165,7 +170,7 @@ int main(int argc, char **argv) {
   if (repeat < 1)
     repeat = 1;
   printf("mesh,triangles,n,threads,method,entries,traced,culled,bvh_s,trace_s,compute_s,mrays_s,"
-         "write_rle_s,rle_mb,write_zip_s,zip_mb,equal\n");
+         "write_rle_s,rle_mb,write_zip_s,zip_mb,equal,cpu_s\n");
   reference(threads);
   if (first >= argc) {
     gf_gimage *g[2] = {fu_sphere((uint32_t)size, 0.15), fu_torus((uint32_t)size, 1.0, 0.4)};

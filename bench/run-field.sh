@@ -54,11 +54,12 @@ fi
 
 echo "gf-field: median of $repeat runs, $(nproc 2>/dev/null || echo '?') cores, threads=$threads (0: all);" \
   "bar: Embree 3.13 robust on 2 threads, 10-11 M rays/s"
-awk -F, 'NR == 1 { printf "%-24s %7s %3s %2s %-5s %9s %8s %8s %8s %8s %8s %7s %7s %7s %7s %s\n",
+awk -F, 'NR == 1 { printf "%-24s %7s %3s %2s %-5s %9s %8s %8s %8s %8s %8s %8s %7s %7s %7s %7s %s\n",
                      "mesh", "tris", "n", "j", "meth", "traced", "culled", "bvh_s", "trace_s",
-                     "comp_s", "Mray/s", "rle_s", "rle_MB", "zip_s", "zip_MB", "equal"; next }
-         { printf "%-24s %7d %3d %2d %-5s %9d %8d %8.4f %8.4f %8.4f %8.2f %7.3f %7.1f %7.3f %7.1f %s\n",
-                  $1, $2, $3, $4, $5, $7, $8, $9, $10, $11, $12, $13, $14, $15, $16, $17 }' "$out/field.csv"
+                     "cpu/j_s", "comp_s", "Mray/s", "rle_s", "rle_MB", "zip_s", "zip_MB", "equal"; next }
+         { printf "%-24s %7d %3d %2d %-5s %9d %8d %8.4f %8.4f %8.4f %8.4f %8.2f %7.3f %7.1f %7.3f %7.1f %s\n",
+                  $1, $2, $3, $4, $5, $7, $8, $9, $10, $18, $11, $12, $13, $14, $15, $16, $17 }' "$out/field.csv"
+echo "(cpu/j_s: the tracing threads' processor time over their number, what idle cores give on a shared machine)"
 
 if command -v gnuplot >/dev/null 2>&1; then
   plots=""

@@ -109,13 +109,17 @@ kill_during_write() { # DIR DELAY (runs CMD)
 }
 
 killed=0
+runs=0
+delays="0 0 0.002 0.005 0.01"
+[ "$sanitized" = 0 ] || delays="0 0.002 0.01" # slower binaries: fewer runs
 for c in param gimage field pack; do
   e=$(ext_of "$c")
   d=$PWD/kill-$c
   mkdir -p "$d"
   run_cmd "$c" "$d/out.$e" 1
   cp "$d/out.$e" prev.$c
-  for delay in 0 0 0.002 0.005 0.01; do
+  for delay in $delays; do
+    runs=$((runs + 1))
     cmd_of "$c" "$d/out.$e" 0
     r=$(kill_during_write "$d" "$delay")
     left=$(ls -A "$d")
@@ -139,8 +143,8 @@ for c in param gimage field pack; do
     fi
   done
 done
-note "kill -9 during the write: $killed of 20 runs killed with the previous output intact"
-if [ "$killed" -ge 6 ]; then ok; else bad "only $killed runs were killed during the write (expected most)"; fi
+note "kill -9 during the write: $killed of $runs runs killed with the previous output intact"
+if [ $((killed * 10)) -ge $((runs * 3)) ]; then ok; else bad "only $killed runs were killed during the write (expected most)"; fi
 
 # ---- a full disk ---------------------------------------------------------------
 check_full() { # LABEL DIR: runs every command into DIR, expects exit 1 and nothing left

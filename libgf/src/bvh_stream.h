@@ -182,16 +182,17 @@ typedef struct FK_NAME(rel) {
   fk_vf X0, Y0, Z0, X1, Y1, Z1;
 } FK_NAME(rel);
 
-/* The lanes in `bits` of fan f against one block. */
-static void FK_NAME(leaf)(const bvh_grid *G, bvh_fan *f, unsigned bits, uint32_t block) {
+enum { FK_NS = BVH_GRID_ROWS + 2 - FK_RPV }; /* vectors of vertex rows a block has */
+
+/* The block's vertices minus the stream's origin, once for every fan that
+ * reaches the leaf. */
+static void FK_NAME(block_rel)(const bvh_grid *G, const bvh_fan *f, uint32_t block,
+                               FK_NAME(rel) * R) {
   const uint32_t bx = block % G->blocks_x, by = block / G->blocks_x;
-  const uint32_t valid = G->tri_valid[block];
   const float *px = G->plane[f->kx], *py = G->plane[f->ky], *pz = G->plane[f->kz];
   const fk_vf ox = FK_SPLAT(f->org[f->kx]), oy = FK_SPLAT(f->org[f->ky]);
   const fk_vf oz = FK_SPLAT(f->org[f->kz]);
-  enum { NS = BVH_GRID_ROWS + 2 - FK_RPV };
-  FK_NAME(rel) R[NS];
-  for (int s = 0; s < NS; s++) {
+  for (int s = 0; s < FK_NS; s++) {
     uint32_t y = by * BVH_GRID_ROWS + (uint32_t)s, y1 = y + 1;
     if (y >= G->size)
       y = G->size - 1;
@@ -206,6 +207,14 @@ static void FK_NAME(leaf)(const bvh_grid *G, bvh_fan *f, unsigned bits, uint32_t
     R[s].Y1 = fk_rows(py, at + 1, next) - oy;
     R[s].Z1 = fk_rows(pz, at + 1, next) - oz;
   }
+}
+
+/* The lanes in `bits` of fan f against one block, whose block_rel is R. */
+static void FK_NAME(leaf)(const bvh_grid *G, bvh_fan *f, unsigned bits, uint32_t block,
+                          const FK_NAME(rel) * R) {
+  const uint32_t bx = block % G->blocks_x, by = block / G->blocks_x;
+  const uint32_t valid = G->tri_valid[block];
+  enum { NS = FK_NS };
   enum { VMASK = (1u << (4 * FK_RPV)) - 1 };
   const fk_vf zero = FK_SPLAT(0.0f);
   const fk_vi sign = FK_SPLAT(INT32_MIN);
@@ -344,11 +353,18 @@ void FK_NAME(bvh_grid_stream)(const bvh_grid *G, bvh_fan *fans, int count, uint1
     if (nd->count) {
       /* Only the lanes that reach the leaf's box are tested against it. */
       const uint32_t block = G->blocks[nd->index];
+      FK_NAME(rel) R[FK_NS];
+      int have_rel = 0;
       for (uint32_t q = 0; q < in_len; q++) {
         bvh_fan *f = &fans[in[q]];
         const unsigned bits = FK_NAME(box)(f, near, far);
-        if (bits)
-          FK_NAME(leaf)(G, f, bits, block);
+        if (!bits)
+          continue;
+        if (!have_rel) {
+          FK_NAME(block_rel)(G, f, block, R);
+          have_rel = 1;
+        }
+        FK_NAME(leaf)(G, f, bits, block, R);
       }
       continue;
     }

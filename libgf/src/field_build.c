@@ -424,12 +424,21 @@ typedef struct worker {
   worker_stats stats;
   int ok;
   int is_caller;
+  double cpu_seconds;
   gf_progress_fn progress;
   void *progress_user;
 } worker;
 
+static double thread_cpu_seconds(void) {
+  struct timespec ts;
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0)
+    return 0;
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static void *worker_run(void *arg) {
   worker *w = arg;
+  const double cpu0 = thread_cpu_seconds();
   build_ctx *c = w->ctx;
   const uint32_t n = c->n, nn = n * n;
   scratch sc;
@@ -463,6 +472,7 @@ static void *worker_run(void *arg) {
   free(sc.rows);
   free(sc.fans);
   free(sc.lists);
+  w->cpu_seconds = thread_cpu_seconds() - cpu0;
   return NULL;
 }
 
@@ -590,6 +600,7 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
     s.culled += ws[k].stats.culled;
     s.traced += ws[k].stats.traced;
     s.hits += ws[k].stats.hits;
+    s.trace_cpu_seconds += ws[k].cpu_seconds;
   }
   s.triangles = bvh ? bvh->triangles : 2 * (size_t)m * m;
   s.table_bytes = bytes;

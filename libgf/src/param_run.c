@@ -23,7 +23,7 @@
 #define PM_DEFAULT_AUGMENT 8
 #define PM_AUGMENT_GAIN 0.02
 /* Harmonic maps with less L2 stretch than this are not augmented. */
-#define PM_AUGMENT_NEEDED 1.25
+#define PM_AUGMENT_NEEDED 2.0
 
 static double now(void) {
   struct timespec ts;

@@ -308,6 +308,8 @@ static int run(tool_args *argsp) {
     json_double(&j, st.bvh_seconds);
     json_key(&j, "trace_seconds");
     json_double(&j, st.trace_seconds);
+    json_key(&j, "trace_cpu_seconds");
+    json_double(&j, st.trace_cpu_seconds);
     json_key(&j, "compute_seconds");
     json_double(&j, compute);
     json_key(&j, "write_seconds");

@@ -1,42 +1,32 @@
 /* gf-inspect for meshes: counts, bounding box, topology, defects, uv. */
-#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "gf/mesh.h"
+#include "gf/param.h"
 #include "inspect.h"
 
 typedef struct uv_stats {
   size_t flipped, zero_area, outside;
   double min[2], max[2];
+  gf_param_quality q;
 } uv_stats;
 
-/* Orientation of each uv triangle: a parameterization onto the square must
- * keep every triangle counter-clockwise (positive signed area). */
-static void measure_uv(const gf_mesh *m, uv_stats *s) {
+/* Orientation of each uv triangle with gf-param's exact predicate, and the
+ * distortion of the map: the same numbers gf-param reports. */
+static int measure_uv(const gf_mesh *m, uv_stats *s, gf_error *err) {
   memset(s, 0, sizeof *s);
-  s->min[0] = s->min[1] = DBL_MAX;
-  s->max[0] = s->max[1] = -DBL_MAX;
+  if (gf_param_measure(m, &s->q, err) != GF_OK) return 0;
+  s->flipped = s->q.flipped_triangles;
+  s->zero_area = s->q.degenerate_triangles;
+  memcpy(s->min, s->q.uv_min, sizeof s->min);
+  memcpy(s->max, s->q.uv_max, sizeof s->max);
   for (size_t v = 0; v < m->vertex_count; v++) {
     const double *t = m->uv + 2 * v;
-    for (int k = 0; k < 2; k++) {
-      if (t[k] < s->min[k]) s->min[k] = t[k];
-      if (t[k] > s->max[k]) s->max[k] = t[k];
-    }
     if (!(t[0] >= 0 && t[0] <= 1 && t[1] >= 0 && t[1] <= 1)) s->outside++;
   }
-  for (size_t f = 0; f < m->face_count; f++) {
-    const uint32_t *tri = m->faces + 3 * f;
-    if (tri[0] >= m->vertex_count || tri[1] >= m->vertex_count || tri[2] >= m->vertex_count) continue;
-    const double *a = m->uv + 2 * (size_t)tri[0], *b = m->uv + 2 * (size_t)tri[1],
-                 *c = m->uv + 2 * (size_t)tri[2];
-    double area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-    if (area < 0)
-      s->flipped++;
-    else if (!(area > 0))
-      s->zero_area++;
-  }
+  return 1;
 }
 
 static void json_defects(tool_json *j, const gf_mesh_defects *d) {
@@ -93,6 +83,10 @@ static void print_json(const char *path, const gf_mesh *m, const char *format,
     json_key(&j, "uv_min"), json_doubles(&j, uv->min, 2);
     json_key(&j, "uv_max"), json_doubles(&j, uv->max, 2);
     json_key(&j, "uv_conflicts"), json_uint(&j, m->uv_conflicts);
+    json_key(&j, "qc_mean"), json_double(&j, uv->q.qc_mean);
+    json_key(&j, "qc_max"), json_double(&j, uv->q.qc_max);
+    json_key(&j, "area_distortion_mean"), json_double(&j, uv->q.area_mean);
+    json_key(&j, "stretch_l2"), json_double(&j, uv->q.stretch_l2);
   }
   json_defects(&j, d);
   json_key(&j, "component_list");
@@ -187,10 +181,20 @@ int inspect_mesh(const char *path, const void *data, size_t size, const inspect_
   }
   double lo[3], hi[3];
   gf_mesh_bounds(m, lo, hi);
-  uv_stats uv = {0};
-  if (m->uv) measure_uv(m, &uv);
+  uv_stats uv;
+  memset(&uv, 0, sizeof uv);
+  if (m->uv && !measure_uv(m, &uv, &err)) {
+    gf_topology_free(t);
+    gf_mesh_free(m);
+    return tool_fail(&err);
+  }
   const char *format = gf_mesh_format_name(ro.format);
-  if (o->png) tool_error("%s: --png is not available for meshes; ignored", name);
+  if (o->png) {
+    tool_error("%s: --png pictures geometry images and fields, not meshes", name);
+    gf_topology_free(t);
+    gf_mesh_free(m);
+    return TOOL_EXIT_FAILURE;
+  }
   if (o->json)
     print_json(path, m, format, t, &d, lo, hi, &uv);
   else if (!o->args->quiet)

@@ -163,6 +163,9 @@ typedef struct scene_block {
   float obj_max[SCENE_MAX_OBJECTS][4];
   int32_t obj_info[SCENE_MAX_OBJECTS][4];
   int32_t obj_flags[SCENE_MAX_OBJECTS][4];
+  int32_t obj_tree[SCENE_MAX_OBJECTS][4];
+  int32_t obj_level[4 * SCENE_MAX_OBJECTS][4];
+  int32_t obj_side[4 * SCENE_MAX_OBJECTS][4];
   float mat_diffuse[SCENE_MAX_MATERIALS][4];
   float mat_glass[SCENE_MAX_MATERIALS][4];
   int32_t mat_info[SCENE_MAX_MATERIALS][4];
@@ -185,8 +188,8 @@ struct gl_renderer {
   uint16_t miss16;
   int has_glass, has_self, has_colormap;
   GLuint vao, ubo;
-  GLuint tex_pos, tex_nrm, tex_col, tex_field;
-  int tex_shift, field_shift;
+  GLuint tex_pos, tex_nrm, tex_col, tex_field, tex_tree, tex_mate;
+  int tex_shift, field_shift, tree_shift, mate_shift;
   int field_unorm;
   index_buffer ib[SCENE_MAX_OBJECTS];
   int ib_count;
@@ -196,6 +199,9 @@ struct gl_renderer {
   uint32_t field_n[SCENE_MAX_OBJECTS];
   int32_t field_base[SCENE_MAX_OBJECTS];
   int has_color[SCENE_MAX_OBJECTS];
+  int32_t tree_base[SCENE_MAX_OBJECTS], mate_base[SCENE_MAX_OBJECTS];
+  int levels[SCENE_MAX_OBJECTS];
+  int32_t level_offset[SCENE_MAX_OBJECTS][16], level_side[SCENE_MAX_OBJECTS][16];
   double box_min[SCENE_MAX_OBJECTS][3], box_max[SCENE_MAX_OBJECTS][3];
   size_t memory;
   /* Off-screen target for snapshots. */
@@ -250,8 +256,11 @@ static void bind_program_slots(GLuint p, int has_field) {
   glUniform1i(glGetUniformLocation(p, "uPos"), 0);
   glUniform1i(glGetUniformLocation(p, "uNrm"), 1);
   glUniform1i(glGetUniformLocation(p, "uCol"), 2);
-  if (has_field)
+  if (has_field) {
     glUniform1i(glGetUniformLocation(p, "uField"), 3);
+    glUniform1i(glGetUniformLocation(p, "uTree"), 4);
+    glUniform1i(glGetUniformLocation(p, "uMate"), 5);
+  }
 }
 
 static void make_defines(const gl_renderer *r, int lookup, char *out, size_t size) {
@@ -391,10 +400,117 @@ static float *normals_from_positions(uint32_t n, const float *p) {
   return nr;
 }
 
+/* ---- refine's structures: seam mates and the quadtree (trace_refine.c) ---- */
+
+/* The levels of an N x N image's quadtree: level 0 one node per quad, each
+ * next level halving the side (rounding up) down to 1 x 1. Returns the
+ * node count. */
+static size_t tree_levels(uint32_t n, int *levels, int32_t offset[16], int32_t side[16]) {
+  size_t total = 0;
+  int32_t s = (int32_t)n - 1;
+  *levels = 0;
+  for (;;) {
+    side[*levels] = s;
+    offset[*levels] = (int32_t)total;
+    total += (size_t)s * s;
+    (*levels)++;
+    if (s == 1)
+      break;
+    s = (s + 1) / 2;
+  }
+  return total;
+}
+
+/* The nodes' boxes: lo xyz then hi xyz (two RGB texels) per node. */
+static void tree_fill(uint32_t n, const float *pos, int levels, const int32_t *offset,
+                      const int32_t *side, float *box) {
+  for (uint32_t y = 0; y + 1 < n; y++)
+    for (uint32_t x = 0; x + 1 < n; x++) {
+      float *b = box + 6 * ((size_t)y * (n - 1) + x);
+      const float *p[4] = {pos + 3 * ((size_t)y * n + x), pos + 3 * ((size_t)y * n + x + 1),
+                           pos + 3 * ((size_t)(y + 1) * n + x), pos + 3 * ((size_t)(y + 1) * n + x + 1)};
+      for (int k = 0; k < 3; k++) {
+        b[k] = fminf(fminf(p[0][k], p[1][k]), fminf(p[2][k], p[3][k]));
+        b[3 + k] = fmaxf(fmaxf(p[0][k], p[1][k]), fmaxf(p[2][k], p[3][k]));
+      }
+    }
+  for (int l = 1; l < levels; l++) {
+    int32_t cs = side[l - 1], ps = side[l];
+    const float *child = box + 6 * (size_t)offset[l - 1];
+    float *parent = box + 6 * (size_t)offset[l];
+    for (int32_t y = 0; y < ps; y++)
+      for (int32_t x = 0; x < ps; x++) {
+        float *b = parent + 6 * ((size_t)y * ps + x);
+        for (int k = 0; k < 3; k++)
+          b[k] = INFINITY, b[3 + k] = -INFINITY;
+        for (int32_t cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
+          for (int32_t cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {
+            const float *c = child + 6 * ((size_t)cy * cs + cx);
+            for (int k = 0; k < 3; k++) {
+              b[k] = fminf(b[k], c[k]);
+              b[3 + k] = fmaxf(b[3 + k], c[3 + k]);
+            }
+          }
+      }
+  }
+}
+
+static void border_pixel(uint32_t n, uint32_t k, uint32_t *x, uint32_t *y) {
+  uint32_t m = n - 1, side = k / m, s = k % m;
+  switch (side) {
+  case 0: *x = s, *y = 0; break;
+  case 1: *x = m, *y = s; break;
+  case 2: *x = m - s, *y = m; break;
+  default: *x = 0, *y = m - s; break;
+  }
+}
+
+typedef struct border_key {
+  uint32_t bits[3];
+  uint32_t index;
+} border_key;
+
+static int border_key_cmp(const void *pa, const void *pb) {
+  const border_key *a = pa, *b = pb;
+  for (int k = 0; k < 3; k++)
+    if (a->bits[k] != b->bits[k])
+      return a->bits[k] < b->bits[k] ? -1 : 1;
+  return a->index < b->index ? -1 : a->index > b->index;
+}
+
+/* Each border pixel's mate: the next border pixel (perimeter order) holding
+ * bitwise the same position, itself when none: the cut's two sides. */
+static int mates_fill(uint32_t n, const float *pos, int32_t *mate) {
+  uint32_t M = 4 * (n - 1);
+  border_key *keys = malloc(M * sizeof *keys);
+  if (!keys)
+    return -1;
+  for (uint32_t k = 0; k < M; k++) {
+    uint32_t x, y;
+    border_pixel(n, k, &x, &y);
+    memcpy(keys[k].bits, pos + 3 * ((size_t)y * n + x), 12);
+    for (int c = 0; c < 3; c++)
+      if (keys[k].bits[c] == 0x80000000u) /* +0 and -0 are one point */
+        keys[k].bits[c] = 0;
+    keys[k].index = k;
+  }
+  qsort(keys, M, sizeof *keys, border_key_cmp);
+  for (uint32_t a = 0; a < M;) {
+    uint32_t b = a + 1;
+    while (b < M && memcmp(keys[b].bits, keys[a].bits, 12) == 0)
+      b++;
+    for (uint32_t i = a; i < b; i++)
+      mate[keys[i].index] = (int32_t)keys[i + 1 < b ? i + 1 : a].index;
+    a = b;
+  }
+  free(keys);
+  return 0;
+}
+
 static gf_status upload_objects(gl_renderer *r, const scene *s, const view_object *objs,
                                 gf_error *err) {
   int maxsz = r->info.max_texture_size;
-  size_t pix_total = 0, field_total = 0;
+  size_t pix_total = 0, field_total = 0, tree_total = 0, mate_total = 0;
   int any_float = 0, any_color = 0;
   uint16_t miss16 = 0;
   int have_miss16 = 0;
@@ -413,6 +529,10 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     r->field_n[i] = o->field_n;
     r->field_base[i] = (int32_t)field_total;
     r->has_color[i] = o->colors != NULL;
+    r->tree_base[i] = (int32_t)tree_total;
+    r->mate_base[i] = (int32_t)mate_total;
+    tree_total += tree_levels(o->gimage_n, &r->levels[i], r->level_offset[i], r->level_side[i]);
+    mate_total += 4 * ((size_t)o->gimage_n - 1);
     memcpy(r->box_min[i], o->box_min, sizeof o->box_min);
     memcpy(r->box_max[i], o->box_max, sizeof o->box_max);
     pix_total += pix;
@@ -439,6 +559,10 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
         "the scene's fields (%zu entries) do not fit a %dx%d texture (GL_MAX_TEXTURE_SIZE): "
         "use a smaller n",
         field_total, maxsz, maxsz);
+  int tree_h, mate_h;
+  if (tree_total > INT32_MAX / 2 || pick_layout(2 * tree_total, maxsz, &r->tree_shift, &tree_h) ||
+      pick_layout(mate_total, maxsz, &r->mate_shift, &mate_h))
+    return gf_error_set(err, GF_ERR_LIMIT, "the scene's geometry images are too large for the GL");
   size_t wpix = (size_t)1 << r->tex_shift, wfield = (size_t)1 << r->field_shift;
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   r->tex_pos = new_texture(r->tex_shift, pix_h, GL_RGB32F, GL_RGB, GL_FLOAT);
@@ -452,6 +576,9 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
   else
     r->tex_field = new_texture(r->field_shift, field_h, GL_RG32F, GL_RG, GL_FLOAT);
   r->memory += wfield * field_h * (r->field_unorm ? 4 : 8);
+  r->tex_tree = new_texture(r->tree_shift, tree_h, GL_RGB32F, GL_RGB, GL_FLOAT);
+  r->tex_mate = new_texture(r->mate_shift, mate_h, GL_R32I, GL_RED_INTEGER, GL_INT);
+  r->memory += ((size_t)1 << r->tree_shift) * tree_h * 12 + ((size_t)1 << r->mate_shift) * mate_h * 4;
   if (glGetError() == GL_OUT_OF_MEMORY)
     return gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
   for (int i = 0; i < s->object_count; i++) {
@@ -466,6 +593,22 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     upload_linear(r->tex_shift, r->gimage_base[i], o->normals ? o->normals : computed, pix, 12,
                   GL_RGB, GL_FLOAT);
     free(computed);
+    size_t nodes = (size_t)r->level_offset[i][r->levels[i] - 1] + 1;
+    float *box = malloc(nodes * 6 * sizeof *box);
+    int32_t *mate = malloc(4 * ((size_t)o->gimage_n - 1) * sizeof *mate);
+    if (!box || !mate || mates_fill(o->gimage_n, o->positions, mate)) {
+      free(box);
+      free(mate);
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    }
+    tree_fill(o->gimage_n, o->positions, r->levels[i], r->level_offset[i], r->level_side[i], box);
+    glBindTexture(GL_TEXTURE_2D, r->tex_tree);
+    upload_linear(r->tree_shift, 2 * (size_t)r->tree_base[i], box, 2 * nodes, 12, GL_RGB, GL_FLOAT);
+    glBindTexture(GL_TEXTURE_2D, r->tex_mate);
+    upload_linear(r->mate_shift, (size_t)r->mate_base[i], mate, 4 * ((size_t)o->gimage_n - 1), 4,
+                  GL_RED_INTEGER, GL_INT);
+    free(box);
+    free(mate);
     if (o->colors) {
       glBindTexture(GL_TEXTURE_2D, r->tex_col);
       upload_linear(r->tex_shift, r->gimage_base[i], o->colors, pix, 12, GL_RGB, GL_FLOAT);
@@ -578,8 +721,8 @@ void gl_renderer_free(gl_renderer *r) {
       glDeleteProgram(r->prog_shade[i]);
   if (r->prog_depth)
     glDeleteProgram(r->prog_depth);
-  GLuint tex[4] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field};
-  glDeleteTextures(4, tex);
+  GLuint tex[6] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field, r->tex_tree, r->tex_mate};
+  glDeleteTextures(6, tex);
   for (int i = 0; i < r->ib_count; i++)
     glDeleteBuffers(1, &r->ib[i].ebo);
   if (r->ubo)
@@ -628,6 +771,13 @@ static void fill_block(const gl_renderer *r, const scene *s, scene_block *b) {
     b->obj_info[i][2] = (int32_t)r->field_n[i];
     b->obj_info[i][3] = r->field_base[i];
     b->obj_flags[i][0] = r->has_color[i];
+    b->obj_tree[i][0] = r->tree_base[i];
+    b->obj_tree[i][1] = r->mate_base[i];
+    b->obj_tree[i][2] = r->levels[i];
+    for (int l = 0; l < 16; l++) {
+      b->obj_level[4 * i + l / 4][l % 4] = l < r->levels[i] ? r->level_offset[i][l] : 0;
+      b->obj_side[4 * i + l / 4][l % 4] = l < r->levels[i] ? r->level_side[i][l] : 0;
+    }
   }
   for (int i = 0; i < s->material_count; i++) {
     const scene_material *m = &s->materials[i];
@@ -673,6 +823,8 @@ static void draw_instances(const gl_renderer *r, const scene *s, GLuint prog, co
   glUniformMatrix4fv(glGetUniformLocation(prog, "uViewProj"), 1, GL_FALSE, vp);
   glUniform1i(glGetUniformLocation(prog, "uTexShift"), r->tex_shift);
   glUniform1i(glGetUniformLocation(prog, "uFieldShift"), r->field_shift);
+  glUniform1i(glGetUniformLocation(prog, "uTreeShift"), r->tree_shift);
+  glUniform1i(glGetUniformLocation(prog, "uMateShift"), r->mate_shift);
   GLint eye = glGetUniformLocation(prog, "uEye");
   if (eye >= 0)
     glUniform3f(eye, (float)s->camera.eye[0], (float)s->camera.eye[1], (float)s->camera.eye[2]);
@@ -698,8 +850,8 @@ void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, i
   glBindBuffer(GL_UNIFORM_BUFFER, r->ubo);
   glBufferSubData(GL_UNIFORM_BUFFER, 0, sizeof block, &block);
   glBindBufferBase(GL_UNIFORM_BUFFER, 0, r->ubo);
-  GLuint tex[4] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field};
-  for (int i = 0; i < 4; i++) {
+  GLuint tex[6] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field, r->tex_tree, r->tex_mate};
+  for (int i = 0; i < 6; i++) {
     glActiveTexture(GL_TEXTURE0 + i);
     glBindTexture(GL_TEXTURE_2D, tex[i]);
   }
@@ -741,6 +893,11 @@ gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int he
   if (width > r->info.max_texture_size || height > r->info.max_texture_size)
     return gf_error_set(err, GF_ERR_LIMIT, "%dx%d is larger than the GL's %d", width, height,
                         r->info.max_texture_size);
+  if (!r->prog_shade[s->lookup]) {
+    gf_status st = build_program(r, (int)s->lookup, 0, &r->prog_shade[s->lookup], err);
+    if (st)
+      return st;
+  }
   if (!r->fbo || r->fbo_w != width || r->fbo_h != height) {
     if (!r->fbo) {
       glGenFramebuffers(1, &r->fbo);

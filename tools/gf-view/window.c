@@ -247,7 +247,9 @@ gf_status window_run(scene *s, const view_object *objects, int width, int height
   GLenum e = glGetError();
   gl_renderer_free(r);
   glfwDestroyWindow(win);
-  glfwTerminate();
+  /* No glfwTerminate: gf-view exits next, and terminating unloads the GL
+   * driver, whose allocations kept for the process's life would then show to
+   * LeakSanitizer with no module name to suppress them by. */
   if (e != GL_NO_ERROR)
     return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x in the window", e);
   return GF_OK;

@@ -1,9 +1,12 @@
 /* gf/bvh.h - exact ray casting on triangle meshes: a bounding volume hierarchy
  * (binned SAH) and the watertight ray-triangle test.
  *
- * Used by gf-field (the geometry field is a table of first hits), by the
- * benchmarks (exact ray casting on the original mesh) and by gf-view's CPU
- * reference renderer.
+ * For exact ray casting on any triangle mesh: the benchmarks' ground truth
+ * on the original mesh and gf-view's CPU reference renderer. (gf-field uses
+ * the same test and the same build through a tree specialised to geometry
+ * images, whose leaves are blocks of pixel quads; its results equal this
+ * one's bit for bit.) Speed, one thread: about 1 M incoherent rays per second
+ * on a 60K-triangle mesh.
  *
  * Exactness. The ray-triangle test is the watertight test of Woop, Benthin and
  * Wald, "Watertight Ray/Triangle Intersection", JCGT 2(1), 2013, in single

@@ -68,7 +68,7 @@ typedef struct gf_field {
 
 /* How a build traces. */
 typedef enum gf_field_method {
-  GF_FIELD_BVH = 0,        /* binned-SAH BVH and packets of rays from each sample */
+  GF_FIELD_BVH = 0,        /* binned-SAH BVH over 4 x 2-quad blocks, packets of 8 rays */
   GF_FIELD_BRUTE_FORCE = 1 /* every traced segment against every triangle: the reference */
 } gf_field_method;
 
@@ -94,6 +94,8 @@ typedef struct gf_field_stats {
   size_t bvh_bytes;
   double bvh_seconds; /* building the BVH */
   double trace_seconds;
+  double trace_cpu_seconds; /* processor time of all tracing threads together: on a busy
+                               machine, cpu / threads is what idle cores would take */
   int threads;
 } gf_field_stats;
 

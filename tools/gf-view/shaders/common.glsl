@@ -12,6 +12,9 @@ layout(std140) uniform SceneBlock {
   vec4 objMax[MAXO];      // xyz: upper corner
   ivec4 objInfo[MAXO];    // x gimage N, y first texel of its pixels, z field n, w first field entry
   ivec4 objFlags[MAXO];   // x has a color map
+  ivec4 objTree[MAXO];    // x first node of its quadtree, y first entry of its seam mates, z levels
+  ivec4 objLevel[4 * MAXO]; // first node of each quadtree level (16 per object), from objTree.x
+  ivec4 objSide[4 * MAXO];  // side of each level's square of nodes
   vec4 matDiffuse[MAXM];  // rgb albedo, w mirror reflectivity
   vec4 matGlass[MAXM];    // rgb tint, w index of refraction (0: not glass)
   ivec4 matInfo[MAXM];    // x use the color map, y rays may hit their own instance
@@ -27,11 +30,17 @@ layout(std140) uniform SceneBlock {
 uniform sampler2D uPos;
 uniform sampler2D uNrm;
 uniform sampler2D uCol;
+uniform sampler2D uTree;  // the quadtrees' min-max boxes: node k at texels 2k (lo), 2k + 1 (hi)
+uniform isampler2D uMate; // each border pixel's mate across the cut (trace_internal.h)
 uniform int uTexShift;   // log2 of the width of uPos, uNrm, uCol
 uniform int uFieldShift; // log2 of the width of uField
+uniform int uTreeShift;
+uniform int uMateShift;
 
 ivec2 texAddr(int e) { return ivec2(e & ((1 << uTexShift) - 1), e >> uTexShift); }
 ivec2 fieldAddr(int e) { return ivec2(e & ((1 << uFieldShift) - 1), e >> uFieldShift); }
+ivec2 treeAddr(int e) { return ivec2(e & ((1 << uTreeShift) - 1), e >> uTreeShift); }
+ivec2 mateAddr(int e) { return ivec2(e & ((1 << uMateShift) - 1), e >> uMateShift); }
 
 vec3 pixPos(int e) { return texelFetch(uPos, texAddr(e), 0).xyz; }
 vec3 pixNrm(int e) { return texelFetch(uNrm, texAddr(e), 0).xyz; }

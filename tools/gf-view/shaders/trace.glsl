@@ -163,10 +163,15 @@ bool lookupChord(int obj, Kernel a, Kernel b, vec3 o, vec3 d, out Surf s, out fl
 }
 
 // ---- refine: the exact ray / geometry-image hit near the looked-up uv ------
-// From each seed (the 16 entries' uv, nearest along the ray first), a walk
-// tests the triangles of the 3 x 3 quads around the current point with the
-// watertight test (Woop, Benthin and Wald 2013) and, when none is hit, takes
-// a Newton step on the current quad's bilinear patch (trace_refine.c).
+// From each seed (the 16 entries' uv; those ahead of the origin first,
+// nearest first), a walk tests the triangles of the 3 x 3 quads around the
+// current point with the watertight test (Woop, Benthin and Wald 2013) and,
+// when none is hit, takes a Newton step on the current quad's bilinear
+// patch; a step that leaves the square goes on from the border pixel's mate
+// across the cut; a walk whose Newton distance stops shrinking gives up.
+// When the walks find nothing although the ray's nearest chord hits, a
+// min-max quadtree of the quads' boxes gives the exact first hit
+// (trace_refine.c: tr_refine_walk, tr_refine_exact).
 
 #if LOOKUP == LOOKUP_REFINE
 #define MAX_WALKS 4
@@ -265,7 +270,8 @@ void testWindow(int obj, WRay r, int x0, int x1, int y0, int y1, inout WHit best
 
 // Newton's step on the bilinear patch of quad (qx, qy) at (fx, fy): solves
 // a S_x + b S_y - t d = o - S by Cramer's rule.
-bool newtonStep(int obj, int qx, int qy, float fx, float fy, vec3 o, vec3 d, out vec2 ab) {
+bool newtonStep(int obj, int qx, int qy, float fx, float fy, vec3 o, vec3 d, out vec2 ab,
+                out float dist) {
   int n = objInfo[obj].x;
   int i00 = objInfo[obj].y + qy * n + qx;
   vec3 p00 = pixPos(i00), p10 = pixPos(i00 + 1), p01 = pixPos(i00 + n), p11 = pixPos(i00 + n + 1);
@@ -274,6 +280,7 @@ bool newtonStep(int obj, int qx, int qy, float fx, float fy, vec3 o, vec3 d, out
   vec3 Sx = (1.0 - fy) * e0 + fy * e1;
   vec3 Sy = (1.0 - fx) * f0 + fx * f1;
   vec3 rhs = o - S, m = -d;
+  dist = length(rhs - dot(rhs, d) / dot(d, d) * d); // of the patch point from the ray's line
   vec3 cym = cross(Sy, m);
   float det = dot(Sx, cym);
   float scale = sqrt(dot(Sx, Sx) * dot(Sy, Sy) * dot(d, d));
@@ -281,6 +288,43 @@ bool newtonStep(int obj, int qx, int qy, float fx, float fy, vec3 o, vec3 d, out
   if (!(abs(det) > 1e-9 * scale)) return false;
   ab = vec2(dot(rhs, cym), dot(Sx, cross(rhs, m))) / det;
   return !(isinf(ab.x) || isinf(ab.y) || isnan(ab.x) || isnan(ab.y));
+}
+
+// Border pixel k in [0, 4 (N-1)), counter-clockwise from (0, 0), and back.
+ivec2 borderPixel(int n, int k) {
+  int m = n - 1, side = k / m, s = k % m;
+  return side == 0 ? ivec2(s, 0) : side == 1 ? ivec2(m, s) : side == 2 ? ivec2(m - s, m) : ivec2(0, m - s);
+}
+
+int borderIndex(int n, ivec2 p) {
+  int m = n - 1;
+  if (p.y == 0 && p.x < m) return p.x;
+  if (p.x == m && p.y < m) return m + p.y;
+  if (p.y == m && p.x > 0) return 2 * m + (m - p.x);
+  return 3 * m + (m - p.y);
+}
+
+int mateOf(int obj, int k) { return texelFetch(uMate, mateAddr(objTree[obj].y + k), 0).r; }
+
+// Where the step from xy by ab leaves the square [0, N-1]^2: the border
+// pixel nearest the exit point; false when the step stays inside.
+bool exitPixel(int n, vec2 xy, vec2 ab, out ivec2 px) {
+  float m = float(n - 1), s = 1.0;
+  px = ivec2(0);
+  if (xy.x + ab.x < 0.0) s = min(s, -xy.x / ab.x);
+  if (xy.x + ab.x > m) s = min(s, (m - xy.x) / ab.x);
+  if (xy.y + ab.y < 0.0) s = min(s, -xy.y / ab.y);
+  if (xy.y + ab.y > m) s = min(s, (m - xy.y) / ab.y);
+  if (s >= 1.0) return false;
+  vec2 e = xy + s * ab;
+  ivec2 i = clamp(ivec2(floor(e + 0.5)), ivec2(0), ivec2(n - 1));
+  if (xy.x + ab.x < 0.0 && s == -xy.x / ab.x) i.x = 0;
+  if (xy.x + ab.x > m && s == (m - xy.x) / ab.x) i.x = n - 1;
+  if (xy.y + ab.y < 0.0 && s == -xy.y / ab.y) i.y = 0;
+  if (xy.y + ab.y > m && s == (m - xy.y) / ab.y) i.y = n - 1;
+  if (i.x != 0 && i.x != n - 1 && i.y != 0 && i.y != n - 1) return false;
+  px = i;
+  return true;
 }
 
 bool wasVisited(ivec2 q) {
@@ -298,6 +342,8 @@ int clampQuad(float c, int n) {
 bool walk(int obj, WRay r, vec3 o, vec3 d, vec2 xy, inout WHit best) {
   int n = objInfo[obj].x;
   float maxStep = max(float(n - 1) / 8.0, 4.0);
+  float closest = INF;
+  int stalls = 0;
   for (int step = 0; step <= MAX_STEPS; step++) {
     ivec2 q = ivec2(clampQuad(xy.x, n), clampQuad(xy.y, n));
     if (wasVisited(q) || nvisited >= MAX_VISITED) return false;
@@ -306,33 +352,124 @@ bool walk(int obj, WRay r, vec3 o, vec3 d, vec2 xy, inout WHit best) {
     if (best.found) return true;
     vec2 f = clamp(xy - vec2(q), 0.0, 1.0);
     vec2 ab;
-    if (!newtonStep(obj, q.x, q.y, f.x, f.y, o, d, ab)) return false;
+    float dist;
+    if (!newtonStep(obj, q.x, q.y, f.x, f.y, o, d, ab, dist)) return false;
+    // Newton closes in on a hit fast; a ray that passes the surface by makes
+    // it wander instead.
+    if (dist < 0.7 * closest)
+      stalls = 0;
+    else if (++stalls >= 2)
+      return false;
+    closest = min(closest, dist);
     float len = max(abs(ab.x), abs(ab.y));
     if (len > maxStep) ab *= maxStep / len;
+    ivec2 b;
+    bool jumped = false;
+    if (exitPixel(n, vec2(q) + f, ab, b)) {
+      // Across the seam: the first mate whose quad is still untested.
+      int k = borderIndex(n, b);
+      int m = mateOf(obj, k);
+      for (int g = 0; g < 8 && m != k; g++) {
+        ivec2 mp = borderPixel(n, m);
+        if (!wasVisited(ivec2(clampQuad(float(mp.x), n), clampQuad(float(mp.y), n)))) {
+          xy = vec2(mp);
+          jumped = true;
+          break;
+        }
+        m = mateOf(obj, m);
+      }
+    }
+    if (jumped) continue;
     xy = clamp(vec2(q) + f + ab, vec2(0.0), vec2(float(n - 1)));
     if (clampQuad(xy.x, n) == q.x && clampQuad(xy.y, n) == q.y) return false;
   }
   return false;
 }
 
-// The 16 entries of a chord as seeds. With tcut > -INF, seeds at or before
-// tcut are left out.
-void addSeeds(int obj, Kernel a, Kernel b, vec3 o, vec3 d, float tcut) {
+// The exact first hit through the quadtree of min-max boxes, nearest child
+// first (tr_refine_exact).
+float nodeEntry(int obj, int level, int x, int y, vec3 o, vec3 inv, vec3 d, float tmin, float tmax,
+                float pad) {
+  int node = objTree[obj].x + objLevel[4 * obj + level / 4][level % 4] +
+             y * objSide[4 * obj + level / 4][level % 4] + x;
+  vec3 lo = texelFetch(uTree, treeAddr(2 * node), 0).xyz - pad;
+  vec3 hi = texelFetch(uTree, treeAddr(2 * node + 1), 0).xyz + pad;
+  float t0 = tmin, t1 = tmax;
+  for (int k = 0; k < 3; k++) {
+    if (d[k] == 0.0) {
+      if (o[k] < lo[k] || o[k] > hi[k]) return INF;
+      continue;
+    }
+    float a = (lo[k] - o[k]) * inv[k], b = (hi[k] - o[k]) * inv[k];
+    t0 = max(t0, min(a, b));
+    t1 = min(t1, max(a, b));
+  }
+  return t0 <= t1 ? t0 : INF;
+}
+
+#define TREE_STACK 68
+bool refineExact(int obj, WRay r, vec3 o, vec3 d, inout WHit best) {
+  vec3 inv = vec3(d.x != 0.0 ? 1.0 / d.x : 0.0, d.y != 0.0 ? 1.0 / d.y : 0.0,
+                  d.z != 0.0 ? 1.0 / d.z : 0.0);
+  float pad = 1e-7 * length(objMax[obj].xyz - objMin[obj].xyz);
+  int sl[TREE_STACK], sx[TREE_STACK], sy[TREE_STACK];
+  float st[TREE_STACK];
+  int top = 0;
+  int root = objTree[obj].z - 1;
+  float t = nodeEntry(obj, root, 0, 0, o, inv, d, r.tmin, r.tmax, pad);
+  if (t == INF) return best.found;
+  sl[0] = root, sx[0] = 0, sy[0] = 0, st[0] = t;
+  top = 1;
+  for (int guard = 0; guard < 100000 && top > 0; guard++) {
+    top--;
+    int level = sl[top], x = sx[top], y = sy[top];
+    float limit = best.found ? best.t : r.tmax;
+    if (st[top] > limit) continue;
+    if (level == 0) {
+      testWindow(obj, r, x, x, y, y, best);
+      continue;
+    }
+    int cs = objSide[4 * obj + (level - 1) / 4][(level - 1) % 4];
+    int first = top;
+    for (int cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
+      for (int cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {
+        float ct = nodeEntry(obj, level - 1, cx, cy, o, inv, d, r.tmin, limit, pad);
+        if (ct == INF || top >= TREE_STACK) continue;
+        // Nearest last on the stack, so that it is taken first.
+        int j = top++;
+        for (; j > first && st[j - 1] < ct; j--)
+          sl[j] = sl[j - 1], sx[j] = sx[j - 1], sy[j] = sy[j - 1], st[j] = st[j - 1];
+        sl[j] = level - 1, sx[j] = cx, sy[j] = cy, st[j] = ct;
+      }
+  }
+  return best.found;
+}
+
+// The 16 entries of a chord as seeds.
+void addSeeds(int obj, Kernel a, Kernel b, vec3 o, vec3 d) {
   float fn = float(objInfo[obj].x - 1);
   for (int i = 0; i < 4; i++)
     for (int j = 0; j < 4; j++) {
       vec2 uv;
       if (!fieldUV(obj, a.idx[i], b.idx[j], uv)) continue;
-      float t = dot(gimagePos(obj, uv) - o, d) / dot(d, d);
-      if (t > tcut) seeds[nseeds++] = Seed(uv * fn, t);
+      seeds[nseeds++] = Seed(uv * fn, dot(gimagePos(obj, uv) - o, d) / dot(d, d));
     }
 }
 
-bool refine(int obj, vec3 o, vec3 d, float tmin, float tmax, out Surf s, out float t) {
-  for (int i = 1; i < nseeds; i++) { // insertion sort, nearest first
+// Seeds ahead of tmin first, nearest first; then those behind, nearest to
+// tmin first.
+bool seedBefore(Seed a, Seed b, float tmin) {
+  bool ta = !(a.t > tmin), tb = !(b.t > tmin);
+  if (ta != tb) return !ta;
+  return ta ? a.t > b.t : a.t < b.t;
+}
+
+bool refine(int obj, vec3 o, vec3 d, float tmin, float tmax, bool nearestHits, out Surf s,
+            out float t) {
+  for (int i = 1; i < nseeds; i++) {
     Seed x = seeds[i];
     int j = i;
-    for (; j > 0 && seeds[j - 1].t > x.t; j--) seeds[j] = seeds[j - 1];
+    for (; j > 0 && seedBefore(x, seeds[j - 1], tmin); j--) seeds[j] = seeds[j - 1];
     seeds[j] = x;
   }
   int n = objInfo[obj].x;
@@ -345,13 +482,16 @@ bool refine(int obj, vec3 o, vec3 d, float tmin, float tmax, out Surf s, out flo
   best.t = 0.0, best.b1 = 0.0, best.b2 = 0.0;
   best.qx = 0, best.qy = 0, best.upper = 0;
   int walks = 0;
-  for (int i = 0; i < nseeds && walks < MAX_WALKS; i++) {
+  for (int i = 0; i < nseeds && walks < MAX_WALKS && !best.found; i++) {
     if (seeds[i].t < tmin - slack || seeds[i].t > tmax + slack) continue;
     if (wasVisited(ivec2(clampQuad(seeds[i].xy.x, n), clampQuad(seeds[i].xy.y, n)))) continue;
     walks++;
-    if (walk(obj, r, o, d, seeds[i].xy, best)) break;
+    walk(obj, r, o, d, seeds[i].xy, best);
   }
-  if (!best.found) return false;
+  // The walks found nothing. When the ray's own nearest chord misses too,
+  // the ray passes the surface by: a miss. Otherwise it slipped past what
+  // the chords hit: ask the hierarchy.
+  if (!best.found && (!nearestHits || !refineExact(obj, r, o, d, best))) return false;
   vec2 xy = best.upper == 1 ? vec2(best.qx + best.b1, best.qy + best.b1 + best.b2)
                             : vec2(best.qx + best.b1 + best.b2, best.qy + best.b2);
   s = gimageAt(obj, xy / float(n - 1));
@@ -359,7 +499,6 @@ bool refine(int obj, vec3 o, vec3 d, float tmin, float tmax, out Surf s, out flo
   t = best.t;
   return true;
 }
-
 #endif
 
 struct Hit {
@@ -414,15 +553,16 @@ void traceInstance(int k, vec3 ow, vec3 dw, bool self, inout Hit best) {
   Surf s;
   float t;
 #if LOOKUP == LOOKUP_REFINE
-  // An origin inside the box: the entry side's seeds at or within two cells
-  // past the origin are the surface the ray leaves (a ray inside glass, a
-  // self-reflection) or lie behind it, and would use up the walks; the hit
-  // ahead is then found from the exit side's seeds.
+  // The entry side's seeds; from inside, the exit side's too (the line's
+  // first hit may lie behind).
   nseeds = 0;
-  float cells = 2.0 * length(ext) / float(n) / length(d);
   for (int pass = 0; pass < (inside ? 2 : 1); pass++)
-    addSeeds(obj, pass == 0 ? ke : kx, pass == 0 ? kx : ke, o, d, inside && pass == 0 ? tmin + cells : -INF);
-  if (nseeds == 0 || !refine(obj, o, d, tmin, tmax, s, t)) return;
+    addSeeds(obj, pass == 0 ? ke : kx, pass == 0 ? kx : ke, o, d);
+  if (nseeds == 0) return;
+  vec2 uvn;
+  bool nearestHits = fieldUV(obj, ke.nearest, kx.nearest, uvn) ||
+                     (inside && fieldUV(obj, kx.nearest, ke.nearest, uvn));
+  if (!refine(obj, o, d, tmin, tmax, nearestHits, s, t)) return;
 #else
   // The chord from the entry side; from the exit side when its hit lies
   // behind an origin inside the box.
