@@ -11,7 +11,7 @@
 # Embree 3.13 (robust, 2 threads) casts these chords at 10-11 M rays/s here
 # (shared/DEPENDENCIES.md). Leaves field.csv and field.png (rays per second
 # and seconds against n) in OUT_DIR and a table on stdout.
-#   GF_FIELD_NS=16,24,32  GF_BENCH_REPEAT=3  GF_BENCH_THREADS=0 (all cores)
+#   GF_FIELD_NS=16,24,32  GF_BENCH_REPEAT=3  GF_BENCH_THREADS=0 (all cores)  GF_BENCH_REPLOT=0
 set -eu
 build=${1:-build}
 out=${2:-$build/bench}
@@ -27,6 +27,10 @@ repeat=${GF_BENCH_REPEAT:-3}
 threads=${GF_BENCH_THREADS:-0}
 shared=${GF_SHARED_MESHES:-$here/../../shared/meshes}
 
+# GF_BENCH_REPLOT=1: only redraw the table and plot from an existing field.csv.
+if [ "${GF_BENCH_REPLOT:-0}" = 1 ] && [ -s "$out/field.csv" ]; then
+  :
+else
 images=""
 if [ -x "$build/tools/gf-param" ] && [ -x "$build/tools/gf-gimage" ] && [ -d "$shared" ]; then
   for name in closed-bunny closed-armadillo closed-spot genus-bob; do
@@ -51,6 +55,7 @@ fi
 if [ -n "$images" ]; then
   "$bin" -r "$repeat" -j "$threads" -n "$ns" | awk 'NR > 1 && $0 !~ /reference/' >>"$out/field.csv"
 fi
+fi
 
 echo "gf-field: median of $repeat runs, $(nproc 2>/dev/null || echo '?') cores, threads=$threads (0: all);" \
   "bar: Embree 3.13 robust on 2 threads, 10-11 M rays/s"
@@ -64,15 +69,18 @@ echo "(cpu/j_s: the tracing threads' processor time over their number, what idle
 if command -v gnuplot >/dev/null 2>&1; then
   plots=""
   plots_s=""
+  k=1
   for m in $(awk -F, 'NR > 1 && $5 == "bvh" && $1 !~ /reference/ { print $1 }' "$out/field.csv" | uniq); do
-    awk -F, -v m="$m" 'NR > 1 && $1 == m && $5 == "bvh" { print $3, $12, $11 }' "$out/field.csv" >"$out/field-$m.dat"
-    plots="$plots${plots:+, }'$out/field-$m.dat' using 1:2 with linespoints title '$m'"
-    plots_s="$plots_s${plots_s:+, }'$out/field-$m.dat' using 1:3 with linespoints title '$m'"
+    awk -F, -v m="$m" 'NR > 1 && $1 == m && $5 == "bvh" { print $3, $12, $11, ($18 > 0 ? $7 / $18 / 1e6 : 0), $18 + $9 }' \
+      "$out/field.csv" >"$out/field-$m.dat"
+    plots="$plots${plots:+, }'$out/field-$m.dat' using 1:2 with linespoints lc $k title '$m', '$out/field-$m.dat' using 1:4 with linespoints lc $k dashtype 2 notitle"
+    plots_s="$plots_s${plots_s:+, }'$out/field-$m.dat' using 1:3 with linespoints lc $k title '$m', '$out/field-$m.dat' using 1:5 with linespoints lc $k dashtype 2 notitle"
+    k=$((k + 1))
   done
   gnuplot <<GP || echo "run-field: gnuplot failed" >&2
 set terminal pngcairo size 1200,500 noenhanced
 set output '$out/field.png'
-set multiplot layout 1,2 title 'gf-field: 257x257 geometry images, median of $repeat runs'
+set multiplot layout 1,2 title 'gf-field: 257x257 geometry images, median of $repeat runs (solid: wall clock; dashed: processor time per thread)'
 set xlabel 'n (samples per face side)'
 set ylabel 'million rays per second'
 set yrange [0:*]

@@ -18,6 +18,9 @@ for f in include/gf/gf.h include/gf/mesh.h lib/pkgconfig/gf.pc lib/cmake/gf/gfCo
 done
 ls prefix/lib/libgf.so* >/dev/null 2>&1 && ok || bad "libgf.so not installed"
 
+# A sanitized libgf needs a sanitized program (the ASan runtime must come first).
+san=""
+grep -q '^GF_SANITIZE:BOOL=ON' "$build_dir/CMakeCache.txt" && san="-fsanitize=address,undefined"
 mkdir -p app-pc app-cmake
 cat >app.c <<'C'
 #include <stdio.h>
@@ -39,7 +42,7 @@ int main(int argc, char **argv) {
 C
 export PKG_CONFIG_PATH="$PWD/prefix/lib/pkgconfig"
 # shellcheck disable=SC2046
-cc -std=c11 -Wall -o app-pc/app app.c $(pkg-config --cflags --libs gf) -Wl,-rpath,"$PWD/prefix/lib" && ok || bad "build with pkg-config"
+cc -std=c11 -Wall $san -o app-pc/app app.c $(pkg-config --cflags --libs gf) -Wl,-rpath,"$PWD/prefix/lib" && ok || bad "build with pkg-config"
 out=$(./app-pc/app "$GF_TEST_DATA/genus-bob.obj") && [ "$out" = "gf $(cat "$GF_SRC/VERSION") genus 1 faces 10688" ] && ok || bad "pkg-config app: $out"
 
 cp app.c app-cmake/
@@ -50,7 +53,7 @@ find_package(gf REQUIRED)
 add_executable(app app.c)
 target_link_libraries(app PRIVATE gf::gf)
 CM
-cmake -S app-cmake -B app-cmake/build -DCMAKE_PREFIX_PATH="$PWD/prefix" >cmake.log 2>&1 &&
+cmake -S app-cmake -B app-cmake/build -DCMAKE_PREFIX_PATH="$PWD/prefix" -DCMAKE_C_FLAGS="$san" >cmake.log 2>&1 &&
   cmake --build app-cmake/build >>cmake.log 2>&1 && ok || { bad "build with find_package(gf)"; cat cmake.log >&2; }
 out=$(./app-cmake/build/app "$GF_TEST_DATA/genus-bob.obj") && [ "$out" = "gf $(cat "$GF_SRC/VERSION") genus 1 faces 10688" ] && ok || bad "cmake app: $out"
 # The installed command runs from the prefix.

@@ -160,40 +160,41 @@ check() { # label key min
 }
 
 # The mirror ball against the geometry images' meshes, nearest and refine.
-# Measured: nearest 34.3, refine 42.9 dB over the reflection pixels (linear,
-# not run here, 35.9); diffuse pixels 52.7 dB (rasterization = ray casting).
+# Measured: nearest 40.1, refine 53.4 dB over the reflection pixels (linear,
+# not run here, 42.1); diffuse pixels 100 dB (rasterization = ray casting).
 for m in nearest refine; do
   compare mirror.scene "mirror-$m-gimage" --reference-gimage --lookup $m
 done
-check mirror-nearest-gimage psnr_reflection 30
-check mirror-refine-gimage psnr_reflection 38
-check mirror-refine-gimage psnr_diffuse 45
+check mirror-nearest-gimage psnr_reflection 35
+check mirror-refine-gimage psnr_reflection 48
+check mirror-refine-gimage psnr_diffuse 50
 check mirror-refine-gimage kind_agreement 0.999
 check mirror-refine-gimage reflection_pixels 2000
-# Refinement is what makes the reflections nearly exact: 3 dB or more over nearest.
+# Refinement is what makes the reflections nearly exact: 8 dB or more over nearest.
 r=$(json out/mirror-refine-gimage.json psnr_reflection 2>/dev/null || echo 0)
 n=$(json out/mirror-nearest-gimage.json psnr_reflection 2>/dev/null || echo 0)
-ge "$r" "$(python3 -c "print($n + 3)")" && ok || bad "refine ($r dB) is not 3 dB above nearest ($n dB)"
+ge "$r" "$(python3 -c "print($n + 8)")" && ok || bad "refine ($r dB) is not 8 dB above nearest ($n dB)"
 # Against the original meshes (the geometry image's own error included).
-# Measured: psnr 38.8, reflection 38.8 dB.
+# Measured: psnr 42.4, reflection 44.7 dB.
 compare mirror.scene mirror-refine-mesh --snapshot out/mirror.png --save-reference out/mirror-ref.png \
   --save-diff out/mirror-diff.png
-check mirror-refine-mesh psnr 33
-check mirror-refine-mesh psnr_reflection 32
+check mirror-refine-mesh psnr 37
+check mirror-refine-mesh psnr_reflection 38
 check mirror-refine-mesh kind_agreement 0.99
 [ -s out/mirror.png ] && [ -s out/mirror-ref.png ] && [ -s out/mirror-diff.png ] && ok || bad "snapshots not written"
 
-# Refraction through glass (depth 4). Measured: 34.4 dB (refine, gimage).
+# Refraction through glass (depth 4). Measured: 100 dB over the reflection
+# pixels, 87 dB over the image (refine, gimage): the exit found exactly.
 compare glass.scene glass-refine-gimage --reference-gimage
-check glass-refine-gimage psnr_reflection 29
-check glass-refine-gimage psnr 37
-# Self-reflection of a concave mirror. Measured: 44.6 dB (refine, gimage).
+check glass-refine-gimage psnr_reflection 45
+check glass-refine-gimage psnr 45
+# Self-reflection of a concave mirror. Measured: 43.7 dB (refine, gimage).
 compare bowl.scene bowl-refine-gimage --reference-gimage
-check bowl-refine-gimage psnr_reflection 38
+check bowl-refine-gimage psnr_reflection 39
 # Two balls reflecting each other: the second-level reflections (depth 3)
-# must be there. Measured: 43.4 dB.
+# must be there. Measured: 65.6 dB.
 compare balls.scene balls-refine-gimage --reference-gimage
-check balls-refine-gimage psnr_reflection 38
+check balls-refine-gimage psnr_reflection 55
 
 # Depth and self change the picture; determinism; instancing shares memory.
 "$V" balls.scene -q --snapshot out/d1.png --depth 1

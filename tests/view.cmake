@@ -6,10 +6,11 @@ gf_unit_test(test_view_scene test_view_scene.c ${PROJECT_SOURCE_DIR}/tools/gf-vi
 target_include_directories(test_view_scene PRIVATE ${PROJECT_SOURCE_DIR}/tools/gf-view)
 if(TARGET gf-view)
   gf_command_test(cmd_view cmd_view.sh)
-  # Mesa (llvmpipe, EGL, GLX) keeps allocations until exit that LeakSanitizer
-  # would report in the sanitizer build: tests/lsan-mesa.supp names only
-  # Mesa's and LLVM's libraries.
+  # For the sanitizer build: Mesa (llvmpipe, EGL, GLX) may keep allocations
+  # until exit, which tests/lsan-mesa.supp ignores (it names only the GL
+  # driver's libraries and the loader); use_tls=0 because GCC 12's
+  # LeakSanitizer crashes scanning the dynamic TLS llvmpipe leaves behind.
   set_property(TEST cmd_view APPEND PROPERTY ENVIRONMENT
-    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-mesa.supp:print_suppressions=0")
+    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-mesa.supp:print_suppressions=0:use_tls=0")
   set_tests_properties(cmd_view PROPERTIES SKIP_RETURN_CODE 77)
 endif()

@@ -47,21 +47,25 @@ static void register_temp(gf_atomic_file *f) {
 }
 
 static void unregister_temp(gf_atomic_file *f) {
-  if (f->slot >= 0) open_temps[f->slot] = NULL;
+  if (f->slot >= 0)
+    open_temps[f->slot] = NULL;
   f->slot = -1;
 }
 
 void gf_atomic_abort_all_signal_safe(void) {
   for (int i = 0; i < MAX_OPEN_TEMPS; i++) {
     char *p = open_temps[i];
-    if (p) unlink(p);
+    if (p)
+      unlink(p);
   }
 }
 
 static char *dir_of(const char *path) {
   const char *slash = strrchr(path, '/');
-  if (!slash) return strdup(".");
-  if (slash == path) return strdup("/");
+  if (!slash)
+    return strdup(".");
+  if (slash == path)
+    return strdup("/");
   size_t n = (size_t)(slash - path);
   char *d = malloc(n + 1);
   if (d) {
@@ -77,7 +81,8 @@ static char *temp_name(const char *path) {
   size_t dlen = (size_t)(base - path);
   size_t n = strlen(path) + 32;
   char *t = malloc(n);
-  if (!t) return NULL;
+  if (!t)
+    return NULL;
   snprintf(t, n, "%.*s.%s.tmp.XXXXXX", (int)dlen, path, base);
   return t;
 }
@@ -85,9 +90,11 @@ static char *temp_name(const char *path) {
 gf_status gf_atomic_open(const char *path, gf_atomic_file **out, FILE **fp, gf_error *err) {
   *out = NULL;
   *fp = NULL;
-  if (!path || !*path) return gf_error_set(err, GF_ERR_ARGUMENT, "empty output path");
+  if (!path || !*path)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "empty output path");
   gf_atomic_file *f = calloc(1, sizeof *f);
-  if (!f) return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
+  if (!f)
+    return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
   f->slot = -1;
   if (strcmp(path, "-") == 0) {
     f->is_stdout = 1;
@@ -161,13 +168,15 @@ static void free_file(gf_atomic_file *f) {
 }
 
 void gf_atomic_abort(gf_atomic_file *f) {
-  if (!f) return;
+  if (!f)
+    return;
   if (f->is_stdout) {
     fflush(stdout);
     free_file(f);
     return;
   }
-  if (f->fp) fclose(f->fp);
+  if (f->fp)
+    fclose(f->fp);
   if (f->temp) {
     unregister_temp(f);
     unlink(f->temp);
@@ -176,11 +185,13 @@ void gf_atomic_abort(gf_atomic_file *f) {
 }
 
 gf_status gf_atomic_commit(gf_atomic_file *f, gf_error *err) {
-  if (!f) return gf_error_set(err, GF_ERR_ARGUMENT, "no file to commit");
+  if (!f)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "no file to commit");
   if (f->is_stdout) {
     int bad = fflush(stdout) != 0 || ferror(stdout);
     free_file(f);
-    if (bad) return gf_error_set(err, GF_ERR_IO, "standard output: write error");
+    if (bad)
+      return gf_error_set(err, GF_ERR_IO, "standard output: write error");
     return GF_OK;
   }
   const char *dest = f->dest;
@@ -203,11 +214,14 @@ gf_status gf_atomic_commit(gf_atomic_file *f, gf_error *err) {
     for (int attempt = 0; attempt < 100; attempt++) {
       free(f->temp);
       f->temp = temp_name(dest);
-      if (!f->temp) break;
+      if (!f->temp)
+        break;
       size_t len = strlen(f->temp);
       static const char hex[] = "0123456789abcdef";
-      uintptr_t seed = (uintptr_t)f ^ ((uintptr_t)getpid() << 16) ^ (uintptr_t)attempt * 2654435761u;
-      for (int k = 0; k < 6; k++) f->temp[len - 6 + k] = hex[(seed >> (4 * k)) & 15];
+      uintptr_t seed =
+          (uintptr_t)f ^ ((uintptr_t)getpid() << 16) ^ (uintptr_t)attempt * 2654435761u;
+      for (int k = 0; k < 6; k++)
+        f->temp[len - 6 + k] = hex[(seed >> (4 * k)) & 15];
       if (linkat(AT_FDCWD, proc, AT_FDCWD, f->temp, AT_SYMLINK_FOLLOW) == 0) {
         register_temp(f);
         break;
@@ -250,11 +264,13 @@ gf_status gf_read_file(const char *path, size_t max_bytes, void **data, size_t *
                        gf_error *err) {
   *data = NULL;
   *size = 0;
-  if (max_bytes == 0) max_bytes = (size_t)4 << 30;
+  if (max_bytes == 0)
+    max_bytes = (size_t)4 << 30;
   int is_stdin = strcmp(path, "-") == 0;
   const char *name = is_stdin ? "standard input" : path;
   FILE *fp = is_stdin ? stdin : fopen(path, "rb");
-  if (!fp) return gf_error_set(err, GF_ERR_IO, "%s: %s", path, strerror(errno));
+  if (!fp)
+    return gf_error_set(err, GF_ERR_IO, "%s: %s", path, strerror(errno));
   size_t cap = 0, len = 0;
   char *buf = NULL;
   if (!is_stdin) {
@@ -274,17 +290,20 @@ gf_status gf_read_file(const char *path, size_t max_bytes, void **data, size_t *
       }
     }
   }
-  if (cap < 65536) cap = 65536;
+  if (cap < 65536)
+    cap = 65536;
   buf = malloc(cap);
   if (!buf) {
-    if (!is_stdin) fclose(fp);
+    if (!is_stdin)
+      fclose(fp);
     return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", name);
   }
   for (;;) {
     if (len + 1 >= cap) {
       if (cap > max_bytes) {
         free(buf);
-        if (!is_stdin) fclose(fp);
+        if (!is_stdin)
+          fclose(fp);
         return gf_error_set(err, GF_ERR_LIMIT, "%s: input exceeds the limit of %zu bytes", name,
                             max_bytes);
       }
@@ -292,7 +311,8 @@ gf_status gf_read_file(const char *path, size_t max_bytes, void **data, size_t *
       char *nb = realloc(buf, ncap);
       if (!nb) {
         free(buf);
-        if (!is_stdin) fclose(fp);
+        if (!is_stdin)
+          fclose(fp);
         return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", name);
       }
       buf = nb;
@@ -300,10 +320,12 @@ gf_status gf_read_file(const char *path, size_t max_bytes, void **data, size_t *
     }
     size_t got = fread(buf + len, 1, cap - 1 - len, fp);
     len += got;
-    if (got == 0) break;
+    if (got == 0)
+      break;
   }
   int bad = ferror(fp);
-  if (!is_stdin) fclose(fp);
+  if (!is_stdin)
+    fclose(fp);
   if (bad) {
     free(buf);
     return gf_error_set(err, GF_ERR_IO, "%s: read error", name);
@@ -319,4 +341,6 @@ gf_status gf_read_file(const char *path, size_t max_bytes, void **data, size_t *
   return GF_OK;
 }
 
-void gf_free(void *p) { free(p); }
+void gf_free(void *p) {
+  free(p);
+}

@@ -4,13 +4,16 @@
  *
  * The segments from one sample i to the n^2 samples of another face form a
  * fan with a common origin, coherent enough to trace as packets (Wald et al.
- * 2001): rays of one fan go through the BVH together, 8 at a time, grouped by
- * the axis of the watertight test so that all lanes share its permutation.
- * Segments that miss the surface's padded bounds and pairs on one face are
- * not traced. Rows are handed to threads one at a time and every entry is
- * written to its own place, so the table does not depend on the thread count;
- * each entry is the minimum over triangles under a total order, so it does not
- * depend on the tree either, and equals the brute-force reference. */
+ * 2001). Each face's segments are sorted into streams by the axis of the
+ * watertight test (the lanes of a packet share its permutation) and by the
+ * direction's octant, cut into packets of 8 neighbouring targets, and traced
+ * through a BVH over blocks of the geometry image (bvh_internal.h,
+ * bvh_stream.h). Segments that miss the surface's padded bounds and pairs on
+ * one face are not traced. Rows are handed to threads one at a time and every
+ * entry is written to its own place, so the table does not depend on the
+ * thread count; each entry is the minimum over triangles under a total order
+ * (t, triangle number), so it does not depend on the tree either, and equals
+ * the brute-force reference (GF_FIELD_BRUTE_FORCE, here too). */
 #include <float.h>
 #include <math.h>
 #include <pthread.h>

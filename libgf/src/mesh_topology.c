@@ -22,8 +22,10 @@ typedef struct half {
 
 static int cmp_half(const void *a, const void *b) {
   const half *x = a, *y = b;
-  if (x->key != y->key) return x->key < y->key ? -1 : 1;
-  if (x->face != y->face) return x->face < y->face ? -1 : 1;
+  if (x->key != y->key)
+    return x->key < y->key ? -1 : 1;
+  if (x->face != y->face)
+    return x->face < y->face ? -1 : 1;
   return (int)x->corner - (int)y->corner;
 }
 
@@ -38,7 +40,8 @@ static uint32_t uf_find(uint32_t *p, uint32_t x) {
 static void uf_union(uint32_t *p, uint32_t a, uint32_t b) {
   a = uf_find(p, a);
   b = uf_find(p, b);
-  if (a == b) return;
+  if (a == b)
+    return;
   if (a < b)
     p[b] = a;
   else
@@ -53,12 +56,14 @@ static int face_valid(const gf_mesh *m, size_t f) {
 /* Position of vertex v within face t, or -1. */
 static int corner_of(const uint32_t *t, uint32_t v) {
   for (int k = 0; k < 3; k++)
-    if (t[k] == v) return k;
+    if (t[k] == v)
+      return k;
   return -1;
 }
 
 void gf_topology_free(gf_topology *t) {
-  if (!t) return;
+  if (!t)
+    return;
   free(t->components);
   free(t->face_component);
   free(t);
@@ -77,7 +82,8 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
   uint32_t *fan_first = malloc((3 * nf + 1) * sizeof *fan_first);
   unsigned char *used = calloc(nv + 1, 1);
   uint32_t *face_component = malloc((nf + 1) * sizeof *face_component);
-  if (!t || !h || !corner_parent || !vparent || !bparent || !fan_first || !used || !face_component) {
+  if (!t || !h || !corner_parent || !vparent || !bparent || !fan_first || !used ||
+      !face_component) {
     free(h), free(corner_parent), free(vparent), free(bparent), free(fan_first), free(used);
     free(face_component), free(t);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory computing topology");
@@ -86,14 +92,17 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
   size_t nh = 0, valid_faces = 0;
   int repeated = 0;
   for (size_t f = 0; f < nf; f++) {
-    if (!face_valid(m, f)) continue;
+    if (!face_valid(m, f))
+      continue;
     valid_faces++;
     const uint32_t *tri = m->faces + 3 * f;
-    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0]) repeated = 1;
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0])
+      repeated = 1;
     for (int k = 0; k < 3; k++) {
       uint32_t a = tri[k], b = tri[(k + 1) % 3];
       used[a] = 1;
-      if (a == b) continue;
+      if (a == b)
+        continue;
       uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
       h[nh].key = (uint64_t)lo << 32 | hi;
       h[nh].face = (uint32_t)f;
@@ -104,10 +113,13 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
   }
   qsort(h, nh, sizeof *h, cmp_half);
 
-  for (size_t i = 0; i < 3 * nf; i++) corner_parent[i] = (uint32_t)i;
-  for (size_t v = 0; v < nv; v++) vparent[v] = (uint32_t)v;
+  for (size_t i = 0; i < 3 * nf; i++)
+    corner_parent[i] = (uint32_t)i;
+  for (size_t v = 0; v < nv; v++)
+    vparent[v] = (uint32_t)v;
   for (size_t f = 0; f < nf; f++) {
-    if (!face_valid(m, f)) continue;
+    if (!face_valid(m, f))
+      continue;
     const uint32_t *tri = m->faces + 3 * f;
     uf_union(vparent, tri[0], tri[1]);
     uf_union(vparent, tri[0], tri[2]);
@@ -117,20 +129,24 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
   size_t inconsistent = 0;
   for (size_t i = 0; i < nh;) {
     size_t j = i + 1;
-    while (j < nh && h[j].key == h[i].key) j++;
+    while (j < nh && h[j].key == h[i].key)
+      j++;
     size_t count = j - i;
     edges++;
     if (count == 1) {
       boundary++;
     } else if (count == 2) {
-      if (h[i].forward == h[i + 1].forward) inconsistent++;
+      if (h[i].forward == h[i + 1].forward)
+        inconsistent++;
       /* Join the corners at both endpoints: the two faces continue one fan. */
       uint32_t lo = (uint32_t)(h[i].key >> 32), hi = (uint32_t)h[i].key;
       const uint32_t *t0 = m->faces + 3 * (size_t)h[i].face;
       const uint32_t *t1 = m->faces + 3 * (size_t)h[i + 1].face;
       uint32_t f0 = h[i].face, f1 = h[i + 1].face;
-      uf_union(corner_parent, 3 * f0 + (uint32_t)corner_of(t0, lo), 3 * f1 + (uint32_t)corner_of(t1, lo));
-      uf_union(corner_parent, 3 * f0 + (uint32_t)corner_of(t0, hi), 3 * f1 + (uint32_t)corner_of(t1, hi));
+      uf_union(corner_parent, 3 * f0 + (uint32_t)corner_of(t0, lo),
+               3 * f1 + (uint32_t)corner_of(t1, lo));
+      uf_union(corner_parent, 3 * f0 + (uint32_t)corner_of(t0, hi),
+               3 * f1 + (uint32_t)corner_of(t1, hi));
     } else {
       nonmanifold_edges++;
     }
@@ -145,25 +161,31 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
     goto done;
   }
   for (size_t f = 0; f < nf; f++) {
-    if (!face_valid(m, f)) continue;
+    if (!face_valid(m, f))
+      continue;
     const uint32_t *tri = m->faces + 3 * f;
     for (int k = 0; k < 3; k++) {
       uint32_t c = (uint32_t)(3 * f + (size_t)k);
       /* A repeated vertex within one face contributes one corner only. */
-      if (corner_of(tri, tri[k]) != k) continue;
-      if (uf_find(corner_parent, c) == c) fans[tri[k]]++;
+      if (corner_of(tri, tri[k]) != k)
+        continue;
+      if (uf_find(corner_parent, c) == c)
+        fans[tri[k]]++;
     }
   }
   for (size_t v = 0; v < nv; v++)
-    if (fans[v] > 1) nonmanifold_vertices++;
+    if (fans[v] > 1)
+      nonmanifold_vertices++;
   free(fans);
 
   /* Boundary loops: boundary edges joined through the fan at each end. */
-  for (size_t i = 0; i < 3 * nf; i++) fan_first[i] = UINT32_MAX;
+  for (size_t i = 0; i < 3 * nf; i++)
+    fan_first[i] = UINT32_MAX;
   size_t nb = 0;
   for (size_t i = 0; i < nh;) {
     size_t j = i + 1;
-    while (j < nh && h[j].key == h[i].key) j++;
+    while (j < nh && h[j].key == h[i].key)
+      j++;
     if (j - i == 1) {
       uint32_t id = (uint32_t)nb++;
       bparent[id] = id;
@@ -187,11 +209,14 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
     goto done;
   }
   size_t nc = 0;
-  for (size_t v = 0; v < nv; v++) comp_of_root[v] = UINT32_MAX;
+  for (size_t v = 0; v < nv; v++)
+    comp_of_root[v] = UINT32_MAX;
   for (size_t v = 0; v < nv; v++) {
-    if (!used[v]) continue;
+    if (!used[v])
+      continue;
     uint32_t r = uf_find(vparent, (uint32_t)v);
-    if (comp_of_root[r] == UINT32_MAX) comp_of_root[r] = (uint32_t)nc++;
+    if (comp_of_root[r] == UINT32_MAX)
+      comp_of_root[r] = (uint32_t)nc++;
   }
   gf_component *comps = calloc(nc + 1, sizeof *comps);
   if (!comps) {
@@ -207,7 +232,8 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
     goto done;
   }
   for (size_t v = 0; v < nv; v++)
-    if (used[v]) comps[comp_of_root[uf_find(vparent, (uint32_t)v)]].vertices++;
+    if (used[v])
+      comps[comp_of_root[uf_find(vparent, (uint32_t)v)]].vertices++;
   for (size_t f = 0; f < nf; f++) {
     if (!face_valid(m, f)) {
       face_component[f] = UINT32_MAX;
@@ -217,7 +243,8 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
     uint32_t c = comp_of_root[uf_find(vparent, tri[0])];
     face_component[f] = c;
     comps[c].faces++;
-    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0]) comp_nonmanifold[c] = 1;
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0])
+      comp_nonmanifold[c] = 1;
     const double *a = m->positions + 3 * (size_t)tri[0], *b = m->positions + 3 * (size_t)tri[1],
                  *p = m->positions + 3 * (size_t)tri[2];
     double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
@@ -225,19 +252,23 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
     double cx = u[1] * w[2] - u[2] * w[1], cy = u[2] * w[0] - u[0] * w[2],
            cz = u[0] * w[1] - u[1] * w[0];
     double area = 0.5 * sqrt(cx * cx + cy * cy + cz * cz);
-    if (area == area) comps[c].area += area;
+    if (area == area)
+      comps[c].area += area;
   }
   {
     size_t nbi = 0;
     for (size_t i = 0; i < nh;) {
       size_t j = i + 1;
-      while (j < nh && h[j].key == h[i].key) j++;
+      while (j < nh && h[j].key == h[i].key)
+        j++;
       uint32_t c = face_component[h[i].face];
       comps[c].edges++;
-      if (j - i > 2) comp_nonmanifold[c] = 1;
+      if (j - i > 2)
+        comp_nonmanifold[c] = 1;
       if (j - i == 1) {
         uint32_t id = (uint32_t)nbi++;
-        if (uf_find(bparent, id) == id) comps[c].boundary_loops++;
+        if (uf_find(bparent, id) == id)
+          comps[c].boundary_loops++;
       }
       i = j;
     }
@@ -247,11 +278,13 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
     uint32_t *fan_count = calloc(nv + 1, sizeof *fan_count);
     if (fan_count) {
       for (size_t f = 0; f < nf; f++) {
-        if (face_component[f] == UINT32_MAX) continue;
+        if (face_component[f] == UINT32_MAX)
+          continue;
         const uint32_t *tri = m->faces + 3 * f;
         for (int k = 0; k < 3; k++) {
           uint32_t cidx = (uint32_t)(3 * f + (size_t)k);
-          if (corner_of(tri, tri[k]) != k) continue;
+          if (corner_of(tri, tri[k]) != k)
+            continue;
           if (uf_find(corner_parent, cidx) == cidx && ++fan_count[tri[k]] == 2)
             comp_nonmanifold[face_component[f]] = 1;
         }
@@ -276,7 +309,8 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
       status = gf_error_set(err, GF_ERR_NOMEM, "out of memory computing topology");
       goto done;
     }
-    for (size_t c = 0; c < nc; c++) order[c] = (uint32_t)c;
+    for (size_t c = 0; c < nc; c++)
+      order[c] = (uint32_t)c;
     /* Stable insertion by index: sort indices by (faces desc, index asc). */
     for (size_t a = 1; a < nc; a++) {
       uint32_t x = order[a];
@@ -293,7 +327,8 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
       rank[order[c]] = (uint32_t)c;
     }
     for (size_t f = 0; f < nf; f++)
-      if (face_component[f] != UINT32_MAX) face_component[f] = rank[face_component[f]];
+      if (face_component[f] != UINT32_MAX)
+        face_component[f] = rank[face_component[f]];
     free(order);
     free(comps);
     comps = sorted;
@@ -302,7 +337,8 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
   free(comp_of_root);
 
   size_t vertices = 0;
-  for (size_t v = 0; v < nv; v++) vertices += used[v];
+  for (size_t v = 0; v < nv; v++)
+    vertices += used[v];
   t->vertices = vertices;
   t->edges = edges;
   t->faces = valid_faces;
@@ -321,8 +357,10 @@ gf_status gf_mesh_topology(const gf_mesh *m, gf_topology **out, gf_error *err) {
   long genus = 0;
   for (size_t c = 0; c < nc; c++) {
     loops += comps[c].boundary_loops;
-    if (comps[c].genus < 0) genus = -1;
-    if (genus >= 0) genus += comps[c].genus;
+    if (comps[c].genus < 0)
+      genus = -1;
+    if (genus >= 0)
+      genus += comps[c].genus;
   }
   t->boundary_loops = loops;
   t->genus = t->manifold ? genus : -1;
@@ -341,7 +379,8 @@ done:
 gf_status gf_mesh_extract_component(const gf_mesh *m, const gf_topology *topo, size_t index,
                                     gf_mesh **out, uint32_t **vertex_map, gf_error *err) {
   *out = NULL;
-  if (vertex_map) *vertex_map = NULL;
+  if (vertex_map)
+    *vertex_map = NULL;
   if (index >= topo->component_count)
     return gf_error_set(err, GF_ERR_ARGUMENT, "component %zu does not exist (%zu components)",
                         index, topo->component_count);
@@ -360,19 +399,24 @@ gf_status gf_mesh_extract_component(const gf_mesh *m, const gf_topology *topo, s
     free(remap), free(back);
     return s;
   }
-  for (size_t v = 0; v < m->vertex_count; v++) remap[v] = UINT32_MAX;
+  for (size_t v = 0; v < m->vertex_count; v++)
+    remap[v] = UINT32_MAX;
   size_t cv = 0, cf = 0;
   for (size_t f = 0; f < m->face_count; f++) {
-    if (topo->face_component[f] != index) continue;
+    if (topo->face_component[f] != index)
+      continue;
     for (int k = 0; k < 3; k++) {
       uint32_t v = m->faces[3 * f + (size_t)k];
       if (remap[v] == UINT32_MAX) {
         remap[v] = (uint32_t)cv;
         back[cv] = v;
         memcpy(r->positions + 3 * cv, m->positions + 3 * (size_t)v, 3 * sizeof(double));
-        if (m->uv) memcpy(r->uv + 2 * cv, m->uv + 2 * (size_t)v, 2 * sizeof(double));
-        if (m->normals) memcpy(r->normals + 3 * cv, m->normals + 3 * (size_t)v, 3 * sizeof(float));
-        if (m->colors) memcpy(r->colors + 3 * cv, m->colors + 3 * (size_t)v, 3 * sizeof(float));
+        if (m->uv)
+          memcpy(r->uv + 2 * cv, m->uv + 2 * (size_t)v, 2 * sizeof(double));
+        if (m->normals)
+          memcpy(r->normals + 3 * cv, m->normals + 3 * (size_t)v, 3 * sizeof(float));
+        if (m->colors)
+          memcpy(r->colors + 3 * cv, m->colors + 3 * (size_t)v, 3 * sizeof(float));
         cv++;
       }
       r->faces[3 * cf + (size_t)k] = remap[v];

@@ -8,7 +8,9 @@
 
 #include "gf/mesh.h"
 
-static int finite3(const double *p) { return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]); }
+static int finite3(const double *p) {
+  return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]);
+}
 
 typedef struct tri_key {
   uint32_t v[3];
@@ -17,7 +19,8 @@ typedef struct tri_key {
 static int cmp_tri(const void *a, const void *b) {
   const tri_key *x = a, *y = b;
   for (int k = 0; k < 3; k++)
-    if (x->v[k] != y->v[k]) return x->v[k] < y->v[k] ? -1 : 1;
+    if (x->v[k] != y->v[k])
+      return x->v[k] < y->v[k] ? -1 : 1;
   return 0;
 }
 
@@ -25,8 +28,10 @@ static const double *sort_positions; /* qsort has no context argument */
 
 static int cmp_pos(const void *a, const void *b) {
   uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-  int c = memcmp(sort_positions + 3 * (size_t)x, sort_positions + 3 * (size_t)y, 3 * sizeof(double));
-  if (c) return c;
+  int c =
+      memcmp(sort_positions + 3 * (size_t)x, sort_positions + 3 * (size_t)y, 3 * sizeof(double));
+  if (c)
+    return c;
   return x < y ? -1 : x > y;
 }
 
@@ -34,12 +39,16 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
   memset(d, 0, sizeof *d);
   size_t nv = m->vertex_count, nf = m->face_count;
   for (size_t v = 0; v < nv; v++) {
-    if (!finite3(m->positions + 3 * v)) d->nonfinite_vertices++;
+    if (!finite3(m->positions + 3 * v))
+      d->nonfinite_vertices++;
     int bad = 0;
-    if (m->uv) bad |= !isfinite(m->uv[2 * v]) || !isfinite(m->uv[2 * v + 1]);
+    if (m->uv)
+      bad |= !isfinite(m->uv[2 * v]) || !isfinite(m->uv[2 * v + 1]);
     for (int k = 0; k < 3; k++) {
-      if (m->normals) bad |= !isfinite(m->normals[3 * v + (size_t)k]);
-      if (m->colors) bad |= !isfinite(m->colors[3 * v + (size_t)k]);
+      if (m->normals)
+        bad |= !isfinite(m->normals[3 * v + (size_t)k]);
+      if (m->colors)
+        bad |= !isfinite(m->colors[3 * v + (size_t)k]);
     }
     d->nonfinite_attributes += (size_t)bad;
   }
@@ -52,7 +61,8 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
   double lo[3], hi[3];
   gf_mesh_bounds(m, lo, hi);
   double diag2 = 0;
-  for (int k = 0; k < 3; k++) diag2 += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+  for (int k = 0; k < 3; k++)
+    diag2 += (hi[k] - lo[k]) * (hi[k] - lo[k]);
   double zero_area = 1e-12 * diag2;
   size_t nk = 0;
   for (size_t f = 0; f < nf; f++) {
@@ -63,7 +73,8 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
         d->out_of_range_indices++;
         out = 1;
       }
-    if (out) continue;
+    if (out)
+      continue;
     used[t[0]] = used[t[1]] = used[t[2]] = 1;
     int repeated = t[0] == t[1] || t[1] == t[2] || t[2] == t[0];
     if (repeated) {
@@ -79,7 +90,8 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
       double area = 0.5 * sqrt(x * x + y * y + z * z);
       /* NaN compares false: a face on a non-finite vertex is not counted
        * here, it is already counted as a non-finite vertex. */
-      if (area <= zero_area) d->zero_area_faces++;
+      if (area <= zero_area)
+        d->zero_area_faces++;
     }
     tri_key key = {{t[0], t[1], t[2]}};
     /* Sort the three indices so that any rotation or flip matches. */
@@ -94,7 +106,8 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
   }
   qsort(keys, nk, sizeof *keys, cmp_tri);
   for (size_t i = 1; i < nk; i++)
-    if (cmp_tri(&keys[i], &keys[i - 1]) == 0) d->duplicate_faces++;
+    if (cmp_tri(&keys[i], &keys[i - 1]) == 0)
+      d->duplicate_faces++;
   free(keys);
 
   uint32_t *ids = malloc((nv + 1) * sizeof *ids);
@@ -120,7 +133,8 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
 
   gf_topology *topo = NULL;
   gf_status s = gf_mesh_topology(m, &topo, err);
-  if (s) return s;
+  if (s)
+    return s;
   d->nonmanifold_edges = topo->nonmanifold_edges;
   d->nonmanifold_vertices = topo->nonmanifold_vertices;
   d->inconsistent_edges = topo->inconsistent_edges;
@@ -129,24 +143,31 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
 }
 
 static void append(char *buf, size_t cap, size_t *len, size_t count, const char *what) {
-  if (!count || *len >= cap) return;
+  if (!count || *len >= cap)
+    return;
   int n = snprintf(buf + *len, cap - *len, "%s%zu %s", *len ? ", " : "", count, what);
-  if (n > 0) *len += (size_t)n;
+  if (n > 0)
+    *len += (size_t)n;
 }
 
 gf_status gf_mesh_require(const gf_mesh *m, unsigned req, const char *name, gf_error *err) {
-  if (!name) name = "mesh";
+  if (!name)
+    name = "mesh";
   if ((req & GF_REQUIRE_UV) && !m->uv)
     return gf_error_set(err, GF_ERR_INVALID, "%s: the mesh has no uv coordinates", name);
-  if (m->face_count == 0) return gf_error_set(err, GF_ERR_INVALID, "%s: the mesh has no faces", name);
+  if (m->face_count == 0)
+    return gf_error_set(err, GF_ERR_INVALID, "%s: the mesh has no faces", name);
   gf_mesh_defects d;
   gf_status s = gf_mesh_validate(m, &d, err);
-  if (s) return s;
+  if (s)
+    return s;
   char buf[600];
   size_t len = 0;
   if (req & GF_REQUIRE_FINITE) {
-    append(buf, sizeof buf, &len, d.nonfinite_vertices, "vertices with NaN or infinite coordinates");
-    append(buf, sizeof buf, &len, d.nonfinite_attributes, "vertices with NaN or infinite uv, normal or color");
+    append(buf, sizeof buf, &len, d.nonfinite_vertices,
+           "vertices with NaN or infinite coordinates");
+    append(buf, sizeof buf, &len, d.nonfinite_attributes,
+           "vertices with NaN or infinite uv, normal or color");
   }
   if (req & GF_REQUIRE_VALID_INDICES)
     append(buf, sizeof buf, &len, d.out_of_range_indices, "face indices out of range");
@@ -154,13 +175,15 @@ gf_status gf_mesh_require(const gf_mesh *m, unsigned req, const char *name, gf_e
     append(buf, sizeof buf, &len, d.repeated_index_faces, "faces that repeat a vertex");
   if (req & GF_REQUIRE_NO_ZERO_AREA)
     append(buf, sizeof buf, &len, d.zero_area_faces - d.repeated_index_faces, "zero-area faces");
-  if (req & GF_REQUIRE_NO_DUPLICATE_FACES) append(buf, sizeof buf, &len, d.duplicate_faces, "duplicate faces");
+  if (req & GF_REQUIRE_NO_DUPLICATE_FACES)
+    append(buf, sizeof buf, &len, d.duplicate_faces, "duplicate faces");
   if (req & GF_REQUIRE_MANIFOLD) {
     append(buf, sizeof buf, &len, d.nonmanifold_edges, "non-manifold edges");
     append(buf, sizeof buf, &len, d.nonmanifold_vertices, "non-manifold vertices");
   }
   if (req & GF_REQUIRE_ORIENTED)
     append(buf, sizeof buf, &len, d.inconsistent_edges, "edges with inconsistent face winding");
-  if (len) return gf_error_set(err, GF_ERR_INVALID, "%s: %s", name, buf);
+  if (len)
+    return gf_error_set(err, GF_ERR_INVALID, "%s: %s", name, buf);
   return GF_OK;
 }

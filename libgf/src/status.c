@@ -31,24 +31,30 @@ gf_status gf_error_set(gf_error *err, gf_status status, const char *fmt, ...) {
     /* A message is one line: a newline from an embedded library message
      * would break the "gf-x: FILE: what" convention. */
     for (char *p = err->message; *p; p++)
-      if (*p == '\n' || *p == '\r') *p = ' ';
+      if (*p == '\n' || *p == '\r')
+        *p = ' ';
   }
   return status;
 }
 
 void gf_error_prefix(gf_error *err, const char *prefix) {
-  if (!err || !prefix) return;
+  if (!err || !prefix)
+    return;
   char tmp[GF_ERROR_MESSAGE_SIZE];
   size_t n = strlen(prefix);
-  if (n > sizeof tmp - 3) n = sizeof tmp - 3;
+  if (n > sizeof tmp - 3)
+    n = sizeof tmp - 3;
   memcpy(tmp, prefix, n);
   tmp[n] = ':';
   tmp[n + 1] = ' ';
   size_t rest = strnlen(err->message, sizeof err->message);
-  if (rest > sizeof tmp - n - 3) rest = sizeof tmp - n - 3;
+  if (rest > sizeof tmp - n - 3)
+    rest = sizeof tmp - n - 3;
   memcpy(tmp + n + 2, err->message, rest);
   tmp[n + 2 + rest] = 0;
   memcpy(err->message, tmp, sizeof tmp);
 }
 
-const char *gf_version(void) { return GF_VERSION_STRING; }
+const char *gf_version(void) {
+  return GF_VERSION_STRING;
+}

@@ -16,6 +16,10 @@ static const char *program = "gf";
 
 void (*tool_exit)(int status) = exit;
 
+/* The operand array lives until the process ends; this keeps it reachable so
+ * that an early `return` from main is not a leak (LeakSanitizer, valgrind). */
+char **volatile tool_operand_storage; /* written only: see above */
+
 const char *tool_name(void) { return program; }
 
 static void on_signal(int sig) {
@@ -32,6 +36,7 @@ void tool_init(tool_args *args, const tool_info *info, int argc, char **argv) {
   args->index = 1;
   args->progress = -1;
   args->operands = calloc((size_t)(argc > 0 ? argc : 1), sizeof(char *));
+  tool_operand_storage = args->operands;
   if (!args->operands) {
     fprintf(stderr, "%s: out of memory\n", info->name);
     exit(TOOL_EXIT_FAILURE);

@@ -1,12 +1,15 @@
 /* The OpenGL renderer of gf-view (render_gl.h): headless EGL contexts,
  * texture upload of the scene's geometry images and fields, the scene block,
  * and the two-pass draw (depth pre-pass, then one tracing fragment per pixel). */
+#define _GNU_SOURCE 1 /* dl_iterate_phdr, RTLD_NODELETE: see gl_pin_driver_libraries */
 #define GL_GLEXT_PROTOTYPES 1
 #include "render_gl.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <GL/glcorearb.h>
+#include <dlfcn.h>
+#include <link.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -135,8 +138,29 @@ gf_status gl_headless_create(gl_headless **out, gf_error *err) {
                         "cannot make a surfaceless OpenGL context current: %s",
                         egl_error_string(e));
   }
+  gl_pin_driver_libraries();
   *out = h;
   return GF_OK;
+}
+
+static int pin_one(struct dl_phdr_info *info, size_t size, void *user) {
+  (void)size, (void)user;
+  static const char *const drivers[] = {"_dri.so",     "libgallium", "libEGL_mesa",
+                                        "libGLX_mesa", "libglapi",   "libLLVM"};
+  const char *name = info->dlpi_name;
+  if (!name || !*name)
+    return 0;
+  for (size_t i = 0; i < sizeof drivers / sizeof *drivers; i++)
+    if (strstr(name, drivers[i])) {
+      /* A reference never dropped, and NODELETE: the library stays mapped. */
+      (void)dlopen(name, RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE);
+      break;
+    }
+  return 0;
+}
+
+void gl_pin_driver_libraries(void) {
+  dl_iterate_phdr(pin_one, NULL);
 }
 
 void gl_headless_free(gl_headless *h) {
@@ -145,10 +169,7 @@ void gl_headless_free(gl_headless *h) {
   eglMakeCurrent(h->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   if (h->context != EGL_NO_CONTEXT)
     eglDestroyContext(h->display, h->context);
-  /* No eglTerminate: the display is the process's until it exits, and
-   * terminating it unloads Mesa's driver, whose few allocations kept for the
-   * process's life would then show to LeakSanitizer with no module name to
-   * suppress them by (tests/lsan-mesa.supp). */
+  eglTerminate(h->display);
   eglReleaseThread();
   free(h);
 }
@@ -428,7 +449,8 @@ static void tree_fill(uint32_t n, const float *pos, int levels, const int32_t *o
     for (uint32_t x = 0; x + 1 < n; x++) {
       float *b = box + 6 * ((size_t)y * (n - 1) + x);
       const float *p[4] = {pos + 3 * ((size_t)y * n + x), pos + 3 * ((size_t)y * n + x + 1),
-                           pos + 3 * ((size_t)(y + 1) * n + x), pos + 3 * ((size_t)(y + 1) * n + x + 1)};
+                           pos + 3 * ((size_t)(y + 1) * n + x),
+                           pos + 3 * ((size_t)(y + 1) * n + x + 1)};
       for (int k = 0; k < 3; k++) {
         b[k] = fminf(fminf(p[0][k], p[1][k]), fminf(p[2][k], p[3][k]));
         b[3 + k] = fmaxf(fmaxf(p[0][k], p[1][k]), fmaxf(p[2][k], p[3][k]));
@@ -578,7 +600,8 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
   r->memory += wfield * field_h * (r->field_unorm ? 4 : 8);
   r->tex_tree = new_texture(r->tree_shift, tree_h, GL_RGB32F, GL_RGB, GL_FLOAT);
   r->tex_mate = new_texture(r->mate_shift, mate_h, GL_R32I, GL_RED_INTEGER, GL_INT);
-  r->memory += ((size_t)1 << r->tree_shift) * tree_h * 12 + ((size_t)1 << r->mate_shift) * mate_h * 4;
+  r->memory +=
+      ((size_t)1 << r->tree_shift) * tree_h * 12 + ((size_t)1 << r->mate_shift) * mate_h * 4;
   if (glGetError() == GL_OUT_OF_MEMORY)
     return gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
   for (int i = 0; i < s->object_count; i++) {

@@ -54,6 +54,14 @@ typedef struct gl_headless gl_headless;
 gf_status gl_headless_create(gl_headless **out, gf_error *err);
 void gl_headless_free(gl_headless *h);
 
+/* Keeps the GL driver's libraries (Mesa's DRI/gallium drivers, LLVM) loaded
+ * until the process exits, even after eglTerminate or glfwTerminate unload
+ * them. The allocations they keep for the process's life then still name
+ * their library, so that LeakSanitizer can be told to ignore them
+ * (tests/lsan-mesa.supp) instead of reporting frames of an unloaded,
+ * unnamed module. Call once a context is current. */
+void gl_pin_driver_libraries(void);
+
 /* ---- Renderer (needs a current 3.3 core context) --------------------------- */
 
 /* Compiles the shaders for `s` and uploads the objects (s->object_count of

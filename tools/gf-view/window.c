@@ -193,6 +193,7 @@ gf_status window_run(scene *s, const view_object *objects, int width, int height
     return gf_error_set(err, GF_ERR_UNSUPPORTED, "cannot create an OpenGL 3.3 core window");
   }
   glfwMakeContextCurrent(win);
+  gl_pin_driver_libraries();
   glfwSwapInterval(0);
   gl_renderer *r = NULL;
   gf_status st = gl_renderer_create(s, objects, &r, err);
@@ -247,9 +248,7 @@ gf_status window_run(scene *s, const view_object *objects, int width, int height
   GLenum e = glGetError();
   gl_renderer_free(r);
   glfwDestroyWindow(win);
-  /* No glfwTerminate: gf-view exits next, and terminating unloads the GL
-   * driver, whose allocations kept for the process's life would then show to
-   * LeakSanitizer with no module name to suppress them by. */
+  glfwTerminate();
   if (e != GL_NO_ERROR)
     return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x in the window", e);
   return GF_OK;
