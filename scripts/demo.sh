@@ -24,8 +24,8 @@ if [ -x "$bin/gf-pack" ] && [ -f "$out/spot-field.exr" ]; then
   run "$bin/gf-pack" "$out/spot.exr" "$out/spot-field.exr" -o "$out/spot.gfp"
 fi
 if [ -x "$bin/gf-view" ] && [ -f "$out/spot.gfp" ]; then
-  run "$bin/gf-view" examples/demo.scene --snapshot "$out/view.png" --size 512x512
-  run "$bin/gf-view" examples/demo.scene --reference --snapshot "$out/reference.png" --size 512x512
+  run "$bin/gf-view" examples/demo.scene --assets "$out" --snapshot "$out/view.png" --size 512x512
+  run "$bin/gf-view" examples/demo.scene --assets "$out" --reference --snapshot "$out/reference.png" --size 512x512
 fi
 echo "demo: results in $out:" >&2
 ls -l "$out" >&2
