@@ -653,8 +653,8 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
         const uint16_t *src = o->field_uv16 + 2 * a * m;
         for (size_t b = 0; b < m; b++) {
           int miss = src[2 * b] == o->field_miss16;
-          row[2 * b] = miss ? -1.0f : src[2 * b] / 65535.0f;
-          row[2 * b + 1] = miss ? -1.0f : src[2 * b + 1] / 65535.0f;
+          row[2 * b] = miss ? -1.0f : src[2 * b] / 65534.0f;
+          row[2 * b + 1] = miss ? -1.0f : src[2 * b + 1] / 65534.0f;
         }
         upload_linear(r->field_shift, r->field_base[i] + a * m, row, m, 8, GL_RG, GL_FLOAT);
       }
