@@ -4,6 +4,7 @@
 #   make test   - build and run the test suite, then again under ASan+UBSan
 #   make bench  - build and run every benchmark, tables/CSV/plots in build/bench/
 #   make fuzz   - run each libFuzzer target for FUZZ_SECONDS (clang)
+#   make valgrind - valgrind memcheck over the unit tests and the pipeline
 #   make install PREFIX=/usr/local
 
 BUILD ?= build
@@ -47,6 +48,13 @@ bench: deps
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DGF_BUILD_BENCH=ON $(CMAKE_FLAGS)
 	cmake --build $(BUILD) -j $(JOBS)
 	sh bench/run-all.sh $(BUILD) $(BUILD)/bench
+
+# valgrind memcheck over every unit test and the commands' whole pipeline
+# (tests/support/valgrind.sh; logs in $(BUILD)/valgrind/). It takes minutes:
+# make test runs memcheck only on one small run of each command (cmd_faults).
+.PHONY: valgrind
+valgrind: build
+	bash tests/support/valgrind.sh $(BUILD) $(JOBS)
 
 FUZZ_SECONDS ?= 60
 fuzz: deps

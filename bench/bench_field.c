@@ -14,28 +14,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
+#include "bench_util.h"
 #include "gf/field.h"
 #include "gf/gimage.h"
 #include "test_field_util.h"
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n) {
-  qsort(v, (size_t)n, sizeof *v, cmp_double);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static double file_mb(const char *path) {
   struct stat st;
@@ -85,31 +69,31 @@ static void run(const char *name, const gf_gimage *g, uint32_t n, int repeat, in
       w.threads = threads;
       w.compression = GF_FIELD_COMPRESSION_RLE;
       gf_error err = {0};
-      double t0 = now();
+      double t0 = bench_wall();
       if (gf_field_write(tmp_path("rle"), f, &w, &err) != GF_OK)
         fprintf(stderr, "bench_field: %s\n", err.message);
-      t[r] = now() - t0;
+      t[r] = bench_wall() - t0;
     }
-    wr = median(t, repeat);
+    wr = bench_median(t, repeat);
     mr = file_mb(tmp_path("rle"));
     unlink(tmp_path("rle"));
     gf_field_write_options w = {0};
     w.threads = threads;
     w.compression = GF_FIELD_COMPRESSION_ZIP;
     gf_error err = {0};
-    double t0 = now();
+    double t0 = bench_wall();
     if (gf_field_write(tmp_path("zip"), f, &w, &err) != GF_OK)
       fprintf(stderr, "bench_field: %s\n", err.message);
-    wz = now() - t0;
+    wz = bench_wall() - t0;
     mz = file_mb(tmp_path("zip"));
     unlink(tmp_path("zip"));
   }
-  double b = median(bvh, repeat), tr = median(trace, repeat);
+  double b = bench_median(bvh, repeat), tr = bench_median(trace, repeat);
   printf("%s,%zu,%u,%d,%s,%llu,%llu,%llu,%.4f,%.4f,%.4f,%.3f,%.4f,%.2f,%.4f,%.2f,,%.4f\n", name,
          st.triangles, n, st.threads, method == GF_FIELD_BVH ? "bvh" : "brute",
          (unsigned long long)st.entries, (unsigned long long)st.traced,
-         (unsigned long long)st.culled, b, tr, b + tr, median(rate, repeat), wr, mr, wz, mz,
-         median(cpu, repeat));
+         (unsigned long long)st.culled, b, tr, b + tr, bench_median(rate, repeat), wr, mr, wz, mz,
+         bench_median(cpu, repeat));
   fflush(stdout);
   gf_field_free(f);
 }
@@ -190,14 +174,8 @@ int main(int argc, char **argv) {
       fprintf(stderr, "bench_field: %s\n", err.message);
       continue;
     }
-    const char *base = strrchr(argv[a], '/');
     char name[128];
-    snprintf(name, sizeof name, "%s", base ? base + 1 : argv[a]);
-    char *dot = strstr(name, ".gimage.exr");
-    if (!dot)
-      dot = strstr(name, ".exr");
-    if (dot)
-      *dot = 0;
+    bench_name(argv[a], name, sizeof name);
     for (int q = 0; q < n_count; q++)
       run(name, g, ns[q], repeat, threads, GF_FIELD_BVH, 1);
     gf_gimage_free(g);

@@ -9,22 +9,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "bench_util.h"
 #include "gf/gimage.h"
 #include "gf/mesh.h"
 #include "test_gimage_meshes.h"
-
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
 
 static void run(const char *name, const gf_mesh *m, const unsigned *sizes, int nsizes, int repeat,
                 int threads) {
@@ -39,26 +28,26 @@ static void run(const char *name, const gf_mesh *m, const unsigned *sizes, int n
     for (int r = 0; r < repeat; r++) {
       gf_gimage_free(g);
       g = NULL;
-      double t0 = now();
+      double t0 = bench_wall();
       if (gf_gimage_from_mesh(m, &o, &g, &rep, &err)) {
         fprintf(stderr, "bench_gimage: %s: %s\n", name, err.message);
         return;
       }
-      t[r] = now() - t0;
+      t[r] = bench_wall() - t0;
     }
-    qsort(t, (size_t)repeat, sizeof *t, cmp_double);
+    double t_median = bench_median(t, repeat);
     gf_gimage_error_options eo = {0};
     eo.threads = threads;
     gf_gimage_error_stats st;
-    double t0 = now();
+    double t0 = bench_wall();
     if (gf_gimage_measure_error(g, m, &eo, &st, &err)) {
       fprintf(stderr, "bench_gimage: %s: %s\n", name, err.message);
       gf_gimage_free(g);
       return;
     }
-    double te = now() - t0;
-    printf("%s,%zu,%u,%.6f,%.4f,%.6g,%.6g,%.3f,%.4f,%d\n", name, m->face_count, sizes[s],
-           t[repeat / 2], te, st.hausdorff, st.rms, st.psnr, st.normal_error_deg, rep.seam_aligned);
+    double te = bench_wall() - t0;
+    printf("%s,%zu,%u,%.6f,%.4f,%.6g,%.6g,%.3f,%.4f,%d\n", name, m->face_count, sizes[s], t_median,
+           te, st.hausdorff, st.rms, st.psnr, st.normal_error_deg, rep.seam_aligned);
     fflush(stdout);
     gf_gimage_free(g);
   }
@@ -112,13 +101,8 @@ int main(int argc, char **argv) {
       fprintf(stderr, "bench_gimage: %s\n", err.message);
       continue;
     }
-    /* "dir/closed-bunny.uv.obj" is reported as "closed-bunny" */
-    const char *base = strrchr(argv[i], '/');
     char name[128];
-    snprintf(name, sizeof name, "%s", base ? base + 1 : argv[i]);
-    char *dot = strchr(name, '.');
-    if (dot && dot != name)
-      *dot = 0;
+    bench_name(argv[i], name, sizeof name);
     run(name, m, sizes, nsizes, repeat, threads);
     gf_mesh_free(m);
   }

@@ -18,8 +18,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "bench_util.h"
 #include "gf/bvh.h"
 #include "gf/field.h"
 #include "gf/gimage.h"
@@ -30,28 +30,16 @@
 #include "gf/trace.h"
 #include "synthetic.h"
 
-/* CPU time of this thread: other processes on the machine do not count. */
-static double now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
 static double rnd(void) {
   rng_state = rng_state * 6364136223846793005ull + 1442695040888963407ull;
   return (double)(rng_state >> 11) / 9007199254740992.0;
 }
 
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
 static double quantile(double *v, size_t n, double q) {
   if (n == 0)
     return NAN;
-  qsort(v, n, sizeof *v, cmp_double);
+  qsort(v, n, sizeof *v, bench_cmp_double);
   size_t i = (size_t)floor(q * (n - 1) + 0.5);
   return v[i];
 }
@@ -187,7 +175,7 @@ static void make_mirror(ray_set *rs, size_t count, const double lo[3], const dou
 static void reference(const gf_bvh *bvh, const ray_set *rs, ref_hits *h) {
   h->hit = calloc(rs->count, 1);
   h->p = malloc(rs->count * 3 * sizeof(double));
-  double t0 = now();
+  double t0 = bench_thread_cpu();
   for (size_t i = 0; i < rs->count; i++) {
     gf_ray r;
     for (int k = 0; k < 3; k++) {
@@ -203,7 +191,7 @@ static void reference(const gf_bvh *bvh, const ray_set *rs, ref_hits *h) {
         h->p[3 * i + k] = (double)r.org[k] + (double)hit.t * r.dir[k];
     }
   }
-  h->seconds = now() - t0;
+  h->seconds = bench_thread_cpu() - t0;
 }
 
 typedef struct stats {
@@ -252,7 +240,7 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
   gf_param_options po = {0};
   po.keep_largest = 1;
   gf_mesh *uv = NULL;
-  double t0 = now();
+  double t0 = bench_thread_cpu();
   if (gf_param_run(mesh, &po, &uv, NULL, NULL, &err)) {
     fprintf(stderr, "bench_pack: %s: param: %s\n", name, err.message);
     return 1;
@@ -266,7 +254,7 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
     return 1;
   }
   fprintf(stderr, "bench_pack: %s: %zu faces, param + %ux%u image in %.2f s\n", name,
-          mesh->face_count, N, N, now() - t0);
+          mesh->face_count, N, N, bench_thread_cpu() - t0);
   gf_mesh_free(uv);
   gf_mesh *gm = NULL;
   gf_bvh *bvh_mesh = NULL, *bvh_gimage = NULL;
@@ -281,7 +269,9 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
     fprintf(stderr, "bench_pack: %s: %s\n", name, err.message);
     return 1;
   }
-  double lo[3] = {flo[0], flo[1], flo[2]}, hi[3] = {fhi[0], fhi[1], fhi[2]};
+  /* The field's box is in the image's local frame; rays are in object space. */
+  double lo[3] = {g->origin[0] + flo[0], g->origin[1] + flo[1], g->origin[2] + flo[2]};
+  double hi[3] = {g->origin[0] + fhi[0], g->origin[1] + fhi[1], g->origin[2] + fhi[2]};
   double mlo[3], mhi[3], diag = 0;
   gf_mesh_bounds(mesh, mlo, mhi);
   for (int k = 0; k < 3; k++)
@@ -307,12 +297,12 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
     gf_field_options fo = {0};
     fo.n = (uint32_t)ns[ni];
     gf_field *f = NULL;
-    double tf = now();
+    double tf = bench_thread_cpu();
     if (gf_field_build(g, &fo, &f, NULL, &err)) {
       fprintf(stderr, "bench_pack: %s: n = %d: %s\n", name, ns[ni], err.message);
       continue;
     }
-    tf = now() - tf;
+    tf = bench_thread_cpu() - tf;
     void *data = NULL;
     size_t size = 0;
     gf_pack *pack = NULL;
@@ -336,7 +326,7 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
       for (int mode = 0; mode < 3; mode++) {
         double *times = malloc(runs * sizeof(double));
         for (int r = 0; r < runs; r++) {
-          double ts = now();
+          double ts = bench_thread_cpu();
           for (size_t i = 0; i < rs->count; i++) {
             gf_trace_ray ray = {{rs->o[3 * i], rs->o[3 * i + 1], rs->o[3 * i + 2]},
                                 {rs->d[3 * i], rs->d[3 * i + 1], rs->d[3 * i + 2]},
@@ -346,7 +336,7 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
             hit[i] = (unsigned char)gf_tracer_trace(tr, &ray, (gf_lookup)mode, &h);
             memcpy(p + 3 * i, h.position, sizeof h.position);
           }
-          times[r] = now() - ts;
+          times[r] = bench_thread_cpu() - ts;
         }
         double ns_q = 1e9 * quantile(times, runs, 0.5) / (rs->count ? rs->count : 1);
         free(times);
@@ -442,10 +432,7 @@ int main(int argc, char **argv) {
       }
     }
     char name[64];
-    snprintf(name, sizeof name, "%s", tok);
-    char *dot = strrchr(name, '.');
-    if (dot)
-      *dot = 0;
+    bench_name(tok, name, sizeof name);
     rc |= run_mesh(name, mesh, N, ns, n_count, rays, runs);
     gf_mesh_free(mesh);
   }

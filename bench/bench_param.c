@@ -14,39 +14,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "bench_util.h"
 #include "gf/gimage.h"
 #include "gf/mesh.h"
 #include "gf/param.h"
 #include "synthetic.h"
-
-static double wall(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static double cpu(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int dcmp(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *v, int n) {
-  qsort(v, (size_t)n, sizeof *v, dcmp);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-static const char *base(const char *p) {
-  const char *s = strrchr(p, '/');
-  return s ? s + 1 : p;
-}
 
 static void run(const char *name, const gf_mesh *m, gf_param_method method, int augment, int repeat,
                 uint32_t N) {
@@ -64,7 +37,7 @@ static void run(const char *name, const gf_mesh *m, gf_param_method method, int 
   for (int i = 0; i < repeat; i++) {
     gf_mesh_free(out);
     out = NULL;
-    double w0 = wall(), c0 = cpu();
+    double w0 = bench_wall(), c0 = bench_cpu();
     if (gf_param_run(m, &o, &out, NULL, &r, &err)) {
       printf("%s,%zu,%s,%d,FAILED: %s\n", name, m->face_count, gf_param_method_name(method),
              augment, err.message);
@@ -73,8 +46,8 @@ static void run(const char *name, const gf_mesh *m, gf_param_method method, int 
         free(t[k]);
       return;
     }
-    t[0][i] = wall() - w0;
-    t[1][i] = cpu() - c0;
+    t[0][i] = bench_wall() - w0;
+    t[1][i] = bench_cpu() - c0;
     t[2][i] = r.seconds_prepare;
     t[3][i] = r.seconds_cut;
     t[4][i] = r.seconds_layout;
@@ -83,7 +56,7 @@ static void run(const char *name, const gf_mesh *m, gf_param_method method, int 
   }
   double med[STEPS];
   for (int k = 0; k < STEPS; k++)
-    med[k] = median(t[k], repeat), free(t[k]);
+    med[k] = bench_median(t[k], repeat), free(t[k]);
   double haus = NAN, rms = NAN, psnr = NAN, nerr = NAN;
   int aligned = -1;
   if (N >= 2) {
@@ -185,10 +158,7 @@ int main(int argc, char **argv) {
       continue;
     }
     char name[256];
-    snprintf(name, sizeof name, "%s", base(argv[i]));
-    char *dot = strrchr(name, '.');
-    if (dot)
-      *dot = 0;
+    bench_name(argv[i], name, sizeof name);
     for (int k = 0; k < nm; k++)
       run(name, m, list[k], augment, repeat, N);
     gf_mesh_free(m);

@@ -6,14 +6,20 @@
 # geometry images, 33x33 for the floor; one field per n). Each configuration
 # is one gf-view --compare run at SIZE x SIZE: FRAMES frames drawn headless
 # (EGL: the GPU when there is one, else Mesa's llvmpipe), the frame time is
-# the median of the frames after the first (which compiles the shaders), each
-# timed from the first draw call to glFinish; the PSNR is that of the GL
-# image against the exact CPU reference of the same scene, over all pixels
-# and over the reflection pixels, against the original meshes and against the
-# geometry images' own meshes (the lookup's error alone).
+# the median of the FRAMES - 1 frames after the first (which also compiles
+# the shaders), each timed from the first draw call to glFinish; the PSNR is
+# that of the GL image against the exact CPU reference of the same scene and
+# camera (8-bit RGB), over all pixels and over the reflection pixels, against
+# the original meshes and, for the n x lookup sweep, against the geometry
+# images' own meshes (the lookup's error alone).
+#
+# Sweeps: n x lookup on heads-ball (depth 2); depth 0-4 x nearest/refine on
+# two-balls (n = 24, or the largest n below it); then what refraction and
+# self-reflection cost: glass-ball against the same scene with the glass
+# made a mirror, concave-bowl against it without self (frame time ratios).
 #
 #   sh bench/run-view.sh BUILD_DIR OUT_DIR
-#   VIEW_NS="8 12 16 24 32" VIEW_SIZE=512 VIEW_FRAMES=5 VIEW_GIMAGE=257 (the defaults)
+#   VIEW_NS="8 16 24" VIEW_SIZE=512 VIEW_FRAMES=5 VIEW_GIMAGE=257 (the defaults)
 #   GF_VIEW_EGL=surfaceless forces llvmpipe on a machine with a GPU.
 # Leaves view.csv and view-fps-psnr.png in OUT_DIR, the table on stdout.
 set -eu
@@ -23,7 +29,7 @@ mkdir -p "$out"
 here=$(cd "$(dirname "$0")" && pwd)
 src=$(cd "$here/.." && pwd)
 bin=$(cd "$build/tools" && pwd)
-ns=${VIEW_NS:-8 12 16 24 32}
+ns=${VIEW_NS:-8 16 24}
 size=${VIEW_SIZE:-512}
 frames=${VIEW_FRAMES:-5}
 gimage=${VIEW_GIMAGE:-257}
@@ -70,25 +76,29 @@ variant glass-ball glass-as-mirror 's/^material glass glass .*/material glass di
 variant concave-bowl bowl-no-self 's/ self$//'
 
 csv="$out/view.csv"
-echo "scene,n,lookup,depth,size,frame_ms,fps,psnr,psnr_reflection,psnr_reflection_gimage,gpu_bytes,renderer" >"$csv"
+echo "scene,n,lookup,depth,size,frame_ms,fps,psnr,psnr_reflection,psnr_reflection_gimage,gpu_bytes,frame_cpu_ms,renderer" >"$csv"
 field() { python3 -c 'import json,sys; v=json.load(open(sys.argv[1])).get(sys.argv[2]); print("" if v is None else v)' "$1" "$2"; }
-run() { # scene n lookup depth
+run() { # scene n lookup depth [gimage: also against the geometry images' meshes]
   j="$out/view-run.json"
   g="$out/view-run-gimage.json"
   "$bin/gf-view" "$out/view-$1.scene" --assets "$work/n$2" --lookup $3 --depth $4 \
     --size ${size}x$size --frames $frames --compare --json -q >"$j"
-  "$bin/gf-view" "$out/view-$1.scene" --assets "$work/n$2" --lookup $3 --depth $4 \
-    --size ${size}x$size --compare --reference-gimage --json -q >"$g"
-  printf '%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,"%s"\n' "$1" "$2" "$3" "$4" "$size" \
+  echo '{}' >"$g"
+  if [ "${5:-}" = gimage ]; then
+    "$bin/gf-view" "$out/view-$1.scene" --assets "$work/n$2" --lookup $3 --depth $4 \
+      --size ${size}x$size --compare --reference-gimage --json -q >"$g"
+  fi
+  # The renderer's name holds commas: last, quoted, and never split by the awk below.
+  printf '%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,%s,"%s"\n' "$1" "$2" "$3" "$4" "$size" \
     "$(field "$j" frame_ms)" "$(field "$j" fps)" "$(field "$j" psnr)" \
     "$(field "$j" psnr_reflection)" "$(field "$g" psnr_reflection)" "$(field "$j" gpu_bytes)" \
-    "$(field "$j" renderer)" >>"$csv"
+    "$(field "$j" frame_cpu_ms)" "$(field "$j" renderer)" >>"$csv"
   renderer=$(field "$j" renderer)
 }
 renderer=
 # n x lookup, depth 2, on the heads around a mirror ball.
 for n in $ns; do
-  for m in nearest linear refine; do run heads-ball $n $m 2; done
+  for m in nearest linear refine; do run heads-ball $n $m 2 gimage; done
 done
 # Depth, at n = 24 (nd), on the two balls that reflect each other.
 for d in 0 1 2 3 4; do
@@ -100,12 +110,26 @@ run glass-as-mirror $nd refine 4
 run concave-bowl $nd refine 3
 run bowl-no-self $nd refine 3
 rm -f "$out/view-run.json" "$out/view-run-gimage.json"
-echo "method: median frame time of $frames frames after the first, ${size}x$size, PSNR of 8-bit RGB vs the CPU reference"
+echo "method: ${size}x$size; frame time = median of the $((frames - 1)) frames after the first of $frames"
+echo "(each from the first draw call to glFinish); PSNR of 8-bit RGB against the exact CPU reference"
+echo "of the original meshes (psnr: all pixels, refl: the reflection pixels; refl/gimg: against the"
+echo "geometry images' meshes, the lookup's error alone); cpu ms: the median of the process's CPU"
+echo "time per frame (with llvmpipe the frame's cost on a loaded machine); MB: the scene's GL memory"
 
-awk -F, 'NR == 1 { printf "%-16s %3s %-8s %5s %9s %8s %8s %10s %10s %9s\n", "scene", "n", "lookup", "depth",
-  "frame ms", "fps", "psnr", "refl psnr", "refl/gimg", "MB"; next }
-{ printf "%-16s %3s %-8s %5s %9.1f %8.2f %8.2f %10.2f %10.2f %9.1f\n", $1, $2, $3, $4, $6, $7, $8, $9, $10, $11 / 1e6 }' "$csv"
+awk -F, 'NR == 1 { printf "%-16s %3s %-8s %5s %9s %9s %8s %8s %10s %10s %9s\n", "scene", "n", "lookup",
+  "depth", "frame ms", "cpu ms", "fps", "psnr", "refl psnr", "refl/gimg", "MB"; next }
+{ printf "%-16s %3s %-8s %5s %9.1f %9.1f %8.2f %8.2f %10.2f %10s %9.1f\n", $1, $2, $3, $4, $6, $12, $7,
+  $8, $9, $10 == "" ? "-" : sprintf("%.2f", $10), $11 / 1e6 }' "$csv"
 echo "renderer: $renderer"
+# The cost of refraction and self-reflection: frame time ratios.
+awk -F, '$1 == "glass-ball" { g = $6; gc = $12 } $1 == "glass-as-mirror" { gm = $6; gmc = $12 }
+  $1 == "concave-bowl" { b = $6; bc = $12 } $1 == "bowl-no-self" { bn = $6; bnc = $12 }
+  END {
+    if (gm > 0 && gmc > 0)
+      printf "cost of refraction: glass-ball %.1f ms (cpu %.1f) vs the ball as a mirror %.1f ms (cpu %.1f): x%.2f (cpu x%.2f)\n", g, gc, gm, gmc, g / gm, gc / gmc
+    if (bn > 0 && bnc > 0)
+      printf "cost of self-reflection: concave-bowl %.1f ms (cpu %.1f) vs without self %.1f ms (cpu %.1f): x%.2f (cpu x%.2f)\n", b, bc, bn, bnc, b / bn, bc / bnc
+  }' "$csv"
 
 if command -v gnuplot >/dev/null 2>&1; then
   for m in nearest linear refine; do

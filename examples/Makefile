@@ -3,6 +3,8 @@
 #   make                 build every stage that this gf has, for every mesh
 #   make -j4             the same, in parallel
 #   make inspect         validate and summarize the meshes
+#   make scenes          the gf-view example scenes (scenes/Makefile): their
+#                        objects from meshes, GL pictures and exact references
 #   make clean
 #
 # Each stage is a pattern rule from the previous stage's file, so touching one
@@ -38,7 +40,7 @@ ifeq ($(call have,gf-param),yes)
   endif
 endif
 
-.PHONY: all inspect clean
+.PHONY: all inspect scenes clean
 .DELETE_ON_ERROR:
 .SECONDARY:
 
@@ -67,6 +69,11 @@ $(OUT)/%.field.exr: $(OUT)/%.gimage.exr
 
 $(OUT)/%.gfp: $(OUT)/%.gimage.exr $(OUT)/%.field.exr
 	$(call gf,gf-pack) -q $(PACK_FLAGS) $^ -o $@
+
+# GF_BIN is passed on as written, or made absolute when relative, since the
+# scenes are built from their own folder.
+scenes:
+	$(MAKE) -C scenes $(if $(GF_BIN),GF_BIN=$(abspath $(GF_BIN)))
 
 clean:
 	rm -rf $(OUT)

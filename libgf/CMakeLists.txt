@@ -32,6 +32,7 @@ set(GF_SOURCES
   src/gimage_error.c
   src/gimage_io.c
   src/gimage_texture.c
+  src/gimage_mates.c
   # gimage - end
   # field (gf-field) - begin
   src/ray_triangle.c

@@ -3,11 +3,8 @@
 # on stdout, a bad option exits 2 with a one-line hint on stderr, and the man
 # page documents every long option that --help lists.
 set -eu
-mkdir -p "$GF_SCRATCH"
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_conventions
 for exe in "$GF_BIN"/gf-*; do
   [ -x "$exe" ] && [ -f "$exe" ] || continue
   name=$(basename "$exe")
@@ -32,5 +29,4 @@ for exe in "$GF_BIN"/gf-*; do
     bad "$name has no man page man/$name.1"
   fi
 done
-echo "cmd_conventions: $pass passed, $fail failed"
-[ $fail = 0 ]
+cmd_end

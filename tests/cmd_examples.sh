@@ -2,14 +2,10 @@
 # examples/Makefile builds every available stage, in parallel, and
 # incrementally: touching one mesh rebuilds only that mesh's chain.
 set -eu
-mkdir -p "$GF_SCRATCH"
-cd "$GF_SCRATCH"
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_examples
 rm -rf meshes out
 mkdir meshes
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
 # Two small meshes keep this quick.
 cp "$GF_TEST_DATA/genus-bob.obj" meshes/a.obj
 cp "$GF_TEST_DATA/holes-face-mask.off" meshes/b.off
@@ -30,5 +26,4 @@ if [ -n "$built" ]; then
   echo "$plan" | grep -q "meshes/a.obj" && ok || bad "touched mesh not rebuilt: $plan"
 fi
 echo "$plan" | grep -q "b\.off\|out/b\." && bad "untouched mesh rebuilt: $plan" || ok
-echo "cmd_examples: $pass passed, $fail failed"
-[ $fail = 0 ]
+cmd_end

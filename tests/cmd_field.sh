@@ -5,31 +5,11 @@
 # one-shot file, --brute-force equal to the BVH, bad input and bad usage with
 # one-line errors and no output left behind, the memory limit, progress.
 set -eu
-bin=$GF_BIN
-mkdir -p "$GF_SCRATCH"
-cd "$GF_SCRATCH"
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_field
 rm -f ./*.exr ./*.json ./*.png ./*.txt
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-# expect STATUS PATTERN -- command...: exit status and a one-line stderr.
-expect() {
-  local want=$1 pattern=$2 rc
-  shift 3
-  set +e
-  "$@" >out.txt 2>err.txt
-  rc=$?
-  set -e
-  if [ "$rc" = "$want" ] && grep -q -- "$pattern" err.txt; then ok; else
-    bad "$* -> exit $rc (want $want), stderr: $(head -c 300 err.txt)"
-  fi
-}
-
-if [ ! -x "$bin/gf-param" ] || [ ! -x "$bin/gf-gimage" ]; then
-  echo "cmd_field: gf-param or gf-gimage not built: skipped"
-  exit 0
-fi
+bin=$GF_BIN
+need_tools gf-param gf-gimage gf-field gf-inspect
 "$bin/gf-param" -q "$GF_TEST_DATA/closed-spot.obj" -o spot_uv.obj
 "$bin/gf-gimage" -q --no-error --size 33 spot_uv.obj -o spot.exr
 
@@ -91,7 +71,7 @@ for c in zip zips piz none; do
   "$bin/gf-field" -q --merge "c_${c}_b.exr" "c_${c}_a.exr" -o "c_${c}_m.exr" --compression "$c"
   cmp -s "c_$c.exr" "c_${c}_m.exr" && ok || bad "--compression $c: merge differs"
 done
-expect 1 "no band" -- "$bin/gf-field" --merge r2.exr -o gap.exr
+expect_msg 1 "no band" "$bin/gf-field" --merge r2.exr -o gap.exr
 [ ! -e gap.exr ] && ok || bad "a failed merge left gap.exr"
 
 # The reference: every segment against every triangle, bit for bit.
@@ -100,29 +80,29 @@ expect 1 "no band" -- "$bin/gf-field" --merge r2.exr -o gap.exr
 cmp -s bvh3.exr brute3.exr && ok || bad "--brute-force differs from the BVH build"
 
 # Bad input: one line on stderr naming the file, exit 1, no output.
-expect 1 "^gf-field: $GF_TEST_DATA/closed-spot.obj: " -- "$bin/gf-field" "$GF_TEST_DATA/closed-spot.obj" -o x.exr
+expect_msg 1 "^gf-field: $GF_TEST_DATA/closed-spot.obj: " "$bin/gf-field" "$GF_TEST_DATA/closed-spot.obj" -o x.exr
 [ ! -e x.exr ] && ok || bad "output left after bad input"
-expect 1 "^gf-field: f.exr: " -- "$bin/gf-field" f.exr -o x.exr
-expect 1 "^gf-field: missing.exr: " -- "$bin/gf-field" missing.exr -o x.exr
+expect_msg 1 "^gf-field: f.exr: " "$bin/gf-field" f.exr -o x.exr
+expect_msg 1 "^gf-field: missing.exr: " "$bin/gf-field" missing.exr -o x.exr
 head -c 2000 spot.exr >trunc.exr
-expect 1 "^gf-field: trunc.exr: " -- "$bin/gf-field" trunc.exr -o x.exr
+expect_msg 1 "^gf-field: trunc.exr: " "$bin/gf-field" trunc.exr -o x.exr
 [ ! -e x.exr ] && ok || bad "output left after a truncated input"
 [ "$(wc -l <err.txt)" = 1 ] && ok || bad "error is not one line: $(cat err.txt)"
 
 # Bad usage: exit 2, the bound named.
-expect 2 "\[2, 128\]" -- "$bin/gf-field" spot.exr -o x.exr --n 1
-expect 2 "\[2, 128\]" -- "$bin/gf-field" spot.exr -o x.exr --n 129
-expect 2 "past the 216 rows" -- "$bin/gf-field" spot.exr -o x.exr -n 6 --rows 0:300
-expect 2 "empty" -- "$bin/gf-field" spot.exr -o x.exr --rows 9:3
-expect 2 "tile" -- "$bin/gf-field" spot.exr -o x.exr --tile 0/3
-expect 2 "tile" -- "$bin/gf-field" spot.exr -o x.exr --tile 4/3
-expect 2 "exclude" -- "$bin/gf-field" spot.exr -o x.exr --tile 1/3 --rows 0:4
-expect 2 "no output" -- "$bin/gf-field" spot.exr
-expect 2 "compression" -- "$bin/gf-field" spot.exr -o x.exr --compression b44
+expect_msg 2 "\[2, 128\]" "$bin/gf-field" spot.exr -o x.exr --n 1
+expect_msg 2 "\[2, 128\]" "$bin/gf-field" spot.exr -o x.exr --n 129
+expect_msg 2 "past the 216 rows" "$bin/gf-field" spot.exr -o x.exr -n 6 --rows 0:300
+expect_msg 2 "empty" "$bin/gf-field" spot.exr -o x.exr --rows 9:3
+expect_msg 2 "tile" "$bin/gf-field" spot.exr -o x.exr --tile 0/3
+expect_msg 2 "tile" "$bin/gf-field" spot.exr -o x.exr --tile 4/3
+expect_msg 2 "exclude" "$bin/gf-field" spot.exr -o x.exr --tile 1/3 --rows 0:4
+expect_msg 2 "no output" "$bin/gf-field" spot.exr
+expect_msg 2 "compression" "$bin/gf-field" spot.exr -o x.exr --compression b44
 [ ! -e x.exr ] && ok || bad "output left after bad usage"
 
 # Memory: announced, refused above the limit, pointing to bands.
-expect 1 "above the limit.*--rows" -- "$bin/gf-field" spot.exr -o big.exr -n 64 --max-memory 100
+expect_msg 1 "above the limit.*--rows" "$bin/gf-field" spot.exr -o big.exr -n 64 --max-memory 100
 grep -q "needs 48" err.txt && ok || bad "the need was not announced: $(cat err.txt)"
 [ ! -e big.exr ] && ok || bad "output left after refusing"
 
@@ -138,5 +118,4 @@ grep -q "tracing" progress.txt && ok || bad "--progress shows no progress"
 "$bin/gf-field" -q spot.exr -o - -n 6 >stdout.exr
 cmp -s f.exr stdout.exr && ok || bad "-o - differs from the file"
 
-echo "cmd_field: $pass passed, $fail failed"
-[ $fail = 0 ]
+cmd_end

@@ -4,28 +4,11 @@
 # closed mesh is watertight, --json and --target-error report what they
 # should, and bad input or usage fails cleanly without leaving a file.
 set -eu
-mkdir -p "$GF_SCRATCH"
-cd "$GF_SCRATCH"
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_gimage
 rm -f ./*.exr ./*.png ./*.json ./*.obj ./*.txt
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
 G="$GF_BIN/gf-gimage"
 I="$GF_BIN/gf-inspect"
-
-# expect RC CMD...: runs CMD, stderr to err.txt, stdout to out.txt
-expect() {
-  local want=$1
-  shift
-  set +e
-  "$@" >out.txt 2>err.txt
-  local rc=$?
-  set -e
-  if [ "$rc" = "$want" ]; then ok; else bad "exit $rc (want $want): $*: $(head -c 300 err.txt)"; fi
-}
-has() { if grep -q -- "$1" "$2"; then ok; else bad "$2 lacks '$1': $(head -c 300 "$2")"; fi; }
-json() { python3 -c "import json,sys; d=json.load(open('$1')); print($2)"; }
 
 # A torus with uv on an m x m grid whose opposite sides are glued (the seam
 # vertices duplicated, their positions printed from the same integers, so
@@ -68,12 +51,14 @@ expect 0 "$G" torus.obj -o torus.exr --json
 cp out.txt run.json
 has '"hausdorff"' run.json
 [ -s torus.exr ] && ok || bad "no torus.exr"
-[ "$(json run.json 'd["size"]')" = 257 ] && ok || bad "default size"
-[ "$(json run.json 'd["seam_aligned"]')" = True ] && ok || bad "seam not aligned"
-[ "$(json run.json 'd["seam_step"]')" = 1 ] && ok || bad "seam step"
-[ "$(json run.json 'int(0 < d["rms"] <= d["hausdorff"] < 0.01)')" = 1 ] && ok || bad "errors out of range"
-[ "$(json run.json 'int(abs(d["psnr"] + 20 * __import__("math").log10(d["rms"])) < 1e-9)')" = 1 ] && ok || bad "psnr"
-for k in seconds normal_error_deg snapped_pixels; do has "\"$k\"" run.json; done
+check run.json 'd["size"] == 257' 'd["seam_aligned"] is True' 'd["seam_step"] == 1' \
+  '0 < d["rms"] <= d["hausdorff"] < 0.01' 'abs(d["psnr"] + 20 * math.log10(d["rms"])) < 1e-9' \
+  'list(d)[:2] == ["input", "output"] and d["input"] == "torus.obj" and d["output"] == "torus.exr"' \
+  'all(k in d for k in ("seconds", "normal_error_deg", "snapped_pixels", "error_samples"))' \
+  '"target_error" not in d and "tried" not in d'
+expect 0 "$G" --size 33 --no-error --json torus.obj -o torus2.exr
+check out.txt '"hausdorff" not in d and "seam_step" in d and d["size"] == 33'
+
 # a human line on stderr, nothing with -q
 expect 0 "$G" --size 33 torus.obj -o torus2.exr
 has "hausdorff" err.txt
@@ -103,11 +88,8 @@ fi
 # ---- gf-inspect: summary, validation, pictures ---------------------------------
 expect 0 "$I" --json torus.exr
 cp out.txt insp.json
-[ "$(json insp.json 'd["kind"]')" = gimage ] && ok || bad "kind"
-[ "$(json insp.json 'd["watertight"]')" = True ] && ok || bad "torus image not watertight: $(cat insp.json)"
-[ "$(json insp.json 'd["valid"]')" = True ] && ok || bad "not valid: $(cat insp.json)"
-[ "$(json insp.json 'd["size"]')" = 257 ] && ok || bad "inspect size"
-[ "$(json insp.json 'len(d["channels"])')" = 6 ] && ok || bad "channels"
+check insp.json 'd["kind"] == "gimage"' 'd["watertight"] is True' 'd["valid"] is True' \
+  'd["size"] == 257' 'len(d["channels"]) == 6'
 expect 0 "$I" torus.exr
 has "watertight    yes" out.txt
 for ch in P N P.Z N.X; do
@@ -124,20 +106,19 @@ has "trunc.exr" err.txt
 
 # ---- a disk: open border; a texture looked up through the mesh's own uv -----
 expect 0 "$G" disk.obj -o disk.exr --size 13 --json
-[ "$(json out.txt 'd["open_boundary_edges"]')" = 24 ] && ok || bad "disk boundary"
-expect 0 "$I" --json disk.exr
-[ "$(json out.txt 'd["boundary_edges"]')" = 48 ] && ok || bad "disk image border"
+check out.txt 'd["open_boundary_edges"] == 24'
 expect 0 "$G" torus.obj -o tex.exr --size 33 --texture pic-P.png --texture-mesh torus.obj
-expect 0 "$I" --json tex.exr
-[ "$(json out.txt 'd["has_colors"]')" = True ] && ok || bad "texture gave no colors"
+expect 0 "$I" --json disk.exr tex.exr
+check out.txt 'd[0]["boundary_edges"] == 48' 'd[1]["has_colors"] is True'
 
 # ---- --target-error -----------------------------------------------------------
 expect 0 "$G" torus.obj -o target.exr --target-error 0.004 --json
 cp out.txt target.json
-[ "$(json target.json 'int(d["hausdorff"] <= 0.004)')" = 1 ] && ok || bad "target not met"
-[ "$(json target.json 'int(all(t["hausdorff"] > 0.004 for t in d["tried"] if t["size"] < d["size"]))')" = 1 ] && ok || bad "a smaller size met the target: $(cat target.json)"
+check target.json 'd["hausdorff"] <= 0.004' 'd["target_error"] == 0.004 and d["metric"] == "hausdorff"' \
+  'all(t["hausdorff"] > 0.004 for t in d["tried"] if t["size"] < d["size"])' \
+  'list(d["tried"][0]) == ["size", "hausdorff", "rms"]'
 expect 0 "$G" torus.obj -o target.exr --target-error 0.01 --metric rms --json
-[ "$(json out.txt 'int(d["rms"] <= 0.01 and d["metric"] == "rms")')" = 1 ] && ok || bad "rms target"
+check out.txt 'd["rms"] <= 0.01 and d["metric"] == "rms"'
 expect 1 "$G" torus.obj -o never.exr --target-error 1e-9 --max-size 40
 has "no size up to" err.txt
 [ ! -e never.exr ] && ok || bad "never.exr left behind"
@@ -169,24 +150,30 @@ expect 2 "$G" torus.obj disk.obj -o x.exr
 # ---- every compression round-trips to the same pixels ------------------------------
 for c in none zips piz rle; do
   expect 0 "$G" -q --no-error torus.obj -o "c-$c.exr" --compression "$c" --size 65
-  expect 0 "$I" --json "c-$c.exr"
-  [ "$(json out.txt 'd["compression"]')" = "$c" ] && ok || bad "compression $c"
 done
+expect 0 "$I" --json c-none.exr c-zips.exr c-piz.exr c-rle.exr
+check out.txt '[x["compression"] for x in d] == ["none", "zips", "piz", "rle"]' \
+  'len(set(json.dumps([x[k] for k in ("bbox_min", "bbox_max", "welded_vertices", "edges")]) for x in d)) == 1'
 
 # ---- real meshes through gf-param, when this build has it: closed ones must
 # come out watertight (welded by position, every edge has two triangles) ----
 if [ -x "$GF_BIN/gf-param" ]; then
+  # The two parameterizations at once.
+  "$GF_BIN/gf-param" -q "$GF_TEST_DATA/closed-spot.obj" -o closed-spot.uv.obj 2>param-spot.txt &
+  spot=$!
+  expect 0 "$GF_BIN/gf-param" -q "$GF_TEST_DATA/genus-bob.obj" -o genus-bob.uv.obj
+  wait "$spot" && ok || bad "gf-param closed-spot: $(head -c 300 param-spot.txt)"
   for m in closed-spot genus-bob; do
-    expect 0 "$GF_BIN/gf-param" -q "$GF_TEST_DATA/$m.obj" -o "$m.uv.obj"
     expect 0 "$G" -q --size 65 "$m.uv.obj" -o "$m.exr" --json
-    [ "$(json out.txt 'd["seam_aligned"]')" = True ] && ok || bad "$m: seam not aligned"
-    expect 0 "$I" --json "$m.exr"
-    [ "$(json out.txt 'int(d["watertight"] and d["boundary_edges"] == 0 and d["nonmanifold_edges"] == 0)')" = 1 ] &&
-      ok || bad "$m image not watertight: $(cat out.txt)"
+    cp out.txt "$m.json"
   done
+  check closed-spot.json 'd["seam_aligned"] is True' \
+    'json.load(open("genus-bob.json"))["seam_aligned"] is True'
+  expect 0 "$I" --json closed-spot.exr genus-bob.exr
+  check out.txt 'all(x["watertight"] and x["boundary_edges"] == 0 and x["nonmanifold_edges"] == 0 for x in d)' \
+    'len(d) == 2'
 else
   echo "no gf-param in $GF_BIN: the real-mesh checks are skipped"
 fi
 
-echo "cmd_gimage: $pass passed, $fail failed"
-[ $fail = 0 ]
+cmd_end

@@ -3,69 +3,67 @@
 # (tests/data/expected.json, from the shared set's README), for the meshes in
 # the repo and, when ../shared/meshes exists, for all of them.
 set -eu
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_inspect
 bin=$GF_BIN
-mkdir -p "$GF_SCRATCH"
-cd "$GF_SCRATCH"
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
 
-check_mesh() {
-  local file=$1 name
-  name=$(basename "$file")
-  if ! "$bin/gf-inspect" --json "$file" >out.json 2>err.txt; then
-    bad "$name: exit status $?: $(cat err.txt)"
-    return
-  fi
-  if python3 - "$GF_TEST_DATA/expected.json" "$name" out.json <<'PY'; then ok; else bad "$name: counts differ"; fi
-import json, sys
-exp = json.load(open(sys.argv[1]))[sys.argv[2]]
-got = json.load(open(sys.argv[3]))
+# Every mesh through two gf-inspect runs at once, every other mesh each (one
+# JSON line a mesh, in order; exit 0 only when all were read), and one
+# comparison: a verdict line per mesh.
+meshes=("$GF_TEST_DATA"/*.obj "$GF_TEST_DATA"/*.off)
+if [ -d "$GF_SHARED_MESHES" ]; then
+  meshes+=("$GF_SHARED_MESHES"/*.obj "$GF_SHARED_MESHES"/*.off)
+fi
+half1=() half2=()
+for ((i = 0; i < ${#meshes[@]}; i++)); do
+  if ((i % 2)); then half2+=("${meshes[i]}"); else half1+=("${meshes[i]}"); fi
+done
+meshes=("${half1[@]}" "${half2[@]}")
+"$bin/gf-inspect" --json "${half1[@]}" >meshes1.json 2>err1.txt &
+first=$!
+rc=0
+"$bin/gf-inspect" --json "${half2[@]}" >meshes2.json 2>err2.txt || rc=$?
+wait "$first" || rc=$?
+[ "$rc" = 0 ] && ok || bad "gf-inspect on ${#meshes[@]} meshes: exit $rc: $(head -c 300 err1.txt err2.txt)"
+cat meshes1.json meshes2.json >meshes.json
+while read -r verdict; do
+  case $verdict in ok) ok ;; *) bad "$verdict" ;; esac
+done < <(python3 - "$GF_TEST_DATA/expected.json" meshes.json "${meshes[@]}" <<'PY'
+import json, os, sys
+table = json.load(open(sys.argv[1]))
+lines = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
+files = sys.argv[3:]
+if len(lines) != len(files):
+    print("%d meshes, %d JSON lines" % (len(files), len(lines)))
 pairs = [("vertices", "vertices"), ("faces", "faces"), ("edges", "edges"),
          ("euler_characteristic", "euler"), ("components", "components"),
          ("boundary_loops", "boundary_loops"), ("genus", "genus"), ("manifold", "manifold")]
-# Boundary loops of a non-manifold mesh depend on how a walk chooses its way
-# through pinched vertices; gf traces them through each vertex's fan (one
-# loop per fan pair, as after splitting the pinch), which counts one loop more
-# than the table's walk on dirty-wuson. Compared on manifold meshes only.
-if not exp["manifold"]:
-    pairs = [p for p in pairs if p[0] != "boundary_loops"]
-bad = [f"{g}: {got.get(g)!r} != {exp[e]!r}" for e, g in pairs if got.get(g) != exp[e]]
-for b in bad:
-    print(sys.argv[2], b, file=sys.stderr)
-sys.exit(1 if bad else 0)
+for path, got in zip(files, lines):
+    name = os.path.basename(path)
+    exp = table[name]
+    # Boundary loops of a non-manifold mesh depend on how a walk chooses its
+    # way through pinched vertices; gf traces them through each vertex's fan
+    # (one loop per fan pair, as after splitting the pinch), which counts one
+    # loop more than the table's walk on dirty-wuson. Compared on manifold
+    # meshes only.
+    keys = [p for p in pairs if exp["manifold"] or p[0] != "boundary_loops"]
+    bad = ["%s: %r != %r" % (g, got.get(g), exp[e]) for e, g in keys if got.get(g) != exp[e]]
+    if got.get("file") != path:
+        bad.append("file %r" % got.get("file"))
+    print("%s: counts differ: %s" % (name, "; ".join(bad)) if bad else "ok")
 PY
-}
-
-for f in "$GF_TEST_DATA"/*.obj "$GF_TEST_DATA"/*.off; do check_mesh "$f"; done
-if [ -d "$GF_SHARED_MESHES" ]; then
-  for f in "$GF_SHARED_MESHES"/*.obj "$GF_SHARED_MESHES"/*.off; do check_mesh "$f"; done
-fi
+)
 
 # Known defects are reported.
-"$bin/gf-inspect" --json "$GF_TEST_DATA/dirty-spider.obj" >spider.json
-python3 -c '
-import json,sys; d=json.load(open("spider.json"))
-assert d["defects"]["duplicate_vertices"] == 40, d["defects"]
-assert d["degenerate_faces"] == 56, d["degenerate_faces"]
-assert d["oriented"] is False
-' && ok || bad "dirty-spider defects"
-"$bin/gf-inspect" --json "$GF_TEST_DATA/dirty-wuson.obj" >wuson.json
-python3 -c '
-import json; d=json.load(open("wuson.json"))
-assert d["defects"]["nonmanifold_vertices"] == 6, d["defects"]
-assert d["defects"]["nonmanifold_edges"] == 0
-assert d["genus"] is None and d["manifold"] is False
-' && ok || bad "dirty-wuson defects"
-
-# Several files: one JSON object per line, in order; standard input works.
-"$bin/gf-inspect" --json "$GF_TEST_DATA/genus-bob.obj" - <"$GF_TEST_DATA/holes-face-mask.off" >two.json
-[ "$(wc -l <two.json)" = 2 ] && ok || bad "two files give two lines"
-python3 -c '
-import json; a,b=[json.loads(l) for l in open("two.json")]
-assert a["genus"]==1 and b["boundary_loops"]==7 and b["file"]=="-"
-' && ok || bad "stdin JSON"
+# Known defects are reported; several files give one JSON object per line,
+# in order; standard input works.
+"$bin/gf-inspect" --json "$GF_TEST_DATA/dirty-spider.obj" "$GF_TEST_DATA/dirty-wuson.obj" - \
+  <"$GF_TEST_DATA/holes-face-mask.off" >three.json
+[ "$(wc -l <three.json)" = 3 ] && ok || bad "three files give three lines"
+check three.json 'd[0]["defects"]["duplicate_vertices"] == 40' 'd[0]["degenerate_faces"] == 56' \
+  'd[0]["oriented"] is False' 'd[1]["defects"]["nonmanifold_vertices"] == 6' \
+  'd[1]["defects"]["nonmanifold_edges"] == 0' 'd[1]["genus"] is None and d[1]["manifold"] is False' \
+  'd[2]["boundary_loops"] == 7 and d[2]["file"] == "-"'
 
 # The human summary names the counts.
 "$bin/gf-inspect" "$GF_TEST_DATA/genus-bob.obj" >human.txt
@@ -78,9 +76,8 @@ set +e
 set -e
 [ $rc = 1 ] && [ "$(wc -l <err.txt)" = 1 ] && grep -q "^gf-inspect: junk.txt: " err.txt && ok || bad "junk: rc=$rc $(cat err.txt)"
 set +e
-"$bin/gf-inspect" "$GF_TEST_DATA/genus-bob.obj" missing.obj >/dev/null 2>err.txt; rc=$?
+"$bin/gf-inspect" "$GF_TEST_DATA/dirty-spider.obj" missing.obj >/dev/null 2>err.txt; rc=$?
 set -e
 [ $rc = 1 ] && grep -q "^gf-inspect: missing.obj: " err.txt && ok || bad "missing file: rc=$rc"
 
-echo "cmd_inspect: $pass passed, $fail failed"
-[ $fail = 0 ]
+cmd_end

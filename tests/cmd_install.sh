@@ -3,13 +3,9 @@
 # pkg-config (gf.pc) and CMake (find_package(gf) -> gf::gf). The program
 # reads a mesh and prints its genus through the public API only.
 set -eu
-mkdir -p "$GF_SCRATCH"
-cd "$GF_SCRATCH"
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_install
 rm -rf prefix app-pc app-cmake
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
 build_dir=$(cd "$GF_BIN/.." && pwd)
 cmake --install "$build_dir" --prefix "$PWD/prefix" >install.log 2>&1 && ok || { bad "cmake --install"; cat install.log >&2; }
 for f in include/gf/gf.h include/gf/mesh.h lib/pkgconfig/gf.pc lib/cmake/gf/gfConfig.cmake \
@@ -58,5 +54,4 @@ cmake -S app-cmake -B app-cmake/build -DCMAKE_PREFIX_PATH="$PWD/prefix" -DCMAKE_
 out=$(./app-cmake/build/app "$GF_TEST_DATA/genus-bob.obj") && [ "$out" = "gf $(cat "$GF_SRC/VERSION") genus 1 faces 10688" ] && ok || bad "cmake app: $out"
 # The installed command runs from the prefix.
 prefix/bin/gf-inspect --version >/dev/null && ok || bad "installed gf-inspect runs"
-echo "cmd_install: $pass passed, $fail failed"
-[ $fail = 0 ]
+cmd_end

@@ -4,29 +4,11 @@
 # --trace mode, determinism across -j, bands, and bad input that must fail
 # cleanly, leaving no output file.
 set -eu
-bin=$GF_BIN
-mkdir -p "$GF_SCRATCH"
-cd "$GF_SCRATCH"
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_pack
 rm -f ./*.gfp ./*.exr ./*.obj
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
-# expect STATUS CMD...: runs CMD, stdout to out.txt, stderr to err.txt.
-expect() {
-  local want=$1 rc=0
-  shift
-  "$@" >out.txt 2>err.txt || rc=$?
-  if [ "$rc" = "$want" ]; then ok; else bad "exit $rc, expected $want: $* ($(head -c 300 err.txt))"; fi
-}
-
-for t in gf-gimage gf-field gf-pack; do
-  if [ ! -x "$bin/$t" ]; then
-    echo "cmd_pack: $t is not built; skipped"
-    echo "cmd_pack: 0 passed, 0 failed"
-    exit 0
-  fi
-done
+bin=$GF_BIN
+need_tools gf-gimage gf-field gf-pack gf-inspect
 
 # A parameterized height field (uv = xy), and a second one with other heights.
 python3 - <<'PY'
@@ -98,7 +80,7 @@ expect 0 "$bin/gf-pack" -q --level 0 --no-normals --no-colors hill.exr hill.fiel
 expect 0 "$bin/gf-inspect" --json bare.gfp
 python3 -c '
 import json; r = json.load(open("out.txt"))
-assert [s["kind"] for s in r["sections"]] == ["field_uv", "positions"], r
+assert [s["kind"] for s in r["sections"]] in (["field_uv", "positions"], ["field_uv", "positions", "origin"]), r
 assert all(s["compression"] == "stored" for s in r["sections"]), r
 ' && ok || bad "--no-normals --no-colors --level 0"
 "$bin/gf-pack" -q hill.exr hill.field.exr -o - >stdout.gfp && cmp -s stdout.gfp hill.gfp && ok || bad "-o - differs"
@@ -197,5 +179,4 @@ expect 1 "$bin/gf-inspect" v9.gfp
 grep -q "version 9" err.txt && ok || bad "version message: $(cat err.txt)"
 expect 1 "$bin/gf-inspect" flip.gfp --trace </dev/null
 
-echo "cmd_pack: $pass passed, $fail failed"
-[ $fail = 0 ]
+cmd_end

@@ -3,60 +3,40 @@
 # largest-component option, and bad input or usage failing cleanly with the
 # documented exit status and no output file left behind.
 set -eu
-mkdir -p "$GF_SCRATCH"
-cd "$GF_SCRATCH"
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_param
 rm -f ./*.obj ./*.ply ./*.json ./*.txt
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
 P="$GF_BIN/gf-param"
 I="$GF_BIN/gf-inspect"
 D="$GF_TEST_DATA"
 
-# expect RC CMD...: runs CMD, stdout to out.txt, stderr to err.txt
-expect() {
-  local want=$1
-  shift
-  set +e
-  "$@" >out.txt 2>err.txt
-  local rc=$?
-  set -e
-  if [ "$rc" = "$want" ]; then ok; else bad "exit $rc (want $want): $*: $(head -c 300 err.txt)"; fi
-}
-has() { if grep -q -- "$1" "$2"; then ok; else bad "$2 lacks '$1': $(head -c 300 "$2")"; fi; }
-absent() { if [ ! -e "$1" ]; then ok; else bad "$1 was left behind"; fi; }
-json() { python3 -c "import json,sys; d=json.load(open('$1')); print($2)"; }
-check() { # check FILE PYTHON-EXPR: the expression over d must be True
-  local v
-  v=$(json "$1" "$2")
-  if [ "$v" = "True" ]; then ok; else bad "$1: $2 is $v"; fi
-}
-
 # A closed genus-1 mesh: OBJ out, JSON report.
 expect 0 "$P" "$D/genus-bob.obj" -o bob.obj --json --augment 0 --iterations 3
 cp out.txt bob.json
-check bob.json "d['genus'] == 1 and d['boundary_loops'] == 0 and d['faces'] == 10688"
-check bob.json "d['flipped_triangles'] == 0 and d['degenerate_triangles'] == 0"
-check bob.json "d['method'] == 'stretch' and d['fallback'] is False"
-check bob.json "1 <= d['qc_mean'] <= d['qc_max'] and d['stretch_l2'] >= 1"
-check bob.json "d['cut_edges'] > 0 and d['cut_length'] > 0 and d['seam_pairs'] >= 2"
-check bob.json "d['seconds'] > 0 and set(d['seconds_steps']) == {'prepare','cut','layout','solve','check'}"
-check bob.json "d['output_vertices'] > d['vertices'] and d['output_faces'] >= d['faces']"
+check bob.json "d['genus'] == 1 and d['boundary_loops'] == 0 and d['faces'] == 10688" \
+  "d['flipped_triangles'] == 0 and d['degenerate_triangles'] == 0" \
+  "d['method'] == 'stretch' and d['fallback'] is False" \
+  "1 <= d['qc_mean'] <= d['qc_max'] and d['stretch_l2'] >= 1" \
+  "d['cut_edges'] > 0 and d['cut_length'] > 0 and d['seam_pairs'] >= 2" \
+  "d['seconds'] > 0 and set(d['seconds_steps']) == {'prepare','cut','layout','solve','check'}" \
+  "d['output_vertices'] > d['vertices'] and d['output_faces'] >= d['faces']" \
+  "list(d)[:2] == ['input', 'output'] and d['threads'] >= 1 and d['read_seconds'] >= 0"
 has "vt " bob.obj
 [ -s bob.obj ] && ok || bad "bob.obj is empty"
 # The output is one disk with uv, no flips (gf-inspect reads it back).
 expect 0 "$I" --json bob.obj
 cp out.txt inspect.json
-check inspect.json "d['has_uv'] and d['flipped_triangles'] == 0 and d['uv_outside_unit_square'] == 0"
-check inspect.json "d['boundary_loops'] == 1 and d['components'] == 1 and d['euler'] == 1"
+check inspect.json "d['has_uv'] and d['flipped_triangles'] == 0 and d['uv_outside_unit_square'] == 0" \
+  "d['boundary_loops'] == 1 and d['components'] == 1 and d['euler'] == 1"
 
-# Deterministic: the same bytes twice, and for any thread count.
-expect 0 "$P" "$D/genus-bob.obj" -o bob2.obj -q -j 1 --augment 0 --iterations 3
-cmp -s bob.obj bob2.obj && ok || bad "two runs differ"
+# Deterministic: the same bytes for any thread count (the two runs at once).
+"$P" "$D/genus-bob.obj" -o bob2.obj -q -j 1 --augment 0 --iterations 3 >/dev/null 2>err-j1.txt &
+j1=$!
 expect 0 "$P" "$D/genus-bob.obj" -o bob3.obj -q -j 2 --augment 0 --iterations 3
-cmp -s bob.obj bob3.obj && ok || bad "-j 1 and -j 2 differ"
 [ ! -s err.txt ] && ok || bad "-q printed: $(cat err.txt)"
+wait "$j1" && ok || bad "-j 1: $(head -c 300 err-j1.txt)"
+cmp -s bob.obj bob2.obj && ok || bad "-j 1 differs from the default"
+cmp -s bob.obj bob3.obj && ok || bad "-j 2 differs from the default"
 
 # A disk to PLY (ASCII and binary), a human line on stderr; methods.
 expect 0 "$P" "$D/holes-face-mask.off" -o mask.ply -m conformal --augment 0
@@ -68,32 +48,30 @@ grep -a -q "binary_little_endian" maskb.ply && ok || bad "maskb.ply is not binar
 for m in tutte lscm; do
   expect 0 "$P" "$D/holes-face-mask.off" -o "mask-$m.obj" -q -m "$m" --json --augment 0
   cp out.txt "mask-$m.json"
-  check "mask-$m.json" "d['flipped_triangles'] == 0 and d['boundary_loops'] == 7"
 done
-# Standard output.
-expect 0 "$P" "$D/genus-bob.obj" -o - -q --augment 0 --iterations 2
+check mask-tutte.json "d['flipped_triangles'] == 0 and d['boundary_loops'] == 7"
+check mask-lscm.json "d['flipped_triangles'] == 0 and d['boundary_loops'] == 7"
+# Standard output: the same bytes as the file.
+expect 0 "$P" "$D/holes-face-mask.off" -o - -q -m tutte --augment 0
 has "^vt " out.txt
+cmp -s out.txt mask-tutte.obj && ok || bad "-o - differs from the file"
 
-# Fixed corners on a disk: the terrain's four corners, counter-clockwise;
-# the first lands on uv (0, 0).
-expect 0 "$P" "$D/disk-mountain.obj" -o mountain.obj -q --iterations 1 --augment 0 \
-  --corner-vertices 1,318,319,2
-python3 - "$D/disk-mountain.obj" mountain.obj >corner.txt <<'EOF'
-import struct, sys
-f32 = lambda x: struct.unpack('f', struct.pack('f', float(x)))[0]
-src = [l.split()[1:4] for l in open(sys.argv[1]) if l.startswith('v ')]
-want = tuple(f32(x) for x in src[1])
-lines = open(sys.argv[2]).read().split('\n')
-v = [tuple(f32(x) for x in l.split()[1:4]) for l in lines if l.startswith('v ')]
-vt = [l.split()[1:3] for l in lines if l.startswith('vt ')]
-print(' '.join(str(float(x)) for x in vt[v.index(want)]))
-EOF
-has "^0.0 0.0$" corner.txt
-expect 2 "$P" "$D/disk-mountain.obj" -o mountain-bad.obj --corner-vertices 1,2,319,318
+# Fixed corners on a disk: a 12 x 12 grid of integer positions (exact in
+# any format), corners given counter-clockwise from (12, 0); that first one
+# lands on uv (0, 0).
+awk 'BEGIN { k = 13
+  for (j = 0; j < k; j++) for (i = 0; i < k; i++) printf "v %d %d %d\n", i, j, (i * j) % 3
+  for (j = 0; j < k - 1; j++) for (i = 0; i < k - 1; i++) {
+    a = j * k + i + 1; printf "f %d %d %d\nf %d %d %d\n", a, a + 1, a + k + 1, a, a + k + 1, a + k } }' >grid.obj
+expect 0 "$P" grid.obj -o grid-uv.obj -q --iterations 1 --augment 0 --corner-vertices 12,168,156,0
+awk '/^v / { n++; if ($2 == 12 && $3 == 0) at = n } /^vt / { t++; if (t == at) print $2 + 0, $3 + 0 }' \
+  grid-uv.obj >corner.txt
+has "^0 0$" corner.txt
+expect 2 "$P" grid.obj -o grid-bad.obj --corner-vertices 12,0,156,168
 has "counter-clockwise" err.txt
-expect 2 "$P" "$D/disk-mountain.obj" -o mountain-bad.obj --corner-vertices 1,318,319,100000000
+expect 2 "$P" grid.obj -o grid-bad.obj --corner-vertices 12,168,156,100000000
 has "corner" err.txt
-absent mountain-bad.obj
+absent grid-bad.obj
 
 # Several components: refused with a hint, or the largest kept.
 expect 1 "$P" "$D/dirty-spider.obj" -o spider.obj
@@ -136,5 +114,4 @@ absent x.obj
 expect 0 "$P" --version
 has "gf-param" out.txt
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+cmd_end

@@ -1,14 +1,16 @@
 #!/bin/bash
-# gf-view: usage and bad input; then small objects built through the whole
-# pipeline (gf-param, gf-gimage, gf-field, gf-pack) and scenes rendered
-# headless (EGL, llvmpipe without a GPU), each GL image compared with the
-# exact reference renderer of the same scene and camera:
+# gf-view: usage and bad input; then the objects of the example scenes built
+# through the whole pipeline (gf-param, gf-gimage, gf-field, gf-pack, small)
+# and every example scene rendered headless (EGL, llvmpipe without a GPU),
+# each GL image compared with the exact reference renderer of the same scene
+# and camera:
+#  - against the original meshes (--reference): the truth, with thresholds
+#    over the whole image and over the reflection pixels;
 #  - against the geometry images' own meshes (--reference-gimage), which
-#    isolates the field lookup: the first surface must agree (rasterization is
-#    exact), and the reflection pixels must reach the PSNR stated per test;
-#  - against the original meshes (--reference), which adds the geometry
-#    image's approximation of the surface.
-# Thresholds hold at 128x128 with 65x65 geometry images and n = 12 fields,
+#    isolates the field lookup;
+# the second-level reflection of two-balls, the GL limits, the memory
+# report, and the window's input handling under xvfb-run.
+# Thresholds hold at 96x96 with 65x65 geometry images and n = 12 fields,
 # the sizes this test builds (measured values are in the comments).
 set -eu
 mkdir -p "$GF_SCRATCH"
@@ -22,10 +24,12 @@ bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
 V="$GF_BIN/gf-view"
 M="$GF_SRC/examples/meshes"
 
-# json FILE KEY: a number from gf-view --json output.
-json() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1" "$2"; }
-# ge A B: A >= B (floats).
-ge() { python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) >= float(sys.argv[2]) else 1)' "$1" "$2"; }
+# want DESCRIPTION EXPRESSION [VALUE]: a check on the JSON outputs, Python
+# over j('LABEL') (out/LABEL.json), evaluated with all the others by one
+# python3 at the end (starting python for each check costs more than the
+# renders on a loaded 2-core machine).
+: >checks.txt
+want() { printf '%s\t%s\t%s\n' "$1" "$2" "${3:-None}" >>checks.txt; }
 
 # ---- Usage --------------------------------------------------------------------
 set +e
@@ -41,6 +45,12 @@ set +e
 [ $rc = 2 ] && ok || bad "bad size: rc=$rc"
 "$V" a.scene --depth 9 --snapshot x.png >/dev/null 2>err.txt; rc=$?
 [ $rc = 2 ] && ok || bad "bad depth: rc=$rc"
+"$V" a.scene --play tab,jump >/dev/null 2>err.txt; rc=$?
+[ $rc = 2 ] && grep -q -- "--play: 'jump' is not an event" err.txt && ok || bad "bad --play: rc=$rc"
+"$V" a.scene --play tab --snapshot x.png >/dev/null 2>err.txt; rc=$?
+[ $rc = 2 ] && grep -q "are for the window" err.txt && ok || bad "--play with --snapshot: rc=$rc"
+"$V" a.scene --max-texture-size 0 --snapshot x.png >/dev/null 2>err.txt; rc=$?
+[ $rc = 2 ] && ok || bad "bad --max-texture-size: rc=$rc"
 set -e
 
 # ---- Bad scenes: exit 1, "gf-view: FILE:LINE: what", no output left ----------
@@ -81,7 +91,7 @@ set +e
 set -e
 [ $rc = 1 ] && grep -q "^gf-view: no-such.scene" err.txt && ok || bad "missing scene: rc=$rc"
 
-# ---- Objects through the pipeline ------------------------------------------------
+# ---- The example scenes' objects through the pipeline ----------------------------
 for t in gf-param gf-gimage gf-field gf-pack; do
   if [ ! -x "$GF_BIN/$t" ]; then
     echo "cmd_view: $t is not built: skipping the rendering checks"
@@ -90,160 +100,270 @@ for t in gf-param gf-gimage gf-field gf-pack; do
     exit 77
   fi
 done
-build() { # name mesh
+# The objects of examples/scenes (examples/Makefile builds them at 257x257 and
+# n = 24), here at 65x65 (the floor 33x33) and n = 12: the thresholds below
+# are for these sizes.
+build() { # name mesh gimage-size
   "$GF_BIN/gf-param" -q "$2" -o "obj/$1.uv.obj"
-  "$GF_BIN/gf-gimage" -q --size 65 "obj/$1.uv.obj" -o "obj/$1.exr"
+  "$GF_BIN/gf-gimage" -q --size "$3" "obj/$1.uv.obj" -o "obj/$1.exr"
   "$GF_BIN/gf-field" -q --n 12 "obj/$1.exr" -o "obj/$1.field.exr"
   "$GF_BIN/gf-pack" -q "obj/$1.exr" "obj/$1.field.exr" -o "obj/$1.gfp"
 }
-build ball "$M/ball.obj" && build spot "$GF_TEST_DATA/closed-spot.obj" && build bowl "$M/bowl.obj" &&
+D=$GF_TEST_DATA
+build spot "$D/closed-spot.obj" 65 && build bob "$D/genus-bob.obj" 65 &&
+  build devil "$D/disk-mannequin-devil.off" 65 && build ball "$M/ball.obj" 65 &&
+  build torus "$M/torus.obj" 65 && build bowl "$M/bowl.obj" 65 && build floor "$M/floor.obj" 33 &&
   ok || bad "building the objects"
+E="$GF_SRC/examples/scenes"
+S=96x96 # every check below holds at this size; none needs 512x512
 
-head() { # [camera statement]
-  cat <<EOF
-gf-scene 1
-${1:-camera eye 0 0.9 4.6 target 0 0 0 up 0 1 0 fov 40}
-size 128 128
-background 0.16 0.2 0.28
-ambient 0.12 0.12 0.14
-light direction 0.4 1 0.7 color 0.85 0.85 0.8
-light direction -0.6 0.4 -0.5 color 0.25 0.25 0.3
-material chrome diffuse 0.9 0.9 0.92 mirror 0.85
-material coral diffuse 0.85 0.35 0.28
-material leaf diffuse 0.35 0.7 0.3
-object ball gfp obj/ball.gfp mesh $M/ball.obj
-object spot gfp obj/spot.gfp mesh $GF_TEST_DATA/closed-spot.obj
-object bowl gfp obj/bowl.gfp mesh $M/bowl.obj
-EOF
-}
-{ head; cat <<'EOF'; } >mirror.scene
-depth 2
-instance ball material chrome
-instance spot material coral scale 0.8 rotate 0 1 0 -90 translate 1.8 -0.2 0
-instance spot material leaf scale 0.8 rotate 0 1 0 120 translate -1.5 -0.2 -1
-EOF
-{ head; cat <<'EOF'; } >glass.scene
-depth 4
-material glass glass 1.5 tint 0.95 0.97 1
-instance ball material glass scale 0.7 translate 0 -0.1 0.9
-instance spot material coral scale 0.8 translate -0.5 -0.2 -1.2
-instance spot material leaf scale 0.8 rotate 0 1 0 90 translate 0.8 -0.2 -1.5
-EOF
-{ head 'camera eye 0 2.2 3.2 target 0 -0.3 0 up 0 1 0 fov 40'; cat <<'EOF'; } >bowl.scene
-depth 3
-material selfchrome diffuse 0.9 0.9 0.92 mirror 0.85 self
-instance bowl material selfchrome scale 1.2 rotate 1 0 0 -90
-instance spot material coral scale 0.5 rotate 0 1 0 20 translate 0 0.1 0.3
-EOF
-{ head; cat <<'EOF'; } >balls.scene
-depth 3
-instance ball material chrome scale 0.9 translate -1.05 0 0
-instance ball material chrome scale 0.9 translate 1.05 0 0
-instance spot material coral scale 0.6 rotate 0 1 0 180 translate 0 -0.3 1.3
-EOF
-
-# compare SCENE LABEL OPTIONS...: --compare --json into out/LABEL.json
+# compare SCENE LABEL OPTIONS...: gf-view --compare --json into out/LABEL.json
 compare() {
   local scene=$1 label=$2
   shift 2
-  if "$V" "$scene" --compare --json -q "$@" >"out/$label.json" 2>out/$label.err; then
+  if "$V" "$scene" --assets obj --size $S --compare --json -q "$@" >"out/$label.json" \
+    2>"out/$label.err"; then
     ok
   else
-    bad "$label: gf-view --compare failed: $(cat out/$label.err)"
+    bad "$label: gf-view --compare failed: $(cat "out/$label.err")"
     echo '{}' >"out/$label.json"
   fi
 }
 check() { # label key min
-  local v
-  v=$(json "out/$1.json" "$2" 2>/dev/null || echo -1)
-  ge "$v" "$3" && ok || bad "$1: $2 = $v, expected at least $3"
+  want "$1: $2 expected at least $3" "j('$1')['$2'] >= $3" "j('$1')['$2']"
 }
 
-# The mirror ball against the geometry images' meshes, nearest and refine.
-# Measured: nearest 40.1, refine 53.4 dB over the reflection pixels (linear,
-# not run here, 42.1); diffuse pixels 100 dB (rasterization = ray casting).
+# ---- Every example scene against the exact reference of its original meshes -------
+# The GL image (refine, the scenes' lookup) against the CPU ray tracer of the
+# ORIGINAL meshes, same scene and camera. Thresholds, in dB (measured values
+# in brackets, 96x96, 65x65 geometry images, n = 12): the whole image, then
+# the reflection pixels (those both renderers see first on a mirror or
+# glass); the first surface must be of the same kind in 99% of the pixels.
+# The whole image's error is mostly the 65x65 geometry images' own
+# approximation of the meshes (diffuse pixels: 32-36 dB).
+expect() { # scene psnr-min reflection-min
+  compare "$E/$1.scene" "$1" --snapshot "out/$1.png" --save-reference "out/$1-ref.png"
+  check "$1" psnr "$2"
+  check "$1" psnr_reflection "$3"
+  check "$1" kind_agreement 0.99
+  check "$1" reflection_pixels 500
+}
+expect heads-torus 31 34  # [34.4, 37.3]
+expect heads-ball 33 40   # [36.4, 44.3]
+expect two-balls 34 38    # [37.2, 42.2]
+expect face-face 28 24    # [31.8, 27.8]: the devil's fine detail is beyond 65x65
+expect glass-ball 38 33   # [41.6, 36.7]
+expect concave-bowl 38 35 # [41.3, 39.1]
+
+# ---- The lookup's error alone: against the geometry images' own meshes -----------
+# Rasterizing the geometry image is exact (diffuse pixels 100 dB), so what is
+# left is the field lookup. Measured over the reflection pixels: heads-ball
+# nearest 35.5, linear 36.8, refine 81.9; two-balls 100 (refine finds the
+# exact hits), glass-ball 63.8, concave-bowl 39.2 (self-reflection).
 for m in nearest refine; do
-  compare mirror.scene "mirror-$m-gimage" --reference-gimage --lookup $m
+  compare "$E/heads-ball.scene" "heads-ball-$m-gimage" --reference-gimage --lookup $m
 done
-check mirror-nearest-gimage psnr_reflection 35
-check mirror-refine-gimage psnr_reflection 48
-check mirror-refine-gimage psnr_diffuse 50
-check mirror-refine-gimage kind_agreement 0.999
-check mirror-refine-gimage reflection_pixels 2000
+check heads-ball-nearest-gimage psnr_reflection 32
+check heads-ball-refine-gimage psnr_reflection 55
+check heads-ball-refine-gimage psnr_diffuse 60
+check heads-ball-refine-gimage kind_agreement 0.999
 # Refinement is what makes the reflections nearly exact: 8 dB or more over nearest.
-r=$(json out/mirror-refine-gimage.json psnr_reflection 2>/dev/null || echo 0)
-n=$(json out/mirror-nearest-gimage.json psnr_reflection 2>/dev/null || echo 0)
-ge "$r" "$(python3 -c "print($n + 8)")" && ok || bad "refine ($r dB) is not 8 dB above nearest ($n dB)"
-# Against the original meshes (the geometry image's own error included).
-# Measured: psnr 42.4, reflection 44.7 dB.
-compare mirror.scene mirror-refine-mesh --snapshot out/mirror.png --save-reference out/mirror-ref.png \
-  --save-diff out/mirror-diff.png
-check mirror-refine-mesh psnr 37
-check mirror-refine-mesh psnr_reflection 38
-check mirror-refine-mesh kind_agreement 0.99
-[ -s out/mirror.png ] && [ -s out/mirror-ref.png ] && [ -s out/mirror-diff.png ] && ok || bad "snapshots not written"
+want "refine is 8 dB above nearest over the reflection pixels" \
+  "j('heads-ball-refine-gimage')['psnr_reflection'] >= j('heads-ball-nearest-gimage')['psnr_reflection'] + 8"
+compare "$E/two-balls.scene" two-balls-gimage --reference-gimage
+check two-balls-gimage psnr_reflection 55
+compare "$E/glass-ball.scene" glass-ball-gimage --reference-gimage
+check glass-ball-gimage psnr_reflection 50
+compare "$E/concave-bowl.scene" concave-bowl-gimage --reference-gimage
+check concave-bowl-gimage psnr_reflection 36
 
-# Refraction through glass (depth 4). Measured: 100 dB over the reflection
-# pixels, 87 dB over the image (refine, gimage): the exit found exactly.
-compare glass.scene glass-refine-gimage --reference-gimage
-check glass-refine-gimage psnr_reflection 45
-check glass-refine-gimage psnr 45
-# Self-reflection of a concave mirror. Measured: 43.7 dB (refine, gimage).
-compare bowl.scene bowl-refine-gimage --reference-gimage
-check bowl-refine-gimage psnr_reflection 39
-# Two balls reflecting each other: the second-level reflections (depth 3)
-# must be there. Measured: 65.6 dB.
-compare balls.scene balls-refine-gimage --reference-gimage
-check balls-refine-gimage psnr_reflection 55
+# ---- The second-level reflection of two-balls -------------------------------------
+# At depth 1 a ray reflected off one ball that hits the other sees only that
+# ball's diffuse part; from depth 2 on it sees what the other ball reflects,
+# among it the first ball: the pixels where the reference changes between
+# depth 1 and the scene's depth 3 are those second-level (and deeper)
+# reflections (each differs there by more than 30 in the sum of its |RGB|
+# differences). They must be there, and the GL image must show them: in 85%
+# of those pixels it must be within 30 of the depth-3 reference (so not the
+# depth-1 picture), and the GL at depth 1 within 30 of the depth-1 reference.
+# A fraction, not a PSNR: a few pixels on the reflected ball's silhouette
+# would rule a PSNR over so small a set. Measured at 96x96: 108 pixels, 98.1%
+# and 96.3% (at 160x160: 290 pixels, 98.3% and 99.3%).
+"$V" "$E/two-balls.scene" --assets obj --size $S -q --reference --depth 1 --snapshot out/two-balls-ref-d1.png
+"$V" "$E/two-balls.scene" --assets obj --size $S -q --depth 1 --snapshot out/two-balls-d1.png
+cat >png_masked.py <<'PY'
+# png_masked.py REF_A REF_B GL_B GL_A: decodes 8-bit RGB PNGs (any filter);
+# over the pixels where REF_A and REF_B differ by more than 30 (the sum of
+# |RGB| differences), prints their count, the fraction where GL_B is within
+# 30 of REF_B and the fraction where GL_A is within 30 of REF_A.
+import struct, sys, zlib
+def read(path):
+    d = open(path, "rb").read()
+    assert d[:8] == b"\x89PNG\r\n\x1a\n", path
+    pos, idat, w = 8, b"", 0
+    while pos < len(d):
+        n, kind = struct.unpack(">I4s", d[pos:pos + 8])
+        body = d[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, color = struct.unpack(">IIBB", body[:10])
+            assert depth == 8 and color == 2, path
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, stride, bpp = zlib.decompress(idat), 3 * w, 3
+    out, prev = bytearray(), bytearray(stride)
+    for y in range(h):
+        f, row = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = row[i - bpp] if i >= bpp else 0
+            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+            if f == 1: row[i] = (row[i] + a) & 255
+            elif f == 2: row[i] = (row[i] + b) & 255
+            elif f == 3: row[i] = (row[i] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                row[i] = (row[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        out += row
+        prev = row
+    return w, h, out
+ims = [read(p) for p in sys.argv[1:5]]
+(w, h, ra), (_, _, rb), (_, _, gb), (_, _, ga) = ims
+assert all(i[0] == w and i[1] == h for i in ims)
+def near(x, y, p):
+    return sum(abs(x[3 * p + k] - y[3 * p + k]) for k in range(3)) <= 30
+mask = [p for p in range(w * h) if not near(ra, rb, p)]
+def frac(x, y):
+    return sum(1 for p in mask if near(x, y, p)) / max(1, len(mask))
+print('{"pixels": %d, "gl": %.4f, "gl_depth1": %.4f}' % (len(mask), frac(gb, rb), frac(ga, ra)))
+PY
+python3 png_masked.py out/two-balls-ref-d1.png out/two-balls-ref.png out/two-balls.png \
+  out/two-balls-d1.png >out/second.json || echo '{}' >out/second.json
+echo "cmd_view: two-balls second-level reflection: $(cat out/second.json)"
+check second pixels 80
+check second gl 0.85
+check second gl_depth1 0.85
 
-# Depth and self change the picture; determinism; instancing shares memory.
-"$V" balls.scene -q --snapshot out/d1.png --depth 1
-"$V" balls.scene -q -o out/d3.png
-! cmp -s out/d1.png out/d3.png && ok || bad "depth 1 and depth 3 give the same picture"
-sed 's/ self$//' bowl.scene >noself.scene
-"$V" bowl.scene -q --snapshot out/self.png --size 64x64
-"$V" noself.scene -q --snapshot out/noself.png --size 64x64
+# ---- Self-reflection, determinism, instancing, thresholds, bad input --------------
+sed 's/ self$//' "$E/concave-bowl.scene" >noself.scene
+"$V" "$E/concave-bowl.scene" --assets obj -q --snapshot out/self.png --size 48x48
+"$V" noself.scene --assets obj -q --snapshot out/noself.png --size 48x48
 ! cmp -s out/self.png out/noself.png && ok || bad "self makes no difference"
-"$V" balls.scene -q --reference --snapshot out/r1.png -j 1
-"$V" balls.scene -q --reference --snapshot out/r2.png -j 2
+"$V" "$E/two-balls.scene" --assets obj -q --reference --snapshot out/r1.png --size 32x32 -j 1
+"$V" "$E/two-balls.scene" --assets obj -q --reference --snapshot out/r2.png --size 32x32 -j 2
 cmp -s out/r1.png out/r2.png && ok || bad "the reference depends on the thread count"
-"$V" balls.scene -q --snapshot out/x.png --json --frames 3 >out/frames.json
+"$V" "$E/two-balls.scene" --assets obj -q --snapshot out/x.png --size $S --json --frames 3 >out/frames.json
 check frames frames 3
 check frames fps 0.0001
-cmp -s out/d3.png out/x.png && ok || bad "two renders of one scene differ"
-grep -v 'instance ball' balls.scene >one.scene
-echo 'instance ball material chrome scale 0.9 translate -1.05 0 0' >>one.scene
-"$V" one.scene -q --snapshot out/one.png --size 32x32 --json >out/one.json
-[ "$(json out/one.json gpu_bytes)" = "$(json out/frames.json gpu_bytes)" ] && ok ||
-  bad "two instances of one object take more texture memory than one"
+cmp -s out/two-balls.png out/x.png && ok || bad "two renders of one scene differ"
+# The memory a scene takes: reported, split, and shared by instances.
+F="j('frames')"
+want "memory: geometry images and fields, within the total" \
+  "0 < $F['gpu_bytes_gimages'] and 0 < $F['gpu_bytes_fields'] and $F['gpu_bytes_gimages'] + $F['gpu_bytes_fields'] <= $F['gpu_bytes']" "$F"
+# Four objects (ball, spot, bob, floor) of n = 12: (6 * 12^2)^2 entries of 4 bytes each.
+want "memory: the fields take at least what they hold" \
+  "$F['gpu_bytes_fields'] >= 4 * 864 * 864 * 4" "$F['gpu_bytes_fields']"
+grep -v 'instance ball material gold' "$E/two-balls.scene" >one.scene
+"$V" one.scene --assets obj -q --snapshot out/one.png --size 32x32 --json >out/one.json
+want "two instances of one object take the memory of one" \
+  "j('one')['gpu_bytes'] == $F['gpu_bytes']" "(j('one')['gpu_bytes'], $F['gpu_bytes'])"
+grep -q 'GL memory: .* MB (geometry images' out/heads-ball.err 2>/dev/null ||
+  "$V" "$E/heads-ball.scene" --assets obj --snapshot out/m.png --size 16x16 2>&1 | grep -q 'GL memory: .* MB (geometry images' &&
+  ok || bad "the GL memory is not on stderr"
+# The GL's limits: a scene whose fields do not fit the textures is refused.
+set +e
+"$V" "$E/two-balls.scene" --assets obj -q --snapshot out/limit.png --size 16x16 \
+  --max-texture-size 1024 2>err.txt
+rc=$?
+set -e
+[ $rc = 1 ] && grep -q "do not fit a 1024x1024 texture (GL_MAX_TEXTURE_SIZE)" err.txt &&
+  [ ! -e out/limit.png ] && ok || bad "a field over the texture limit: rc=$rc: $(cat err.txt)"
+"$V" "$E/two-balls.scene" --assets obj -q --snapshot out/limit.png --size 16x16 --max-texture-size 2048 &&
+  ok || bad "the scene does not fit 2048x2048 textures"
 # A threshold that is not met fails the command (exit 1).
 set +e
-"$V" mirror.scene -q --compare --min-psnr 99 --size 32x32 >/dev/null 2>err.txt; rc=$?
+"$V" "$E/two-balls.scene" --assets obj -q --compare --min-psnr 99 --size 16x16 >/dev/null 2>err.txt
+rc=$?
 set -e
 [ $rc = 1 ] && grep -q "below --min-psnr" err.txt && ok || bad "--min-psnr 99 did not fail: rc=$rc"
 # The reference needs the original meshes.
-sed "s|mesh $M/ball.obj||" mirror.scene >nomesh.scene
+sed -e "s|mesh ../meshes/ball.obj||" -e "s|\.\./\.\./tests/data|$D|" "$E/two-balls.scene" >nomesh.scene
 set +e
-"$V" nomesh.scene -q --reference --snapshot out/nomesh.png 2>err.txt; rc=$?
+"$V" nomesh.scene --assets obj -q --reference --snapshot out/nomesh.png --size 16x16 2>err.txt
+rc=$?
 set -e
 [ $rc = 1 ] && grep -q "has no 'mesh' clause" err.txt && [ ! -e out/nomesh.png ] && ok ||
-  bad "no mesh clause: rc=$rc"
+  bad "no mesh clause: rc=$rc: $(cat err.txt)"
 # A corrupt .gfp is a clear error.
-cp obj/ball.gfp obj/bad.gfp
-printf 'XXXX' | dd of=obj/bad.gfp bs=1 seek=200 conv=notrunc 2>/dev/null
-sed 's|obj/ball.gfp|obj/bad.gfp|' mirror.scene >corrupt.scene
+mkdir -p corrupt
+cp obj/*.gfp corrupt/
+printf 'XXXX' | dd of=corrupt/ball.gfp bs=1 seek=200 conv=notrunc 2>/dev/null
 set +e
-"$V" corrupt.scene -q --snapshot out/corrupt.png 2>err.txt; rc=$?
+"$V" "$E/two-balls.scene" --assets corrupt -q --snapshot out/corrupt.png --size 16x16 2>err.txt
+rc=$?
 set -e
-[ $rc = 1 ] && grep -q "bad.gfp" err.txt && [ ! -e out/corrupt.png ] && ok || bad "corrupt gfp: rc=$rc: $(cat err.txt)"
+[ $rc = 1 ] && grep -q "ball.gfp" err.txt && [ ! -e out/corrupt.png ] && ok || bad "corrupt gfp: rc=$rc: $(cat err.txt)"
 
-# The window, under a virtual X server (frames drawn, then it closes).
+# ---- The window, under a virtual X server ------------------------------------------
+# --play replays input through the window's own handlers, one event a frame:
+# a frame is drawn only for an event that changes something (Tab selects,
+# '2' is the depth already, Shift-Tab selects back: no frame), so 1 + 7
+# frames; the title shows the lookup, the depth, the selected instance and
+# the frame time; L switches the lookup (refine -> nearest), '1' sets the
+# depth, Right moves the selected ball along the view's right, Shift-R and T
+# rotate it, the drag and the wheel move the eye.
 if command -v xvfb-run >/dev/null 2>&1; then
-  xvfb-run -a "$V" mirror.scene -q --exit-after 2 --size 96x96 2>err.txt && ok ||
+  if xvfb-run -a "$V" "$E/heads-ball.scene" --assets obj -q --size 64x64 --json \
+    --play tab,right,l,2,1,drag:40:10,wheel:1,shift-r,t,shift-tab >out/window.json 2>err.txt; then
+    ok
+    python3 - out/window.json <<'PY' && ok || bad "window: $(cat out/window.json)"
+import json, re, sys
+w = json.load(open(sys.argv[1]))
+# Frames the window system asked for (an expose) come on top.
+assert w["frames"] - w["refresh_frames"] == 8 and w["events"] == 10, w
+assert re.search(r" - nearest, depth 1, instance 0 \(floor\) - [0-9.]+ ms$", w["title"]), w["title"]
+assert w["lookup"] == "nearest" and w["depth"] == 1 and w["selected"] == 0
+ball = w["instances"][1]
+assert ball["translate"][0] > 0.1, ball  # the ball stands at the origin in the scene
+assert abs(ball["rotate"][0] - 1) > 1e-3, ball
+assert abs(w["eye"][0] - 0.3) > 0.1, w["eye"]  # the drag orbited the eye
+PY
+  elif grep -q "built without GLFW" err.txt; then
+    echo "cmd_view: gf-view was built without GLFW: window not tested"
+  else
     bad "window under xvfb-run: $(cat err.txt)"
+  fi
+  if ! grep -q "built without GLFW" err.txt; then
+    xvfb-run -a "$V" "$E/two-balls.scene" --assets obj -q --exit-after 2 --size 48x48 2>err.txt &&
+      ok || bad "window under xvfb-run (--exit-after): $(cat err.txt)"
+  fi
 else
   echo "cmd_view: no xvfb-run: window not tested"
 fi
+
+# The checks on the JSON outputs, all at once.
+python3 - checks.txt >checks.out <<'PY' || echo "FAIL the checks did not run" >>checks.out
+import json, sys
+def j(label):
+    try:
+        return json.load(open("out/%s.json" % label))
+    except (OSError, ValueError):
+        return {}
+for line in open(sys.argv[1]):
+    desc, expr, value = line.rstrip("\n").split("\t")
+    try:
+        good = bool(eval(expr))
+    except Exception as e:
+        good, desc = False, "%s (%s)" % (desc, e)
+    try:
+        shown = eval(value)
+    except Exception:
+        shown = "?"
+    print("ok" if good else "FAIL %s (value %s)" % (desc, shown))
+PY
+pass=$((pass + $(grep -c '^ok$' checks.out || true)))
+fail=$((fail + $(grep -c '^FAIL' checks.out || true)))
+grep '^FAIL' checks.out | sed 's/^FAIL /FAIL: /' >&2 || true
 
 echo "cmd_view: $pass passed, $fail failed"
 [ $fail = 0 ]

@@ -223,6 +223,45 @@ static void test_not_a_field(const gf_gimage *g) {
   gf_field_free(bad);
 }
 
+/* The origin (gf/field.h): taken from the image, written as gfOrigin
+ * bitwise, read back; bands of different origins do not merge. The box and
+ * the table do not depend on it. */
+static void test_origin(gf_gimage *g, const gf_field *plain) {
+  const double far[3] = {1e7 + 0.1, -2.5e-3, 1.0 / 3};
+  memcpy(g->origin, far, sizeof far);
+  gf_field *f = build(g, 4, 0, 0);
+  if (!f)
+    return;
+  CHECK(memcmp(f->origin, far, sizeof far) == 0);
+  CHECK(memcmp(f->box_min, plain->box_min, sizeof f->box_min) == 0);
+  CHECK(memcmp(f->uv, plain->uv, gf_field_table_bytes(f->n, 0)) == 0);
+  write_field(tmp("rt.exr"), f, GF_FIELD_COMPRESSION_RLE, 1);
+  gf_field *r = NULL;
+  gf_error err = {0};
+  CHECK_OK(gf_field_read(tmp("rt.exr"), NULL, &r, &err), &err);
+  if (r)
+    CHECK(memcmp(r->origin, far, sizeof far) == 0);
+  gf_field_free(r);
+  gf_field_info info;
+  CHECK_OK(gf_field_read_info(tmp("rt.exr"), &info, &err), &err);
+  CHECK(memcmp(info.origin, far, sizeof far) == 0);
+  /* Two bands of one table, in two frames. */
+  uint32_t S = f->samples;
+  gf_field *b0 = build(g, 4, 0, 40);
+  memset(g->origin, 0, sizeof g->origin);
+  gf_field *b1 = build(g, 4, 40, S);
+  if (b0 && b1) {
+    write_field(tmp("b0.exr"), b0, GF_FIELD_COMPRESSION_RLE, 1);
+    write_field(tmp("b1.exr"), b1, GF_FIELD_COMPRESSION_RLE, 1);
+    const char *names[2] = {tmp("b0.exr"), tmp("b1.exr")};
+    CHECK_STATUS(gf_field_merge(names, 2, tmp("merged.exr"), NULL, &err), GF_ERR_INVALID);
+    CHECK(strstr(err.message, "origin") != NULL);
+  }
+  gf_field_free(b0);
+  gf_field_free(b1);
+  gf_field_free(f);
+}
+
 int main(void) {
   const char *scratch = getenv("GF_SCRATCH");
   snprintf(dir, sizeof dir, "%s/test_field_io.%d", scratch ? scratch : "/tmp", (int)getpid());
@@ -233,6 +272,7 @@ int main(void) {
     test_round_trips(g, full);
     test_bands(g, full);
     test_damage();
+    test_origin(g, full);
   }
   test_not_a_field(g);
   gf_field_free(full);

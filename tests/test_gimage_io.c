@@ -60,6 +60,11 @@ static int same_image(const gf_gimage *a, const gf_gimage *b) {
 static void test_round_trip(void) {
   gf_gimage *g = sample_image(37, 1);
   gf_error err = {0};
+  /* The origin is the centre of the torus's box (0 but for rounding);
+   * one far away and not a float must come back bitwise too. */
+  CHECK(g && fabs(g->origin[0]) < 1e-12 && fabs(g->origin[2]) < 1e-12);
+  g->origin[0] = 1e7 + 0.1;
+  g->origin[1] = -3.3e-3;
   for (int c = GF_GIMAGE_ZIP; c <= GF_GIMAGE_RLE; c++) {
     gf_gimage_write_options wo = {0};
     wo.compression = (gf_gimage_compression)c;
@@ -75,6 +80,7 @@ static void test_round_trip(void) {
       for (int k = 0; k < 3; k++) {
         CHECK_NEAR(r->bbox_min[k], g->bbox_min[k], 0);
         CHECK_NEAR(r->bbox_max[k], g->bbox_max[k], 0);
+        CHECK(memcmp(&r->origin[k], &g->origin[k], sizeof(double)) == 0);
       }
     }
     gf_gimage_free(r);
@@ -93,6 +99,7 @@ static void test_round_trip(void) {
     CHECK(info.has_source_hash && info.source_hash == g->source_hash);
     CHECK(strcmp(info.software, "test 1") == 0);
     CHECK(info.has_bounds && info.bounds_min[0] == (float)g->bbox_min[0]);
+    CHECK(info.has_origin == 1 && info.origin[0] == g->origin[0] && info.origin[1] == g->origin[1]);
     /* channels come sorted by name */
     CHECK(strcmp(info.channels[0], "B") == 0 && strcmp(info.channels[8], "R") == 0);
     gf_free(d);
@@ -186,6 +193,7 @@ static int64_t raw_write(exr_const_context_t ctxt, void *user, const void *buf, 
   return (int64_t)fwrite(buf, 1, sz, fp);
 }
 
+static int plain_origin; /* 1: a gfOrigin v3d; 2: a v3f one; 3: NaN */
 static exr_pixel_type_t plain_type = EXR_PIXEL_FLOAT;
 
 static void write_plain_exr(const char *path, int w, int h, const char **names, int nch,
@@ -204,6 +212,16 @@ static void write_plain_exr(const char *path, int w, int h, const char **names, 
     exr_add_channel(ctx, part, names[c], plain_type, EXR_PERCEPTUALLY_LINEAR, 1, 1);
   if (field_n > 0)
     exr_attr_set_int(ctx, part, "gfFieldN", field_n);
+  if (plain_origin == 1) {
+    exr_attr_v3d_t o = {{{1e7, 2, 3}}};
+    exr_attr_set_v3d(ctx, part, "gfOrigin", &o);
+  } else if (plain_origin == 2) { /* the wrong type */
+    exr_attr_v3f_t o = {{{1, 2, 3}}};
+    exr_attr_set_v3f(ctx, part, "gfOrigin", &o);
+  } else if (plain_origin == 3) {
+    exr_attr_v3d_t o = {{{1, NAN, 3}}};
+    exr_attr_set_v3d(ctx, part, "gfOrigin", &o);
+  }
   CHECK(exr_write_header(ctx) == EXR_ERR_SUCCESS);
   float *buf = calloc((size_t)w * h, sizeof(float));
   int32_t lines = 1;
@@ -254,12 +272,27 @@ static void test_other_files(void) {
   write_plain_exr(scratch("rect.exr"), 10, 12, p, 3, 0);
   CHECK_STATUS(gf_gimage_read(scratch("rect.exr"), &g, &err), GF_ERR_FORMAT);
   CHECK(strstr(err.message, "10 x 12") != NULL);
-  /* A plain P.* image without gf attributes reads (as version 1.0). */
+  /* A plain P.* image without gf attributes reads (as version 1.0), with
+   * origin 0. */
   write_plain_exr(scratch("plain.exr"), 5, 5, p, 3, 0);
   CHECK_OK(gf_gimage_read(scratch("plain.exr"), &g, &err), &err);
   CHECK(g && g->size == 5 && g->source_hash == 0);
+  CHECK(g && g->origin[0] == 0 && g->origin[1] == 0 && g->origin[2] == 0);
   gf_gimage_free(g);
   g = NULL;
+  /* gfOrigin: a finite v3d, or the file is refused. */
+  plain_origin = 1;
+  write_plain_exr(scratch("origin.exr"), 5, 5, p, 3, 0);
+  CHECK_OK(gf_gimage_read(scratch("origin.exr"), &g, &err), &err);
+  CHECK(g && g->origin[0] == 1e7 && g->origin[1] == 2 && g->origin[2] == 3);
+  gf_gimage_free(g);
+  g = NULL;
+  for (plain_origin = 2; plain_origin <= 3; plain_origin++) {
+    write_plain_exr(scratch("origin.exr"), 5, 5, p, 3, 0);
+    CHECK_STATUS(gf_gimage_read(scratch("origin.exr"), &g, &err), GF_ERR_FORMAT);
+    CHECK(strstr(err.message, "gfOrigin") != NULL);
+  }
+  plain_origin = 0;
   /* HALF channels widen to float; UINT ones are refused. */
   plain_type = EXR_PIXEL_HALF;
   write_plain_exr(scratch("half.exr"), 6, 6, p, 3, 0);

@@ -118,7 +118,7 @@ static void test_sniff(void) {
 
 /* The first "v" line of an OBJ, or the first vertex of an OFF, parsed with
  * strtof: OpenMesh's readers parse float. */
-static int first_vertex(const char *text, int off, float p[3]) {
+static int first_vertex(const char *text, int off, double p[3]) {
   const char *s = text;
   if (off) {
     s = strchr(s, '\n'); /* OFF */
@@ -139,7 +139,7 @@ static int first_vertex(const char *text, int off, float p[3]) {
   }
   char *e;
   for (int k = 0; k < 3; k++) {
-    p[k] = strtof(s, &e);
+    p[k] = strtod(s, &e);
     if (e == s)
       return 0;
     s = e;
@@ -164,7 +164,7 @@ static void check_mesh_file(const char *path, size_t vertices, size_t faces, int
   CHECK_INT(bad, 0);
   size_t n;
   char *text = read_bytes(path, &n);
-  float p[3];
+  double p[3];
   int off = strstr(path, ".off") != NULL;
   if (text && first_vertex(text, off, p)) {
     CHECK(m->positions[0] == p[0] && m->positions[1] == p[1] && m->positions[2] == p[2]);
@@ -287,10 +287,10 @@ static void test_obj_details(void) {
   CHECK(m && m->vertex_count == 3 && m->face_count == 1);
   gf_mesh_free(m);
 
-  /* Positions are float32, as OpenMesh parses them. */
+  /* Positions are binary64, as the text gives them (formats/mesh.md). */
   CHECK_OK(read_text("v 0.1 0.2 0.3\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", 0, &m, &err), &err);
   if (m)
-    CHECK(m->positions[0] == (double)0.1f && m->positions[2] == (double)0.3f);
+    CHECK(m->positions[0] == 0.1 && m->positions[2] == 0.3);
   gf_mesh_free(m);
 
   /* Non-finite coordinates are kept (validation counts them). */
@@ -300,7 +300,7 @@ static void test_obj_details(void) {
     CHECK(isnan(m->positions[0]));
     CHECK(isinf(m->positions[1]) && m->positions[1] > 0);
     CHECK(isinf(m->positions[2]) && m->positions[2] < 0);
-    CHECK(isinf(m->positions[3]) && isinf(m->positions[4]) && m->positions[5] == 0);
+    CHECK(m->positions[3] == 1e39 && m->positions[4] == -1e39 && m->positions[5] == 1e-50);
     CHECK(m->positions[7] == 1);
   }
   gf_mesh_free(m);
@@ -371,7 +371,7 @@ static void test_ply_details(void) {
   }
   gf_mesh_free(m);
 
-  /* Big-endian binary with double positions: float32 after OpenMesh. */
+  /* Big-endian binary with double positions: kept in binary64. */
   unsigned char buf[512];
   const char *head = "ply\nformat binary_big_endian 1.0\nelement vertex 3\n"
                      "property double x\nproperty double y\nproperty double z\n"
@@ -391,7 +391,7 @@ static void test_ply_details(void) {
   gf_mesh_read_options o = {0};
   CHECK_OK(gf_mesh_read_memory(buf, n, "be.ply", &o, &m, &err), &err);
   if (m) {
-    CHECK(m->positions[0] == (double)0.1f);
+    CHECK(m->positions[0] == 0.1); /* a float64 property keeps its binary64 value */
     CHECK(m->faces[0] == 2 && m->faces[1] == 1 && m->faces[2] == 0);
   }
   gf_mesh_free(m);
@@ -597,8 +597,10 @@ static void test_write(void) {
     gf_mesh *r = NULL;
     CHECK_OK(gf_mesh_read(tmp_path("short.obj"), NULL, &r, &err), &err);
     if (r) {
-      CHECK(r->positions[0] == (double)0.1f && r->positions[1] == (double)(float)(1.0 / 3));
-      CHECK(isinf(r->positions[3])); /* beyond float: infinite, as OpenMesh reads it */
+      /* The shortest decimals read back to the same binary64 values. */
+      CHECK(r->positions[0] == 0.1 && r->positions[1] == 1.0 / 3);
+      CHECK(r->positions[2] == 0 && signbit(r->positions[2]));
+      CHECK(r->positions[3] == 1e300);
     }
     gf_mesh_free(r);
 

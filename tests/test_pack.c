@@ -7,6 +7,7 @@
 
 #include "gf/io.h"
 #include "gf/pack.h"
+#include "gf/trace.h"
 #include "test_support.h"
 #include "test_trace_util.h"
 
@@ -356,6 +357,108 @@ static void test_bad_inputs(const gf_gimage *g, gf_field *f) {
   g->positions[5] = 0;
 }
 
+/* A local frame (gf/pack.h): the origin travels in its own section, bitwise,
+ * and the tracer takes and gives object coordinates. */
+static void test_origin(gf_gimage *g, gf_field *f) {
+  gf_error err = {0};
+  const double far[3] = {1e7 + 0.1, -2.5e-3, 1.0 / 3};
+  gf_tracer *near_tr = NULL;
+  CHECK_OK(gf_tracer_create(g, f, &near_tr, &err), &err);
+  memcpy(g->origin, far, sizeof far);
+  /* The image and the field must agree on the frame. */
+  void *data = NULL;
+  size_t size = 0;
+  CHECK_STATUS(gf_pack_encode(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
+  CHECK(strstr(err.message, "different frames") != NULL);
+  gf_tracer *tr = NULL;
+  CHECK_STATUS(gf_tracer_create(g, f, &tr, &err), GF_ERR_INVALID);
+  memcpy(f->origin, far, sizeof far);
+  gf_pack_options opt = {0};
+  opt.lossless = 1;
+  gf_pack_report rep;
+  CHECK_OK(gf_pack_encode(g, f, &opt, &data, &size, &rep, &err), &err);
+  CHECK_INT(rep.section_count, 5);
+  CHECK_INT(rep.sections[4].kind, GF_PACK_ORIGIN);
+  gf_pack *p = NULL;
+  CHECK_OK(gf_pack_read_memory(data, size, "far.gfp", NULL, &p, &err), &err);
+  if (p) {
+    CHECK_INT(p->version_minor, 1);
+    CHECK(memcmp(p->origin, far, sizeof far) == 0);
+    const gf_pack_section *os = gf_pack_find(p, GF_PACK_ORIGIN);
+    CHECK(os && os->encoding == GF_PACK_FLOAT64 && os->width == 1 && os->components == 3 &&
+          os->component_bytes == 8 && os->compression == GF_PACK_STORED);
+    CHECK(strcmp(gf_pack_kind_name(GF_PACK_ORIGIN), "origin") == 0);
+    gf_gimage *d = NULL;
+    CHECK_OK(gf_pack_decode_gimage(p, &d, &err), &err);
+    if (d)
+      CHECK(memcmp(d->origin, far, sizeof far) == 0 &&
+            memcmp(d->positions, g->positions, 3 * sizeof(float) * g->size * g->size) == 0);
+    gf_gimage_free(d);
+    /* Rays in object coordinates: the hits of the object at the origin,
+     * moved by it. */
+    CHECK_OK(gf_tracer_from_pack(p, &tr, &err), &err);
+    if (tr && near_tr) {
+      gf_tracer_info info;
+      gf_tracer_get_info(tr, &info);
+      CHECK(memcmp(info.origin, far, sizeof far) == 0);
+      int rays = 0, same = 0;
+      for (int i = 0; i < 64; i++) {
+        gf_trace_ray a = {{0.3 * sin(i), 2.5, 0.4 * cos(3.0 * i)}, {0.1 * cos(i), -1, 0.05}, 0, 0};
+        gf_trace_ray b = a;
+        for (int k = 0; k < 3; k++)
+          b.origin[k] += far[k];
+        gf_trace_hit ha, hb;
+        gf_tracer_trace(near_tr, &a, GF_LOOKUP_REFINE, &ha);
+        gf_tracer_trace(tr, &b, GF_LOOKUP_REFINE, &hb);
+        rays += ha.hit;
+        if (ha.hit == hb.hit &&
+            (!ha.hit ||
+             (fabs(ha.t - hb.t) < 1e-8 && fabs(hb.position[0] - far[0] - ha.position[0]) < 1e-8 &&
+              fabs(hb.position[1] - far[1] - ha.position[1]) < 1e-8 &&
+              fabs(hb.position[2] - far[2] - ha.position[2]) < 1e-8)))
+          same++;
+      }
+      CHECK(rays > 16);
+      CHECK_INT(same, 64);
+      double sp[3], sq[3];
+      CHECK(gf_tracer_sample_position(tr, 7, sp) && gf_tracer_sample_position(near_tr, 7, sq));
+      CHECK(fabs(sp[0] - far[0] - sq[0]) < 1e-8 && fabs(sp[2] - far[2] - sq[2]) < 1e-8);
+    }
+    gf_tracer_free(tr);
+  }
+  gf_pack_free(p);
+  /* header_only still gives the origin. */
+  gf_pack_read_options ho = {0};
+  ho.header_only = 1;
+  CHECK_OK(gf_pack_read_memory(data, size, "far.gfp", &ho, &p, &err), &err);
+  if (p)
+    CHECK(memcmp(p->origin, far, sizeof far) == 0);
+  gf_pack_free(p);
+  p = NULL;
+  /* A non-finite origin, checksums made right, is refused. */
+  unsigned char *d = data;
+  for (uint32_t i = 0; i < get32(d + 12); i++) {
+    unsigned char *e = d + GF_PACK_HEADER_SIZE + (size_t)i * GF_PACK_SECTION_ENTRY_SIZE;
+    if (get32(e) != GF_PACK_ORIGIN)
+      continue;
+    unsigned char *v = d + (get32(e + 32) | (size_t)get32(e + 36) << 32);
+    double nan = NAN;
+    memcpy(v + 8, &nan, 8); /* the test runs little-endian hosts, like the format */
+    uint32_t c = gf_crc32c(0, v, 24);
+    put32(e + 56, c);
+    put32(e + 60, c);
+    reseal(d);
+  }
+  CHECK_STATUS(gf_pack_read_memory(data, size, "nan.gfp", NULL, &p, &err), GF_ERR_FORMAT);
+  CHECK(strstr(err.message, "origin") != NULL && strstr(err.message, "not finite") != NULL);
+  gf_free(data);
+  /* Every truncation and byte flip of a file with an origin section. */
+  test_corruption(g, f);
+  gf_tracer_free(near_tr);
+  memset(g->origin, 0, sizeof g->origin);
+  memset(f->origin, 0, sizeof f->origin);
+}
+
 int main(void) {
   test_crc();
   gf_gimage *g = colored_sphere(9);
@@ -370,6 +473,7 @@ int main(void) {
   test_omit_and_store(g, f);
   test_threads();
   test_corruption(g, f);
+  test_origin(g, f);
   float keep = g->positions[5];
   test_bad_inputs(g, f);
   g->positions[5] = keep;

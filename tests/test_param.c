@@ -1,6 +1,7 @@
 /* gf-param (gf/param.h): every topology class, the output contract, the
  * seam contract, distortion bounds, and bad input. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -240,15 +241,22 @@ static void grid_identity(void) {
   gf_mesh_free(g);
 }
 
-/* Every method on a curved disk and a closed surface. */
+/* Every method on a curved disk and a closed surface; none leaves a file in
+ * the working directory (CGAL 5.5's iterative authalic map has a debug dump
+ * to last_solve.off compiled in, which param_cgal.cpp turns off). */
 static void every_method(void) {
   gf_mesh *h = gf_synth_hemisphere(8, 16), *s = gf_synth_sphere(2);
+  remove("last_solve.off");
   for (int m = GF_PARAM_CONFORMAL; m < GF_PARAM_METHOD_COUNT; m++) {
     gf_param_options o = quick((gf_param_method)m);
     expect eh = {0, 1, 0}, es = {0, 0, 1};
     check_run(gf_param_method_name((gf_param_method)m), h, &o, eh, NULL);
     check_run(gf_param_method_name((gf_param_method)m), s, &o, es, NULL);
   }
+  FILE *dump = fopen("last_solve.off", "rb");
+  CHECK(dump == NULL);
+  if (dump)
+    fclose(dump);
   gf_mesh_free(h);
   gf_mesh_free(s);
 }

@@ -5,9 +5,9 @@
  * origins on the surface, tiny and huge distances and direction lengths,
  * invalid rays. Every BVH query is compared with brute force (the same
  * watertight test on every triangle: bit for bit) and, where the answer is
- * known in closed form, with it; every tracer query with a brute-force
- * double-precision cast on the geometry image's mesh. No NaN may leave
- * libgf. */
+ * known in closed form, with it; every refine query with the first hit of
+ * the watertight test in double on every triangle of the geometry image's
+ * mesh (refine's contract, gf/trace.h). No NaN may leave libgf. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -334,14 +334,16 @@ typedef struct tally {
   double t_err;
 } tally;
 
-/* Refine against the brute-force cast on the image's mesh. t tolerance:
- * 1e-6 of the diagonal in ray units. */
+/* Refine against the brute-force cast on the image's mesh: the watertight
+ * test on every triangle (tu_mesh_hit_exact), the first hit refine promises
+ * (gf/trace.h). t tolerance: 1e-9 of the diagonal in ray units. */
 static void against_brute(const gf_tracer *tr, const gf_gimage *g, const gf_trace_ray *r,
                           double diag, tally *t) {
   gf_trace_hit h;
   int hit = trace_all(tr, r, &h);
-  double bt, buv[2];
-  int bh = tu_mesh_hit(g, r->origin, r->direction, r->tmin, &bt, buv);
+  double bt;
+  uint32_t tri;
+  int bh = tu_mesh_hit_exact(g, r->origin, r->direction, r->tmin, &bt, &tri);
   t->rays++;
   if (hit != bh) {
     t->disagree++;
@@ -354,12 +356,11 @@ static void against_brute(const gf_tracer *tr, const gf_gimage *g, const gf_trac
   double e = fabs(h.t - bt) * len / diag;
   if (e > t->t_err)
     t->t_err = e;
-  if (e > 1e-6 && t->t_bad++ < 3)
-    printf("  refine t %.17g vs brute t %.17g (uv %.6f %.6f vs %.6f %.6f): o %.17g %.17g %.17g d "
-           "%.17g "
-           "%.17g %.17g\n",
-           h.t, bt, h.uv[0], h.uv[1], buv[0], buv[1], r->origin[0], r->origin[1], r->origin[2],
-           r->direction[0], r->direction[1], r->direction[2]);
+  if (e > 1e-9 && t->t_bad++ < 3)
+    printf("  refine t %.17g vs brute t %.17g (triangle %u): o %.17g %.17g %.17g d %.17g %.17g "
+           "%.17g\n",
+           h.t, bt, tri, r->origin[0], r->origin[1], r->origin[2], r->direction[0], r->direction[1],
+           r->direction[2]);
 }
 
 static gf_trace_ray tray(const double o[3], const double d[3], double tmin) {
@@ -485,26 +486,28 @@ static void test_tracer(void) {
                           "far / tiny / huge |d|"};
   for (int q = 0; q < 5; q++)
     printf("tracer %-22s rays %5zu: refine vs brute hit/miss disagree %zu, max |dt| %.2e of the "
-           "diagonal (%zu above 1e-6)\n",
+           "diagonal (%zu above 1e-9)\n",
            names[q], all[q]->rays, all[q]->disagree, all[q]->t_err, all[q]->t_bad);
   CHECK_INT(axis.disagree, 0);
   CHECK_INT(samples.disagree, 0);
   CHECK_INT(surf.disagree, 0);
   CHECK(grazing.disagree * 20 <= grazing.rays); /* <= 5 %: sub-cell slivers at the silhouette */
   CHECK_INT(dist.disagree, 0);
-  /* Known (reported to trace_refine.c's owner): axis-aligned rays through
-   * the fold point uv (0, 1/2) of the octahedral sphere (the point (-1,0,0))
-   * get a refine hit 2.8e-3 of the diagonal beyond the mesh's first hit.
-   * GF_STRESS_STRICT=1 asserts it. */
-  const char *strict = getenv("GF_STRESS_STRICT");
-  for (int q = 0; q < 5; q++) {
-    if (q == 0 && !(strict && atoi(strict))) {
-      if (axis.t_bad)
-        printf("KNOWN: %zu axis-aligned refine hits beyond the first hit\n", axis.t_bad);
-      CHECK(axis.t_bad <= 8);
-      continue;
-    }
+  /* Every refine hit is the mesh's first: among them the axis-aligned rays
+   * through the fold point uv (0, 1/2) of the octahedral sphere (the point
+   * (-1, 0, 0)), where the window of the walk holds only an edge-on
+   * triangle through the point and the next crossing, 2.8e-3 of the
+   * diagonal behind it. */
+  for (int q = 0; q < 5; q++)
     CHECK_INT(all[q]->t_bad, 0);
+  /* Refine's own case, exactly: o (-3, 0, 0), d (1, 0, 0) hits the vertex
+   * (-1, 0, 0) at t = 2. */
+  {
+    double o3[3] = {-3, 0, 0}, d3[3] = {1, 0, 0};
+    gf_trace_ray r = tray(o3, d3, 0);
+    gf_trace_hit h;
+    CHECK(gf_tracer_trace(tr, &r, GF_LOOKUP_REFINE, &h));
+    CHECK(h.t == 2.0);
   }
   /* Invalid rays: zero, NaN, Inf directions and origins, origins at 1e300. */
   double z[3] = {0, 0, 0}, o[3] = {0.1, 0.2, 5}, dn[3] = {NAN, 0, -1}, di[3] = {0, INFINITY, -1},

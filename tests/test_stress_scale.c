@@ -1,7 +1,9 @@
 /* Numerical stability under scale and offset (issue 8): the same mesh scaled
  * by s and translated by an offset goes through the whole chain in memory
  * (gf_param_run -> gf_gimage_from_mesh -> gf_field_build -> gf_tracer_trace)
- * and is compared with the chain of the untouched mesh:
+ * and is compared with the chain of the untouched mesh, in object
+ * coordinates (the images and fields store floats relative to a double
+ * origin, the centre of the mesh's box):
  *   - uv: the largest difference of any output vertex's uv;
  *   - geometry image: the largest distance between a pixel and the scaled,
  *     translated reference pixel, as a fraction of the scaled diagonal;
@@ -9,19 +11,24 @@
  *     difference where both hit;
  *   - lookups (refine): rays mapped by the same affine map give the same
  *     hit/miss, the same t (t is invariant under the map) and positions
- *     equal relative to the scale.
- * The mesh is built in memory in double: the file readers parse float32
- * (formats/limits.md says what the file path supports). The table printed
- * is the measurement behind formats/limits.md; the CHECKs assert the
- * supported range stated there. */
+ *     equal relative to the scale, with the tracer of the image and field
+ *     in memory and with that of their default (16-bit) .gfp.
+ * The mesh is built in memory in double; the file path is checked too: the
+ * unit object at 1e7 written as OBJ (shortest round-trip decimals) and as
+ * binary PLY (double properties) reads back bitwise, and its chain meets the
+ * same bounds. The table printed is the measurement behind
+ * formats/limits.md; the CHECKs assert the supported range stated there. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "gf/field.h"
 #include "gf/gimage.h"
+#include "gf/io.h"
 #include "gf/mesh.h"
+#include "gf/pack.h"
 #include "gf/param.h"
 #include "gf/trace.h"
 #include "synthetic.h"
@@ -36,6 +43,7 @@ typedef struct chain {
   gf_gimage *g;
   gf_field *f;
   gf_tracer *tr;
+  gf_tracer *ptr; /* through a default (quantized) .gfp */
   gf_param_report rep;
   double diag;
 } chain;
@@ -45,10 +53,12 @@ typedef struct result {
   double uv_err, gimage_err, field_uv_err, field_mismatch;
   double field_pos_p50, field_pos_p99; /* surface points of both-hit entries, fraction of diag */
   double trace_mismatch, trace_t_err, trace_pos_err;
-  int nonfinite; /* a NaN or Inf left libgf */
+  double gfp_mismatch, gfp_pos_err; /* the same rays through the .gfp tracers */
+  int nonfinite;                    /* a NaN or Inf left libgf */
 } result;
 
 static void chain_free(chain *c) {
+  gf_tracer_free(c->ptr);
   gf_tracer_free(c->tr);
   gf_field_free(c->f);
   gf_gimage_free(c->g);
@@ -78,7 +88,17 @@ static int chain_run(const gf_mesh *m, chain *c, gf_error *err) {
     return 0;
   if (gf_tracer_create(c->g, c->f, &c->tr, err) != GF_OK)
     return 0;
-  return 1;
+  void *data = NULL;
+  size_t size = 0;
+  gf_pack *p = NULL;
+  gf_status st = gf_pack_encode(c->g, c->f, NULL, &data, &size, NULL, err);
+  if (!st)
+    st = gf_pack_read_memory(data, size, "stress.gfp", NULL, &p, err);
+  if (!st)
+    st = gf_tracer_from_pack(p, &c->ptr, err);
+  gf_pack_free(p);
+  gf_free(data);
+  return st == GF_OK;
 }
 
 static gf_mesh *transformed(const gf_mesh *m, double s, const double off[3]) {
@@ -105,7 +125,8 @@ static int finite_hit(const gf_trace_hit *h) {
   return ok && isfinite(h->uv[0]) && isfinite(h->uv[1]);
 }
 
-/* The surface point of a geometry image at uv (gf/gimage.h's split). */
+/* The surface point of a geometry image at uv (gf/gimage.h's split), in
+ * object coordinates. */
 static void point_at(const gf_gimage *g, double u, double v, double p[3]) {
   uint32_t N = g->size;
   double x = u * (N - 1), y = v * (N - 1);
@@ -118,6 +139,7 @@ static void point_at(const gf_gimage *g, double u, double v, double p[3]) {
       p[k] = p00[k] + fx * ((double)p10[k] - p00[k]) + fy * ((double)p11[k] - p10[k]);
     else /* (p00, p11, p01) */
       p[k] = p00[k] + fy * ((double)p01[k] - p00[k]) + fx * ((double)p11[k] - p01[k]);
+    p[k] += g->origin[k];
   }
 }
 
@@ -146,8 +168,9 @@ static result compare(const chain *ref, const chain *c, double s, const double o
   for (size_t i = 0; i < px; i++) {
     double d2 = 0;
     for (int k = 0; k < 3; k++) {
-      double want = (double)ref->g->positions[3 * i + k] * s + off[k];
-      double got = c->g->positions[3 * i + k];
+      /* Object coordinates: the origin plus the local float. */
+      double want = (ref->g->origin[k] + ref->g->positions[3 * i + k]) * s + off[k];
+      double got = c->g->origin[k] + c->g->positions[3 * i + k];
       if (!isfinite(got))
         r.nonfinite = 1;
       d2 += (got - want) * (got - want);
@@ -195,11 +218,11 @@ static result compare(const chain *ref, const chain *c, double s, const double o
   gf_tracer_get_info(ref->tr, &info);
   double ctr[3], ext = 0;
   for (int k = 0; k < 3; k++) {
-    ctr[k] = 0.5 * (info.box_min[k] + info.box_max[k]);
+    ctr[k] = info.origin[k] + 0.5 * (info.box_min[k] + info.box_max[k]);
     ext = fmax(ext, info.box_max[k] - info.box_min[k]);
   }
   uint64_t rng = 7;
-  size_t tm = 0;
+  size_t tm = 0, pm = 0;
   for (int i = 0; i < RAYS; i++) {
     gf_trace_ray a = {0}, b = {0};
     double tgt[3];
@@ -210,11 +233,23 @@ static result compare(const chain *ref, const chain *c, double s, const double o
       b.origin[k] = a.origin[k] * s + off[k];
       b.direction[k] = a.direction[k] * s;
     }
-    gf_trace_hit ha, hb;
+    gf_trace_hit ha, hb, pa, pb;
     gf_tracer_trace(ref->tr, &a, GF_LOOKUP_REFINE, &ha);
     gf_tracer_trace(c->tr, &b, GF_LOOKUP_REFINE, &hb);
-    if (!finite_hit(&hb))
+    gf_tracer_trace(ref->ptr, &a, GF_LOOKUP_REFINE, &pa);
+    gf_tracer_trace(c->ptr, &b, GF_LOOKUP_REFINE, &pb);
+    if (!finite_hit(&hb) || !finite_hit(&pb))
       r.nonfinite = 1;
+    if (pa.hit != pb.hit) {
+      pm++;
+    } else if (pa.hit) {
+      double d2 = 0;
+      for (int k = 0; k < 3; k++) {
+        double want = pa.position[k] * s + off[k];
+        d2 += (pb.position[k] - want) * (pb.position[k] - want);
+      }
+      r.gfp_pos_err = fmax(r.gfp_pos_err, sqrt(d2) / (s * ref->diag));
+    }
     if (ha.hit != hb.hit) {
       tm++;
       continue;
@@ -230,37 +265,42 @@ static result compare(const chain *ref, const chain *c, double s, const double o
     r.trace_pos_err = fmax(r.trace_pos_err, sqrt(dp2) / (s * ref->diag));
   }
   r.trace_mismatch = (double)tm / RAYS;
+  r.gfp_mismatch = (double)pm / RAYS;
   return r;
 }
 
 /* The supported range (formats/limits.md): scale anywhere in [1e-6, 1e6],
- * |offset| <= 1e3 times the object's size. Geometry images, fields and .gfp
- * files keep float32 object coordinates, so an offset R times the size costs
- * about R * 2^-24 of the size in every stored position; q below is that
- * rounding (at least one float32 rounding of the object itself). */
+ * |offset| <= 1e8 times the object's size. Geometry images, fields and .gfp
+ * files keep float32 positions relative to a binary64 origin, so storing
+ * costs 2^-24 of the size wherever the object lies; the input itself, a
+ * binary64 mesh at R times its size from zero, is rounded by up to R * 2^-53
+ * of its size per coordinate. q below is the sum of the two, with a factor 2
+ * on the second for the differences the chain takes. */
 typedef struct bounds {
   double gimage, field_mismatch, field_pos_p50, field_pos_p99, trace_mismatch, trace_t, trace_pos;
+  double gfp_pos; /* plus the 16-bit position codes of the .gfp: one code is 2^-16 of a side */
 } bounds;
 
 static bounds supported_bounds(double offset_ratio) {
   bounds b;
-  double q = fmax(offset_ratio, 1.0) * 0x1p-24;
-  b.gimage = 8 * q;
+  double q = 0x1p-24 + offset_ratio * 0x1p-52;
+  b.gimage = 4 * q;
   b.field_mismatch = 0.01;
   b.trace_mismatch = 0.02;
-  b.field_pos_p50 = fmax(1e-6, 100 * q);
-  b.field_pos_p99 = fmax(1e-4, 1000 * q);
-  b.trace_t = fmax(1e-5, 1000 * q);
-  b.trace_pos = fmax(1e-5, 1000 * q);
+  b.field_pos_p50 = 2 * q;
+  b.field_pos_p99 = 16 * q;
+  b.trace_t = 8 * q;
+  b.trace_pos = 8 * q;
+  b.gfp_pos = 8 * q + 0x1p-16;
   return b;
 }
 
-static void print_row(const char *mesh, double s, double off, const result *r) {
-  printf("%-7s %8.0e %8.0e | uv %8.2e | gimage %8.2e | field mism %6.4f pos p50 %8.2e p99 %8.2e | "
-         "trace mism %5.3f t %8.2e pos %8.2e%s%s\n",
-         mesh, s, off, r->uv_err, r->gimage_err, r->field_mismatch, r->field_pos_p50,
-         r->field_pos_p99, r->trace_mismatch, r->trace_t_err, r->trace_pos_err,
-         r->ok ? "" : "  FAILED", r->nonfinite ? "  NONFINITE" : "");
+static void print_row(const char *mesh, double s, double off, double ratio, const result *r) {
+  printf("%-7s %8.0e %8.0e R %7.1e | uv %8.2e | gimage %8.2e | field mism %6.4f pos p50 %8.2e "
+         "p99 %8.2e | trace mism %5.3f t %8.2e pos %8.2e | gfp mism %5.3f pos %8.2e%s%s\n",
+         mesh, s, off, ratio, r->uv_err, r->gimage_err, r->field_mismatch, r->field_pos_p50,
+         r->field_pos_p99, r->trace_mismatch, r->trace_t_err, r->trace_pos_err, r->gfp_mismatch,
+         r->gfp_pos_err, r->ok ? "" : "  FAILED", r->nonfinite ? "  NONFINITE" : "");
 }
 
 static int strict_uv; /* GF_STRESS_STRICT=1: uv must match on symmetric meshes too */
@@ -271,11 +311,37 @@ static size_t uv_changed;
  * clean status, no NaN" is asserted. exact: a power-of-two scale without
  * offset, which must give the same bits. uv_must_match: the mesh has no
  * symmetric ties (see formats/limits.md). */
+/* The mesh through a file: written by gf_mesh_write (shortest round-trip
+ * decimals in OBJ, binary64 properties in binary PLY) and read back, which
+ * must give bitwise the positions written. */
+static const char *via_file; /* NULL, or the path to go through */
+
+static gf_mesh *through_file(gf_mesh *t, const char *path) {
+  gf_error err = {0};
+  gf_mesh_write_options wo = {0};
+  wo.binary = 1; /* PLY; OBJ is text */
+  gf_mesh *r = NULL;
+  CHECK_OK(gf_mesh_write(path, t, &wo, &err), &err);
+  CHECK_OK(gf_mesh_read(path, NULL, &r, &err), &err);
+  if (r) {
+    int same = r->vertex_count == t->vertex_count && r->face_count == t->face_count;
+    size_t bad = 0;
+    for (size_t i = 0; same && i < 3 * t->vertex_count; i++)
+      bad += memcmp(&r->positions[i], &t->positions[i], sizeof(double)) != 0;
+    CHECK(same);
+    CHECK_INT(bad, 0);
+  }
+  gf_mesh_free(t);
+  return r;
+}
+
 static void run_case(const char *name, const gf_mesh *m, const chain *ref, double s, double offset,
                      int assert_range, int exact, int uv_must_match) {
   double off[3] = {offset, -0.7 * offset, 0.3 * offset};
   gf_mesh *t = transformed(m, s, off);
   CHECK(t != NULL);
+  if (t && via_file)
+    t = through_file(t, via_file);
   if (!t)
     return;
   chain c;
@@ -287,11 +353,14 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
   } else {
     r.ok = 0;
     printf("  (%s at scale %g offset %g: %s)\n", name, s, offset, err.message);
-    /* The only failure allowed: float32 positions that coincide. */
+    /* The only failures allowed, beyond the range: positions that coincide
+     * once rounded (faces of zero area, an image without extent). */
     CHECK(!assert_range);
-    CHECK(strstr(err.message, "coincide") != NULL || strstr(err.message, "extent") != NULL);
+    CHECK(strstr(err.message, "coincide") != NULL || strstr(err.message, "extent") != NULL ||
+          strstr(err.message, "zero area") != NULL);
   }
-  print_row(name, s, offset, &r);
+  print_row(via_file ? strrchr(via_file, '.') + 1 : name, s, offset, fabs(offset) / (s * ref->diag),
+            &r);
   CHECK(!r.nonfinite);
   if (!ok || !assert_range) {
     chain_free(&c); /* also what a failed chain_run made */
@@ -308,13 +377,21 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
     /* Scales by powers of two without offset are exact in binary floating
      * point: the whole chain must give the same bits. */
     CHECK_NEAR(r.gimage_err, 0, 0);
+    for (int k = 0; k < 3; k++) { /* the origin, (min + max) / 2, and the box scale exactly */
+      CHECK(c.g->origin[k] == ref->g->origin[k] * s && c.f->origin[k] == c.g->origin[k]);
+      CHECK(c.f->box_min[k] == (float)(ref->f->box_min[k] * s));
+      CHECK(c.f->box_max[k] == (float)(ref->f->box_max[k] * s));
+    }
     CHECK_NEAR(r.field_mismatch, 0, 0);
     CHECK_NEAR(r.field_uv_err, 0, 0);
     CHECK_NEAR(r.trace_mismatch, 0, 0);
     CHECK_NEAR(r.trace_t_err, 0, 0);
+    CHECK_NEAR(r.gfp_mismatch, 0, 0);
+    CHECK_NEAR(r.gfp_pos_err, 0, 0);
   }
   CHECK_NEAR(r.field_mismatch, 0, b.field_mismatch);
   CHECK_NEAR(r.trace_mismatch, 0, b.trace_mismatch);
+  CHECK_NEAR(r.gfp_mismatch, 0, b.trace_mismatch);
   if (!same_uv) {
     /* Another map resamples the surface elsewhere: a 33 x 33 image of it
      * differs from the reference's by its own sampling error, which is
@@ -328,6 +405,20 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
   CHECK_NEAR(r.field_pos_p99, 0, b.field_pos_p99);
   CHECK_NEAR(r.trace_t_err, 0, b.trace_t);
   CHECK_NEAR(r.trace_pos_err, 0, b.trace_pos);
+  CHECK_NEAR(r.gfp_pos_err, 0, b.gfp_pos);
+  if (s == 1 && offset == 1e7 && !via_file) {
+    /* gf_gimage_measure_error compares the image (origin + floats) with the
+     * mesh in object coordinates: the same fractions of the diagonal as at
+     * the origin. */
+    gf_gimage_error_options eo = {0};
+    eo.threads = 1;
+    gf_gimage_error_stats ea, eb;
+    gf_error e2 = {0};
+    CHECK_OK(gf_gimage_measure_error(ref->g, ref->uv, &eo, &ea, &e2), &e2);
+    CHECK_OK(gf_gimage_measure_error(c.g, c.uv, &eo, &eb, &e2), &e2);
+    CHECK_NEAR(eb.hausdorff, ea.hausdorff, 4 * b.gimage);
+    CHECK_NEAR(eb.rms, ea.rms, 4 * b.gimage);
+  }
   chain_free(&c);
   gf_mesh_free(t);
 }
@@ -358,29 +449,43 @@ static void test_mesh(const char *name, gf_mesh *m, int full, int uvm) {
     run_case(name, m, &ref, 1e-3, 0, 1, 0, uvm);
     run_case(name, m, &ref, 1e3, 0, 1, 0, uvm);
   }
-  /* Offsets: up to 1e3 object sizes supported, at any scale. */
+  /* Offsets: up to 1e8 object sizes supported, at any scale. */
   double d = ref.diag;
   run_case(name, m, &ref, 1, 10 * d, 1, 0, uvm);
   run_case(name, m, &ref, 1e6, 1e3 * 1e6 * d, 1, 0, uvm);
   run_case(name, m, &ref, 1e-6, 1e3 * 1e-6 * d, 1, 0, uvm);
+  run_case(name, m, &ref, 1, 1e7, 1, 0, uvm); /* the unit object at 1e7 */
+  run_case(name, m, &ref, 1e6, 1e8 * 1e6 * d, 1, 0, uvm);
+  run_case(name, m, &ref, 1e-6, 1e8 * 1e-6 * d, 1, 0, uvm);
   if (full) {
-    run_case(name, m, &ref, 1, 1e3 * d, 1, 0, uvm);
+    run_case(name, m, &ref, 1, 1e5 * d, 1, 0, uvm);
     run_case(name, m, &ref, 1e6, 1e7, 1, 0, uvm); /* 1e7 absolute: 10 sizes at this scale */
+  } else {
+    /* The file path (a real mesh only: it has no ties). */
+    via_file = "test_stress_scale.scratch/far.obj";
+    run_case(name, m, &ref, 1, 1e7, 1, 0, uvm);
+    via_file = "test_stress_scale.scratch/far.ply";
+    run_case(name, m, &ref, 1, 1e7, 1, 0, uvm);
+    via_file = NULL;
   }
   {
-    /* Beyond the range: measured, printed, no NaN, a clean status. */
-    run_case(name, m, &ref, 1, 1e5 * d, 0, 0, uvm);
-    run_case(name, m, &ref, 1, 1e7, 0, 0, uvm);
-    run_case(name, m, &ref, 1e-3, 1e7, 0, 0, uvm);
+    /* Beyond the range: measured, printed, no NaN, a clean status. Double
+     * input itself rounds by R * 2^-53 of the size. */
+    run_case(name, m, &ref, 1e-3, 1e7, 0, 0, uvm); /* R ~ 4e9 */
+    run_case(name, m, &ref, 1, 1e10 * d, 0, 0, uvm);
+    run_case(name, m, &ref, 1e-6, 1e7, 0, 0, uvm); /* R ~ 4e12 */
+    run_case(name, m, &ref, 1, 1e15 * d, 0, 0, uvm);
   }
   chain_free(&ref);
   gf_mesh_free(m);
 }
 
 int main(void) {
-  printf("mesh       scale   offset | max errors: uv (uv units), positions (fractions of the "
+  printf("mesh       scale   offset R (offset / diagonal) | max errors: uv (uv units), positions "
+         "(fractions of the "
          "diagonal), t (ray units)\n");
   strict_uv = getenv("GF_STRESS_STRICT") && atoi(getenv("GF_STRESS_STRICT"));
+  mkdir("test_stress_scale.scratch", 0755);
   test_mesh("sphere", gf_synth_sphere(3), 1, 0);
   test_mesh("torus", gf_synth_torus(1.0, 0.4, 32, 16), 1, 0);
   const char *path = gf_test_path(GF_TEST_DATA, "genus-bob.obj");

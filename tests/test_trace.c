@@ -174,6 +174,259 @@ static void test_refine_vs_brute(void) {
   gf_gimage_free(g);
 }
 
+/* The sphere with bumps: each position scaled by 1 + a sin 5x sin 5y sin 5z,
+ * computed from the float position, so that mated border pixels stay
+ * bitwise equal. Concave between the bumps: rays cross it several times. */
+static gf_gimage *bumpy_gimage(uint32_t N, double a) {
+  gf_gimage *g = tu_sphere_gimage(N);
+  if (!g)
+    return NULL;
+  for (size_t i = 0; i < (size_t)N * N; i++) {
+    float *p = g->positions + 3 * i;
+    double s = 1 + a * sin(5.0 * p[0]) * sin(5.0 * p[1]) * sin(5.0 * p[2]);
+    for (int k = 0; k < 3; k++)
+      p[k] = (float)(p[k] * s);
+  }
+  gf_gimage_update_bounds(g);
+  return g;
+}
+
+typedef struct first_tally {
+  int rays, hits, missed, phantom, later;
+  double t_err; /* largest |t - first t|, of the diagonal */
+} first_tally;
+
+/* Refine (and only refine) against tu_mesh_hit_exact, the mesh's first hit. */
+static void first_check(const gf_tracer *tr, const gf_gimage *g, const double o[3],
+                        const double d[3], double tmin, double diag, first_tally *ft) {
+  gf_trace_ray ray = {{o[0], o[1], o[2]}, {d[0], d[1], d[2]}, tmin, 0};
+  gf_trace_hit h;
+  int hit = gf_tracer_trace(tr, &ray, GF_LOOKUP_REFINE, &h);
+  double t;
+  uint32_t tri;
+  int ref = tu_mesh_hit_exact(g, o, d, tmin, &t, &tri);
+  ft->rays++;
+  if (hit && !ref) {
+    ft->phantom++;
+    return;
+  }
+  if (!hit) {
+    ft->missed += ref;
+    return;
+  }
+  ft->hits++;
+  double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  double e = fabs(h.t - t) * len / diag;
+  if (e > ft->t_err)
+    ft->t_err = e;
+  if (e > 1e-9 && ft->later++ < 3)
+    printf("  not the first hit: t %.17g, first %.17g (triangle %u): o %.17g %.17g %.17g d %.17g "
+           "%.17g %.17g\n",
+           h.t, t, tri, o[0], o[1], o[2], d[0], d[1], d[2]);
+}
+
+/* Every refine hit is the mesh's first hit (gf/trace.h), on convex,
+ * non-convex and genus-1 images, for rays of every kind: random, along the
+ * axes (through the box's centre and the octahedral sphere's fold points),
+ * from sample to sample, aimed exactly at pixels (vertices of the mesh,
+ * border pixels included, where the walk crosses the cut), and from the
+ * surface inwards (origins inside the box). A walk's window can hold a
+ * later crossing than the first (a grazing ray's exit, the crossing behind a
+ * fold vertex): that is what this catches. Misses where the mesh is hit are
+ * refine's documented blind spot (features between chords) and bounded. */
+static void test_refine_first_hit(void) {
+  struct {
+    const char *name;
+    gf_gimage *g;
+    uint32_t n;
+  } cases[4] = {{"sphere N=17 n=6", tu_sphere_gimage(17), 6},
+                {"sphere N=33 n=8", tu_sphere_gimage(33), 8},
+                {"torus N=33 n=8", tu_torus_gimage(33, 1, 0.35), 8},
+                {"bumpy N=33 n=8", bumpy_gimage(33, 0.2), 8}};
+  const char *fam[5] = {"random", "axis", "samples", "pixels", "inside"};
+  for (int c = 0; c < 4; c++) {
+    gf_gimage *g = cases[c].g;
+    gf_field *f = NULL;
+    gf_tracer *tr = NULL;
+    gf_error err = {0};
+    gf_field_options fo = {0};
+    fo.n = cases[c].n;
+    if (g)
+      CHECK_OK(gf_field_build(g, &fo, &f, NULL, &err), &err);
+    if (f)
+      CHECK_OK(gf_tracer_create(g, f, &tr, &err), &err);
+    if (!tr) {
+      gf_field_free(f);
+      gf_gimage_free(g);
+      continue;
+    }
+    gf_tracer_info info;
+    gf_tracer_get_info(tr, &info);
+    double diag = info.diagonal, lo[3], ext[3];
+    for (int k = 0; k < 3; k++) {
+      lo[k] = info.origin[k] + info.box_min[k];
+      ext[k] = info.box_max[k] - info.box_min[k];
+    }
+    uint32_t N = g->size;
+    uint64_t rng = 11 + (uint64_t)c;
+    first_tally ft[5];
+    memset(ft, 0, sizeof ft);
+    for (int q = 0; q < 500; q++) {
+      double u[3], ul = 0, tg[3], o[3], d[3];
+      for (int k = 0; k < 3; k++) {
+        u[k] = tu_rand(&rng) - 0.5;
+        ul += u[k] * u[k];
+        tg[k] = lo[k] + ext[k] * tu_rand(&rng);
+      }
+      ul = sqrt(ul);
+      for (int k = 0; k < 3; k++) {
+        o[k] = tg[k] + 2 * diag * u[k] / ul;
+        d[k] = tg[k] - o[k];
+      }
+      first_check(tr, g, o, d, 0, diag, &ft[0]);
+    }
+    /* A 15 x 15 grid from each side: row 7 is the box's centre plane. */
+    for (int side = 0; side < 6; side++)
+      for (int i = 0; i < 15; i++)
+        for (int j = 0; j < 15; j++) {
+          int k = side / 2, a = (k + 1) % 3, b = (k + 2) % 3;
+          double o[3], d[3] = {0, 0, 0};
+          o[a] = lo[a] + ext[a] * i / 14.0;
+          o[b] = lo[b] + ext[b] * j / 14.0;
+          o[k] = side & 1 ? lo[k] + ext[k] + diag : lo[k] - diag;
+          d[k] = side & 1 ? -1 : 1;
+          first_check(tr, g, o, d, 0, diag, &ft[1]);
+        }
+    for (int q = 0; q < 500; q++) {
+      uint32_t i = (uint32_t)(tu_rand(&rng) * info.samples),
+               j = (uint32_t)(tu_rand(&rng) * info.samples);
+      double a[3], b[3], o[3], d[3];
+      gf_tracer_sample_position(tr, i, a);
+      gf_tracer_sample_position(tr, j, b);
+      for (int k = 0; k < 3; k++) {
+        d[k] = b[k] - a[k];
+        o[k] = q & 1 ? a[k] - 3 * d[k] : a[k];
+      }
+      if (d[0] != 0 || d[1] != 0 || d[2] != 0)
+        first_check(tr, g, o, d, 0, diag, &ft[2]);
+    }
+    /* At pixels, a quarter of them on the border; every third along an axis. */
+    for (int q = 0; q < 600; q++) {
+      uint32_t x = (uint32_t)(tu_rand(&rng) * N), y = (uint32_t)(tu_rand(&rng) * N);
+      if (q % 4 == 0)
+        x = q % 8 == 0 ? 0 : N - 1;
+      double u[3], ul = 0, o[3], d[3];
+      for (int k = 0; k < 3; k++) {
+        u[k] = tu_rand(&rng) - 0.5;
+        ul += u[k] * u[k];
+      }
+      if (q % 3 == 0) {
+        u[0] = u[1] = u[2] = 0;
+        u[q / 3 % 3] = q & 1 ? 1 : -1;
+        ul = 1;
+      }
+      ul = sqrt(ul);
+      for (int k = 0; k < 3; k++) {
+        double p = info.origin[k] + g->positions[3 * ((size_t)y * N + x) + k];
+        o[k] = p + 2 * diag * u[k] / ul;
+        d[k] = -u[k] / ul;
+      }
+      first_check(tr, g, o, d, 0, diag, &ft[3]);
+    }
+    /* From a pixel into the object, tmin a hair: the next crossing. */
+    for (int q = 0; q < 500; q++) {
+      uint32_t x = (uint32_t)(tu_rand(&rng) * N), y = (uint32_t)(tu_rand(&rng) * N);
+      double o[3], d[3];
+      for (int k = 0; k < 3; k++) {
+        o[k] = info.origin[k] + g->positions[3 * ((size_t)y * N + x) + k];
+        d[k] = -o[k] + 0.6 * (tu_rand(&rng) - 0.5);
+      }
+      first_check(tr, g, o, d, 1e-9 * diag, diag, &ft[4]);
+    }
+    for (int q = 0; q < 5; q++) {
+      printf("refine first hit, %s, %-7s: rays %d, hits %d (all first: %d later), max |dt| %.1e "
+             "of the diagonal; missed %d, phantom %d\n",
+             cases[c].name, fam[q], ft[q].rays, ft[q].hits, ft[q].later, ft[q].t_err, ft[q].missed,
+             ft[q].phantom);
+      CHECK_INT(ft[q].phantom, 0);
+      CHECK_INT(ft[q].later, 0);
+      CHECK(ft[q].t_err <= 1e-9);
+      CHECK(ft[q].hits > ft[q].rays / 4);
+      CHECK(ft[q].missed * 50 <= ft[q].rays); /* <= 2 % */
+    }
+    gf_tracer_free(tr);
+    gf_field_free(f);
+    gf_gimage_free(g);
+  }
+}
+
+static int same_point(const float *a, const float *b) {
+  return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; /* +0 == -0 */
+}
+
+/* gf_gimage_border_mates (gf/gimage.h): the copies of each cut point form
+ * one cycle, in ascending perimeter order. The octahedral sphere's border
+ * folds about each side's midpoint (4 midpoints alone, 28 pairs, the 4
+ * corners one point); the torus's opposite sides are copies (corners again
+ * one point). */
+static void test_border_mates(void) {
+  gf_gimage *imgs[2] = {tu_sphere_gimage(17), tu_torus_gimage(9, 1, 0.35)};
+  int want[2][3] = {{4, 28, 1}, {0, 14, 1}}; /* cycles of length 1, 2, 4 */
+  for (int c = 0; c < 2; c++) {
+    gf_gimage *g = imgs[c];
+    if (!g)
+      continue;
+    uint32_t N = g->size, m = N - 1, M = 4 * m;
+    int32_t *mate = malloc(M * sizeof *mate);
+    gf_error err = {0};
+    CHECK_OK(gf_gimage_border_mates(N, g->positions, mate, &err), &err);
+    uint32_t px[4 * 16 + 4][2];
+    for (uint32_t k = 0; k < M; k++) {
+      uint32_t s = k % m, side = k / m;
+      px[k][0] = side == 0 ? s : side == 1 ? m : side == 2 ? m - s : 0;
+      px[k][1] = side == 0 ? 0 : side == 1 ? s : side == 2 ? m : m - s;
+    }
+    int cycles[5] = {0};
+    for (uint32_t k = 0; k < M; k++) {
+      CHECK(mate[k] >= 0 && (uint32_t)mate[k] < M);
+      if (!(mate[k] >= 0 && (uint32_t)mate[k] < M))
+        break;
+      /* The cycle through k: all copies of k's point, and only those. */
+      int len = 0, ascending_breaks = 0;
+      uint32_t j = k;
+      do {
+        uint32_t next = (uint32_t)mate[j];
+        ascending_breaks += next <= j;
+        j = next;
+        len++;
+      } while (j != k && len <= (int)M);
+      CHECK(j == k);
+      CHECK_INT(ascending_breaks, 1);
+      int copies = 0;
+      const float *pk = g->positions + 3 * ((size_t)px[k][1] * N + px[k][0]);
+      for (uint32_t l = 0; l < M; l++)
+        copies += same_point(pk, g->positions + 3 * ((size_t)px[l][1] * N + px[l][0]));
+      CHECK_INT(copies, len);
+      if (len == 1 || len == 2 || len == 4) {
+        /* Count each cycle once, at its smallest index. */
+        uint32_t lo = k;
+        for (uint32_t i = (uint32_t)mate[k]; i != k; i = (uint32_t)mate[i])
+          lo = i < lo ? i : lo;
+        cycles[len] += lo == k;
+      }
+    }
+    CHECK_INT(cycles[1], want[c][0]);
+    CHECK_INT(cycles[2], want[c][1]);
+    CHECK_INT(cycles[4], want[c][2]);
+    printf("border mates N=%u: %d alone, %d pairs, %d of four\n", N, cycles[1], cycles[2],
+           cycles[4]);
+    CHECK(gf_gimage_border_mates(1, g->positions, mate, &err) == GF_ERR_ARGUMENT);
+    CHECK(gf_gimage_border_mates(N, NULL, mate, &err) == GF_ERR_ARGUMENT);
+    free(mate);
+    gf_gimage_free(g);
+  }
+}
+
 /* Refine converges to the analytic surface: within 1e-5 of the diagonal at
  * a fine image, and the error falls about 4x per doubling of N (the
  * triangles' sagitta). */
@@ -361,6 +614,8 @@ int main(void) {
   test_names();
   test_sample_pairs();
   test_refine_vs_brute();
+  test_refine_first_hit();
+  test_border_mates();
   test_inside_and_behind();
   test_refine_analytic();
   return gf_test_finish("test_trace");

@@ -179,6 +179,53 @@ int tu_mesh_hit(const gf_gimage *g, const double o[3], const double d[3], double
   return 1;
 }
 
+int tu_mesh_hit_exact(const gf_gimage *g, const double o[3], const double d[3], double tmin,
+                      double *t, uint32_t *triangle) {
+  /* The ray's frame: z along the largest component of d, the others
+   * sheared so that the ray is the z axis through (0, 0). */
+  int kz = fabs(d[1]) > fabs(d[0]) ? 1 : 0;
+  if (fabs(d[2]) > fabs(d[kz]))
+    kz = 2;
+  int kx = (kz + 1) % 3, ky = (kx + 1) % 3;
+  double sx = d[kx] / d[kz], sy = d[ky] / d[kz], sz = 1 / d[kz];
+  uint32_t N = g->size;
+  int found = 0;
+  for (uint32_t y = 0; y + 1 < N; y++)
+    for (uint32_t x = 0; x + 1 < N; x++) {
+      /* p00, p10, p11, p01 */
+      size_t px[4] = {(size_t)y * N + x, (size_t)y * N + x + 1, (size_t)(y + 1) * N + x + 1,
+                      (size_t)(y + 1) * N + x};
+      double q[4][3];
+      for (int c = 0; c < 4; c++) {
+        const float *p = g->positions + 3 * px[c];
+        double a[3] = {p[0] - o[0], p[1] - o[1], p[2] - o[2]};
+        q[c][0] = a[kx] - sx * a[kz];
+        q[c][1] = a[ky] - sy * a[kz];
+        q[c][2] = sz * a[kz];
+      }
+      static const int corner[2][3] = {{0, 1, 2}, {0, 2, 3}};
+      for (int h = 0; h < 2; h++) {
+        const double *A = q[corner[h][0]], *B = q[corner[h][1]], *C = q[corner[h][2]];
+        double U = C[0] * B[1] - C[1] * B[0];
+        double V = A[0] * C[1] - A[1] * C[0];
+        double W = B[0] * A[1] - B[1] * A[0];
+        if ((U < 0 || V < 0 || W < 0) && (U > 0 || V > 0 || W > 0))
+          continue;
+        double det = U + V + W;
+        if (det == 0)
+          continue;
+        double tt = (U * A[2] + V * B[2] + W * C[2]) / det;
+        /* Strictly nearer only: a tie keeps the lower index found first. */
+        if (tt > tmin && (!found || tt < *t)) {
+          found = 1;
+          *t = tt;
+          *triangle = 2 * (y * (N - 1) + x) + (uint32_t)h;
+        }
+      }
+    }
+  return found;
+}
+
 void tu_field_brute(gf_field *f, const gf_gimage *g) {
   uint32_t S = f->samples, nn = f->n * f->n;
   for (uint32_t i = 0; i < S; i++)

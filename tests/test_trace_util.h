@@ -35,6 +35,14 @@ void tu_field_brute(gf_field *f, const gf_gimage *g);
 int tu_mesh_hit(const gf_gimage *g, const double o[3], const double d[3], double tmin, double *t,
                 double uv[2]);
 
+/* The first hit t > tmin of o + t d with the mesh of g (gimage.h's split and
+ * triangle order) by the watertight test of Woop, Benthin and Wald (JCGT
+ * 2013) in double on every triangle, ties to the lower triangle index: what
+ * refine must return (gf/trace.h), independently of its walk and hierarchy.
+ * 1 and *t, *triangle on a hit. */
+int tu_mesh_hit_exact(const gf_gimage *g, const double o[3], const double d[3], double tmin,
+                      double *t, uint32_t *triangle);
+
 /* Analytic first hits with t > tmin (1 on a hit). */
 int tu_sphere_hit(const double o[3], const double d[3], double tmin, double *t);
 int tu_torus_hit(double R, double r, const double o[3], const double d[3], double tmin, double tmax,

@@ -12,5 +12,7 @@ if(TARGET gf-view)
   # LeakSanitizer crashes scanning the dynamic TLS llvmpipe leaves behind.
   set_property(TEST cmd_view APPEND PROPERTY ENVIRONMENT
     "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-mesa.supp:print_suppressions=0:use_tls=0")
-  set_tests_properties(cmd_view PROPERTIES SKIP_RETURN_CODE 77)
+  # Under ASan on a loaded 2-core machine it has taken 330 s: room above the
+  # default 600 s.
+  set_tests_properties(cmd_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1200)
 endif()

@@ -532,6 +532,7 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
     return st;
   }
   f->gimage_hash = gf_field_gimage_hash(img);
+  memcpy(f->origin, img->origin, sizeof f->origin);
   f->uv = malloc(bytes);
   float *samples = malloc((size_t)S * 3 * sizeof(float));
   if (!f->uv || !samples) {

@@ -181,6 +181,17 @@ static gf_status read_header(exr_context_t ctx, const char *path, const exr_io *
     if (!isfinite(lo[k]) || !isfinite(hi[k]) || !(lo[k] < hi[k]))
       return gf_error_set(err, GF_ERR_FORMAT,
                           "%s: gfBoxMin/gfBoxMax is not a finite box of positive size", path);
+  double origin[3] = {0, 0, 0};
+  exr_attr_v3d_t org;
+  exr_result_t orv = exr_attr_get_v3d(ctx, 0, "gfOrigin", &org);
+  if (orv == EXR_ERR_SUCCESS) {
+    for (int k = 0; k < 3; k++)
+      origin[k] = org.arr[k];
+    if (!isfinite(origin[0]) || !isfinite(origin[1]) || !isfinite(origin[2]))
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: gfOrigin is not finite", path);
+  } else if (orv != EXR_ERR_NO_ATTR_BY_NAME) {
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: gfOrigin must be a v3d attribute", path);
+  }
   if (exr_attr_get_int(ctx, 0, "gfGimageSize", &gsize) != EXR_ERR_SUCCESS ||
       gsize < GF_GIMAGE_MIN_SIZE || gsize > GF_GIMAGE_MAX_SIZE)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: no valid int attribute gfGimageSize", path);
@@ -233,6 +244,7 @@ static gf_status read_header(exr_context_t ctx, const char *path, const exr_io *
   info->row_end = (uint32_t)dw.max.y + 1;
   memcpy(info->box_min, lo, sizeof lo);
   memcpy(info->box_max, hi, sizeof hi);
+  memcpy(info->origin, origin, sizeof origin);
   info->gimage_size = (uint32_t)gsize;
   info->gimage_hash = hash;
   info->compression = (int)comp;
@@ -488,6 +500,7 @@ gf_status gf_field_read(const char *path, const gf_field_read_options *opt, gf_f
   f->row_end = re;
   memcpy(f->box_min, r.info.box_min, sizeof f->box_min);
   memcpy(f->box_max, r.info.box_max, sizeof f->box_max);
+  memcpy(f->origin, r.info.origin, sizeof f->origin);
   f->gimage_size = r.info.gimage_size;
   f->gimage_hash = r.info.gimage_hash;
 
@@ -759,6 +772,10 @@ static gf_status write_field_exr(const char *path, const gf_field_info *h, row_f
     rv = exr_attr_set_v3f(ctx, part, "gfBoxMin", &bmin);
   if (rv == EXR_ERR_SUCCESS)
     rv = exr_attr_set_v3f(ctx, part, "gfBoxMax", &bmax);
+  if (rv == EXR_ERR_SUCCESS) {
+    exr_attr_v3d_t org = {{{h->origin[0], h->origin[1], h->origin[2]}}};
+    rv = exr_attr_set_v3d(ctx, part, "gfOrigin", &org);
+  }
   if (rv == EXR_ERR_SUCCESS)
     rv = exr_attr_set_int(ctx, part, "gfGimageSize", (int32_t)h->gimage_size);
   if (rv == EXR_ERR_SUCCESS)
@@ -922,6 +939,7 @@ gf_status gf_field_write(const char *path, const gf_field *f, const gf_field_wri
   h.row_end = f->row_end;
   memcpy(h.box_min, f->box_min, sizeof h.box_min);
   memcpy(h.box_max, f->box_max, sizeof h.box_max);
+  memcpy(h.origin, f->origin, sizeof h.origin);
   h.gimage_size = f->gimage_size;
   h.gimage_hash = f->gimage_hash;
   return write_field_exr(path, &h, table_rows, (void *)f, options, err);
@@ -986,11 +1004,12 @@ gf_status gf_field_merge(const char *const *paths, size_t count, const char *pat
     for (size_t b = 1; b < count && s == GF_OK; b++) {
       const gf_field_info *c = &bands[b].info;
       if (c->n != a->n || memcmp(c->box_min, a->box_min, sizeof a->box_min) ||
-          memcmp(c->box_max, a->box_max, sizeof a->box_max) || c->gimage_size != a->gimage_size ||
+          memcmp(c->box_max, a->box_max, sizeof a->box_max) ||
+          memcmp(c->origin, a->origin, sizeof a->origin) || c->gimage_size != a->gimage_size ||
           c->gimage_hash != a->gimage_hash)
         s = gf_error_set(err, GF_ERR_INVALID,
-                         "%s: not a band of the same field as %s (n, box or geometry image "
-                         "differ)",
+                         "%s: not a band of the same field as %s (n, box, origin or geometry "
+                         "image differ)",
                          paths[b], paths[0]);
     }
   }

@@ -219,7 +219,7 @@ gf_status gf_gimage_to_mesh(const gf_gimage *g, gf_mesh **out, gf_error *err) {
     for (size_t x = 0; x < n; x++) {
       size_t i = y * n + x;
       for (int k = 0; k < 3; k++)
-        m->positions[3 * i + k] = g->positions[3 * i + k];
+        m->positions[3 * i + k] = g->origin[k] + g->positions[3 * i + k];
       m->uv[2 * i] = (double)x * inv;
       m->uv[2 * i + 1] = (double)y * inv;
     }

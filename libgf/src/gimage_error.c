@@ -298,8 +298,10 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
     free(ipos), free(ifaces), free(fnormal), free(c.img_part), free(c.mesh_part);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory measuring a %zux%zu image", n, n);
   }
+  /* The mesh is in object coordinates, the image's floats relative to its
+   * origin. */
   for (size_t i = 0; i < 3 * np; i++)
-    ipos[i] = img->positions[i];
+    ipos[i] = img->origin[i % 3] + img->positions[i];
   size_t t = 0;
   for (size_t y = 0; y + 1 < n; y++)
     for (size_t x = 0; x + 1 < n; x++) {

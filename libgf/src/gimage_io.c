@@ -4,6 +4,7 @@
  * from memory, so every offset the decoder follows is checked against the
  * buffer, and sizes are checked against GF_GIMAGE_MAX_SIZE and the file's
  * length before any pixel is allocated. */
+#include <errno.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -173,6 +174,15 @@ static gf_status parse_header(exr_context_t ctx, const char *name, gf_exr_info *
     for (int k = 0; k < 3; k++)
       info->bounds_min[k] = lo.arr[k], info->bounds_max[k] = hi.arr[k];
   }
+  exr_attr_v3d_t org;
+  exr_result_t orv = exr_attr_get_v3d(ctx, 0, "gfOrigin", &org);
+  if (orv == EXR_ERR_SUCCESS) {
+    info->has_origin = 1;
+    for (int k = 0; k < 3; k++)
+      info->origin[k] = org.arr[k];
+  } else if (orv != EXR_ERR_NO_ATTR_BY_NAME) {
+    info->has_origin = -1; /* present, but not a v3d: readers reject it */
+  }
   int32_t len = 0;
   const char *str = NULL;
   if (exr_attr_get_string(ctx, 0, "gfSourceHash", &len, &str) == EXR_ERR_SUCCESS && str &&
@@ -266,6 +276,13 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
     s = gf_error_set(
         err, GF_ERR_UNSUPPORTED, "%s: geometry image format version %d.%d; this libgf reads %d.x",
         name, info.gimage_version / 100, info.gimage_version % 100, GF_GIMAGE_FORMAT_VERSION / 100);
+    goto fail;
+  }
+  if (info.has_origin < 0 ||
+      (info.has_origin &&
+       !(isfinite(info.origin[0]) && isfinite(info.origin[1]) && isfinite(info.origin[2])))) {
+    s = gf_error_set(err, GF_ERR_FORMAT,
+                     "%s: the gfOrigin attribute must be a v3d of finite values", name);
     goto fail;
   }
   if (info.width != info.height || info.width < GF_GIMAGE_MIN_SIZE ||
@@ -397,6 +414,8 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
   }
   gf_gimage_update_bounds(g);
   g->source_hash = info.has_source_hash ? info.source_hash : 0;
+  for (int k = 0; k < 3; k++)
+    g->origin[k] = info.has_origin ? info.origin[k] : 0;
   *out = g;
   return GF_OK;
 fail:
@@ -484,6 +503,10 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
       rv = exr_attr_set_v3f(ctx, part, "gfBoundsMax", &hi);
   }
   if (rv == EXR_ERR_SUCCESS) {
+    exr_attr_v3d_t org = {{{g->origin[0], g->origin[1], g->origin[2]}}};
+    rv = exr_attr_set_v3d(ctx, part, "gfOrigin", &org);
+  }
+  if (rv == EXR_ERR_SUCCESS) {
     char hex[17];
     snprintf(hex, sizeof hex, "%016" PRIx64, g->source_hash);
     rv = exr_attr_set_string(ctx, part, "gfSourceHash", hex);
@@ -547,10 +570,13 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
     free(mo.data);
     return s;
   }
+  errno = 0;
   if (fwrite(mo.data, 1, mo.size, fp) != mo.size) {
+    int e = errno;
     free(mo.data);
     gf_atomic_abort(f);
-    return gf_error_set(err, GF_ERR_IO, "%s: write failed", name);
+    return gf_error_set(err, GF_ERR_IO, "%s: write failed: %s", name,
+                        e ? strerror(e) : "short write");
   }
   free(mo.data);
   return gf_atomic_commit(f, err);

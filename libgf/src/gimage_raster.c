@@ -130,11 +130,15 @@ static void interpolate(const raster_ctx *c, uint32_t f, double px, double py, s
     for (int k = 0; k < 3; k++)
       w[k] /= s;
   }
+  /* Relative to the origin before weighting: the differences are of the
+   * object's size, so the sum keeps double precision relative to it however
+   * far the object lies from the mesh's zero. */
   float *pos = c->img->positions + 3 * pixel;
+  const double *o = c->img->origin;
   for (int k = 0; k < 3; k++) {
     double s = 0;
     for (int i = 0; i < 3; i++)
-      s += w[i] * m->positions[3 * (size_t)v[i] + k];
+      s += w[i] * (m->positions[3 * (size_t)v[i] + k] - o[k]);
     pos[k] = (float)s;
   }
   if (c->img->normals) {
@@ -408,6 +412,14 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
     free(fs);
     return s;
   }
+  /* The local frame: the centre of the bounding box, (min + max) / 2 in
+   * double, which scales exactly with the mesh by any power of two. */
+  {
+    double lo[3], hi[3];
+    gf_mesh_bounds(mesh, lo, hi);
+    for (int k = 0; k < 3; k++)
+      img->origin[k] = lo[k] <= hi[k] ? 0.5 * lo[k] + 0.5 * hi[k] : 0;
+  }
   float *normals = NULL;
   if (img->normals && !(normals = vertex_normals(mesh))) {
     free(fs);
@@ -523,7 +535,7 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
       snapped[pixel] = 1;
       rep->snapped_pixels++;
       for (int k = 0; k < 3; k++)
-        img->positions[3 * pixel + k] = (float)mesh->positions[3 * v + k];
+        img->positions[3 * pixel + k] = (float)(mesh->positions[3 * v + k] - img->origin[k]);
       if (img->normals)
         for (int k = 0; k < 3; k++)
           img->normals[3 * pixel + k] = normals[3 * v + k];

@@ -44,11 +44,14 @@ static void sample(const gf_gimage_texture *t, double u, double v, float out[3])
 static void texture_row(void *ctx, size_t y) {
   texture_ctx *c = ctx;
   size_t n = c->img->size;
+  /* Each query seeds the next from its answer; a row starts unseeded, so the
+   * result does not depend on how rows are shared among threads. */
+  gimage_hit hit = {.tri = UINT32_MAX};
   for (size_t x = 0; x < n; x++) {
     size_t i = y * n + x;
-    double p[3] = {c->img->positions[3 * i], c->img->positions[3 * i + 1],
-                   c->img->positions[3 * i + 2]};
-    gimage_hit hit;
+    const double *o = c->img->origin; /* the textured mesh is in object coordinates */
+    double p[3] = {o[0] + c->img->positions[3 * i], o[1] + c->img->positions[3 * i + 1],
+                   o[2] + c->img->positions[3 * i + 2]};
     gimage_bvh_closest(&c->bvh, p, INFINITY, &hit);
     float *dst = c->img->colors + 3 * i;
     if (hit.tri == UINT32_MAX) {

@@ -238,6 +238,11 @@ typedef struct scan {
   /* Non-finite coordinates OpenMesh cannot parse from text: restored after. */
   patch *patches;
   size_t patch_count, patch_cap;
+  /* Every vertex's position as the scan parsed it, in binary64, in file
+   * order (OBJ, OFF, PLY): OpenMesh parses float32, and these replace its
+   * positions after the read. 24 bytes a vertex, as the mesh itself. */
+  double *pos;
+  size_t pos_count, pos_cap; /* in vertices */
   /* OBJ: faces that repeat a vertex, blanked for OpenMesh and put back
    * afterwards: where each one's fan goes, and their triangles. */
   repeat *repeats;
@@ -248,6 +253,7 @@ typedef struct scan {
 
 static void scan_free(scan *s) {
   free(s->input);
+  free(s->pos);
   free(s->patches);
   free(s->repeats);
   free(s->repeat_tris);
@@ -274,6 +280,13 @@ static gf_status nomem(scan *s) {
   return gf_error_set(s->err, GF_ERR_NOMEM, "%s: out of memory", s->name);
 }
 
+static gf_status add_pos(scan *s, const double p[3]) {
+  if (!grow((void **)&s->pos, &s->pos_cap, s->pos_count + 1, 3 * sizeof(double)))
+    return nomem(s);
+  memcpy(s->pos + 3 * s->pos_count++, p, 3 * sizeof(double));
+  return GF_OK;
+}
+
 static gf_status add_patch(scan *s, size_t vertex, int component, double value) {
   if (!grow((void **)&s->patches, &s->patch_cap, s->patch_count + 1, sizeof(patch)))
     return nomem(s);
@@ -288,7 +301,8 @@ static gf_status add_patch(scan *s, size_t vertex, int component, double value) 
 enum { NUM_BAD, NUM_FINITE, NUM_NONFINITE };
 
 /* *f gets the float iostreams would read; *d, when d is not NULL, the
- * double (for non-finite tokens: the float's value). */
+ * double (strtod's: finite for a decimal beyond float's range but within
+ * double's; for nan and inf the float's value). */
 static int parse_real(const char *s, size_t n, double *d, float *f) {
   char buf[256];
   if (n == 0 || n >= sizeof buf)
@@ -334,9 +348,9 @@ static int parse_real(const char *s, size_t n, double *d, float *f) {
     return NUM_BAD;
   *f = strtof(buf, NULL);
   if (isinf(*f)) {
-    /* iostreams fail where float overflows; the value is what float holds. */
+    /* iostreams fail where float overflows: the token is patched in. */
     if (d)
-      *d = *f;
+      *d = strtod(buf, NULL);
     return NUM_NONFINITE;
   }
   if (d)
@@ -601,9 +615,10 @@ static gf_status scan_obj(scan *s) {
              line, nt);
       if (nv >= s->max_elements)
         FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu vertices", s->name, line, s->max_elements);
+      double xyz[3];
       for (int k = 0; k < 3; k++) {
         float f;
-        int kind = parse_real(tok[k].p, tok[k].n, NULL, &f);
+        int kind = parse_real(tok[k].p, tok[k].n, &xyz[k], &f);
         if (kind == NUM_BAD)
           FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s is not a number", s->name, line,
                quote(&tok[k], q));
@@ -625,6 +640,8 @@ static gf_status scan_obj(scan *s) {
         }
         s->obj_colored_lines++;
       }
+      if ((st = add_pos(s, xyz)))
+        goto done;
       nv++;
     } else if (KW("vt") || KW("vn")) {
       int need = KW("vt") ? 2 : 3, nt = 0;
@@ -1253,6 +1270,8 @@ static gf_status scan_ply(scan *s) {
             goto done;
           types[pr->role] = pr->type;
         }
+        if ((st = add_pos(s, d)))
+          goto done;
         for (int k = 0; k < 3; k++)
           if (!put_f32(&out, f[k]))
             goto oom;
@@ -1415,12 +1434,13 @@ static gf_status scan_off(scan *s) {
   if (!put(&out, head, (size_t)hn))
     goto oom;
   for (unsigned long long i = 0; i < nv; i++) {
+    double xyz[3];
     for (int k = 0; k < 3; k++) {
       if (!lex_next(&lx, &t))
         FAIL(GF_ERR_FORMAT, "%s: line %zu: the file ends in vertex %llu of %llu", s->name, lx.line,
              i, nv);
       float f;
-      int kind = parse_real(t.p, t.n, NULL, &f);
+      int kind = parse_real(t.p, t.n, &xyz[k], &f);
       if (kind == NUM_BAD)
         FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s of vertex %llu is not a number", s->name,
              t.line, quote(&t, q), i);
@@ -1435,6 +1455,8 @@ static gf_status scan_off(scan *s) {
       if (!put(&out, k < 2 ? " " : "\n", 1))
         goto oom;
     }
+    if ((st = add_pos(s, xyz)))
+      goto done;
     /* Normals, colours and texture coordinates follow on the same line;
      * OpenMesh reads OFF header flags only from files it opens itself, so
      * they are not passed on. */
@@ -1753,6 +1775,28 @@ gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
   }
   for (size_t i = 0; i < s.patch_count; i++)
     m->positions[3 * s.patches[i].vertex + (size_t)s.patches[i].component] = s.patches[i].value;
+  if (s.pos && s.pos_count == m->vertex_count) {
+    /* The scan's binary64 positions replace OpenMesh's float32 ones (and
+     * the patches). Both list the vertices in file order: every finite
+     * coordinate OpenMesh read must be the float32 rounding of the scan's
+     * (one float step apart at most, where rounding the decimal to double
+     * first rounds the other way), or the orders differ. */
+    for (size_t i = 0; i < 3 * s.pos_count; i++) {
+      double d = s.pos[i], f = m->positions[i];
+      float r = (float)d;
+      if (isfinite(d) && isfinite(f) && isfinite(r) && f != r && f != nextafterf(r, INFINITY) &&
+          f != nextafterf(r, -INFINITY)) {
+        st = gf_error_set(err, GF_ERR_INTERNAL,
+                          "%s: vertex %zu: OpenMesh read coordinate %.9g where the file holds "
+                          "%.17g: the vertex orders differ",
+                          name, i / 3, f, d);
+        gf_mesh_free(m);
+        scan_free(&s);
+        return st;
+      }
+    }
+    memcpy(m->positions, s.pos, 3 * s.pos_count * sizeof(double));
+  }
   if (format == GF_MESH_FORMAT_OBJ) {
     /* OpenMesh indexes OBJ colours by vertex only when every v line has one. */
     if (m->colors && s.obj_colored_lines != s.vertices) {

@@ -55,6 +55,7 @@ const char *gf_pack_kind_name(uint32_t kind) {
   case GF_PACK_POSITIONS: return "positions";
   case GF_PACK_NORMALS: return "normals";
   case GF_PACK_COLORS: return "colors";
+  case GF_PACK_ORIGIN: return "origin";
   default: return "unknown";
   }
 }
@@ -65,6 +66,7 @@ const char *gf_pack_encoding_name(uint32_t encoding) {
   case GF_PACK_UNORM16: return "unorm16";
   case GF_PACK_OCT16: return "oct16";
   case GF_PACK_UV16: return "uv16";
+  case GF_PACK_FLOAT64: return "float64";
   default: return "unknown";
   }
 }
@@ -111,6 +113,10 @@ static int layout_of(uint32_t kind, uint32_t encoding, uint32_t *components, uin
     if (encoding == GF_PACK_OCT16)
       return *components = 2, *bytes = 2, 1;
     return 0;
+  case GF_PACK_ORIGIN:
+    if (encoding == GF_PACK_FLOAT64)
+      return *components = 3, *bytes = 8, 1;
+    return 0;
   default: return 0;
   }
 }
@@ -145,6 +151,11 @@ static gf_status check_values(const gf_pack_section *s, const char *name, gf_err
                               "in [0,1]^2",
                               name, i / s->width, i % s->width, u, v);
       }
+  } else if (s->encoding == GF_PACK_FLOAT64) {
+    for (size_t i = 0; i < texels * s->components; i++)
+      if (!isfinite(gfp_getf64(d + 8 * i)))
+        return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: value %zu is not finite", name,
+                            kind, i);
   } else if (s->encoding == GF_PACK_UV16) {
     for (size_t i = 0; i < texels; i++) {
       uint32_t u = gfp_get16(d + 4 * i), v = gfp_get16(d + 4 * i + 2);
@@ -316,13 +327,13 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     if (s->compression != GF_PACK_STORED && s->compression != GF_PACK_ZSTD)
       return gf_error_set(err, GF_ERR_FORMAT, "%s: section %u: unknown compression %u", name, i,
                           s->compression);
-    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_COLORS)
+    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_ORIGIN)
       continue; /* skipped */
     uint32_t comps, bytes;
     if (!layout_of(s->kind, s->encoding, &comps, &bytes))
       return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: encoding %u is not allowed", name,
                           kind, s->encoding);
-    uint32_t side = s->kind == GF_PACK_FIELD_UV ? S : N;
+    uint32_t side = s->kind == GF_PACK_FIELD_UV ? S : s->kind == GF_PACK_ORIGIN ? 1 : N;
     if (s->components != comps || s->component_bytes != bytes || s->width != side ||
         s->height != side)
       return gf_error_set(err, GF_ERR_FORMAT,
@@ -376,17 +387,22 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   if (!pack)
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   *pack = hdr;
-  if (!opt.header_only)
-    for (uint32_t i = 0; i < count; i++) {
-      gf_pack_section *s = &pack->sections[i];
-      if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_COLORS)
-        continue;
-      gf_status st = decode_section(p, s, name, err);
-      if (st) {
-        gf_pack_free(pack);
-        return st;
-      }
+  /* The origin is decoded even for header_only: it is part of the header's
+   * meaning (the frame of box and bounds). */
+  for (uint32_t i = 0; i < count; i++) {
+    gf_pack_section *s = &pack->sections[i];
+    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_ORIGIN ||
+        (opt.header_only && s->kind != GF_PACK_ORIGIN))
+      continue;
+    gf_status st = decode_section(p, s, name, err);
+    if (st) {
+      gf_pack_free(pack);
+      return st;
     }
+    if (s->kind == GF_PACK_ORIGIN)
+      for (int k = 0; k < 3; k++)
+        pack->origin[k] = gfp_getf64((const unsigned char *)s->data + 8 * k);
+  }
   *out = pack;
   return GF_OK;
 }
@@ -455,6 +471,7 @@ gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *
     g->bbox_max[k] = pack->bounds_max[k];
   }
   g->source_hash = pack->source_hash;
+  memcpy(g->origin, pack->origin, sizeof g->origin);
   *out = g;
   return GF_OK;
 }

@@ -6,11 +6,14 @@
  * any nbWorkers >= 1 the frame is the same (tested in test_pack.c). The
  * single-threaded mode (nbWorkers = 0) makes different bytes, so it is never
  * used: one thread means one worker. */
+#include <errno.h>
 #include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <zstd.h>
+#include <zstd_errors.h>
 
 #include "gf/io.h"
 #include "gf/pack.h"
@@ -87,6 +90,14 @@ static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *e
                         "image's is %016llx)",
                         (unsigned long long)f->gimage_hash,
                         (unsigned long long)gf_field_gimage_hash(g));
+  if (memcmp(f->origin, g->origin, sizeof f->origin) != 0)
+    return gf_error_set(err, GF_ERR_INVALID,
+                        "the field's origin (%.17g, %.17g, %.17g) is not the geometry image's "
+                        "(%.17g, %.17g, %.17g): they are in different frames",
+                        f->origin[0], f->origin[1], f->origin[2], g->origin[0], g->origin[1],
+                        g->origin[2]);
+  if (!isfinite(g->origin[0]) || !isfinite(g->origin[1]) || !isfinite(g->origin[2]))
+    return gf_error_set(err, GF_ERR_INVALID, "the geometry image's origin is not finite");
   size_t pixels = (size_t)N * N;
   if (!all_finite(g->positions, 3 * pixels))
     return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite position");
@@ -358,6 +369,8 @@ static gf_status compress_section(section_out *s, int level, int threads, gf_err
   ZSTD_freeCCtx(cctx);
   if (ZSTD_isError(n)) {
     free(buf);
+    if (ZSTD_getErrorCode(n) == ZSTD_error_memory_allocation)
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory compressing a section with zstd");
     return gf_error_set(err, GF_ERR_INTERNAL, "zstd compression failed: %s", ZSTD_getErrorName(n));
   }
   if (n >= s->raw_size) { /* incompressible: store it */
@@ -399,7 +412,7 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
   if (threads > 64)
     threads = 64;
 
-  section_out sec[4];
+  section_out sec[5];
   memset(sec, 0, sizeof sec);
   int count = 0;
   double frac_done = 0;
@@ -417,8 +430,23 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
     st = encode_normals(gimage, opt.lossless, &sec[count++], &rep, err);
   if (!st && gimage->colors && !(opt.omit & GF_PACK_OMIT_COLORS))
     st = encode_colors(gimage, opt.lossless, &sec[count++], &rep, err);
+  if (!st && (gimage->origin[0] != 0 || gimage->origin[1] != 0 || gimage->origin[2] != 0)) {
+    /* The origin (1.1): 24 bytes, stored as they are. Without one the
+     * frame is the object's, as in 1.0. */
+    section_out *o = &sec[count++];
+    st = alloc_raw(o, GF_PACK_ORIGIN, GF_PACK_FLOAT64, 3, 8, 1, 1, err);
+    if (!st) {
+      for (int k = 0; k < 3; k++)
+        gfp_putf64(o->raw + 8 * k, gimage->origin[k]);
+      o->stored = o->raw;
+      o->stored_size = o->raw_size;
+      o->compression = GF_PACK_STORED;
+    }
+  }
   PROGRESS(0.3);
   for (int i = 0; i < count && !st; i++) {
+    if (sec[i].kind == GF_PACK_ORIGIN)
+      continue;
     st = compress_section(&sec[i], level, threads, err);
     PROGRESS(0.3 + 0.6 * (i + 1) / count);
   }
@@ -427,7 +455,7 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
   size_t total = 0;
   if (!st) {
     size_t table_end = GF_PACK_HEADER_SIZE + (size_t)count * GF_PACK_SECTION_ENTRY_SIZE;
-    size_t offsets[4];
+    size_t offsets[5];
     total = align_up(table_end);
     for (int i = 0; i < count; i++) {
       offsets[i] = total;
@@ -510,7 +538,7 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
       }
     }
   }
-  for (int i = 0; i < 4; i++) {
+  for (int i = 0; i < 5; i++) {
     if (sec[i].stored != sec[i].raw)
       free(sec[i].stored);
     free(sec[i].raw);
@@ -542,10 +570,14 @@ gf_status gf_pack_write(const char *path, const gf_gimage *gimage, const gf_fiel
     free(data);
     return st;
   }
+  errno = 0;
   if (fwrite(data, 1, size, fp) != size) {
+    int e = errno;
     free(data);
     gf_atomic_abort(f);
-    return gf_error_set(err, GF_ERR_IO, "%s: write failed", path);
+    return gf_error_set(err, GF_ERR_IO, "%s: write failed: %s",
+                        strcmp(path, "-") == 0 ? "standard output" : path,
+                        e ? strerror(e) : "short write");
   }
   free(data);
   return gf_atomic_commit(f, err);

@@ -27,14 +27,56 @@
 #include <CGAL/Surface_mesh_parameterization/Discrete_authalic_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Discrete_conformal_map_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Error_code.h>
-#include <CGAL/Surface_mesh_parameterization/Iterative_authalic_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/LSCM_parameterizer_3.h>
 #include <CGAL/Surface_mesh_parameterization/Mean_value_coordinates_parameterizer_3.h>
+
+// CGAL 5.5's Iterative_authalic_parameterizer_3.h hard-wires DEBUG_L0
+// ("@fixme"), which also writes the map to "last_solve.off" in the working
+// directory on every iteration; libgf writes no file it was not asked to.
+// For that header's own text only (everything it includes is included
+// first), its std::ofstream is a string stream, whose close() is flush().
+#include <CGAL/Default.h>
+#include <CGAL/Dynamic_property_map.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Surface_mesh_parameterization/Circular_border_parameterizer_3.h>
+#include <CGAL/Surface_mesh_parameterization/IO/File_off.h>
+#include <CGAL/Surface_mesh_parameterization/internal/Bool_property_map.h>
+#include <CGAL/Surface_mesh_parameterization/internal/Containers_filler.h>
+#include <CGAL/Surface_mesh_parameterization/internal/kernel_traits.h>
+#include <CGAL/Weights/cotangent_weights.h>
+#include <CGAL/Weights/tangent_weights.h>
+#include <CGAL/license/Surface_mesh_parameterization.h>
+#include <CGAL/number_type_config.h>
+#include <boost/iterator/function_output_iterator.hpp>
+#include <iomanip>
+#include <sstream>
+#include <unordered_set>
+#define ofstream ostringstream
+#define close flush
+#include <CGAL/Surface_mesh_parameterization/Iterative_authalic_parameterizer_3.h>
+#undef close
+#undef ofstream
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
 
 namespace {
+
+// Eigen's SparseLU catches its own std::bad_alloc and reports it only as a
+// message beginning "UNABLE TO" (ALLOCATE or EXPAND MEMORY), with info()
+// NumericalIssue or, when the first allocation fails, left unset; the
+// message is never cleared. A solver that ran out of memory is not used
+// again (the run fails with GF_ERR_NOMEM), so the message decides.
+template <class Lu> bool lu_out_of_memory(const Lu &lu) {
+  return lu.lastErrorMessage().compare(0, 9, "UNABLE TO") == 0;
+}
+
+template <class Lu> int lu_failure(const Lu &lu) {
+  if (lu_out_of_memory(lu))
+    return PM_SOLVE_NOMEM;
+  return lu.info() == Eigen::Success ? 0 : PM_SOLVE_FAILED;
+}
 
 typedef CGAL::Simple_cartesian<double> Kernel;
 typedef Kernel::Point_2 Point_2;
@@ -85,6 +127,10 @@ public:
     if (!st.factored || h != st.hash || M.rows() != st.rows) {
       st.lu.analyzePattern(M);
       st.lu.factorize(M);
+      // CGAL turns a false return into ERROR_CANNOT_SOLVE_LINEAR_SYSTEM;
+      // running out of memory must reach the caller as such instead.
+      if (lu_out_of_memory(st.lu))
+        throw std::bad_alloc();
       st.factored = st.lu.info() == Eigen::Success;
       st.hash = h;
       st.rows = M.rows();
@@ -169,7 +215,7 @@ int solve(gf_param_method method, std::size_t nv, const double *pos, std::size_t
                       Mesh::Vertex_index(faces[3 * f + 2]));
     if (fi == Mesh::null_face()) {
       std::snprintf(msg, msg_size, "CGAL refused face %zu of the cut mesh", f);
-      return 1;
+      return PM_SOLVE_FAILED;
     }
   }
   halfedge_descriptor bhd;
@@ -182,7 +228,7 @@ int solve(gf_param_method method, std::size_t nv, const double *pos, std::size_t
     }
   if (!found) {
     std::snprintf(msg, msg_size, "the cut mesh has no border");
-    return 1;
+    return PM_SOLVE_FAILED;
   }
   auto uvmap = mesh.add_property_map<vertex_descriptor, Point_2>("v:uv").first;
   auto vimap = mesh.add_property_map<vertex_descriptor, int>("v:index").first;
@@ -242,12 +288,12 @@ int solve(gf_param_method method, std::size_t nv, const double *pos, std::size_t
   }
   default:
     std::snprintf(msg, msg_size, "method %d is not one of CGAL's", static_cast<int>(method));
-    return 1;
+    return PM_SOLVE_FAILED;
   }
   if (status != SMP::OK) {
     std::snprintf(msg, msg_size, "CGAL parameterization failed: %s",
                   SMP::get_error_message(status));
-    return 1;
+    return PM_SOLVE_FAILED;
   }
   for (vertex_descriptor v : mesh.vertices()) {
     std::size_t i = v.idx();
@@ -268,13 +314,14 @@ extern "C" int pm_cgal_solve(gf_param_method method, size_t nv, const double *po
   try {
     return solve(method, nv, pos, nf, faces, fixed, uv, iterations, msg, msg_size);
   } catch (const std::bad_alloc &) {
-    std::snprintf(msg, msg_size, "out of memory in CGAL's parameterization");
+    std::snprintf(msg, msg_size, "out of memory in CGAL's parameterization of %zu faces", nf);
+    return PM_SOLVE_NOMEM;
   } catch (const std::exception &e) {
     std::snprintf(msg, msg_size, "CGAL's parameterization failed: %s", e.what());
   } catch (...) {
     std::snprintf(msg, msg_size, "CGAL's parameterization failed");
   }
-  return 1;
+  return PM_SOLVE_FAILED;
 }
 
 // ---- A reusable sparse solver ---------------------------------------------
@@ -347,23 +394,25 @@ extern "C" int pm_lsolver_solve(pm_lsolver *s, const double *values, const doubl
       s->analyzed = true;
       s->chol.factorize(s->A);
       if (s->chol.info() != Eigen::Success)
-        return 1;
+        return PM_SOLVE_FAILED;
       X = s->chol.solve(B);
     } else {
       if (!s->analyzed)
         s->lu.analyzePattern(s->A);
       s->analyzed = true;
       s->lu.factorize(s->A);
-      if (s->lu.info() != Eigen::Success)
-        return 1;
+      if (int f = lu_failure(s->lu))
+        return f;
       X = s->lu.solve(B);
     }
     for (int i = 0; i < 2 * s->n; i++)
       if (!std::isfinite(x[i]))
-        return 1;
+        return PM_SOLVE_FAILED;
     return 0;
+  } catch (const std::bad_alloc &) {
+    return PM_SOLVE_NOMEM;
   } catch (...) {
-    return 1;
+    return PM_SOLVE_FAILED;
   }
 }
 

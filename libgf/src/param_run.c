@@ -58,9 +58,10 @@ gf_status pm_solve(const pm_mesh *disk, const uint8_t *fixed, gf_param_method me
   if (method == GF_PARAM_STRETCH)
     return pm_stretch_map(disk, fixed, iterations, seeded, uv, iterations_run, cache, err);
   char msg[256] = "";
-  if (pm_cgal_solve(method, disk->nv, disk->pos, disk->nf, disk->faces, fixed, uv,
-                    iterations > 0 ? (unsigned)iterations : 0, msg, sizeof msg))
-    return gf_error_set(err, GF_ERR_NUMERIC, "%s", msg);
+  int r = pm_cgal_solve(method, disk->nv, disk->pos, disk->nf, disk->faces, fixed, uv,
+                        iterations > 0 ? (unsigned)iterations : 0, msg, sizeof msg);
+  if (r)
+    return gf_error_set(err, r == PM_SOLVE_NOMEM ? GF_ERR_NOMEM : GF_ERR_NUMERIC, "%s", msg);
   if (method == GF_PARAM_ITERATIVE_AUTHALIC)
     *iterations_run = iterations > 0 ? iterations : 15;
   return GF_OK;
@@ -715,6 +716,10 @@ gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_me
     else
       final_stretch(&job);
     alt_running = 0;
+    if (job.status == GF_ERR_NOMEM) {
+      s = gf_error_set(err, GF_ERR_NOMEM, "%s", job.err.message);
+      goto fail;
+    }
     int alt_ok = job.status == GF_OK && job.bad == 0;
     if (rep.augmentations) {
       /* The augmented cut's stretch map, here; the better of the two wins. */
@@ -878,7 +883,7 @@ gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_me
   res = NULL;
   goto done;
 nomem:
-  s = gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  s = gf_error_set(err, GF_ERR_NOMEM, "out of memory parameterizing %zu faces", in->face_count);
 fail:
   if (source_vertex && *source_vertex) {
     free(*source_vertex);

@@ -242,7 +242,14 @@ gf_status pm_stretch_map(const pm_mesh *m, const uint8_t *fixed, int iterations,
       }
       values[diag[r]] = sum;
     }
-    if (pm_lsolver_solve(c->solver, values, b, x)) {
+    int r = pm_lsolver_solve(c->solver, values, b, x);
+    if (r == PM_SOLVE_NOMEM) {
+      s = gf_error_set(err, GF_ERR_NOMEM,
+                       "out of memory factoring the sparse system of %u unknowns (%u faces)", ni,
+                       nf);
+      goto fail;
+    }
+    if (r) {
       s = gf_error_set(err, GF_ERR_NUMERIC, "the sparse solver failed on %u unknowns", ni);
       goto fail;
     }

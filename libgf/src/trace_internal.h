@@ -10,17 +10,19 @@
 
 struct gf_tracer {
   uint32_t n, N, S;            /* field n, image size, samples 6 n^2 */
-  double lo[3], hi[3], ext[3]; /* the field's box */
+  double lo[3], hi[3], ext[3]; /* the field's box (local frame) */
+  double origin[3];            /* the local frame's origin: object = origin + local */
   double box_diagonal;
   double diagonal; /* of the image's positions */
   float *uvf;      /* 2 S^2 floats (-1 miss), or NULL */
   uint16_t *uvq;   /* 2 S^2 uv16 codes, or NULL */
   float *pos;      /* 3 N^2 */
   float *nrm;      /* 3 N^2, or NULL */
-  /* Seams: the border pixels in perimeter order (tr_border_pixel), each
-   * linked to the next one holding bitwise the same position (itself when
-   * none): the cut's two sides, which the walk crosses. */
-  uint32_t *mate; /* 4 (N - 1) */
+  /* Seams: gf_gimage_border_mates() (perimeter order as tr_border_pixel):
+   * each border pixel linked to the next one holding bitwise the same
+   * position (itself when none), the cut's two sides, which the walk
+   * crosses. */
+  int32_t *mate; /* 4 (N - 1) */
   /* Min-max boxes of the quads, a square level at a time (level 0: one per
    * quad; each next level halves the side, rounding up, to 1 x 1): refine's
    * exact fallback (tr_refine_exact). 6 floats per node: lo xyz, hi xyz. */
@@ -75,9 +77,11 @@ typedef struct tr_refine_state {
 
 void tr_refine_begin(tr_refine_state *st, const gf_tracer *tr, const double o[3], const double d[3],
                      double tmin, double tmax);
-/* Walks from the seeds (sorted in place); 1 once a hit is found. */
+/* Walks from the seeds (sorted in place); 1 once a hit is found, and then
+ * it is the mesh's first (tr_refine_exact, bounded by the walks' hit). */
 int tr_refine_walk(tr_refine_state *st, tr_seed *seeds, int count);
-/* The exact first hit by the box hierarchy, for when the walks find none. */
+/* The exact first hit by the box hierarchy, up to st->best.t when a hit is
+ * already known (quads the walks tested are skipped: their hits are in it). */
 int tr_refine_exact(tr_refine_state *st);
 /* Fills hit (t, position, normal, uv) from the hit found. */
 void tr_refine_end(const tr_refine_state *st, gf_trace_hit *hit);

@@ -129,12 +129,19 @@ gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **ou
                           "field entry (%zu, %zu) has uv (%g, %g): neither a miss nor in [0,1]^2",
                           e / S, e % S, u, v);
   }
+  if (memcmp(f->origin, g->origin, sizeof f->origin) != 0)
+    return gf_error_set(err, GF_ERR_INVALID,
+                        "the field's origin (%.17g, %.17g, %.17g) is not the geometry image's "
+                        "(%.17g, %.17g, %.17g): they are in different frames",
+                        f->origin[0], f->origin[1], f->origin[2], g->origin[0], g->origin[1],
+                        g->origin[2]);
   double lo[3] = {f->box_min[0], f->box_min[1], f->box_min[2]};
   double hi[3] = {f->box_max[0], f->box_max[1], f->box_max[2]};
   gf_tracer *tr;
   gf_status st = tracer_alloc(f->n, g->size, lo, hi, g->normals != NULL, &tr, err);
   if (st)
     return st;
+  memcpy(tr->origin, f->origin, sizeof tr->origin);
   tr->uvf = malloc(entries * 2 * sizeof(float));
   if (!tr->uvf) {
     gf_tracer_free(tr);
@@ -174,6 +181,7 @@ gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *er
     return st;
   }
   size_t pixels = (size_t)g->size * g->size;
+  memcpy(tr->origin, pack->origin, sizeof tr->origin);
   memcpy(tr->pos, g->positions, pixels * 3 * sizeof(float));
   if (tr->nrm)
     memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
@@ -227,6 +235,7 @@ void gf_tracer_get_info(const gf_tracer *tr, gf_tracer_info *info) {
   for (int k = 0; k < 3; k++) {
     info->box_min[k] = tr->lo[k];
     info->box_max[k] = tr->hi[k];
+    info->origin[k] = tr->origin[k];
   }
   info->diagonal = tr->diagonal;
   info->has_normals = tr->nrm != NULL;
@@ -256,7 +265,7 @@ int gf_tracer_sample_position(const gf_tracer *tr, uint32_t i, double p[3]) {
   q[a] = (c + 0.5) / tr->n;
   q[b] = (r + 0.5) / tr->n;
   for (int m = 0; m < 3; m++)
-    p[m] = tr->lo[m] + q[m] * tr->ext[m];
+    p[m] = tr->origin[m] + (tr->lo[m] + q[m] * tr->ext[m]);
   return 1;
 }
 
@@ -435,7 +444,12 @@ int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode
                     gf_trace_hit *hit) {
   memset(hit, 0, sizeof *hit);
   hit->entry = hit->exit = UINT32_MAX;
-  const double *o = ray->origin, *d = ray->direction;
+  /* Everything below works in the local frame of the image and the field
+   * (the difference is taken once, in double); positions go back out in
+   * object coordinates. */
+  const double ol[3] = {ray->origin[0] - tr->origin[0], ray->origin[1] - tr->origin[1],
+                        ray->origin[2] - tr->origin[2]};
+  const double *o = ol, *d = ray->direction;
   double tmin = ray->tmin, tmax = ray->tmax > 0 ? ray->tmax : INFINITY;
   double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
   if (!(dd > 0) || !isfinite(dd) || !isfinite(o[0]) || !isfinite(o[1]) || !isfinite(o[2]) ||
@@ -504,6 +518,8 @@ int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode
         return 0;
     }
     tr_refine_end(&st, hit);
+    for (int k = 0; k < 3; k++)
+      hit->position[k] += tr->origin[k];
     hit->entry = ke.nearest;
     hit->exit = kx.nearest;
     return 1;
@@ -529,6 +545,8 @@ int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode
     h.reverse = 1;
   }
   h.hit = 1;
+  for (int k = 0; k < 3; k++)
+    h.position[k] += tr->origin[k];
   *hit = h;
   return 1;
 }

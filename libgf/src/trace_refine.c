@@ -15,6 +15,16 @@
  * comes back to a quad already tested (a cycle, or another seed's ground),
  * or after a bounded number of steps; then the next seed is tried.
  *
+ * First hit: a window's nearest hit is the first only among the window's
+ * triangles. A grazing ray crosses the mesh twice a few quads apart and the
+ * walk may come upon the second crossing first; where the cut folds (the
+ * octahedral sphere's border midpoints) a ray through the fold vertex meets
+ * only an edge-on triangle of the window there and the next crossing,
+ * behind the vertex, in it. So the walk's hit is a bound, not the answer:
+ * the box hierarchy is traversed for anything hit before it (tr_refine_exact
+ * with best set), which costs a few box tests per level, as it only enters
+ * boxes the ray reaches before the hit.
+ *
  * Seams: where Newton's step leaves the square, the walk goes on from the
  * border pixel's mate - the pixel on the cut's other side that holds
  * bitwise the same position, as gf-gimage makes them (gf/gimage.h) - so
@@ -179,19 +189,6 @@ static uint32_t clamp_quad(double c, uint32_t N) {
   return (uint32_t)c;
 }
 
-typedef struct border_key {
-  uint32_t bits[3];
-  uint32_t index;
-} border_key;
-
-static int border_key_cmp(const void *pa, const void *pb) {
-  const border_key *a = pa, *b = pb;
-  for (int k = 0; k < 3; k++)
-    if (a->bits[k] != b->bits[k])
-      return a->bits[k] < b->bits[k] ? -1 : 1;
-  return a->index < b->index ? -1 : a->index > b->index;
-}
-
 static int build_tree(gf_tracer *tr) {
   uint32_t N = tr->N, side = N - 1;
   size_t total = 0;
@@ -247,35 +244,11 @@ static int build_tree(gf_tracer *tr) {
 int tr_build_structures(gf_tracer *tr) {
   if (!build_tree(tr))
     return 0;
-  uint32_t N = tr->N, M = 4 * (N - 1);
-  tr->bytes += M * sizeof(uint32_t);
-  tr->mate = malloc(M * sizeof(uint32_t));
-  border_key *keys = malloc(M * sizeof *keys);
-  if (!tr->mate || !keys) {
-    free(keys);
-    return 0;
-  }
-  for (uint32_t k = 0; k < M; k++) {
-    uint32_t x, y;
-    tr_border_pixel(N, k, &x, &y);
-    memcpy(keys[k].bits, tr->pos + 3 * ((size_t)y * N + x), 12);
-    /* +0 and -0 are one point. */
-    for (int c = 0; c < 3; c++)
-      if (keys[k].bits[c] == 0x80000000u)
-        keys[k].bits[c] = 0;
-    keys[k].index = k;
-  }
-  qsort(keys, M, sizeof *keys, border_key_cmp);
-  for (uint32_t a = 0; a < M;) {
-    uint32_t b = a + 1;
-    while (b < M && memcmp(keys[b].bits, keys[a].bits, 12) == 0)
-      b++;
-    for (uint32_t i = a; i < b; i++)
-      tr->mate[keys[i].index] = keys[i + 1 < b ? i + 1 : a].index;
-    a = b;
-  }
-  free(keys);
-  return 1;
+  uint32_t M = 4 * (tr->N - 1);
+  tr->bytes += M * sizeof *tr->mate;
+  tr->mate = malloc(M * sizeof *tr->mate);
+  /* The image's size was checked and positions is there: only memory fails. */
+  return tr->mate && gf_gimage_border_mates(tr->N, tr->pos, tr->mate, NULL) == GF_OK;
 }
 
 /* Where the step from (x, y) by (a, b) leaves the square [0, N-1]^2: the
@@ -353,9 +326,9 @@ static int walk(const gf_tracer *tr, const tr_wray *r, const double o[3], const 
     uint32_t bx, by;
     if (exit_pixel(N, qx + fx, qy + fy, a, b, &bx, &by)) {
       /* Across the seam: the first mate whose quad is still untested. */
-      uint32_t k = tr_border_index(N, bx, by), m = tr->mate[k];
+      uint32_t k = tr_border_index(N, bx, by), m = (uint32_t)tr->mate[k];
       int jumped = 0;
-      for (; m != k; m = tr->mate[m]) {
+      for (; m != k; m = (uint32_t)tr->mate[m]) {
         uint32_t mx, my;
         tr_border_pixel(N, m, &mx, &my);
         if (was_visited(vis, clamp_quad(mx, N), clamp_quad(my, N)))
@@ -420,49 +393,69 @@ int tr_refine_walk(tr_refine_state *st, tr_seed *seeds, int count) {
     walks++;
     walk(tr, &st->r, st->o, st->d, seeds[i].x, seeds[i].y, &st->vis, &st->best);
   }
+  /* The walks' hit bounds the first one (see the top of this file). */
+  if (st->best.found)
+    tr_refine_exact(st);
   return st->best.found;
 }
 
-/* The slab test of a node box padded by a hair (the triangle test runs in
- * double on the same floats, so a hit can lie only rounding-close outside
- * its quad's box): the entry t, or INFINITY when the box is missed within
- * (tmin, tmax]. */
-static double box_entry(const tr_refine_state *st, const double inv[3], const float *box,
-                        double pad, double tmax) {
-  double t0 = st->r.tmin, t1 = tmax;
+/* The ray against the hierarchy's boxes, padded by a hair (the triangle
+ * test runs in double on the same floats, so a hit can lie only
+ * rounding-close outside its quad's box). Per axis, the box face the ray
+ * meets first and the origin shifted by the pad towards it: the slab test
+ * is then two products an axis, without a branch on the ray's sign. A zero
+ * direction component has inv = +inf: the products are -inf/+inf inside the
+ * slab, the same infinity outside it (a miss), and NaN exactly on a padded
+ * face, which the comparisons below leave out (inside, as for a box face). */
+typedef struct slabs {
+  double inv[3], near_o[3], far_o[3];
+  int near_k[3], far_k[3];
+} slabs;
+
+static void slabs_setup(slabs *sl, const double o[3], const double d[3], double pad) {
   for (int k = 0; k < 3; k++) {
-    double lo = (box[k] - pad - st->o[k]) * inv[k], hi = (box[3 + k] + pad - st->o[k]) * inv[k];
-    if (inv[k] < 0) {
-      double s = lo;
-      lo = hi;
-      hi = s;
-    }
-    if (st->d[k] == 0) {
-      if (st->o[k] < box[k] - pad || st->o[k] > box[3 + k] + pad)
-        return INFINITY;
-      continue;
-    }
-    if (lo > t0)
-      t0 = lo;
-    if (hi < t1)
-      t1 = hi;
+    int neg = d[k] < 0;
+    sl->inv[k] = d[k] != 0 ? 1.0 / d[k] : INFINITY;
+    sl->near_k[k] = neg ? 3 + k : k;
+    sl->far_k[k] = neg ? k : 3 + k;
+    sl->near_o[k] = neg ? o[k] - pad : o[k] + pad;
+    sl->far_o[k] = neg ? o[k] + pad : o[k] - pad;
+  }
+}
+
+/* The entry t of a node's box, or INFINITY when it is missed within
+ * (t0, t1]. */
+static inline double box_entry(const slabs *sl, const float *box, double t0, double t1) {
+  for (int k = 0; k < 3; k++) {
+    double a = (box[sl->near_k[k]] - sl->near_o[k]) * sl->inv[k];
+    double b = (box[sl->far_k[k]] - sl->far_o[k]) * sl->inv[k];
+    t0 = a > t0 ? a : t0;
+    t1 = b < t1 ? b : t1;
   }
   return t0 <= t1 ? t0 : INFINITY;
 }
 
+/* Whether quad (x, y) lies in a window the walks tested: its triangles are
+ * already in st->best. */
+static int tested(const tr_visited *v, uint32_t x, uint32_t y) {
+  for (int i = 0; i < v->count; i++)
+    if (x + 1 >= v->x[i] && x <= v->x[i] + 1 && y + 1 >= v->y[i] && y <= v->y[i] + 1)
+      return 1;
+  return 0;
+}
+
 int tr_refine_exact(tr_refine_state *st) {
   const gf_tracer *tr = st->tr;
-  double inv[3];
-  for (int k = 0; k < 3; k++)
-    inv[k] = st->d[k] != 0 ? 1.0 / st->d[k] : 0;
-  double pad = 1e-7 * tr->box_diagonal;
+  slabs sl;
+  slabs_setup(&sl, st->o, st->d, 1e-7 * tr->box_diagonal);
+  double tmin = st->r.tmin;
   struct {
     uint32_t level, x, y;
     double t;
   } stack[4 * 16 + 4];
   int top = 0;
   uint32_t L = tr->levels - 1;
-  double t = box_entry(st, inv, tr->tree + 6 * tr->level_offset[L], pad, st->r.tmax);
+  double t = box_entry(&sl, tr->tree + 6 * tr->level_offset[L], tmin, st->r.tmax);
   if (t == INFINITY)
     return st->best.found;
   stack[top].level = L;
@@ -476,7 +469,8 @@ int tr_refine_exact(tr_refine_state *st) {
     if (stack[top].t > limit)
       continue;
     if (level == 0) {
-      test_window(tr, &st->r, x, x, y, y, &st->best);
+      if (!tested(&st->vis, x, y))
+        test_window(tr, &st->r, x, x, y, y, &st->best);
       continue;
     }
     /* Children nearest last on the stack, so that they are taken first. */
@@ -485,7 +479,7 @@ int tr_refine_exact(tr_refine_state *st) {
     int first = top;
     for (uint32_t cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
       for (uint32_t cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {
-        double ct = box_entry(st, inv, child + 6 * ((size_t)cy * cs + cx), pad, limit);
+        double ct = box_entry(&sl, child + 6 * ((size_t)cy * cs + cx), tmin, limit);
         if (ct == INFINITY)
           continue;
         int j = top++;

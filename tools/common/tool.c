@@ -20,7 +20,9 @@ void (*tool_exit)(int status) = exit;
  * that an early `return` from main is not a leak (LeakSanitizer, valgrind). */
 char **volatile tool_operand_storage; /* written only: see above */
 
-const char *tool_name(void) { return program; }
+const char *tool_name(void) {
+  return program;
+}
 
 static void on_signal(int sig) {
   gf_atomic_abort_all_signal_safe();
@@ -54,7 +56,8 @@ void tool_init(tool_args *args, const tool_info *info, int argc, char **argv) {
 
 static void print_help(const tool_info *info) {
   printf("Usage: %s %s\n%s\n", info->name, info->synopsis, info->summary);
-  if (info->details) printf("\n%s\n", info->details);
+  if (info->details)
+    printf("\n%s\n", info->details);
   printf("\nOptions:\n");
   for (const tool_option *o = info->options; o->id; o++) {
     char left[64];
@@ -70,11 +73,16 @@ static void print_help(const tool_info *info) {
   printf("\nExit status: 0 success, 1 failure (bad input data, I/O), 2 bad usage.\n");
 }
 
+/* "gf-x: message" on stderr, without the newline. */
+static void vmessage(const char *fmt, va_list ap) {
+  fprintf(stderr, "%s: ", program);
+  vfprintf(stderr, fmt, ap);
+}
+
 void tool_usage_error(const char *fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
-  fprintf(stderr, "%s: ", program);
-  vfprintf(stderr, fmt, ap);
+  vmessage(fmt, ap);
   fprintf(stderr, "\nTry '%s --help' for more information.\n", program);
   va_end(ap);
   tool_exit(TOOL_EXIT_USAGE);
@@ -85,7 +93,8 @@ static const tool_option *find_long(const tool_info *info, const char *name, siz
   const tool_option *hit = NULL;
   int matches = 0;
   for (const tool_option *o = info->options; o->id; o++) {
-    if (strlen(o->name) == len && strncmp(o->name, name, len) == 0) return o;
+    if (strlen(o->name) == len && strncmp(o->name, name, len) == 0)
+      return o;
     if (strncmp(o->name, name, len) == 0) {
       hit = o;
       matches++;
@@ -97,14 +106,21 @@ static const tool_option *find_long(const tool_info *info, const char *name, siz
 
 static const tool_option *find_short(const tool_info *info, char c) {
   for (const tool_option *o = info->options; o->id; o++)
-    if (o->short_name == c) return o;
+    if (o->short_name == c)
+      return o;
   return NULL;
 }
 
 static void handle_shared(tool_args *a, const tool_option *o, const char *value) {
   switch (o->id) {
-  case OPT_HELP: print_help(a->info); tool_exit(TOOL_EXIT_OK); break;
-  case OPT_VERSION: printf("%s %s\n", a->info->name, gf_version()); tool_exit(TOOL_EXIT_OK); break;
+  case OPT_HELP:
+    print_help(a->info);
+    tool_exit(TOOL_EXIT_OK);
+    break;
+  case OPT_VERSION:
+    printf("%s %s\n", a->info->name, gf_version());
+    tool_exit(TOOL_EXIT_OK);
+    break;
   case OPT_QUIET: a->quiet = 1; break;
   case OPT_VERBOSE: a->verbose = 1; break;
   case OPT_OUTPUT: a->output = value; break;
@@ -123,7 +139,8 @@ int tool_next_option(tool_args *a, const char **value) {
       const char *arg = a->argv[a->index];
       char c = arg[a->short_pos];
       const tool_option *o = find_short(a->info, c);
-      if (!o) tool_usage_error("invalid option -- '%c'", c);
+      if (!o)
+        tool_usage_error("invalid option -- '%c'", c);
       a->short_pos++;
       if (o->arg) {
         if (arg[a->short_pos]) {
@@ -142,7 +159,8 @@ int tool_next_option(tool_args *a, const char **value) {
       handle_shared(a, o, *value);
       return o->id;
     }
-    if (a->index >= a->argc) return 0;
+    if (a->index >= a->argc)
+      return 0;
     char *arg = a->argv[a->index];
     if (a->only_operands || arg[0] != '-' || strcmp(arg, "-") == 0) {
       a->operands[a->operand_count++] = arg;
@@ -159,7 +177,8 @@ int tool_next_option(tool_args *a, const char **value) {
       const char *eq = strchr(name, '=');
       size_t len = eq ? (size_t)(eq - name) : strlen(name);
       const tool_option *o = find_long(a->info, name, len);
-      if (!o) tool_usage_error("unrecognized option '--%.*s'", (int)len, name);
+      if (!o)
+        tool_usage_error("unrecognized option '--%.*s'", (int)len, name);
       a->index++;
       if (o->arg) {
         if (eq) {
@@ -185,7 +204,8 @@ long tool_parse_long(const char *option, const char *value, long lo, long hi) {
   long v = strtol(value, &end, 10);
   if (!*value || *end || errno == ERANGE)
     tool_usage_error("%s: '%s' is not a whole number", option, value);
-  if (v < lo || v > hi) tool_usage_error("%s: %ld is out of range [%ld, %ld]", option, v, lo, hi);
+  if (v < lo || v > hi)
+    tool_usage_error("%s: %ld is out of range [%ld, %ld]", option, v, lo, hi);
   return v;
 }
 
@@ -195,15 +215,15 @@ double tool_parse_double(const char *option, const char *value, double lo, doubl
   double v = strtod(value, &end);
   if (!*value || *end || errno == ERANGE || !isfinite(v))
     tool_usage_error("%s: '%s' is not a number", option, value);
-  if (v < lo || v > hi) tool_usage_error("%s: %g is out of range [%g, %g]", option, v, lo, hi);
+  if (v < lo || v > hi)
+    tool_usage_error("%s: %g is out of range [%g, %g]", option, v, lo, hi);
   return v;
 }
 
 void tool_error(const char *fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
-  fprintf(stderr, "%s: ", program);
-  vfprintf(stderr, fmt, ap);
+  vmessage(fmt, ap);
   fputc('\n', stderr);
   va_end(ap);
 }
@@ -214,11 +234,11 @@ int tool_fail(const gf_error *err) {
 }
 
 void tool_note(const tool_args *args, const char *fmt, ...) {
-  if (args->quiet) return;
+  if (args->quiet)
+    return;
   va_list ap;
   va_start(ap, fmt);
-  fprintf(stderr, "%s: ", program);
-  vfprintf(stderr, fmt, ap);
+  vmessage(fmt, ap);
   fputc('\n', stderr);
   va_end(ap);
 }
@@ -230,7 +250,8 @@ double tool_seconds(void) {
 }
 
 int tool_threads(const tool_args *args) {
-  if (args->threads > 0) return args->threads;
+  if (args->threads > 0)
+    return args->threads;
   long n = sysconf(_SC_NPROCESSORS_ONLN);
   return n > 0 ? (int)n : 1;
 }
@@ -250,12 +271,16 @@ void tool_progress_begin(tool_progress *p, const tool_args *args, const char *la
 }
 
 void tool_progress_update(tool_progress *p, double fraction) {
-  if (!p->enabled) return;
+  if (!p->enabled)
+    return;
   int pct = (int)(fraction * 100.0);
-  if (pct < 0) pct = 0;
-  if (pct > 100) pct = 100;
+  if (pct < 0)
+    pct = 0;
+  if (pct > 100)
+    pct = 100;
   double now = tool_seconds();
-  if (pct == p->last_percent || (now - p->last_shown < 0.1 && pct < 100)) return;
+  if (pct == p->last_percent || (now - p->last_shown < 0.1 && pct < 100))
+    return;
   p->last_percent = pct;
   p->last_shown = now;
   fprintf(stderr, "\r%s: %s %3d%%", program, p->label, pct);
@@ -263,8 +288,10 @@ void tool_progress_update(tool_progress *p, double fraction) {
 }
 
 void tool_progress_end(tool_progress *p) {
-  if (!p->enabled) return;
-  if (p->last_percent >= 0) fprintf(stderr, "\r\033[K");
+  if (!p->enabled)
+    return;
+  if (p->last_percent >= 0)
+    fprintf(stderr, "\r\033[K");
   fflush(stderr);
   p->enabled = 0;
 }
@@ -276,9 +303,11 @@ void tool_progress_callback(void *user, double fraction) {
 /* ---- JSON ---------------------------------------------------------------- */
 
 static void json_indent(tool_json *j) {
-  if (!j->pretty) return;
+  if (!j->pretty)
+    return;
   fputc('\n', j->fp);
-  for (int i = 0; i < j->depth; i++) fputs("  ", j->fp);
+  for (int i = 0; i < j->depth; i++)
+    fputs("  ", j->fp);
 }
 
 static void json_value_prefix(tool_json *j) {
@@ -287,7 +316,8 @@ static void json_value_prefix(tool_json *j) {
     return;
   }
   if (j->depth > 0) {
-    if (!j->first[j->depth]) fputc(',', j->fp);
+    if (!j->first[j->depth])
+      fputc(',', j->fp);
     j->first[j->depth] = 0;
     json_indent(j);
   }
@@ -299,34 +329,39 @@ void json_begin(tool_json *j, FILE *fp, int pretty) {
   j->pretty = pretty;
 }
 
-void json_end(tool_json *j) { fputc('\n', j->fp); }
+void json_end(tool_json *j) {
+  fputc('\n', j->fp);
+}
+
+/* An object or array opens with `open` and closes with `close`; an empty one
+ * closes on the same line. */
+static void json_open(tool_json *j, char open) {
+  json_value_prefix(j);
+  fputc(open, j->fp);
+  if (j->depth < 63)
+    j->depth++;
+  j->first[j->depth] = 1;
+}
+
+static void json_close(tool_json *j, char close) {
+  int empty = j->first[j->depth];
+  j->depth--;
+  if (!empty)
+    json_indent(j);
+  fputc(close, j->fp);
+}
 
 void json_object_begin(tool_json *j) {
-  json_value_prefix(j);
-  fputc('{', j->fp);
-  if (j->depth < 63) j->depth++;
-  j->first[j->depth] = 1;
+  json_open(j, '{');
 }
-
 void json_object_end(tool_json *j) {
-  int empty = j->first[j->depth];
-  j->depth--;
-  if (!empty) json_indent(j);
-  fputc('}', j->fp);
+  json_close(j, '}');
 }
-
 void json_array_begin(tool_json *j) {
-  json_value_prefix(j);
-  fputc('[', j->fp);
-  if (j->depth < 63) j->depth++;
-  j->first[j->depth] = 1;
+  json_open(j, '[');
 }
-
 void json_array_end(tool_json *j) {
-  int empty = j->first[j->depth];
-  j->depth--;
-  if (!empty) json_indent(j);
-  fputc(']', j->fp);
+  json_close(j, ']');
 }
 
 static void json_raw_string(FILE *fp, const char *s) {
@@ -379,7 +414,8 @@ static void print_double(FILE *fp, double v) {
   char buf[32];
   for (int prec = 6; prec <= 17; prec++) {
     snprintf(buf, sizeof buf, "%.*g", prec, v);
-    if (strtod(buf, NULL) == v) break;
+    if (strtod(buf, NULL) == v)
+      break;
   }
   fputs(buf, fp);
 }
@@ -403,7 +439,8 @@ void json_doubles(tool_json *j, const double *v, int n) {
   json_value_prefix(j);
   fputc('[', j->fp);
   for (int i = 0; i < n; i++) {
-    if (i) fputs(", ", j->fp);
+    if (i)
+      fputs(", ", j->fp);
     print_double(j->fp, v[i]);
   }
   fputc(']', j->fp);

@@ -4,8 +4,8 @@
 #ifndef GF_TOOL_H
 #define GF_TOOL_H
 
-#include <stdio.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "gf/status.h"
 
@@ -15,11 +15,11 @@ enum { TOOL_EXIT_OK = 0, TOOL_EXIT_FAILURE = 1, TOOL_EXIT_USAGE = 2 };
 /* ---- Options ---------------------------------------------------------- */
 
 typedef struct tool_option {
-  int id;              /* returned by tool_next_option; 0 ends the table */
-  char short_name;     /* 0 for none */
-  const char *name;    /* long name without "--" */
-  const char *arg;     /* metavariable for --help; NULL: takes no argument */
-  const char *help;    /* one line */
+  int id;           /* returned by tool_next_option; 0 ends the table */
+  char short_name;  /* 0 for none */
+  const char *name; /* long name without "--" */
+  const char *arg;  /* metavariable for --help; NULL: takes no argument */
+  const char *help; /* one line */
 } tool_option;
 
 /* Ids of the options every command has; a command's own ids start at 100. */
@@ -36,17 +36,24 @@ enum {
 };
 
 /* Table entries for the shared options, to place in a command's table. */
-#define TOOL_OPT_HELP {OPT_HELP, 'h', "help", NULL, "print this help and exit"}
-#define TOOL_OPT_VERSION {OPT_VERSION, 'V', "version", NULL, "print the version and exit"}
-#define TOOL_OPT_QUIET {OPT_QUIET, 'q', "quiet", NULL, "print nothing but errors"}
-#define TOOL_OPT_VERBOSE {OPT_VERBOSE, 'v', "verbose", NULL, "print more detail on stderr"}
-#define TOOL_OPT_OUTPUT(what) {OPT_OUTPUT, 'o', "output", "FILE", what}
-#define TOOL_OPT_JSON(what) {OPT_JSON, 0, "json", NULL, what}
-#define TOOL_OPT_THREADS                                                                        \
-  {OPT_THREADS, 'j', "threads", "N", "use N threads (default: all cores); output is the same"}
-#define TOOL_OPT_PROGRESS                                                                       \
-  {OPT_PROGRESS, 0, "progress", NULL, "show progress even when stderr is not a terminal"},      \
-      {OPT_NO_PROGRESS, 0, "no-progress", NULL, "never show progress"}
+#define TOOL_OPT_HELP                                                                              \
+  { OPT_HELP, 'h', "help", NULL, "print this help and exit" }
+#define TOOL_OPT_VERSION                                                                           \
+  { OPT_VERSION, 'V', "version", NULL, "print the version and exit" }
+#define TOOL_OPT_QUIET                                                                             \
+  { OPT_QUIET, 'q', "quiet", NULL, "print nothing but errors" }
+#define TOOL_OPT_VERBOSE                                                                           \
+  { OPT_VERBOSE, 'v', "verbose", NULL, "print more detail on stderr" }
+#define TOOL_OPT_OUTPUT(what)                                                                      \
+  { OPT_OUTPUT, 'o', "output", "FILE", what }
+#define TOOL_OPT_JSON(what)                                                                        \
+  { OPT_JSON, 0, "json", NULL, what }
+#define TOOL_OPT_THREADS                                                                           \
+  { OPT_THREADS, 'j', "threads", "N", "use N threads (default: all cores); output is the same" }
+#define TOOL_OPT_PROGRESS                                                                          \
+  {OPT_PROGRESS, 0, "progress", NULL, "show progress even when stderr is not a terminal"}, {       \
+    OPT_NO_PROGRESS, 0, "no-progress", NULL, "never show progress"                                 \
+  }
 
 typedef struct tool_info {
   const char *name;     /* "gf-inspect" */
@@ -60,10 +67,10 @@ typedef struct tool_args {
   const tool_info *info;
   int argc;
   char **argv;
-  int index;        /* next argv element */
-  int short_pos;    /* position inside a bundle of short options */
+  int index;     /* next argv element */
+  int short_pos; /* position inside a bundle of short options */
   int only_operands;
-  char **operands;  /* positional arguments, in order */
+  char **operands; /* positional arguments, in order */
   int operand_count;
   /* State of the shared options, filled by tool_next_option. */
   int quiet, verbose, json, threads, progress; /* progress: -1 auto, 0 off, 1 on */

@@ -9,6 +9,7 @@
 #include "gf/field.h"
 #include "gf/gimage.h"
 #include "gf/io.h"
+#include "report.h"
 #include "tool.h"
 
 enum {
@@ -255,69 +256,48 @@ static int run(tool_args *argsp) {
             (unsigned long long)st.culled, compute, st.bvh_seconds, rate / 1e6, st.threads,
             100 * valid, t_write);
   if (args.json) {
-    tool_json j;
-    json_begin(&j, stdout, 1);
-    json_object_begin(&j);
-    json_key(&j, "input");
-    json_string(&j, in);
-    json_key(&j, "output");
-    json_string(&j, args.output);
-    json_key(&j, "gimage_size");
-    json_uint(&j, img->size);
-    json_key(&j, "triangles");
-    json_uint(&j, st.triangles);
     gf_field_info h = {0};
     h.n = field->n;
     h.samples = field->samples;
     h.row_begin = field->row_begin;
     h.row_end = field->row_end;
+    const double box_min[3] = {field->box_min[0], field->box_min[1], field->box_min[2]};
+    const double box_max[3] = {field->box_max[0], field->box_max[1], field->box_max[2]};
+    const report_field head[] = {
+        REPORT_U("gimage_size", img->size),
+        REPORT_U("triangles", st.triangles),
+    };
+    const report_field counts[] = {
+        REPORT_S("method", brute ? "brute-force" : "bvh"),
+        REPORT_U("entries", st.entries),
+        REPORT_U("same_face", st.same_face),
+        REPORT_U("culled", st.culled),
+        REPORT_U("traced", st.traced),
+        REPORT_U("hits", st.hits),
+        REPORT_D("valid_fraction", valid),
+        REPORT_U("table_bytes", st.table_bytes),
+        REPORT_U("bvh_bytes", st.bvh_bytes),
+        REPORT_I("threads", st.threads),
+        REPORT_D("read_seconds", t_read),
+        REPORT_D("bvh_seconds", st.bvh_seconds),
+        REPORT_D("trace_seconds", st.trace_seconds),
+        REPORT_D("trace_cpu_seconds", st.trace_cpu_seconds),
+        REPORT_D("compute_seconds", compute),
+        REPORT_D("write_seconds", t_write),
+        REPORT_D("rays_per_second", rate),
+    };
+    tool_json j;
+    report_begin(&j, in, args.output);
+    report_fields(&j, head, REPORT_COUNT(head));
     json_info(&j, &h);
+    json_key(&j, "origin");
+    json_doubles(&j, field->origin, 3);
     json_key(&j, "box_min");
-    {
-      const double b[3] = {field->box_min[0], field->box_min[1], field->box_min[2]};
-      json_doubles(&j, b, 3);
-    }
+    json_doubles(&j, box_min, 3);
     json_key(&j, "box_max");
-    {
-      const double b[3] = {field->box_max[0], field->box_max[1], field->box_max[2]};
-      json_doubles(&j, b, 3);
-    }
-    json_key(&j, "method");
-    json_string(&j, brute ? "brute-force" : "bvh");
-    json_key(&j, "entries");
-    json_uint(&j, st.entries);
-    json_key(&j, "same_face");
-    json_uint(&j, st.same_face);
-    json_key(&j, "culled");
-    json_uint(&j, st.culled);
-    json_key(&j, "traced");
-    json_uint(&j, st.traced);
-    json_key(&j, "hits");
-    json_uint(&j, st.hits);
-    json_key(&j, "valid_fraction");
-    json_double(&j, valid);
-    json_key(&j, "table_bytes");
-    json_uint(&j, st.table_bytes);
-    json_key(&j, "bvh_bytes");
-    json_uint(&j, st.bvh_bytes);
-    json_key(&j, "threads");
-    json_int(&j, st.threads);
-    json_key(&j, "read_seconds");
-    json_double(&j, t_read);
-    json_key(&j, "bvh_seconds");
-    json_double(&j, st.bvh_seconds);
-    json_key(&j, "trace_seconds");
-    json_double(&j, st.trace_seconds);
-    json_key(&j, "trace_cpu_seconds");
-    json_double(&j, st.trace_cpu_seconds);
-    json_key(&j, "compute_seconds");
-    json_double(&j, compute);
-    json_key(&j, "write_seconds");
-    json_double(&j, t_write);
-    json_key(&j, "rays_per_second");
-    json_double(&j, rate);
-    json_object_end(&j);
-    json_end(&j);
+    json_doubles(&j, box_max, 3);
+    report_fields(&j, counts, REPORT_COUNT(counts));
+    report_end(&j);
   }
   gf_field_free(field);
   gf_gimage_free(img);

@@ -10,6 +10,7 @@
 #include "gf/gimage.h"
 #include "gf/io.h"
 #include "gf/mesh.h"
+#include "report.h"
 #include "tool.h"
 
 enum {
@@ -110,13 +111,15 @@ typedef struct trial {
 } trial;
 
 typedef struct run_state {
+  const char *name; /* of the input, for messages */
   const gf_mesh *mesh;
   gf_gimage_options gopt;
   gf_gimage_error_options eopt;
   const tool_args *args;
 } run_state;
 
-/* Resamples at size n; measures when asked. */
+/* Resamples at size n; measures when asked. A failure's message names the
+ * input (the writer names the output itself). */
 static gf_status build(run_state *st, uint32_t n, int measure, gf_gimage **out,
                        gf_gimage_report *rep, trial *t, gf_error *err) {
   st->gopt.size = n;
@@ -125,13 +128,15 @@ static gf_status build(run_state *st, uint32_t n, int measure, gf_gimage **out,
   t->size = n;
   t->seconds = tool_seconds() - t0;
   memset(&t->err, 0, sizeof t->err);
-  if (s || !measure)
-    return s;
-  s = gf_gimage_measure_error(*out, st->mesh, &st->eopt, &t->err, err);
-  if (s) {
-    gf_gimage_free(*out);
-    *out = NULL;
+  if (!s && measure) {
+    s = gf_gimage_measure_error(*out, st->mesh, &st->eopt, &t->err, err);
+    if (s) {
+      gf_gimage_free(*out);
+      *out = NULL;
+    }
   }
+  if (s)
+    gf_error_prefix(err, st->name);
   return s;
 }
 
@@ -226,6 +231,7 @@ int main(int argc, char **argv) {
 
   run_state st;
   memset(&st, 0, sizeof st);
+  st.name = name;
   st.mesh = mesh;
   st.args = &args;
   st.gopt.omit = omit;
@@ -248,6 +254,7 @@ int main(int argc, char **argv) {
      * N (it does, but for noise): grow k geometrically until E is met, then
      * bisect between the last miss and the first hit. */
     if (gf_gimage_seam_step(mesh, &step, &err)) {
+      gf_error_prefix(&err, name);
       rc = tool_fail(&err);
       goto out;
     }
@@ -312,6 +319,7 @@ int main(int argc, char **argv) {
     /* The default must keep the seam on pixels: 257 does for L <= 256, a
      * larger L gets L + 1. */
     if (gf_gimage_seam_step(mesh, &step, &err)) {
+      gf_error_prefix(&err, name);
       rc = tool_fail(&err);
       goto out;
     }
@@ -375,101 +383,72 @@ int main(int argc, char **argv) {
                 final.err.rms, final.err.psnr, final.err.normal_error_deg);
   }
   if (args.json) {
+    const gf_gimage_error_stats *e = &final.err;
+    const report_field head[] = {
+        REPORT_U("vertices", mesh->vertex_count),
+        REPORT_U("faces", mesh->face_count),
+        REPORT_U("size", size),
+        REPORT_D("seconds", final.seconds),
+        REPORT_D("read_seconds", t_read),
+        REPORT_D("write_seconds", t_write),
+        REPORT_I("threads", st.gopt.threads),
+        REPORT_B("normals", img->normals != NULL),
+        REPORT_B("colors", img->colors != NULL),
+    };
+    const report_field error[] = {
+        REPORT_D("hausdorff", e->hausdorff),
+        REPORT_D("rms", e->rms),
+        REPORT_D("psnr", e->psnr),
+        REPORT_D("normal_error_deg", e->normal_error_deg),
+        REPORT_D("normal_error_max_deg", e->normal_error_max_deg),
+        REPORT_D("hausdorff_image_to_mesh", e->hausdorff_image_to_mesh),
+        REPORT_D("hausdorff_mesh_to_image", e->hausdorff_mesh_to_image),
+        REPORT_D("rms_image_to_mesh", e->rms_image_to_mesh),
+        REPORT_D("rms_mesh_to_image", e->rms_mesh_to_image),
+        REPORT_D("diagonal", e->diagonal),
+        REPORT_U("error_samples", e->image_samples + e->mesh_samples),
+    };
+    const report_field raster[] = {
+        REPORT_D("uv_area", rep.uv_area),
+        REPORT_U("zero_area_faces", rep.zero_area_faces),
+        REPORT_U("snapped_pixels", rep.snapped_pixels),
+        REPORT_U("outside_pixels", rep.outside_pixels),
+        REPORT_U("boundary_edges", rep.boundary_edges),
+        REPORT_U("open_boundary_edges", rep.open_boundary_edges),
+        REPORT_U("seam_step", rep.seam_step),
+        REPORT_U("seam_segments", rep.seam_segments),
+        REPORT_U("seam_segments_copied", rep.seam_segments_copied),
+        REPORT_U("seam_pixels", rep.seam_pixels),
+        REPORT_D("seam_max_gap", rep.seam_max_gap),
+        REPORT_B("seam_aligned", rep.seam_aligned),
+    };
     tool_json j;
-    json_begin(&j, stdout, 1);
-    json_object_begin(&j);
-    json_key(&j, "input");
-    json_string(&j, in);
-    json_key(&j, "output");
-    json_string(&j, args.output);
-    json_key(&j, "vertices");
-    json_uint(&j, mesh->vertex_count);
-    json_key(&j, "faces");
-    json_uint(&j, mesh->face_count);
-    json_key(&j, "size");
-    json_uint(&j, size);
-    json_key(&j, "seconds");
-    json_double(&j, final.seconds);
-    json_key(&j, "read_seconds");
-    json_double(&j, t_read);
-    json_key(&j, "write_seconds");
-    json_double(&j, t_write);
-    json_key(&j, "threads");
-    json_int(&j, st.gopt.threads);
-    json_key(&j, "normals");
-    json_bool(&j, img->normals != NULL);
-    json_key(&j, "colors");
-    json_bool(&j, img->colors != NULL);
-    if (!no_error) {
-      const gf_gimage_error_stats *e = &final.err;
-      json_key(&j, "hausdorff");
-      json_double(&j, e->hausdorff);
-      json_key(&j, "rms");
-      json_double(&j, e->rms);
-      json_key(&j, "psnr");
-      json_double(&j, e->psnr);
-      json_key(&j, "normal_error_deg");
-      json_double(&j, e->normal_error_deg);
-      json_key(&j, "normal_error_max_deg");
-      json_double(&j, e->normal_error_max_deg);
-      json_key(&j, "hausdorff_image_to_mesh");
-      json_double(&j, e->hausdorff_image_to_mesh);
-      json_key(&j, "hausdorff_mesh_to_image");
-      json_double(&j, e->hausdorff_mesh_to_image);
-      json_key(&j, "rms_image_to_mesh");
-      json_double(&j, e->rms_image_to_mesh);
-      json_key(&j, "rms_mesh_to_image");
-      json_double(&j, e->rms_mesh_to_image);
-      json_key(&j, "diagonal");
-      json_double(&j, e->diagonal);
-      json_key(&j, "error_samples");
-      json_uint(&j, e->image_samples + e->mesh_samples);
-    }
-    json_key(&j, "uv_area");
-    json_double(&j, rep.uv_area);
-    json_key(&j, "zero_area_faces");
-    json_uint(&j, rep.zero_area_faces);
-    json_key(&j, "snapped_pixels");
-    json_uint(&j, rep.snapped_pixels);
-    json_key(&j, "outside_pixels");
-    json_uint(&j, rep.outside_pixels);
-    json_key(&j, "boundary_edges");
-    json_uint(&j, rep.boundary_edges);
-    json_key(&j, "open_boundary_edges");
-    json_uint(&j, rep.open_boundary_edges);
-    json_key(&j, "seam_step");
-    json_uint(&j, rep.seam_step);
-    json_key(&j, "seam_segments");
-    json_uint(&j, rep.seam_segments);
-    json_key(&j, "seam_segments_copied");
-    json_uint(&j, rep.seam_segments_copied);
-    json_key(&j, "seam_pixels");
-    json_uint(&j, rep.seam_pixels);
-    json_key(&j, "seam_max_gap");
-    json_double(&j, rep.seam_max_gap);
-    json_key(&j, "seam_aligned");
-    json_bool(&j, rep.seam_aligned);
+    report_begin(&j, in, args.output);
+    report_fields(&j, head, REPORT_COUNT(head));
+    if (!no_error)
+      report_fields(&j, error, REPORT_COUNT(error));
+    report_fields(&j, raster, REPORT_COUNT(raster));
     if (target > 0) {
-      json_key(&j, "target_error");
-      json_double(&j, target);
-      json_key(&j, "metric");
-      json_string(&j, use_rms ? "rms" : "hausdorff");
+      const report_field search[] = {
+          REPORT_D("target_error", target),
+          REPORT_S("metric", use_rms ? "rms" : "hausdorff"),
+      };
+      report_fields(&j, search, REPORT_COUNT(search));
       json_key(&j, "tried");
       json_array_begin(&j);
       for (int i = 0; i < ntried; i++) {
+        const report_field t[] = {
+            REPORT_U("size", tried[i].size),
+            REPORT_D("hausdorff", tried[i].err.hausdorff),
+            REPORT_D("rms", tried[i].err.rms),
+        };
         json_object_begin(&j);
-        json_key(&j, "size");
-        json_uint(&j, tried[i].size);
-        json_key(&j, "hausdorff");
-        json_double(&j, tried[i].err.hausdorff);
-        json_key(&j, "rms");
-        json_double(&j, tried[i].err.rms);
+        report_fields(&j, t, REPORT_COUNT(t));
         json_object_end(&j);
       }
       json_array_end(&j);
     }
-    json_object_end(&j);
-    json_end(&j);
+    report_end(&j);
   }
 out:
   gf_gimage_free(img);

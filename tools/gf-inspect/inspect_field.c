@@ -149,6 +149,7 @@ int inspect_field_exr(const char *path, const inspect_options *o) {
     const double bmax[3] = {f->box_max[0], f->box_max[1], f->box_max[2]};
     json_key(&j, "box_min"), json_doubles(&j, bmin, 3);
     json_key(&j, "box_max"), json_doubles(&j, bmax, 3);
+    json_key(&j, "origin"), json_doubles(&j, f->origin, 3);
     json_key(&j, "gimage_size"), json_uint(&j, f->gimage_size);
     char hash[17];
     snprintf(hash, sizeof hash, "%016llx", (unsigned long long)f->gimage_hash);
@@ -174,8 +175,10 @@ int inspect_field_exr(const char *path, const inspect_options *o) {
     printf("  n                %u (%u x %u entries)\n", f->n, S, S);
     printf("  rows             %u:%u%s\n", f->row_begin, f->row_end,
            h.row_begin == 0 && h.row_end == S ? "" : " (a band)");
-    printf("  box              (%g, %g, %g) - (%g, %g, %g)\n", f->box_min[0], f->box_min[1],
-           f->box_min[2], f->box_max[0], f->box_max[1], f->box_max[2]);
+    printf("  box              (%g, %g, %g) - (%g, %g, %g), relative to the origin\n",
+           f->box_min[0], f->box_min[1], f->box_min[2], f->box_max[0], f->box_max[1],
+           f->box_max[2]);
+    printf("  origin           (%.17g, %.17g, %.17g)\n", f->origin[0], f->origin[1], f->origin[2]);
     printf("  geometry image   %u x %u, hash %016llx\n", f->gimage_size, f->gimage_size,
            (unsigned long long)f->gimage_hash);
     printf("  compression      %s\n", compression_name(h.compression));

@@ -50,6 +50,7 @@ static void print_json(const char *path, const gf_pack *p) {
   json_key(&j, "box_max"), json_doubles(&j, p->box_max, 3);
   json_key(&j, "bounds_min"), json_doubles(&j, p->bounds_min, 3);
   json_key(&j, "bounds_max"), json_doubles(&j, p->bounds_max, 3);
+  json_key(&j, "origin"), json_doubles(&j, p->origin, 3);
   char hash[24];
   snprintf(hash, sizeof hash, "%016llx", (unsigned long long)p->source_hash);
   json_key(&j, "source_hash"), json_string(&j, hash);
@@ -92,8 +93,9 @@ static void print_human(const char *path, const gf_pack *p) {
   printf("%s: .gfp %u.%u, field n = %u (%llu samples, %llux%llu entries), geometry image %ux%u\n",
          path, p->version_major, p->version_minor, p->n, (unsigned long long)S,
          (unsigned long long)S, (unsigned long long)S, p->gimage_size, p->gimage_size);
-  printf("  box %.9g %.9g %.9g .. %.9g %.9g %.9g\n", p->box_min[0], p->box_min[1], p->box_min[2],
-         p->box_max[0], p->box_max[1], p->box_max[2]);
+  printf("  box %.9g %.9g %.9g .. %.9g %.9g %.9g (relative to the origin)\n", p->box_min[0],
+         p->box_min[1], p->box_min[2], p->box_max[0], p->box_max[1], p->box_max[2]);
+  printf("  origin %.17g %.17g %.17g\n", p->origin[0], p->origin[1], p->origin[2]);
   printf("  field hits: %.2f%% of entries\n", entries ? 100.0 * field_hits(p) / entries : 0.0);
   printf("  %-10s %-8s %-6s %11s %13s %13s\n", "section", "encoding", "zip", "texels",
          "stored bytes", "raw bytes");

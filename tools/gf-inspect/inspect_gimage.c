@@ -225,6 +225,7 @@ int inspect_gimage_exr(const char *path, const inspect_options *o) {
       json_null(&j);
     json_key(&j, "bbox_min"), json_doubles(&j, g->bbox_min, 3);
     json_key(&j, "bbox_max"), json_doubles(&j, g->bbox_max, 3);
+    json_key(&j, "origin"), json_doubles(&j, g->origin, 3);
     json_key(&j, "diagonal"), json_double(&j, diag);
     json_key(&j, "bounds_match"), json_bool(&j, f.bounds_match);
     json_key(&j, "seam_step");
@@ -261,9 +262,11 @@ int inspect_gimage_exr(const char *path, const inspect_options *o) {
     printf("  channels      ");
     for (int i = 0; i < nch; i++)
       printf("%s%s", i ? " " : "", info.channels[i]);
-    printf("\n  bbox          [%.9g %.9g %.9g] .. [%.9g %.9g %.9g], diagonal %.6g\n",
+    printf("\n  bbox          [%.9g %.9g %.9g] .. [%.9g %.9g %.9g], diagonal %.6g (relative to "
+           "the origin)\n",
            g->bbox_min[0], g->bbox_min[1], g->bbox_min[2], g->bbox_max[0], g->bbox_max[1],
            g->bbox_max[2], diag);
+    printf("  origin        %.17g %.17g %.17g\n", g->origin[0], g->origin[1], g->origin[2]);
     if (info.has_source_hash)
       printf("  source hash   %s\n", hash);
     if (info.software[0])

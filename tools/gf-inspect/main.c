@@ -16,17 +16,21 @@ static const tool_option options[] = {
     TOOL_OPT_VERSION,
     TOOL_OPT_QUIET,
     TOOL_OPT_JSON("print one JSON object per file, one per line, on stdout"),
-    {OPT_FORMAT, 'f', "format", "FMT", "mesh format of standard input: obj, ply, off, stl or drc (default: sniffed)"},
-    {OPT_PNG, 0, "png", "OUT", "write a picture of the file (a channel of an image, rows of a field)"},
+    {OPT_FORMAT, 'f', "format", "FMT",
+     "mesh format of standard input: obj, ply, off, stl or drc (default: sniffed)"},
+    {OPT_PNG, 0, "png", "OUT",
+     "write a picture of the file (a channel of an image, rows of a field)"},
     {OPT_CHANNEL, 0, "channel", "NAME", "the channel --png shows (default: P for geometry images)"},
     {OPT_ROWS, 0, "rows", "A:B", "the rows of a field --png shows (default: all)"},
-    {OPT_TRACE, 0, "trace", NULL, "read rays 'ox oy oz dx dy dz' on stdin and trace them through a .gfp"},
+    {OPT_TRACE, 0, "trace", NULL,
+     "read rays 'ox oy oz dx dy dz' on stdin and trace them through a .gfp"},
     {OPT_LOOKUP, 0, "lookup", "MODE", "lookup mode for --trace: nearest, linear or refine"},
     {0, 0, NULL, NULL, NULL}};
 
 static const tool_info info = {
     "gf-inspect", "[OPTIONS] FILE...",
-    "Identify each FILE by its content (mesh, geometry image, geometry field, .gfp) and print a summary.",
+    "Identify each FILE by its content (mesh, geometry image, geometry field, .gfp) and print a "
+    "summary.",
     "Meshes: OBJ, PLY, OFF, STL and Draco .drc; '-' reads standard input.\n"
     "The summary counts vertices, faces, components, boundary loops, Euler characteristic,\n"
     "genus and every defect gf checks for. A file that cannot be read is reported on stderr\n"
@@ -43,7 +47,8 @@ static int has_prefix(const void *data, size_t size, const void *magic, size_t n
  * themselves, so a large field is never loaded just to be identified. */
 static size_t read_head(const char *path, unsigned char *buf, size_t cap) {
   FILE *fp = fopen(path, "rb");
-  if (!fp) return 0;
+  if (!fp)
+    return 0;
   size_t n = fread(buf, 1, cap, fp);
   fclose(fp);
   return n;
@@ -72,12 +77,14 @@ static int inspect_one(const char *path, const inspect_options *o, gf_mesh_forma
   }
   void *data = NULL;
   size_t size = 0;
-  if (gf_read_file(path, 0, &data, &size, &err) != GF_OK) return tool_fail(&err);
+  if (gf_read_file(path, 0, &data, &size, &err) != GF_OK)
+    return tool_fail(&err);
   int rc;
   if (format == GF_MESH_FORMAT_AUTO && has_prefix(data, size, exr_magic, 4)) {
     tool_error("%s: OpenEXR files cannot be inspected from standard input", path);
     rc = TOOL_EXIT_FAILURE;
-  } else if (format != GF_MESH_FORMAT_AUTO || gf_mesh_format_sniff(data, size) != GF_MESH_FORMAT_AUTO) {
+  } else if (format != GF_MESH_FORMAT_AUTO ||
+             gf_mesh_format_sniff(data, size) != GF_MESH_FORMAT_AUTO) {
     rc = inspect_mesh(path, data, size, o);
   } else {
     tool_error("%s: not a file gf knows (a mesh, geometry image, geometry field or .gfp)",
@@ -115,17 +122,24 @@ int main(int argc, char **argv) {
   }
   o.json = args.json;
   o.mesh_format = (int)forced;
-  if (args.operand_count == 0) tool_usage_error("no input file (use '-' for standard input)");
-  if (o.png && args.operand_count > 1) tool_usage_error("--png takes exactly one input file");
-  if (o.trace && args.operand_count > 1) tool_usage_error("--trace takes exactly one .gfp file");
+  if (args.operand_count == 0)
+    tool_usage_error("no input file (use '-' for standard input)");
+  if (o.png && args.operand_count > 1)
+    tool_usage_error("--png takes exactly one input file");
+  if (o.trace && args.operand_count > 1)
+    tool_usage_error("--trace takes exactly one .gfp file");
   int stdin_uses = 0;
-  for (int i = 0; i < args.operand_count; i++) stdin_uses += strcmp(args.operands[i], "-") == 0;
-  if (stdin_uses > 1) tool_usage_error("standard input ('-') can be read only once");
-  if (o.trace && stdin_uses) tool_usage_error("--trace reads rays on standard input; the .gfp must be a file");
+  for (int i = 0; i < args.operand_count; i++)
+    stdin_uses += strcmp(args.operands[i], "-") == 0;
+  if (stdin_uses > 1)
+    tool_usage_error("standard input ('-') can be read only once");
+  if (o.trace && stdin_uses)
+    tool_usage_error("--trace reads rays on standard input; the .gfp must be a file");
   int rc = TOOL_EXIT_OK;
   for (int i = 0; i < args.operand_count; i++) {
     int r = inspect_one(args.operands[i], &o, forced);
-    if (r != TOOL_EXIT_OK) rc = r;
+    if (r != TOOL_EXIT_OK)
+      rc = r;
   }
   free(args.operands);
   return rc;

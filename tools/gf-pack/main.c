@@ -75,7 +75,8 @@ static gf_field *read_field(char **paths, int count, gf_error *err) {
       }
     } else if (band->n != whole->n || band->gimage_hash != whole->gimage_hash ||
                memcmp(band->box_min, whole->box_min, sizeof whole->box_min) != 0 ||
-               memcmp(band->box_max, whole->box_max, sizeof whole->box_max) != 0) {
+               memcmp(band->box_max, whole->box_max, sizeof whole->box_max) != 0 ||
+               memcmp(band->origin, whole->origin, sizeof whole->origin) != 0) {
       gf_error_set(err, GF_ERR_INVALID, "%s: not a band of the same field as %s", paths[i],
                    paths[0]);
       gf_field_free(band);
@@ -202,9 +203,12 @@ int main(int argc, char **argv) {
   gf_status st = gf_pack_write(args.output, g, f, &po, &rep, &err);
   tool_progress_end(&prog);
   if (st) {
-    /* The writer's own checks name no file: they are about the inputs. */
+    /* The writer's own checks name no file: they are about the inputs;
+     * running out of memory is about the output being made. */
     if (st == GF_ERR_INVALID || st == GF_ERR_LIMIT)
       gf_error_prefix(&err, args.operands[1]);
+    else if (st == GF_ERR_NOMEM)
+      gf_error_prefix(&err, strcmp(args.output, "-") ? args.output : "standard output");
     rc = tool_fail(&err);
     goto out;
   }

@@ -9,6 +9,7 @@
 #include "gf/io.h"
 #include "gf/mesh.h"
 #include "gf/param.h"
+#include "report.h"
 #include "tool.h"
 
 enum {
@@ -80,97 +81,54 @@ static void parse_corners(const char *v, uint32_t c[4]) {
 
 static void json_report(const char *in, const char *out, const gf_param_report *r, double t_read,
                         double t_write, int threads) {
-  tool_json j;
-  json_begin(&j, stdout, 1);
-  json_object_begin(&j);
-  json_key(&j, "input");
-  json_string(&j, in);
-  json_key(&j, "output");
-  json_string(&j, out);
-  json_key(&j, "input_vertices");
-  json_uint(&j, r->input_vertices);
-  json_key(&j, "input_faces");
-  json_uint(&j, r->input_faces);
-  json_key(&j, "components");
-  json_uint(&j, r->input_components);
-  json_key(&j, "vertices");
-  json_uint(&j, r->vertices);
-  json_key(&j, "faces");
-  json_uint(&j, r->faces);
-  json_key(&j, "euler");
-  json_int(&j, r->euler);
-  json_key(&j, "genus");
-  json_int(&j, r->genus);
-  json_key(&j, "boundary_loops");
-  json_uint(&j, r->boundary_loops);
-  json_key(&j, "cut_edges");
-  json_uint(&j, r->cut_edges);
-  json_key(&j, "cut_length");
-  json_double(&j, r->cut_length);
-  json_key(&j, "cut_length_relative");
-  json_double(&j, r->cut_length_relative);
-  json_key(&j, "augmentations");
-  json_int(&j, r->augmentations);
-  json_key(&j, "seam_pairs");
-  json_uint(&j, r->seam_pairs);
-  json_key(&j, "seam_grid");
-  json_uint(&j, r->seam_grid);
-  json_key(&j, "split_edges");
-  json_uint(&j, r->split_edges);
-  json_key(&j, "output_vertices");
-  json_uint(&j, r->output_vertices);
-  json_key(&j, "output_faces");
-  json_uint(&j, r->output_faces);
-  json_key(&j, "method");
-  json_string(&j, gf_param_method_name(r->method_used));
-  json_key(&j, "method_requested");
-  json_string(&j, gf_param_method_name(r->method));
-  json_key(&j, "fallback");
-  json_bool(&j, r->fallback);
-  json_key(&j, "method_flips");
-  json_uint(&j, r->method_flips);
-  json_key(&j, "iterations");
-  json_int(&j, r->iterations);
   const gf_param_quality *q = &r->quality;
-  json_key(&j, "flipped_triangles");
-  json_uint(&j, q->flipped_triangles);
-  json_key(&j, "degenerate_triangles");
-  json_uint(&j, q->degenerate_triangles);
-  json_key(&j, "qc_mean");
-  json_double(&j, q->qc_mean);
-  json_key(&j, "qc_max");
-  json_double(&j, q->qc_max);
-  json_key(&j, "area_mean");
-  json_double(&j, q->area_mean);
-  json_key(&j, "area_max");
-  json_double(&j, q->area_max);
-  json_key(&j, "stretch_l2");
-  json_double(&j, q->stretch_l2);
-  json_key(&j, "stretch_max");
-  json_double(&j, q->stretch_max);
-  json_key(&j, "seconds");
-  json_double(&j, r->seconds);
-  json_key(&j, "seconds_steps");
-  json_object_begin(&j);
-  json_key(&j, "prepare");
-  json_double(&j, r->seconds_prepare);
-  json_key(&j, "cut");
-  json_double(&j, r->seconds_cut);
-  json_key(&j, "layout");
-  json_double(&j, r->seconds_layout);
-  json_key(&j, "solve");
-  json_double(&j, r->seconds_solve);
-  json_key(&j, "check");
-  json_double(&j, r->seconds_check);
-  json_object_end(&j);
-  json_key(&j, "read_seconds");
-  json_double(&j, t_read);
-  json_key(&j, "write_seconds");
-  json_double(&j, t_write);
-  json_key(&j, "threads");
-  json_int(&j, threads);
-  json_object_end(&j);
-  json_end(&j);
+  const report_field fields[] = {
+      REPORT_U("input_vertices", r->input_vertices),
+      REPORT_U("input_faces", r->input_faces),
+      REPORT_U("components", r->input_components),
+      REPORT_U("vertices", r->vertices),
+      REPORT_U("faces", r->faces),
+      REPORT_I("euler", r->euler),
+      REPORT_I("genus", r->genus),
+      REPORT_U("boundary_loops", r->boundary_loops),
+      REPORT_U("cut_edges", r->cut_edges),
+      REPORT_D("cut_length", r->cut_length),
+      REPORT_D("cut_length_relative", r->cut_length_relative),
+      REPORT_I("augmentations", r->augmentations),
+      REPORT_U("seam_pairs", r->seam_pairs),
+      REPORT_U("seam_grid", r->seam_grid),
+      REPORT_U("split_edges", r->split_edges),
+      REPORT_U("output_vertices", r->output_vertices),
+      REPORT_U("output_faces", r->output_faces),
+      REPORT_S("method", gf_param_method_name(r->method_used)),
+      REPORT_S("method_requested", gf_param_method_name(r->method)),
+      REPORT_B("fallback", r->fallback),
+      REPORT_U("method_flips", r->method_flips),
+      REPORT_I("iterations", r->iterations),
+      REPORT_U("flipped_triangles", q->flipped_triangles),
+      REPORT_U("degenerate_triangles", q->degenerate_triangles),
+      REPORT_D("qc_mean", q->qc_mean),
+      REPORT_D("qc_max", q->qc_max),
+      REPORT_D("area_mean", q->area_mean),
+      REPORT_D("area_max", q->area_max),
+      REPORT_D("stretch_l2", q->stretch_l2),
+      REPORT_D("stretch_max", q->stretch_max),
+      REPORT_D("seconds", r->seconds),
+      REPORT_OBJ("seconds_steps"),
+      REPORT_D("prepare", r->seconds_prepare),
+      REPORT_D("cut", r->seconds_cut),
+      REPORT_D("layout", r->seconds_layout),
+      REPORT_D("solve", r->seconds_solve),
+      REPORT_D("check", r->seconds_check),
+      REPORT_OBJ_END,
+      REPORT_D("read_seconds", t_read),
+      REPORT_D("write_seconds", t_write),
+      REPORT_I("threads", threads),
+  };
+  tool_json j;
+  report_begin(&j, in, out);
+  report_fields(&j, fields, REPORT_COUNT(fields));
+  report_end(&j);
 }
 
 int main(int argc, char **argv) {

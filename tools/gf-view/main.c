@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "gf/io.h"
 #include "gf/pack.h"
@@ -30,7 +31,9 @@ enum {
   OPT_MIN_REFLECTION_PSNR,
   OPT_EXIT_AFTER,
   OPT_ASSETS,
-  OPT_REFERENCE_GIMAGE
+  OPT_REFERENCE_GIMAGE,
+  OPT_PLAY,
+  OPT_MAX_TEXTURE_SIZE
 };
 
 static const tool_option options[] = {
@@ -61,7 +64,12 @@ static const tool_option options[] = {
      "with --compare: fail (exit 1) when the image's PSNR is lower"},
     {OPT_MIN_REFLECTION_PSNR, 0, "min-reflection-psnr", "DB",
      "with --compare: fail when the PSNR over the reflection pixels is lower"},
-    {OPT_EXIT_AFTER, 0, "exit-after", "N", "window: close after N drawn frames (for tests)"},
+    {OPT_EXIT_AFTER, 0, "exit-after", "N",
+     "window: draw continuously and close after N frames (for tests)"},
+    {OPT_PLAY, 0, "play", "EVENTS",
+     "window: replay comma-separated input events (keys, drag:DX:DY, wheel:DY), then close"},
+    {OPT_MAX_TEXTURE_SIZE, 0, "max-texture-size", "N",
+     "keep textures within NxN, below the driver's GL_MAX_TEXTURE_SIZE (to check a smaller GL)"},
     TOOL_OPT_JSON("print what was rendered and measured as one JSON object on stdout"),
     TOOL_OPT_THREADS,
     {0, 0, NULL, NULL, NULL}};
@@ -72,7 +80,8 @@ static const tool_info info = {
     "Without --snapshot, --reference or --compare, opens a window: drag with the left button to\n"
     "orbit, wheel to zoom, Tab to select an instance, arrows / PageUp / PageDown to move it,\n"
     "R and T (Shift: the other way) to rotate it, L to switch the lookup, 0-8 to set the\n"
-    "depth, Esc to quit. A frame is drawn only when something changed.\n"
+    "depth, Esc to quit. A frame is drawn only when something changed; the title shows the\n"
+    "last frame's time.\n"
     "Headless rendering uses EGL (Mesa's llvmpipe where there is no GPU). The reference ray\n"
     "traces each object's original mesh (the scene's 'mesh' clause) exactly, on the CPU, with\n"
     "the same camera and shading: the ground truth for the GL image. --compare prints the PSNR\n"
@@ -134,6 +143,7 @@ static gf_status load_objects(const scene *s, loaded *l, gf_error *err) {
         return st;
       v->field_uv = l->uvf[i];
     }
+    memcpy(v->origin, p->origin, sizeof v->origin);
     memcpy(v->box_min, p->box_min, sizeof v->box_min);
     memcpy(v->box_max, p->box_max, sizeof v->box_max);
   }
@@ -213,6 +223,14 @@ static gf_status write_diff(const char *path, int w, int h, const uint8_t *a, co
   return st;
 }
 
+/* The process's CPU time: with llvmpipe, whose threads are this process's,
+ * what a frame costs however loaded the machine is (not so with a GPU). */
+static double cpu_seconds(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
 static int cmp_double(const void *a, const void *b) {
   double x = *(const double *)a, y = *(const double *)b;
   return x < y ? -1 : x > y;
@@ -220,10 +238,65 @@ static int cmp_double(const void *a, const void *b) {
 
 /* ---- main ------------------------------------------------------------------------ */
 
+/* What the window did and where it left the scene (--json with the window). */
+static void print_window_json(const scene *s, const window_report *wr) {
+  tool_json j;
+  json_begin(&j, stdout, 0);
+  json_object_begin(&j);
+  json_key(&j, "scene");
+  json_string(&j, s->path);
+  json_key(&j, "renderer");
+  json_string(&j, wr->renderer);
+  json_key(&j, "frames");
+  json_int(&j, wr->frames);
+  json_key(&j, "refresh_frames");
+  json_int(&j, wr->refresh_frames);
+  json_key(&j, "events");
+  json_int(&j, wr->events);
+  json_key(&j, "last_frame_ms");
+  json_double(&j, wr->last_frame_ms);
+  json_key(&j, "title");
+  json_string(&j, wr->title);
+  json_key(&j, "gpu_bytes");
+  json_uint(&j, wr->gpu_bytes);
+  json_key(&j, "lookup");
+  json_string(&j, scene_lookup_name(s->lookup));
+  json_key(&j, "depth");
+  json_int(&j, s->depth);
+  json_key(&j, "selected");
+  json_int(&j, wr->selected);
+  json_key(&j, "eye");
+  json_array_begin(&j);
+  for (int i = 0; i < 3; i++)
+    json_double(&j, s->camera.eye[i]);
+  json_array_end(&j);
+  json_key(&j, "instances");
+  json_array_begin(&j);
+  for (int k = 0; k < s->instance_count; k++) {
+    const scene_instance *in = &s->instances[k];
+    json_object_begin(&j);
+    json_key(&j, "translate");
+    json_array_begin(&j);
+    for (int i = 0; i < 3; i++)
+      json_double(&j, in->translate[i]);
+    json_array_end(&j);
+    json_key(&j, "rotate");
+    json_array_begin(&j);
+    for (int i = 0; i < 9; i++)
+      json_double(&j, in->rotate[i]);
+    json_array_end(&j);
+    json_object_end(&j);
+  }
+  json_array_end(&j);
+  json_object_end(&j);
+  json_end(&j);
+}
+
 typedef struct run_options {
   const char *snapshot, *save_reference, *save_diff;
   int width, height;
   int reference, compare, frames, exit_after, reference_gimage;
+  const char *play;
   double min_psnr, min_reflection_psnr;
 } run_options;
 
@@ -247,14 +320,14 @@ static int run(tool_args *args, const run_options *o, scene *s) {
   uint8_t *gl_img = NULL, *ref_img = NULL;
   int rc = TOOL_EXIT_OK;
   double gl_seconds = NAN, ref_seconds = NAN, median = NAN;
-  size_t gpu_bytes = 0;
+  size_t gpu_bytes = 0, gpu_gimages = 0, gpu_fields = 0;
   gl_info gi;
   memset(&gi, 0, sizeof gi);
   comparison cmp;
   memset(&cmp, 0, sizeof cmp);
   int want_gl = !o->reference || o->compare;
   int want_ref = o->reference || o->compare;
-  double frame_times[1000];
+  double frame_times[1000], frame_cpu[1000], median_cpu = NAN;
   int frames = 0;
 
   if (want_gl) {
@@ -270,17 +343,23 @@ static int run(tool_args *args, const run_options *o, scene *s) {
     if (!st && !(gl_img = malloc(npix * 4)))
       st = gf_error_set(&err, GF_ERR_NOMEM, "out of memory");
     for (int f = 0; !st && f < o->frames; f++) {
+      double c0 = cpu_seconds();
       st = gl_renderer_snapshot(r, s, o->width, o->height, gl_img, &frame_times[f], &err);
+      frame_cpu[f] = cpu_seconds() - c0;
       frames = f + 1;
     }
     if (!st) {
       gpu_bytes = gl_renderer_memory(r);
+      gpu_gimages = gl_renderer_memory_gimages(r);
+      gpu_fields = gl_renderer_memory_fields(r);
       gi = *gl_renderer_info(r);
       gl_seconds = frame_times[0];
       /* The first frame also compiles the shaders: with more, leave it out. */
       int skip = frames > 1;
       qsort(frame_times + skip, (size_t)(frames - skip), sizeof(double), cmp_double);
       median = frame_times[skip + (frames - skip) / 2];
+      qsort(frame_cpu + skip, (size_t)(frames - skip), sizeof(double), cmp_double);
+      median_cpu = frame_cpu[skip + (frames - skip) / 2];
     }
     gl_renderer_free(r);
     gl_headless_free(ctx);
@@ -288,10 +367,14 @@ static int run(tool_args *args, const run_options *o, scene *s) {
       free(gl_img);
       return tool_fail(&err);
     }
-    tool_note(args, "GL (%s): %dx%d, lookup %s, depth %d: %.1f ms (%s), %.1f MB of textures",
-              gi.renderer, o->width, o->height, scene_lookup_name(s->lookup), s->depth,
-              median * 1e3, frames > 1 ? "median after the first frame" : "one frame",
-              gpu_bytes / 1e6);
+    tool_note(args, "GL (%s): %dx%d, lookup %s, depth %d: %.1f ms (%s)", gi.renderer, o->width,
+              o->height, scene_lookup_name(s->lookup), s->depth, median * 1e3,
+              frames > 1 ? "median after the first frame" : "one frame");
+    tool_note(args,
+              "GL memory: %.1f MB (geometry images %.1f MB, fields %.1f MB, other %.1f MB); "
+              "GL_MAX_TEXTURE_SIZE %d",
+              gpu_bytes / 1e6, gpu_gimages / 1e6, gpu_fields / 1e6,
+              (gpu_bytes - gpu_gimages - gpu_fields) / 1e6, gi.max_texture_size);
   }
   if (want_ref) {
     ref_scene *rs = NULL;
@@ -345,12 +428,20 @@ static int run(tool_args *args, const run_options *o, scene *s) {
       json_int(&j, frames);
       json_key(&j, "frame_ms");
       json_double(&j, median * 1e3);
+      json_key(&j, "frame_cpu_ms");
+      json_double(&j, median_cpu * 1e3);
       json_key(&j, "first_frame_ms");
       json_double(&j, gl_seconds * 1e3);
       json_key(&j, "fps");
       json_double(&j, 1.0 / median);
       json_key(&j, "gpu_bytes");
       json_uint(&j, gpu_bytes);
+      json_key(&j, "gpu_bytes_gimages");
+      json_uint(&j, gpu_gimages);
+      json_key(&j, "gpu_bytes_fields");
+      json_uint(&j, gpu_fields);
+      json_key(&j, "max_texture_size");
+      json_int(&j, gi.max_texture_size);
     }
     if (want_ref) {
       json_key(&j, "reference_seconds");
@@ -430,6 +521,16 @@ int main(int argc, char **argv) {
     case OPT_EXIT_AFTER:
       o.exit_after = (int)tool_parse_long("--exit-after", value, 1, 1000000);
       break;
+    case OPT_PLAY: {
+      char bad[64];
+      if (window_play_check(value, bad, sizeof bad))
+        tool_usage_error("--play: '%s' is not an event", bad);
+      o.play = value;
+      break;
+    }
+    case OPT_MAX_TEXTURE_SIZE:
+      gl_limit_texture_size((int)tool_parse_long("--max-texture-size", value, 1, 1 << 20));
+      break;
     default: break;
     }
   }
@@ -442,6 +543,12 @@ int main(int argc, char **argv) {
     tool_usage_error("--reference-gimage needs --reference or --compare");
   if (o.reference && !o.compare && !o.snapshot)
     tool_usage_error("--reference needs --snapshot OUT.png (or --compare)");
+  int headless = o.snapshot || o.reference || o.compare || o.frames > 1;
+  if (headless && (o.exit_after || o.play))
+    tool_usage_error("--exit-after and --play are for the window (no --snapshot, --reference, "
+                     "--compare or --frames)");
+  if (o.exit_after && o.play)
+    tool_usage_error("give --exit-after or --play, not both");
   const char *path = args.operands[0];
   scene *s = NULL;
   gf_error err = {0};
@@ -463,7 +570,7 @@ int main(int argc, char **argv) {
     o.height = s->height ? s->height : 512;
   }
   int rc;
-  if (o.snapshot || o.reference || o.compare || o.frames > 1) {
+  if (headless) {
     rc = run(&args, &o, s);
   } else if (!window_available()) {
     tool_error("this gf-view was built without GLFW: use --snapshot");
@@ -471,10 +578,15 @@ int main(int argc, char **argv) {
   } else {
     loaded l;
     gf_status st = load_objects(s, &l, &err);
+    window_options wo = {o.width, o.height, o.exit_after, o.play, args.quiet};
+    window_report wr;
+    memset(&wr, 0, sizeof wr);
     if (!st)
-      st = window_run(s, l.view, o.width, o.height, o.exit_after, args.quiet, &err);
+      st = window_run(s, l.view, &wo, &wr, &err);
     loaded_free(&l);
     rc = st ? tool_fail(&err) : TOOL_EXIT_OK;
+    if (!st && args.json)
+      print_window_json(s, &wr);
   }
   scene_free(s);
   free(args.operands);

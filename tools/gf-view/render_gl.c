@@ -5,6 +5,8 @@
 #define GL_GLEXT_PROTOTYPES 1
 #include "render_gl.h"
 
+#include "gf/gimage.h"
+
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <GL/glcorearb.h>
@@ -24,6 +26,9 @@ extern const char gfv_glsl_depth_frag[];
 extern const char gfv_glsl_trace[];
 
 #define STACK_SIZE (SCENE_MAX_DEPTH + 2)
+
+/* gl_limit_texture_size's cap; 0: the driver's limit. */
+static int texture_limit;
 
 /* ---- Headless context ------------------------------------------------------ */
 
@@ -224,7 +229,10 @@ struct gl_renderer {
   int levels[SCENE_MAX_OBJECTS];
   int32_t level_offset[SCENE_MAX_OBJECTS][16], level_side[SCENE_MAX_OBJECTS][16];
   double box_min[SCENE_MAX_OBJECTS][3], box_max[SCENE_MAX_OBJECTS][3];
-  size_t memory;
+  double origin[SCENE_MAX_OBJECTS][3];
+  size_t memory;                      /* all of it */
+  size_t memory_gimage, memory_field; /* of which geometry images (with normal and color
+                                         maps), and fields */
   /* Off-screen target for snapshots. */
   GLuint fbo, rb_color, rb_depth;
   int fbo_w, fbo_h;
@@ -477,58 +485,6 @@ static void tree_fill(uint32_t n, const float *pos, int levels, const int32_t *o
   }
 }
 
-static void border_pixel(uint32_t n, uint32_t k, uint32_t *x, uint32_t *y) {
-  uint32_t m = n - 1, side = k / m, s = k % m;
-  switch (side) {
-  case 0: *x = s, *y = 0; break;
-  case 1: *x = m, *y = s; break;
-  case 2: *x = m - s, *y = m; break;
-  default: *x = 0, *y = m - s; break;
-  }
-}
-
-typedef struct border_key {
-  uint32_t bits[3];
-  uint32_t index;
-} border_key;
-
-static int border_key_cmp(const void *pa, const void *pb) {
-  const border_key *a = pa, *b = pb;
-  for (int k = 0; k < 3; k++)
-    if (a->bits[k] != b->bits[k])
-      return a->bits[k] < b->bits[k] ? -1 : 1;
-  return a->index < b->index ? -1 : a->index > b->index;
-}
-
-/* Each border pixel's mate: the next border pixel (perimeter order) holding
- * bitwise the same position, itself when none: the cut's two sides. */
-static int mates_fill(uint32_t n, const float *pos, int32_t *mate) {
-  uint32_t M = 4 * (n - 1);
-  border_key *keys = malloc(M * sizeof *keys);
-  if (!keys)
-    return -1;
-  for (uint32_t k = 0; k < M; k++) {
-    uint32_t x, y;
-    border_pixel(n, k, &x, &y);
-    memcpy(keys[k].bits, pos + 3 * ((size_t)y * n + x), 12);
-    for (int c = 0; c < 3; c++)
-      if (keys[k].bits[c] == 0x80000000u) /* +0 and -0 are one point */
-        keys[k].bits[c] = 0;
-    keys[k].index = k;
-  }
-  qsort(keys, M, sizeof *keys, border_key_cmp);
-  for (uint32_t a = 0; a < M;) {
-    uint32_t b = a + 1;
-    while (b < M && memcmp(keys[b].bits, keys[a].bits, 12) == 0)
-      b++;
-    for (uint32_t i = a; i < b; i++)
-      mate[keys[i].index] = (int32_t)keys[i + 1 < b ? i + 1 : a].index;
-    a = b;
-  }
-  free(keys);
-  return 0;
-}
-
 static gf_status upload_objects(gl_renderer *r, const scene *s, const view_object *objs,
                                 gf_error *err) {
   int maxsz = r->info.max_texture_size;
@@ -555,6 +511,7 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     r->mate_base[i] = (int32_t)mate_total;
     tree_total += tree_levels(o->gimage_n, &r->levels[i], r->level_offset[i], r->level_side[i]);
     mate_total += 4 * ((size_t)o->gimage_n - 1);
+    memcpy(r->origin[i], o->origin, sizeof o->origin);
     memcpy(r->box_min[i], o->box_min, sizeof o->box_min);
     memcpy(r->box_max[i], o->box_max, sizeof o->box_max);
     pix_total += pix;
@@ -591,13 +548,15 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
   r->tex_nrm = new_texture(r->tex_shift, pix_h, GL_RGB32F, GL_RGB, GL_FLOAT);
   r->tex_col =
       new_texture(any_color ? r->tex_shift : 0, any_color ? pix_h : 1, GL_RGB16F, GL_RGB, GL_FLOAT);
-  r->memory += wpix * pix_h * 24 + (any_color ? wpix * pix_h * 6 : 6);
+  r->memory_gimage = wpix * pix_h * 24 + (any_color ? wpix * pix_h * 6 : 6);
+  r->memory += r->memory_gimage;
   if (r->field_unorm)
     r->tex_field =
         new_texture(r->field_shift, field_h, GL_RG16UI, GL_RG_INTEGER, GL_UNSIGNED_SHORT);
   else
     r->tex_field = new_texture(r->field_shift, field_h, GL_RG32F, GL_RG, GL_FLOAT);
-  r->memory += wfield * field_h * (r->field_unorm ? 4 : 8);
+  r->memory_field = wfield * field_h * (r->field_unorm ? 4 : 8);
+  r->memory += r->memory_field;
   r->tex_tree = new_texture(r->tree_shift, tree_h, GL_RGB32F, GL_RGB, GL_FLOAT);
   r->tex_mate = new_texture(r->mate_shift, mate_h, GL_R32I, GL_RED_INTEGER, GL_INT);
   r->memory +=
@@ -619,10 +578,17 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     size_t nodes = (size_t)r->level_offset[i][r->levels[i] - 1] + 1;
     float *box = malloc(nodes * 6 * sizeof *box);
     int32_t *mate = malloc(4 * ((size_t)o->gimage_n - 1) * sizeof *mate);
-    if (!box || !mate || mates_fill(o->gimage_n, o->positions, mate)) {
+    if (!box || !mate) {
       free(box);
       free(mate);
       return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    }
+    /* The seam's mates, as libgf's tracer links them. */
+    gf_status st = gf_gimage_border_mates(o->gimage_n, o->positions, mate, err);
+    if (st != GF_OK) {
+      free(box);
+      free(mate);
+      return st;
     }
     tree_fill(o->gimage_n, o->positions, r->levels[i], r->level_offset[i], r->level_side[i], box);
     glBindTexture(GL_TEXTURE_2D, r->tex_tree);
@@ -713,12 +679,29 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
   snprintf(r->info.renderer, sizeof r->info.renderer, "%s", rs ? rs : "?");
   snprintf(r->info.version, sizeof r->info.version, "%s", vs ? vs : "?");
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &r->info.max_texture_size);
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &r->info.max_renderbuffer_size);
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, r->info.max_viewport);
+  glGetIntegerv(GL_MAX_TEXTURE_IMAGE_UNITS, &r->info.max_texture_units);
+  r->info.driver_max_texture_size = r->info.max_texture_size;
+  if (texture_limit > 0 && texture_limit < r->info.max_texture_size)
+    r->info.max_texture_size = texture_limit;
+  /* Six textures are bound at once (draw_instances' units 0 to 5). */
+  if (r->info.max_texture_units < 6) {
+    int units = r->info.max_texture_units;
+    free(r);
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "the GL has %d fragment texture units (GL_MAX_TEXTURE_IMAGE_UNITS), "
+                        "6 needed",
+                        units);
+  }
   GLint ublock = 0;
   glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &ublock);
   if (ublock < (GLint)sizeof(scene_block)) {
     free(r);
-    return gf_error_set(err, GF_ERR_UNSUPPORTED, "the GL's uniform blocks (%d bytes) are too small",
-                        ublock);
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "the GL's uniform blocks (GL_MAX_UNIFORM_BLOCK_SIZE %d bytes) are smaller "
+                        "than the scene block's %zu",
+                        ublock, sizeof(scene_block));
   }
   glGenVertexArrays(1, &r->vao);
   glGenBuffers(1, &r->ubo);
@@ -764,6 +747,15 @@ void gl_renderer_free(gl_renderer *r) {
 size_t gl_renderer_memory(const gl_renderer *r) {
   return r->memory;
 }
+size_t gl_renderer_memory_gimages(const gl_renderer *r) {
+  return r->memory_gimage;
+}
+size_t gl_renderer_memory_fields(const gl_renderer *r) {
+  return r->memory_field;
+}
+void gl_limit_texture_size(int max_size) {
+  texture_limit = max_size;
+}
 const gl_info *gl_renderer_info(const gl_renderer *r) {
   return &r->info;
 }
@@ -776,6 +768,14 @@ static void fill_block(const gl_renderer *r, const scene *s, scene_block *b) {
     double m[12], inv[12];
     scene_instance_matrix(&s->instances[k], m);
     scene_instance_inverse(&s->instances[k], inv);
+    /* The shader works in each object's local frame (positions relative to
+     * its origin): fold the origin into the instance map in double, M T(o)
+     * and T(-o) M^-1, so that far-off objects lose nothing to float. */
+    const double *o = r->origin[s->instances[k].object];
+    for (int i = 0; i < 3; i++) {
+      m[4 * i + 3] += m[4 * i] * o[0] + m[4 * i + 1] * o[1] + m[4 * i + 2] * o[2];
+      inv[4 * i + 3] -= o[i];
+    }
     for (int i = 0; i < 3; i++)
       for (int j = 0; j < 4; j++) {
         b->inst_m[3 * k + i][j] = (float)m[4 * i + j];
@@ -913,9 +913,16 @@ static double now_seconds(void) {
 
 gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int height, uint8_t *rgba,
                                double *seconds, gf_error *err) {
-  if (width > r->info.max_texture_size || height > r->info.max_texture_size)
-    return gf_error_set(err, GF_ERR_LIMIT, "%dx%d is larger than the GL's %d", width, height,
-                        r->info.max_texture_size);
+  int max_w = r->info.max_renderbuffer_size, max_h = r->info.max_renderbuffer_size;
+  if (r->info.max_viewport[0] < max_w)
+    max_w = r->info.max_viewport[0];
+  if (r->info.max_viewport[1] < max_h)
+    max_h = r->info.max_viewport[1];
+  if (width > max_w || height > max_h)
+    return gf_error_set(err, GF_ERR_LIMIT,
+                        "%dx%d is larger than the GL allows (GL_MAX_RENDERBUFFER_SIZE and "
+                        "GL_MAX_VIEWPORT_DIMS: %dx%d)",
+                        width, height, max_w, max_h);
   if (!r->prog_shade[s->lookup]) {
     gf_status st = build_program(r, (int)s->lookup, 0, &r->prog_shade[s->lookup], err);
     if (st)

@@ -33,7 +33,8 @@ typedef struct view_object {
   const float *field_uv;         /* 2 floats per entry; U < 0 marks a miss */
   const uint16_t *field_uv16;    /* 2 unorm16 per entry (uv = value / 65535) */
   uint16_t field_miss16;         /* with field_uv16: U == this value marks a miss */
-  double box_min[3], box_max[3]; /* the field's cube (formats/field.md) */
+  double box_min[3], box_max[3]; /* the field's cube, relative to origin (formats/field.md) */
+  double origin[3];              /* the local frame: object = origin + positions (formats/gfp.md) */
 } view_object;
 
 typedef struct gl_renderer gl_renderer;
@@ -42,7 +43,12 @@ typedef struct gl_renderer gl_renderer;
 typedef struct gl_info {
   char renderer[128];
   char version[128];
-  int max_texture_size;
+  int max_texture_size;        /* the limit the upload keeps to: the driver's, or lower
+                                  (gl_limit_texture_size) */
+  int driver_max_texture_size; /* GL_MAX_TEXTURE_SIZE */
+  int max_renderbuffer_size;   /* GL_MAX_RENDERBUFFER_SIZE: the largest snapshot */
+  int max_viewport[2];         /* GL_MAX_VIEWPORT_DIMS */
+  int max_texture_units;       /* GL_MAX_TEXTURE_IMAGE_UNITS: 6 needed */
 } gl_info;
 
 /* ---- Contexts ------------------------------------------------------------ */
@@ -71,8 +77,17 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
                              gf_error *err);
 void gl_renderer_free(gl_renderer *r);
 
-/* Bytes of texture and buffer memory the scene's data takes on the GL. */
+/* Makes renderers created from now on keep their textures within
+ * max_size x max_size when that is below the driver's GL_MAX_TEXTURE_SIZE
+ * (0: the driver's): to check that a scene fits a smaller GL. */
+void gl_limit_texture_size(int max_size);
+
+/* Bytes of texture and buffer memory the scene's data takes on the GL: all
+ * of it, the geometry images' (positions, normals, colors) and the fields'.
+ * The rest is refine's quadtree and seam mates, index and uniform buffers. */
 size_t gl_renderer_memory(const gl_renderer *r);
+size_t gl_renderer_memory_gimages(const gl_renderer *r);
+size_t gl_renderer_memory_fields(const gl_renderer *r);
 const gl_info *gl_renderer_info(const gl_renderer *r);
 
 /* Draws the scene as it now stands (instances, camera, depth, lookup) into

@@ -3,15 +3,98 @@
  * changed something, so an idle window costs nothing. */
 #include "window.h"
 
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- Replayed events (--play), parsed the same with or without GLFW ------- */
+
+enum { EV_KEY, EV_DRAG, EV_WHEEL };
+/* The keys the window handles, by their --play names. */
+static const char *const play_keys[] = {"tab", "left", "right", "up",  "down", "pageup", "pagedown",
+                                        "r",   "t",    "l",     "esc", "q",    "0",      "1",
+                                        "2",   "3",    "4",     "5",   "6",    "7",      "8"};
+enum { PLAY_KEY_COUNT = sizeof play_keys / sizeof *play_keys };
+
+typedef struct play_event {
+  int kind;
+  int key; /* EV_KEY: index into play_keys */
+  int shift;
+  double dx, dy;
+} play_event;
+
+/* Parses one event of `len` bytes at `t`; 0 on success. */
+static int play_parse_one(const char *t, size_t len, play_event *e) {
+  char buf[64];
+  if (len == 0 || len >= sizeof buf)
+    return -1;
+  memcpy(buf, t, len);
+  buf[len] = 0;
+  memset(e, 0, sizeof *e);
+  char *end;
+  if (!strncmp(buf, "drag:", 5)) {
+    e->kind = EV_DRAG;
+    e->dx = strtod(buf + 5, &end);
+    if (end == buf + 5 || *end != ':')
+      return -1;
+    const char *y = end + 1;
+    e->dy = strtod(y, &end);
+    return end == y || *end || !(fabs(e->dx) <= 1e5 && fabs(e->dy) <= 1e5) ? -1 : 0;
+  }
+  if (!strncmp(buf, "wheel:", 6)) {
+    e->kind = EV_WHEEL;
+    e->dy = strtod(buf + 6, &end);
+    return end == buf + 6 || *end || !(fabs(e->dy) <= 100) ? -1 : 0;
+  }
+  const char *name = buf;
+  if (!strncmp(buf, "shift-", 6))
+    e->shift = 1, name = buf + 6;
+  for (int k = 0; k < PLAY_KEY_COUNT; k++)
+    if (!strcmp(name, play_keys[k])) {
+      e->kind = EV_KEY;
+      e->key = k;
+      return 0;
+    }
+  return -1;
+}
+
+/* Parses the whole list into events (NULL: count only); returns the count,
+ * or -1 with the bad event in bad. */
+static int play_parse(const char *play, play_event *events, char *bad, size_t bad_size) {
+  int count = 0;
+  const char *t = play;
+  for (;;) {
+    const char *c = strchr(t, ',');
+    size_t len = c ? (size_t)(c - t) : strlen(t);
+    play_event e;
+    if (play_parse_one(t, len, &e)) {
+      if (bad && bad_size)
+        snprintf(bad, bad_size, "%.*s", (int)(len < 63 ? len : 63), t);
+      return -1;
+    }
+    if (events)
+      events[count] = e;
+    count++;
+    if (!c)
+      return count;
+    t = c + 1;
+  }
+}
+
+int window_play_check(const char *play, char *bad, size_t bad_size) {
+  return play_parse(play, NULL, bad, bad_size) < 0 ? -1 : 0;
+}
+
 #ifdef GFV_NO_WINDOW
 
 int window_available(void) {
   return 0;
 }
 
-gf_status window_run(scene *s, const view_object *objects, int width, int height, int exit_after,
-                     int quiet, gf_error *err) {
-  (void)s, (void)objects, (void)width, (void)height, (void)exit_after, (void)quiet;
+gf_status window_run(scene *s, const view_object *objects, const window_options *o,
+                     window_report *report, gf_error *err) {
+  (void)s, (void)objects, (void)o, (void)report;
   return gf_error_set(err, GF_ERR_UNSUPPORTED, "built without GLFW: no window");
 }
 
@@ -21,9 +104,6 @@ gf_status window_run(scene *s, const view_object *objects, int width, int height
 #include <GLFW/glfw3.h>
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/glcorearb.h>
-#include <math.h>
-#include <stdio.h>
-#include <string.h>
 
 #define PI 3.14159265358979323846
 
@@ -33,8 +113,10 @@ int window_available(void) {
 
 typedef struct win_state {
   scene *s;
-  int dirty;
+  int dirty;   /* the scene or the view changed */
+  int refresh; /* the window system asks for the picture again */
   int selected;
+  int retitle; /* the selection changed: a new title, but no frame */
   int dragging;
   double last_x, last_y;
   double yaw, pitch, distance; /* the eye around the target */
@@ -106,6 +188,7 @@ static void on_key(GLFWwindow *win, int key, int scancode, int action, int mods)
     if (!w->quiet)
       fprintf(stderr, "gf-view: instance %d selected (%s)\n", w->selected,
               s->objects[s->instances[w->selected].object].name);
+    w->retitle = 1;
     return;
   case GLFW_KEY_LEFT: axis = r, amount = -step; break;
   case GLFW_KEY_RIGHT: axis = r, amount = step; break;
@@ -126,7 +209,8 @@ static void on_key(GLFWwindow *win, int key, int scancode, int action, int mods)
     w->dirty = 1;
     return;
   default:
-    if (key >= GLFW_KEY_0 && key <= GLFW_KEY_8) {
+    /* Setting the depth it already has changes nothing: no frame. */
+    if (key >= GLFW_KEY_0 && key <= GLFW_KEY_8 && s->depth != key - GLFW_KEY_0) {
       s->depth = key - GLFW_KEY_0;
       w->dirty = 1;
     }
@@ -146,25 +230,56 @@ static void on_button(GLFWwindow *win, int button, int action, int mods) {
   glfwGetCursorPos(win, &w->last_x, &w->last_y);
 }
 
-static void on_cursor(GLFWwindow *win, double x, double y) {
-  win_state *w = glfwGetWindowUserPointer(win);
-  if (!w->dragging)
-    return;
-  w->yaw -= (x - w->last_x) * 0.01;
-  w->pitch += (y - w->last_y) * 0.01;
+/* A drag of (dx, dy) pixels: 0.01 radians a pixel, the pitch kept off the
+ * poles so that the orbit frame stays defined. */
+static void orbit_by(win_state *w, double dx, double dy) {
+  w->yaw -= dx * 0.01;
+  w->pitch += dy * 0.01;
   if (w->pitch > 1.5)
     w->pitch = 1.5;
   if (w->pitch < -1.5)
     w->pitch = -1.5;
-  w->last_x = x, w->last_y = y;
   camera_from_orbit(w);
+}
+
+static void zoom_by(win_state *w, double steps) {
+  w->distance *= pow(0.9, steps);
+  camera_from_orbit(w);
+}
+
+static void on_cursor(GLFWwindow *win, double x, double y) {
+  win_state *w = glfwGetWindowUserPointer(win);
+  if (!w->dragging)
+    return;
+  orbit_by(w, x - w->last_x, y - w->last_y);
+  w->last_x = x, w->last_y = y;
 }
 
 static void on_scroll(GLFWwindow *win, double dx, double dy) {
   (void)dx;
   win_state *w = glfwGetWindowUserPointer(win);
-  w->distance *= pow(0.9, dy);
-  camera_from_orbit(w);
+  zoom_by(w, dy);
+}
+
+/* The GLFW key of each play_keys entry, in its order. */
+static const int play_glfw_keys[PLAY_KEY_COUNT] = {
+    GLFW_KEY_TAB,     GLFW_KEY_LEFT,      GLFW_KEY_RIGHT, GLFW_KEY_UP, GLFW_KEY_DOWN,
+    GLFW_KEY_PAGE_UP, GLFW_KEY_PAGE_DOWN, GLFW_KEY_R,     GLFW_KEY_T,  GLFW_KEY_L,
+    GLFW_KEY_ESCAPE,  GLFW_KEY_Q,         GLFW_KEY_0,     GLFW_KEY_1,  GLFW_KEY_2,
+    GLFW_KEY_3,       GLFW_KEY_4,         GLFW_KEY_5,     GLFW_KEY_6,  GLFW_KEY_7,
+    GLFW_KEY_8};
+
+static void on_key(GLFWwindow *win, int key, int scancode, int action, int mods);
+
+/* Replays one event through the handlers the user's input goes through. */
+static void play_one(GLFWwindow *win, win_state *w, const play_event *e) {
+  switch (e->kind) {
+  case EV_KEY:
+    on_key(win, play_glfw_keys[e->key], 0, GLFW_PRESS, e->shift ? GLFW_MOD_SHIFT : 0);
+    break;
+  case EV_DRAG: orbit_by(w, e->dx, e->dy); break;
+  default: zoom_by(w, e->dy); break;
+  }
 }
 
 static void on_resize(GLFWwindow *win, int width, int height) {
@@ -173,23 +288,44 @@ static void on_resize(GLFWwindow *win, int width, int height) {
   w->dirty = 1;
 }
 
+/* The window system lost the picture (uncovered, restored): draw it again. */
+static void on_refresh(GLFWwindow *win) {
+  win_state *w = glfwGetWindowUserPointer(win);
+  w->refresh = 1;
+}
+
 static void on_glfw_error(int code, const char *what) {
   (void)code, (void)what;
 }
 
-gf_status window_run(scene *s, const view_object *objects, int width, int height, int exit_after,
-                     int quiet, gf_error *err) {
+gf_status window_run(scene *s, const view_object *objects, const window_options *o,
+                     window_report *report, gf_error *err) {
+  memset(report, 0, sizeof *report);
+  play_event *events = NULL;
+  int event_count = 0;
+  if (o->play) {
+    char bad[64];
+    event_count = play_parse(o->play, NULL, bad, sizeof bad);
+    if (event_count < 0)
+      return gf_error_set(err, GF_ERR_ARGUMENT, "--play: '%s' is not an event", bad);
+    if (!(events = malloc((size_t)event_count * sizeof *events)))
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    play_parse(o->play, events, NULL, 0);
+  }
   glfwSetErrorCallback(on_glfw_error);
-  if (!glfwInit())
+  if (!glfwInit()) {
+    free(events);
     return gf_error_set(err, GF_ERR_UNSUPPORTED,
                         "cannot open a window (no display?): use --snapshot");
+  }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
-  GLFWwindow *win = glfwCreateWindow(width, height, "gf-view", NULL, NULL);
+  GLFWwindow *win = glfwCreateWindow(o->width, o->height, "gf-view", NULL, NULL);
   if (!win) {
     glfwTerminate();
+    free(events);
     return gf_error_set(err, GF_ERR_UNSUPPORTED, "cannot create an OpenGL 3.3 core window");
   }
   glfwMakeContextCurrent(win);
@@ -200,13 +336,16 @@ gf_status window_run(scene *s, const view_object *objects, int width, int height
   if (st) {
     glfwDestroyWindow(win);
     glfwTerminate();
+    free(events);
     return st;
   }
+  report->gpu_bytes = gl_renderer_memory(r);
+  snprintf(report->renderer, sizeof report->renderer, "%s", gl_renderer_info(r)->renderer);
   win_state w;
   memset(&w, 0, sizeof w);
   w.s = s;
   w.dirty = 1;
-  w.quiet = quiet;
+  w.quiet = o->quiet;
   orbit_from_camera(&w);
   glfwSetWindowUserPointer(win, &w);
   glfwSetKeyCallback(win, on_key);
@@ -214,14 +353,15 @@ gf_status window_run(scene *s, const view_object *objects, int width, int height
   glfwSetCursorPosCallback(win, on_cursor);
   glfwSetScrollCallback(win, on_scroll);
   glfwSetFramebufferSizeCallback(win, on_resize);
-  if (!quiet)
+  glfwSetWindowRefreshCallback(win, on_refresh);
+  if (!o->quiet)
     fprintf(stderr,
-            "gf-view: %s: drag to orbit, wheel to zoom, Tab selects, arrows and "
-            "PageUp/PageDown move, R/T rotate, L lookup, 0-8 depth, Esc quits\n",
-            gl_renderer_info(r)->renderer);
-  int frames = 0;
+            "gf-view: %s, %.1f MB of GL memory: drag to orbit, wheel to zoom, Tab selects, "
+            "arrows and PageUp/PageDown move, R/T rotate, L lookup, 0-8 depth, Esc quits\n",
+            report->renderer, report->gpu_bytes / 1e6);
+  int next_event = 0;
   while (!glfwWindowShouldClose(win)) {
-    if (w.dirty || exit_after > 0) {
+    if (w.dirty || w.refresh || o->exit_after > 0) {
       int fw, fh;
       glfwGetFramebufferSize(win, &fw, &fh);
       if (fw > 0 && fh > 0) {
@@ -229,26 +369,43 @@ gf_status window_run(scene *s, const view_object *objects, int width, int height
         gl_renderer_draw(r, s, 0, fw, fh);
         glFinish();
         double ms = (glfwGetTime() - t0) * 1e3;
-        char title[256];
-        snprintf(title, sizeof title, "gf-view %s - %s, depth %d - %.1f ms", s->path,
-                 scene_lookup_name(s->lookup), s->depth, ms);
-        glfwSetWindowTitle(win, title);
         glfwSwapBuffers(win);
-        frames++;
+        report->frames++;
+        report->refresh_frames += !w.dirty && w.refresh && o->exit_after <= 0;
+        report->last_frame_ms = ms;
       }
-      w.dirty = 0;
-      if (exit_after > 0 && frames >= exit_after)
+      w.dirty = w.refresh = 0;
+      w.retitle = 1;
+      if (o->exit_after > 0 && report->frames >= o->exit_after)
         break;
     }
-    if (exit_after > 0)
+    if (w.retitle) {
+      snprintf(report->title, sizeof report->title,
+               "gf-view %s - %s, depth %d, instance %d (%s) - %.1f ms", s->path,
+               scene_lookup_name(s->lookup), s->depth, w.selected,
+               s->objects[s->instances[w.selected].object].name, report->last_frame_ms);
+      glfwSetWindowTitle(win, report->title);
+      w.retitle = 0;
+    }
+    if (events) {
+      /* One replayed event, then the frame it causes (if any) above. */
       glfwPollEvents();
-    else
+      if (next_event == event_count)
+        break;
+      play_one(win, &w, &events[next_event++]);
+      report->events = next_event;
+    } else if (o->exit_after > 0) {
+      glfwPollEvents();
+    } else {
       glfwWaitEvents();
+    }
   }
+  report->selected = w.selected;
   GLenum e = glGetError();
   gl_renderer_free(r);
   glfwDestroyWindow(win);
   glfwTerminate();
+  free(events);
   if (e != GL_NO_ERROR)
     return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x in the window", e);
   return GF_OK;

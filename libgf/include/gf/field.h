@@ -49,17 +49,22 @@ extern "C" {
 
 /* The field file format version, major * 100 + minor (header attribute
  * gfFieldVersion): readers accept any minor version of major 1. */
-#define GF_FIELD_FORMAT_VERSION 100
+#define GF_FIELD_FORMAT_VERSION 101
 
 /* Faces in sample order. */
 enum { GF_FACE_NEG_X, GF_FACE_POS_X, GF_FACE_NEG_Y, GF_FACE_POS_Y, GF_FACE_NEG_Z, GF_FACE_POS_Z };
 
-/* A field, or one band of its rows. */
+/* A field, or one band of its rows. Frames: the box and the sample
+ * positions are in the geometry image's local frame (gf/gimage.h): object
+ * coordinates are origin + local, in double. The table itself (uv) has no
+ * frame: an affine map, the translation included, keeps first hits. */
 typedef struct gf_field {
   uint32_t n;                   /* samples per face side */
   uint32_t samples;             /* S = 6 n^2: the table is S x S */
   uint32_t row_begin, row_end;  /* rows held: [row_begin, row_end); the full field is [0, S) */
-  float box_min[3], box_max[3]; /* the padded box mapped onto [0,1]^3 (object coordinates) */
+  float box_min[3], box_max[3]; /* the padded box mapped onto [0,1]^3 (local frame) */
+  double origin[3];             /* the local frame's origin in object coordinates: the
+                                   geometry image's origin (gfOrigin) */
   uint32_t gimage_size;         /* N of the geometry image it was built from */
   uint64_t gimage_hash;         /* gf_field_gimage_hash() of that image */
   float *uv;                    /* 2 floats (u, v) per entry: entry (i, j) at
@@ -108,13 +113,15 @@ GF_API size_t gf_field_table_bytes(uint32_t n, uint32_t rows);
  * samples. gf_field_build checks this against options->max_bytes. */
 GF_API size_t gf_field_build_bytes(uint32_t n, uint32_t rows, uint32_t gimage_size);
 
-/* The padded box of a geometry image (see above). Fails with GF_ERR_INVALID
+/* The padded box of a geometry image (see above), in its local frame (from
+ * its float positions; add image->origin for object coordinates). Fails with GF_ERR_INVALID
  * when a position is not finite or all positions coincide. */
 GF_API gf_status gf_field_box(const gf_gimage *image, float box_min[3], float box_max[3],
                               gf_error *err);
 
-/* The object-space position of sample i (0 <= i < 6n^2) of a field with the
- * given n and box, exactly as the build places it. */
+/* The position of sample i (0 <= i < 6n^2) of a field with the given n and
+ * box, exactly as the build places it, in the box's frame (the local frame
+ * for a gf_field's box). */
 GF_API void gf_field_sample_position(uint32_t n, const float box_min[3], const float box_max[3],
                                      uint32_t i, float p[3]);
 
@@ -164,7 +171,8 @@ GF_API gf_status gf_field_write(const char *path, const gf_field *field,
 typedef struct gf_field_info {
   uint32_t n, samples;
   uint32_t row_begin, row_end;
-  float box_min[3], box_max[3];
+  float box_min[3], box_max[3]; /* local frame */
+  double origin[3];             /* gfOrigin; 0 when the file has none (version 1.0) */
   uint32_t gimage_size;
   uint64_t gimage_hash;
   int version;     /* gfFieldVersion: major * 100 + minor */
@@ -189,7 +197,7 @@ typedef struct gf_field_read_options {
 GF_API gf_status gf_field_read(const char *path, const gf_field_read_options *options,
                                gf_field **out, gf_error *err);
 
-/* Joins band files of one field (same n, box and geometry image, rows that
+/* Joins band files of one field (same n, box, origin and geometry image, rows that
  * cover [0, 6n^2) exactly once, in any order of the paths) into a whole field
  * file, byte-identical to writing the one-shot build with the same options.
  * Streams: memory is a few chunks, not the table. */

@@ -43,16 +43,26 @@ extern "C" {
 #define GF_GIMAGE_DEFAULT_SIZE 257
 /* The version this libgf writes in the gfGimageVersion attribute
  * (major * 100 + minor: 100 is 1.0). Readers accept any 1.x. */
-#define GF_GIMAGE_FORMAT_VERSION 100
+#define GF_GIMAGE_FORMAT_VERSION 101
 
+/* Frames. positions (and bbox_min/bbox_max) are in the image's LOCAL frame:
+ * the surface point in the source mesh's own (object) coordinates is
+ * origin + position, the sum taken in double. gf_gimage_from_mesh() puts the
+ * origin at the centre of the source mesh's bounding box, so that the floats
+ * hold positions of the object's own size, not of its distance from the
+ * mesh's zero: float32 storage then costs 2^-24 of the object's size however
+ * far it lies (formats/limits.md). Normals are directions: no frame. An
+ * image made by gf_gimage_create(), or read from a file without gfOrigin,
+ * has origin 0 (the local frame is the object's). */
 typedef struct gf_gimage {
   uint32_t size;      /* N */
-  float *positions;   /* 3 * N * N floats, pixel (x, y) at index 3 * (y * N + x) */
+  float *positions;   /* 3 * N * N floats, pixel (x, y) at index 3 * (y * N + x); local frame */
   float *normals;     /* 3 * N * N unit normals, or NULL */
   float *colors;      /* 3 * N * N linear RGB, or NULL */
-  double bbox_min[3]; /* bounding box of the positions */
+  double bbox_min[3]; /* bounding box of the positions (local frame) */
   double bbox_max[3];
   uint64_t source_hash; /* FNV-1a 64 of the source mesh's positions and faces; 0 if unknown */
+  double origin[3];     /* the local frame's origin, in object coordinates */
 } gf_gimage;
 
 /* Allocates an N x N image; attributes is a mask of GF_MESH_NORMAL and
@@ -62,7 +72,7 @@ GF_API gf_status gf_gimage_create(uint32_t size, unsigned attributes, gf_gimage 
 
 GF_API void gf_gimage_free(gf_gimage *image);
 
-/* Recomputes bbox_min/bbox_max from the positions. */
+/* Recomputes bbox_min/bbox_max from the positions (local frame). */
 GF_API void gf_gimage_update_bounds(gf_gimage *image);
 
 /* FNV-1a 64 over the mesh's positions (each coordinate as the 8 bytes of its
@@ -106,8 +116,11 @@ typedef struct gf_gimage_report {
  * geometry image: for each pixel, the uv triangle holding its uv is found
  * (the one the pixel lies deepest inside, ties to the lower face index, so
  * the result does not depend on the thread count) and the three vertices'
- * positions are interpolated in double, then rounded to float. A pixel on an
- * input vertex's uv (within 1e-9 pixel) takes that vertex's position exactly.
+ * positions, less the origin (the centre of the mesh's bounding box,
+ * (min + max) / 2 per axis in double), are interpolated in double, then
+ * rounded to float. A pixel on an input vertex's uv (within 1e-9 pixel)
+ * takes that vertex's position less the origin, rounded once. Scaling the
+ * mesh by a power of two scales origin and positions exactly.
  * Normals are the input's vertex normals (or, without finite ones, area-weighted
  * face normals summed over bitwise-equal positions, so the seam's two sides
  * agree) interpolated the same way and normalized; colors likewise.
@@ -146,7 +159,8 @@ GF_API gf_status gf_gimage_apply_texture(gf_gimage *image, const gf_mesh *textur
 
 /* The triangle mesh of the image: N*N vertices (vertex y*N + x is pixel
  * (x, y), with its uv, normal and color) and 2*(N-1)^2 faces in the order
- * and split documented above. Free with gf_mesh_free(). */
+ * and split documented above. Its positions are in object coordinates:
+ * origin + position, in double. Free with gf_mesh_free(). */
 GF_API gf_status gf_gimage_to_mesh(const gf_gimage *image, gf_mesh **out, gf_error *err);
 
 /* Topology of the image's mesh after welding pixels with bitwise-equal
@@ -164,6 +178,22 @@ typedef struct gf_gimage_topology {
 
 GF_API gf_status gf_gimage_topology_of(const gf_gimage *image, gf_gimage_topology *topology,
                                        gf_error *err);
+
+/* The seam's border mates, the table a walk on the image uses to cross the
+ * cut (gf/trace.h's refine, gf-view's shader). Border pixel k, 0 <= k <
+ * 4 (N-1), is the k-th pixel counter-clockwise from (0, 0), the direction
+ * of sigma above: k < N-1 is (k, 0) on the bottom row, then the right
+ * column (N-1, k - (N-1)), the top row backwards (3(N-1) - k, N-1) and the
+ * left column upwards (0, 4(N-1) - k). mate[k] (4 (N-1) entries, filled by
+ * the caller's array) is the next border pixel, in ascending k and then
+ * round to the smallest, whose position is bitwise the same (+0 and -0 one
+ * value), and k itself when no other is: each set of copies of one cut
+ * point is a cycle, so that from any copy every other one is reached. No
+ * entry is -1. positions is 3 N^2 floats as in gf_gimage (any frame: only
+ * bitwise equality counts). GF_ERR_ARGUMENT for N outside
+ * [GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE] or a NULL array. */
+GF_API gf_status gf_gimage_border_mates(uint32_t size, const float *positions, int32_t *mate,
+                                        gf_error *err);
 
 /* ---- Error against the source mesh ---------------------------------------- */
 
@@ -259,7 +289,10 @@ typedef struct gf_exr_info {
   int seam_step;      /* gfSeamStep, or -1 */
   int seam_aligned;   /* gfSeamAligned, or -1 */
   int has_bounds;     /* gfBoundsMin/Max present */
+  /* gfBoundsMin/Max: local frame, add origin for object coordinates */
   float bounds_min[3], bounds_max[3];
+  int has_origin;   /* 1: gfOrigin present (a v3d); -1: present with another type */
+  double origin[3]; /* gfOrigin, or 0 */
   int has_source_hash;
   uint64_t source_hash; /* gfSourceHash */
   char software[128];   /* gfSoftware, or "" */

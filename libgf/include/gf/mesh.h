@@ -3,8 +3,10 @@
  * A gf_mesh is a plain struct the caller may read and fill directly. Positions
  * are double precision in memory (every later stage computes in double where
  * it matters). The OBJ, PLY, OFF and STL readers are OpenMesh's, which parse
- * every value as float32 (PLY double properties are rounded to float32).
- * Draco positions are float32. NaN and infinite positions are kept; validation
+ * every value as float32; gf's own pass over OBJ, OFF and PLY files keeps
+ * their positions in double and puts them in place of OpenMesh's (STL and
+ * Draco positions are float32; uv, normals and colors float32 everywhere:
+ * formats/mesh.md, section 3). NaN and infinite positions are kept; validation
  * counts them.
  *
  * Faces are counter-clockwise triangles (v0, v1, v2) seen from outside.
@@ -117,7 +119,8 @@ typedef struct gf_mesh_write_options {
 /* Writes OBJ (with "vt" and "f v/vt" when the mesh has uv, "vn" for normals)
  * or PLY (ASCII or binary; properties x y z [nx ny nz] [u v] [red green blue]).
  * Numbers are written with the shortest round-trip precision, so reading the
- * file back gives the same doubles (libgf's own readers give them rounded to float32, exact for float32 values).
+ * file back gives the same doubles (libgf's own readers give back the same
+ * positions bitwise; uv rounded to float32, exact for float32 values).
  * Atomic (gf/io.h); path "-" writes to standard output. */
 GF_API gf_status gf_mesh_write(const char *path, const gf_mesh *mesh,
                                const gf_mesh_write_options *options, gf_error *err);

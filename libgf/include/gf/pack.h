@@ -10,7 +10,10 @@
  *  - positions: 16-bit unorm relative to the field's box (GF_PACK_UNORM16)
  *    or float32;
  *  - normals: octahedral 16-bit (GF_PACK_OCT16) or float32;
- *  - colors: 16-bit unorm (when every value lies in [0,1]) or float32.
+ *  - colors: 16-bit unorm (when every value lies in [0,1]) or float32;
+ *  - origin (1.1): three float64, the object coordinates of the local
+ *    frame's zero, which positions, box and bounds are relative to (written
+ *    when not 0).
  * `lossless` keeps float32 throughout, so that reading gives back the input
  * bits exactly. The error each quantization adds is measured while writing
  * and returned in a gf_pack_report.
@@ -36,7 +39,7 @@ extern "C" {
 
 /* The format version this libgf writes; it reads any GF_PACK_VERSION_MAJOR.x. */
 #define GF_PACK_VERSION_MAJOR 1
-#define GF_PACK_VERSION_MINOR 0
+#define GF_PACK_VERSION_MINOR 1
 
 /* The largest field n a .gfp may hold: 6 n^2 = 24576 texels a side. */
 #define GF_PACK_MAX_N 64
@@ -50,14 +53,16 @@ typedef enum gf_pack_kind {
   GF_PACK_FIELD_UV = 1,  /* (6n^2) x (6n^2) texels: entry (i, j) at row i, column j */
   GF_PACK_POSITIONS = 2, /* N x N texels: pixel (x, y) at row y, column x */
   GF_PACK_NORMALS = 3,   /* N x N, optional */
-  GF_PACK_COLORS = 4     /* N x N, optional */
+  GF_PACK_COLORS = 4,    /* N x N, optional */
+  GF_PACK_ORIGIN = 5     /* 1 x 1 texel of 3 float64: the local frame's origin (1.1; absent: 0) */
 } gf_pack_kind;
 
 typedef enum gf_pack_encoding {
   GF_PACK_FLOAT32 = 1, /* IEEE binary32 components */
   GF_PACK_UNORM16 = 2, /* uint16 q, value q / 65535 (positions: box-relative) */
   GF_PACK_OCT16 = 3,   /* normals: octahedral map, two uint16 */
-  GF_PACK_UV16 = 4     /* field uv: two uint16, value q / 65534; 65535 is a miss */
+  GF_PACK_UV16 = 4,    /* field uv: two uint16, value q / 65534; 65535 is a miss */
+  GF_PACK_FLOAT64 = 5  /* IEEE binary64 components (the origin) */
 } gf_pack_encoding;
 
 typedef enum gf_pack_compression {
@@ -104,8 +109,9 @@ typedef struct gf_pack_report {
  * GF_PACK_MAX_N]; the field's gimage_hash, when not 0, must be the image's
  * gf_field_gimage_hash(); every value must be finite, every entry a miss
  * (-1, -1) or a uv in [0,1]^2 (within 1e-5, then clamped to it), the box
- * non-empty on every axis and holding every position (GF_ERR_INVALID
- * otherwise). The bytes
+ * non-empty on every axis and holding every position, the field's origin
+ * bitwise the image's (GF_ERR_INVALID otherwise). The file records the
+ * origin in an origin section. The bytes
  * depend only on the inputs and the options other than threads. *data is
  * malloc'd: free it with gf_free(). options and report may be NULL. */
 GF_API gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
@@ -126,18 +132,26 @@ typedef struct gf_pack_section {
   uint32_t kind, encoding, compression;
   uint32_t width, height;   /* texels */
   uint32_t components;      /* per texel */
-  uint32_t component_bytes; /* 2 or 4 */
+  uint32_t component_bytes; /* 2, 4 or 8 (the origin) */
   uint64_t offset, stored_size, raw_size;
   uint32_t stored_crc, raw_crc; /* CRC-32C (Castagnoli) */
   void *data;
 } gf_pack_section;
 
+/* Frames: the positions section, box_* and bounds_* are in the local frame
+ * of the geometry image (gf/gimage.h); a point's object coordinates (the
+ * source mesh's own) are origin + local, added in double. A renderer draws
+ * the decoded positions (and looks the field up in the box) in the local
+ * frame and puts the translation by origin into its model transform. */
 typedef struct gf_pack {
   uint32_t version_major, version_minor;
   uint32_t n;                          /* field n */
   uint32_t gimage_size;                /* N */
-  double box_min[3], box_max[3];       /* the field's box, mapped onto [0,1]^3 */
-  double bounds_min[3], bounds_max[3]; /* bounding box of the geometry image's positions */
+  double box_min[3], box_max[3];       /* the field's box, mapped onto [0,1]^3 (local frame) */
+  double bounds_min[3], bounds_max[3]; /* bounding box of the geometry image's positions
+                                          (local frame) */
+  double origin[3];                    /* the origin section's value (object coordinates of
+                                          the local frame's zero); 0 when the file has none */
   uint64_t source_hash;                /* of the source mesh, 0 if unknown */
   uint64_t file_size;
   uint32_t section_count;
@@ -165,13 +179,14 @@ GF_API void gf_pack_free(gf_pack *pack);
 /* The section of a kind, or NULL when the file has none. */
 GF_API const gf_pack_section *gf_pack_find(const gf_pack *pack, gf_pack_kind kind);
 
-/* "field_uv", "positions", "normals", "colors"; "unknown" otherwise. */
+/* "field_uv", "positions", "normals", "colors", "origin"; "unknown" otherwise. */
 GF_API const char *gf_pack_kind_name(uint32_t kind);
-/* "float32", "unorm16", "oct16", "uv16"; "unknown" otherwise. */
+/* "float32", "unorm16", "oct16", "uv16", "float64"; "unknown" otherwise. */
 GF_API const char *gf_pack_encoding_name(uint32_t encoding);
 
 /* Decodes the geometry image (positions, and normals and colors when the
- * file has them) to float32. Free with gf_gimage_free(). */
+ * file has them) to float32, in the local frame, with the image's origin set
+ * to the pack's. Free with gf_gimage_free(). */
 GF_API gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *err);
 
 /* Decodes the field uv to 2 * (6n^2)^2 floats, -1 for a miss. Free with

@@ -20,14 +20,20 @@
  *    the uv of the 16 entries of the linear kernel, nearest first, a walk of
  *    Newton steps on the image's bilinear patches tests the triangles of the
  *    3 x 3 quads around it until one is hit, crossing the cut where border
- *    pixels hold bitwise the same position (trace_refine.c). When no walk
- *    gets there although some of the 16 entries hit (the ray slips past the
- *    surface the neighbouring chords hit), an exact traversal of a min-max
- *    box hierarchy over the image's quads decides. When none of the 16
+ *    pixels hold bitwise the same position (trace_refine.c). The nearest
+ *    hit of those windows need not be the first (a grazing ray enters the
+ *    mesh a few quads from where it leaves it; at a fold of the cut the
+ *    window may hold only a later crossing): a traversal of a min-max box
+ *    hierarchy over the image's quads, bounded by the walk's t, confirms it
+ *    or finds the earlier one. When no walk gets there although some of the
+ *    16 entries hit (the ray slips past the surface the neighbouring chords
+ *    hit), the same traversal, unbounded, decides. When none of the 16
  *    entries hits, the ray misses: like the other modes, refine does not see
  *    what lies wholly between neighbouring chords (features thinner than a
- *    cell of the field). A hit is the mesh's own first hit with t > tmin, to
- *    double precision on the float positions, whatever n is.
+ *    cell of the field). A hit is the mesh's own first hit with t > tmin:
+ *    the nearest of the watertight ray/triangle test (Woop, Benthin and Wald
+ *    2013, in double on the float positions) over all the image's
+ *    triangles, ties to the lower triangle index, whatever n is.
  *
  * t: for refine, the exact ray parameter of the hit (position = o + t d).
  * For nearest and linear, the position is the looked-up surface point, which
@@ -47,8 +53,8 @@
  * most once after the origin (any convex piece, a ray leaving a closed
  * surface), and a farther hit than the first when it crosses it more often.
  * Otherwise the ray misses. Refine walks from both ends' seeds (then the
- * exact fallback) and returns an exact hit with t > tmin: the first one
- * after the origin, unless a seed led to a hit beyond another crossing.
+ * hierarchy) and returns the mesh's first hit with t > tmin, as for an
+ * outside origin.
  * Rays that start on the surface need tmin a little above 0 (refine: a hair;
  * nearest and linear: above their lookup error, about a cell), or the
  * surface itself is hit at t ~ 0.
@@ -99,11 +105,15 @@ GF_API gf_status gf_tracer_load(const char *path, gf_tracer **out, gf_error *err
 
 GF_API void gf_tracer_free(gf_tracer *tracer);
 
-/* What a tracer holds. */
+/* What a tracer holds. Frames: the tracer keeps the image's positions and
+ * the field's box in their local frame (gf/gimage.h); object coordinates
+ * are origin + local. Rays and hits (gf_tracer_trace) and sample positions
+ * are in object coordinates. */
 typedef struct gf_tracer_info {
   uint32_t n, gimage_size, samples; /* samples = 6 n^2 */
-  double box_min[3], box_max[3];
-  double diagonal; /* of the geometry image's bounding box */
+  double box_min[3], box_max[3];    /* the field's box, local frame */
+  double origin[3];                 /* the local frame's origin, object coordinates */
+  double diagonal;                  /* of the geometry image's bounding box */
   int has_normals;
   int quantized_field; /* 1: uv16 entries */
   size_t bytes;        /* memory held */
@@ -111,12 +121,15 @@ typedef struct gf_tracer_info {
 
 GF_API void gf_tracer_get_info(const gf_tracer *tracer, gf_tracer_info *info);
 
-/* The object-space position of sample i in [0, 6n^2) (formats/field.md):
- * a ray from sample i to sample j looks up exactly entry (i, j). Returns 0
- * for i out of range. */
+/* The object-space position of sample i in [0, 6n^2) (formats/field.md),
+ * origin + the local position, in double: with origin 0 a ray from sample i
+ * to sample j looks up exactly entry (i, j); otherwise the sum's rounding
+ * (about |origin| 2^-53) may move it off the exact sample. Returns 0 for i
+ * out of range. */
 GF_API int gf_tracer_sample_position(const gf_tracer *tracer, uint32_t i, double p[3]);
 
-/* A ray origin + t * direction; hits need tmin < t <= tmax. tmax = 0 means
+/* A ray origin + t * direction, in object coordinates (the source mesh's
+ * own; the tracer subtracts its origin in double); hits need tmin < t <= tmax. tmax = 0 means
  * no upper bound (zero means the default, as for options). */
 typedef struct gf_trace_ray {
   double origin[3];
@@ -127,7 +140,7 @@ typedef struct gf_trace_ray {
 typedef struct gf_trace_hit {
   int hit; /* 1 on a hit; then the fields below are set */
   double t;
-  double position[3];   /* object space */
+  double position[3];   /* object space (origin + the local hit, in double) */
   double normal[3];     /* unit: the normal map's, else the hit triangle's (b-a) x (c-a) */
   double uv[2];         /* the geometry image's uv */
   uint32_t entry, exit; /* the nearest samples of the chord used (entry (i, j) or, from
@@ -137,7 +150,8 @@ typedef struct gf_trace_hit {
 
 /* Traces one ray. Returns hit->hit. A ray with a zero or non-finite
  * direction or origin misses. Cost: nearest O(1), linear 16 entries, refine
- * a few dozen ray-triangle tests on a typical hit. */
+ * a few dozen ray-triangle tests and some 10 box tests per level of the
+ * hierarchy (log2 N levels) on a typical hit. */
 GF_API int gf_tracer_trace(const gf_tracer *tracer, const gf_trace_ray *ray, gf_lookup mode,
                            gf_trace_hit *hit);
 

@@ -169,8 +169,10 @@ bool lookupChord(int obj, Kernel a, Kernel b, vec3 o, vec3 d, out Surf s, out fl
 // when none is hit, takes a Newton step on the current quad's bilinear
 // patch; a step that leaves the square goes on from the border pixel's mate
 // across the cut; a walk whose Newton distance stops shrinking gives up.
-// When the walks find nothing although the ray's nearest chord hits, a
-// min-max quadtree of the quads' boxes gives the exact first hit
+// A min-max quadtree of the quads' boxes then gives the exact first hit:
+// bounded by the walks' hit, which need not be the first (a grazing ray's
+// exit, the crossing behind a fold vertex of the cut), or, when the walks
+// find nothing although the ray's nearest chord hits, unbounded
 // (trace_refine.c: tr_refine_walk, tr_refine_exact).
 
 #if LOOKUP == LOOKUP_REFINE
@@ -386,8 +388,16 @@ bool walk(int obj, WRay r, vec3 o, vec3 d, vec2 xy, inout WHit best) {
   return false;
 }
 
+// Whether quad q lies in a window the walks tested: its triangles are in
+// best already.
+bool wasTested(ivec2 q) {
+  for (int i = 0; i < nvisited; i++)
+    if (all(lessThanEqual(abs(q - visited[i]), ivec2(1)))) return true;
+  return false;
+}
+
 // The exact first hit through the quadtree of min-max boxes, nearest child
-// first (tr_refine_exact).
+// first, up to best.t when a hit is known (tr_refine_exact).
 float nodeEntry(int obj, int level, int x, int y, vec3 o, vec3 inv, vec3 d, float tmin, float tmax,
                 float pad) {
   int node = objTree[obj].x + objLevel[4 * obj + level / 4][level % 4] +
@@ -426,7 +436,7 @@ bool refineExact(int obj, WRay r, vec3 o, vec3 d, inout WHit best) {
     float limit = best.found ? best.t : r.tmax;
     if (st[top] > limit) continue;
     if (level == 0) {
-      testWindow(obj, r, x, x, y, y, best);
+      if (!wasTested(ivec2(x, y))) testWindow(obj, r, x, x, y, y, best);
       continue;
     }
     int cs = objSide[4 * obj + (level - 1) / 4][(level - 1) % 4];
@@ -488,10 +498,12 @@ bool refine(int obj, vec3 o, vec3 d, float tmin, float tmax, bool nearestHits, o
     walks++;
     walk(obj, r, o, d, seeds[i].xy, best);
   }
-  // The walks found nothing. When the ray's own nearest chord misses too,
-  // the ray passes the surface by: a miss. Otherwise it slipped past what
-  // the chords hit: ask the hierarchy.
-  if (!best.found && (!nearestHits || !refineExact(obj, r, o, d, best))) return false;
+  // The walks' hit bounds the first one: the hierarchy finds any crossing
+  // before it. When the walks found nothing and the ray's own nearest chord
+  // misses too, the ray passes the surface by: a miss. Otherwise it slipped
+  // past what the chords hit: the hierarchy decides.
+  if (best.found || nearestHits) refineExact(obj, r, o, d, best);
+  if (!best.found) return false;
   vec2 xy = best.upper == 1 ? vec2(best.qx + best.b1, best.qy + best.b1 + best.b2)
                             : vec2(best.qx + best.b1 + best.b2, best.qy + best.b2);
   s = gimageAt(obj, xy / float(n - 1));
