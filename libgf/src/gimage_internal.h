@@ -9,6 +9,21 @@
 
 #include "gf/gimage.h"
 
+/* ---- The border ------------------------------------------------------------- */
+
+/* Border pixel k in [0, 4 (N-1)) counter-clockwise from (0, 0): the bottom
+ * row, the right column, the top row backwards, the left column upwards (the
+ * order of gf_gimage_border_mates()). */
+static inline void gimage_border_pixel(uint32_t N, uint32_t k, uint32_t *x, uint32_t *y) {
+  uint32_t m = N - 1, side = k / m, s = k % m;
+  switch (side) {
+  case 0: *x = s, *y = 0; break;
+  case 1: *x = m, *y = s; break;
+  case 2: *x = m - s, *y = m; break;
+  default: *x = 0, *y = m - s; break;
+  }
+}
+
 /* ---- Threads -------------------------------------------------------------- */
 
 /* 0 means every online core; the result is clamped to [1, 256]. */

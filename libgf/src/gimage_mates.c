@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "gf/gimage.h"
+#include "gimage_internal.h"
 
 typedef struct border_key {
   uint32_t bits[3];
@@ -21,16 +22,6 @@ static int border_key_cmp(const void *pa, const void *pb) {
   return a->index < b->index ? -1 : a->index > b->index;
 }
 
-static void border_pixel(uint32_t N, uint32_t k, uint32_t *x, uint32_t *y) {
-  uint32_t m = N - 1, side = k / m, s = k % m;
-  switch (side) {
-  case 0: *x = s, *y = 0; break;
-  case 1: *x = m, *y = s; break;
-  case 2: *x = m - s, *y = m; break;
-  default: *x = 0, *y = m - s; break;
-  }
-}
-
 gf_status gf_gimage_border_mates(uint32_t size, const float *positions, int32_t *mate,
                                  gf_error *err) {
   if (size < GF_GIMAGE_MIN_SIZE || size > GF_GIMAGE_MAX_SIZE || !positions || !mate)
@@ -43,7 +34,7 @@ gf_status gf_gimage_border_mates(uint32_t size, const float *positions, int32_t 
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory for %u border pixels", M);
   for (uint32_t k = 0; k < M; k++) {
     uint32_t x, y;
-    border_pixel(N, k, &x, &y);
+    gimage_border_pixel(N, k, &x, &y);
     memcpy(keys[k].bits, positions + 3 * ((size_t)y * N + x), 12);
     for (int c = 0; c < 3; c++)
       if (keys[k].bits[c] == 0x80000000u) /* +0 and -0 are one point */

@@ -10,6 +10,18 @@
 
 /* Sections start at multiples of this many bytes (zero padding between). */
 #define GFP_ALIGN 64
+/* A field and a geometry image go together only in one local frame: the
+ * field's box and samples are relative to the image's origin. */
+static inline gf_status gfp_same_frame(const gf_field *f, const gf_gimage *g, gf_error *err) {
+  if (memcmp(f->origin, g->origin, sizeof f->origin) == 0)
+    return GF_OK;
+  return gf_error_set(err, GF_ERR_INVALID,
+                      "the field's origin (%.17g, %.17g, %.17g) is not the geometry image's "
+                      "(%.17g, %.17g, %.17g): they are in different frames",
+                      f->origin[0], f->origin[1], f->origin[2], g->origin[0], g->origin[1],
+                      g->origin[2]);
+}
+
 /* The reserved 16-bit field code: a miss. */
 #define GFP_UV16_MISS 65535u
 /* A hit's uv code q means q / GFP_UV16_SCALE. */

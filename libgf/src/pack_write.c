@@ -90,12 +90,8 @@ static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *e
                         "image's is %016llx)",
                         (unsigned long long)f->gimage_hash,
                         (unsigned long long)gf_field_gimage_hash(g));
-  if (memcmp(f->origin, g->origin, sizeof f->origin) != 0)
-    return gf_error_set(err, GF_ERR_INVALID,
-                        "the field's origin (%.17g, %.17g, %.17g) is not the geometry image's "
-                        "(%.17g, %.17g, %.17g): they are in different frames",
-                        f->origin[0], f->origin[1], f->origin[2], g->origin[0], g->origin[1],
-                        g->origin[2]);
+  if (gfp_same_frame(f, g, err))
+    return GF_ERR_INVALID;
   if (!isfinite(g->origin[0]) || !isfinite(g->origin[1]) || !isfinite(g->origin[2]))
     return gf_error_set(err, GF_ERR_INVALID, "the geometry image's origin is not finite");
   size_t pixels = (size_t)N * N;

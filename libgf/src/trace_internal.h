@@ -18,7 +18,7 @@ struct gf_tracer {
   uint16_t *uvq;   /* 2 S^2 uv16 codes, or NULL */
   float *pos;      /* 3 N^2 */
   float *nrm;      /* 3 N^2, or NULL */
-  /* Seams: gf_gimage_border_mates() (perimeter order as tr_border_pixel):
+  /* Seams: gf_gimage_border_mates() (perimeter order as gimage_border_pixel):
    * each border pixel linked to the next one holding bitwise the same
    * position (itself when none), the cut's two sides, which the walk
    * crosses. */
@@ -85,18 +85,6 @@ int tr_refine_walk(tr_refine_state *st, tr_seed *seeds, int count);
 int tr_refine_exact(tr_refine_state *st);
 /* Fills hit (t, position, normal, uv) from the hit found. */
 void tr_refine_end(const tr_refine_state *st, gf_trace_hit *hit);
-
-/* Border pixel k in [0, 4 (N-1)) counter-clockwise from (0, 0): the bottom
- * row, the right column, the top row backwards, the left column upwards. */
-static inline void tr_border_pixel(uint32_t N, uint32_t k, uint32_t *x, uint32_t *y) {
-  uint32_t m = N - 1, side = k / m, s = k % m;
-  switch (side) {
-  case 0: *x = s, *y = 0; break;
-  case 1: *x = m, *y = s; break;
-  case 2: *x = m - s, *y = m; break;
-  default: *x = 0, *y = m - s; break;
-  }
-}
 
 /* The perimeter index of a border pixel (x, y). */
 static inline uint32_t tr_border_index(uint32_t N, uint32_t x, uint32_t y) {

@@ -129,12 +129,8 @@ gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **ou
                           "field entry (%zu, %zu) has uv (%g, %g): neither a miss nor in [0,1]^2",
                           e / S, e % S, u, v);
   }
-  if (memcmp(f->origin, g->origin, sizeof f->origin) != 0)
-    return gf_error_set(err, GF_ERR_INVALID,
-                        "the field's origin (%.17g, %.17g, %.17g) is not the geometry image's "
-                        "(%.17g, %.17g, %.17g): they are in different frames",
-                        f->origin[0], f->origin[1], f->origin[2], g->origin[0], g->origin[1],
-                        g->origin[2]);
+  if (gfp_same_frame(f, g, err))
+    return GF_ERR_INVALID;
   double lo[3] = {f->box_min[0], f->box_min[1], f->box_min[2]};
   double hi[3] = {f->box_max[0], f->box_max[1], f->box_max[2]};
   gf_tracer *tr;

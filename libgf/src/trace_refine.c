@@ -40,6 +40,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gimage_internal.h"
 #include "trace_internal.h"
 
 static void wray_setup(tr_wray *r, const double o[3], const double d[3], double tmin, double tmax) {
@@ -330,7 +331,7 @@ static int walk(const gf_tracer *tr, const tr_wray *r, const double o[3], const 
       int jumped = 0;
       for (; m != k; m = (uint32_t)tr->mate[m]) {
         uint32_t mx, my;
-        tr_border_pixel(N, m, &mx, &my);
+        gimage_border_pixel(N, m, &mx, &my);
         if (was_visited(vis, clamp_quad(mx, N), clamp_quad(my, N)))
           continue;
         x = mx;
