@@ -377,13 +377,8 @@ static void test_tracer(void) {
   gf_field *f = NULL;
   gf_tracer *tr = NULL;
   gf_error err = {0};
-  gf_field_options fo = {0};
-  fo.n = 6;
-  CHECK_OK(gf_field_build(g, &fo, &f, NULL, &err), &err);
-  if (f)
-    CHECK_OK(gf_tracer_create(g, f, &tr, &err), &err);
+  CHECK_OK(tu_tracer_build(g, 6, &f, &tr, &err), &err);
   if (!tr) {
-    gf_field_free(f);
     gf_gimage_free(g);
     return;
   }

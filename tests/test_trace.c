@@ -249,14 +249,9 @@ static void test_refine_first_hit(void) {
     gf_field *f = NULL;
     gf_tracer *tr = NULL;
     gf_error err = {0};
-    gf_field_options fo = {0};
-    fo.n = cases[c].n;
     if (g)
-      CHECK_OK(gf_field_build(g, &fo, &f, NULL, &err), &err);
-    if (f)
-      CHECK_OK(gf_tracer_create(g, f, &tr, &err), &err);
+      CHECK_OK(tu_tracer_build(g, cases[c].n, &f, &tr, &err), &err);
     if (!tr) {
-      gf_field_free(f);
       gf_gimage_free(g);
       continue;
     }

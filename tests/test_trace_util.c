@@ -356,3 +356,19 @@ void tu_field_sphere(gf_field *f) {
 void tu_field_torus(gf_field *f, double R, double r) {
   analytic_field(f, 1, R, r);
 }
+
+gf_status tu_tracer_build(const gf_gimage *g, uint32_t n, gf_field **f, gf_tracer **tr,
+                          gf_error *err) {
+  *f = NULL;
+  *tr = NULL;
+  gf_field_options fo = {0};
+  fo.n = n;
+  gf_status st = gf_field_build(g, &fo, f, NULL, err);
+  if (st == GF_OK)
+    st = gf_tracer_create(g, *f, tr, err);
+  if (st != GF_OK) {
+    gf_field_free(*f);
+    *f = NULL;
+  }
+  return st;
+}

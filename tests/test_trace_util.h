@@ -7,6 +7,7 @@
 
 #include "gf/field.h"
 #include "gf/gimage.h"
+#include "gf/trace.h"
 
 /* The unit sphere at the origin through the octahedral map of the square
  * (Praun and Hoppe 2003): uv -> (2u-1, 2v-1) -> octahedron -> normalized.
@@ -19,6 +20,11 @@ gf_gimage *tu_torus_gimage(uint32_t N, double R, double r);
 
 /* A field shell (n, box = the image's bounds padded by 1% of the largest
  * extent, uv allocated, every entry a miss). Free with tu_field_free(). */
+/* libgf's field of g at n and its tracer. On failure both are NULL (the
+ * field freed) and err says why. */
+gf_status tu_tracer_build(const gf_gimage *g, uint32_t n, gf_field **f, gf_tracer **tr,
+                          gf_error *err);
+
 gf_field *tu_field_alloc(const gf_gimage *g, uint32_t n);
 void tu_field_free(gf_field *f);
 
