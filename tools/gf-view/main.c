@@ -13,6 +13,7 @@
 #include "png_write.h"
 #include "reference.h"
 #include "render_gl.h"
+#include "report.h"
 #include "scene.h"
 #include "tool.h"
 #include "window.h"
@@ -240,31 +241,23 @@ static int cmp_double(const void *a, const void *b) {
 
 /* What the window did and where it left the scene (--json with the window). */
 static void print_window_json(const scene *s, const window_report *wr) {
+  const report_field head[] = {
+      REPORT_S("scene", s->path),
+      REPORT_S("renderer", wr->renderer),
+      REPORT_I("frames", wr->frames),
+      REPORT_I("refresh_frames", wr->refresh_frames),
+      REPORT_I("events", wr->events),
+      REPORT_D("last_frame_ms", wr->last_frame_ms),
+      REPORT_S("title", wr->title),
+      REPORT_U("gpu_bytes", wr->gpu_bytes),
+      REPORT_S("lookup", scene_lookup_name(s->lookup)),
+      REPORT_I("depth", s->depth),
+      REPORT_I("selected", wr->selected),
+  };
   tool_json j;
   json_begin(&j, stdout, 0);
   json_object_begin(&j);
-  json_key(&j, "scene");
-  json_string(&j, s->path);
-  json_key(&j, "renderer");
-  json_string(&j, wr->renderer);
-  json_key(&j, "frames");
-  json_int(&j, wr->frames);
-  json_key(&j, "refresh_frames");
-  json_int(&j, wr->refresh_frames);
-  json_key(&j, "events");
-  json_int(&j, wr->events);
-  json_key(&j, "last_frame_ms");
-  json_double(&j, wr->last_frame_ms);
-  json_key(&j, "title");
-  json_string(&j, wr->title);
-  json_key(&j, "gpu_bytes");
-  json_uint(&j, wr->gpu_bytes);
-  json_key(&j, "lookup");
-  json_string(&j, scene_lookup_name(s->lookup));
-  json_key(&j, "depth");
-  json_int(&j, s->depth);
-  json_key(&j, "selected");
-  json_int(&j, wr->selected);
+  report_fields(&j, head, REPORT_COUNT(head));
   json_key(&j, "eye");
   json_array_begin(&j);
   for (int i = 0; i < 3; i++)
