@@ -3,6 +3,7 @@
 #define GF_GF_H
 #include "gf/status.h"
 #include "gf/io.h"
+#include "gf/parallel.h"
 #include "gf/mesh.h"
 #include "gf/param.h"
 #include "gf/gimage.h"
