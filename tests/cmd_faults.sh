@@ -1,9 +1,15 @@
 #!/bin/bash
-# Faults (issue 8) for every command that writes a file (gf-param, gf-gimage,
-# gf-field, gf-pack), and gf-inspect and gf-view where they read:
-#  - kill -9 while the output is being written (the moment an fd into the
-#    output folder appears, and a few milliseconds after) leaves the
-#    previous output byte for byte and no temporary file in the folder;
+# Faults (issues 8 and 12) for every command that writes a file (gf-param,
+# gf-gimage, gf-field, gf-pack, gf-view --snapshot), and gf-inspect and
+# gf-view where they read:
+#  - killed at each step of the atomic write: the test hook
+#    GF_TEST_ATOMIC_KILL of libgf/src/atomic_file.c raises the signal at an
+#    exact step, so nothing depends on timing. On the O_TMPFILE path and the
+#    named fallback (GF_TEST_ATOMIC_NO_TMPFILE=1), over a previous output and
+#    into an empty folder, the destination is after SIGKILL the previous
+#    output byte for byte (or, once named, the new one byte for byte), the
+#    folder holds only the leftover gf/io.h allows and the next run leaves
+#    the new output alone; SIGTERM and SIGINT leave nothing and exit 143/130;
 #  - a full disk (a 64 KiB tmpfs; skipped with a message where mount is not
 #    permitted) and a file-size limit (ulimit -f, EFBIG) give a one-line
 #    error naming the file and its cause, exit 1 and no partial file;
@@ -29,13 +35,12 @@ if ldd "$bin/gf-param" 2>/dev/null | grep -q -E 'libasan|libubsan' ||
   sanitized=1
 fi
 
-# Inputs: height-field grids of 120 x 120 (29K faces: a multi-megabyte OBJ to
-# write), 40 x 40 (an output over 64 KiB, quickly) and 8 x 8; their uv meshes,
-# geometry images and fields.
+# Inputs: height-field grids of 40 x 40 (an output over 64 KiB, quickly) and
+# 8 x 8; their uv meshes, geometry images, fields and packs, and a scene.
 mkdir -p in
 python3 - <<'PY'
 import math
-for name, k in (("big", 121), ("medium", 41), ("small", 9)):
+for name, k in (("medium", 41), ("small", 9)):
     with open("in/%s.obj" % name, "w") as f:
         for j in range(k):
             for i in range(k):
@@ -47,127 +52,167 @@ for name, k in (("big", 121), ("medium", 41), ("small", 9)):
                 f.write("f %d %d %d\nf %d %d %d\n" % (a, a + 1, a + k + 1, a, a + k + 1, a + k))
 PY
 "$bin/gf-param" -q in/small.obj -o in/small-uv.obj
-"$bin/gf-param" -q in/big.obj -o in/big-uv.obj
 "$bin/gf-gimage" -q --no-error --size 65 in/small-uv.obj -o in/g65.exr
 "$bin/gf-gimage" -q --no-error --size 9 in/small-uv.obj -o in/g9.exr
 "$bin/gf-field" -q --n 16 in/g65.exr -o in/f16.exr
-"$bin/gf-field" -q --n 12 in/g65.exr -o in/f12.exr
 "$bin/gf-field" -q --n 6 in/g65.exr -o in/f6.exr
+"$bin/gf-field" -q --n 2 in/g65.exr -o in/f65.exr
 "$bin/gf-field" -q --n 2 in/g9.exr -o in/f2.exr
 "$bin/gf-pack" -q in/g65.exr in/f16.exr -o in/p16.gfp
 "$bin/gf-pack" -q in/g9.exr in/f2.exr -o in/p2.gfp
+printf 'gf-scene 1\ncamera eye 0 0 4 target 0 0 0\nobject a gfp %s\ninstance a\n' "$PWD/in/p2.gfp" >in/v.scene
 
-# The commands, each writing OUT: size "big" from a slow-enough input (kill),
-# "big1" the same with other options (a different previous output),
-# "medium" an output over 64 KiB made quickly (full disk). cmd_of sets the
-# array CMD, so that a command started with & is the command itself ($! its
-# pid).
+# The commands, each writing OUT: "old" and "new" quick runs with different
+# outputs (over 4 KiB but the .png's, so that a kill mid-write finds part of
+# the data written), "medium" an output over 64 KiB made quickly (full
+# disk). cmd_of sets the array CMD.
 cmd_of() { # NAME OUT SIZE
   case $1:$3 in
-    param:big) CMD=("$bin/gf-param" -q in/big.obj -o "$2") ;;
-    param:big1) CMD=("$bin/gf-param" -q in/big.obj -o "$2" -m mean-value) ;;
+    param:old) CMD=("$bin/gf-param" -q in/small.obj -o "$2" -m mean-value) ;;
+    param:new) CMD=("$bin/gf-param" -q in/small.obj -o "$2") ;;
     param:medium) CMD=("$bin/gf-param" -q in/medium.obj -o "$2") ;;
-    gimage:big) CMD=("$bin/gf-gimage" -q --no-error --compression none --size 513 in/big-uv.obj -o "$2") ;;
-    gimage:big1) CMD=("$bin/gf-gimage" -q --no-error --compression none --size 257 in/big-uv.obj -o "$2") ;;
+    gimage:old) CMD=("$bin/gf-gimage" -q --no-error --compression none --size 33 in/small-uv.obj -o "$2") ;;
+    gimage:new) CMD=("$bin/gf-gimage" -q --no-error --compression none --size 17 in/small-uv.obj -o "$2") ;;
     gimage:medium) CMD=("$bin/gf-gimage" -q --no-error --compression none --size 65 in/small-uv.obj -o "$2") ;;
-    field:big) CMD=("$bin/gf-field" -q --n 12 --compression none in/g65.exr -o "$2") ;;
-    field:big1) CMD=("$bin/gf-field" -q --n 10 --compression none in/g65.exr -o "$2") ;;
+    field:old) CMD=("$bin/gf-field" -q --n 3 --compression none in/g9.exr -o "$2") ;;
+    field:new) CMD=("$bin/gf-field" -q --n 2 --compression none in/g9.exr -o "$2") ;;
     field:medium) CMD=("$bin/gf-field" -q --n 6 --compression none in/g65.exr -o "$2") ;;
-    pack:big) CMD=("$bin/gf-pack" -q in/g65.exr in/f12.exr -o "$2" -l 1) ;;
-    pack:big1) CMD=("$bin/gf-pack" -q in/g65.exr in/f12.exr -o "$2" --lossless) ;;
+    pack:old) CMD=("$bin/gf-pack" -q in/g65.exr in/f65.exr -o "$2" --lossless) ;;
+    pack:new) CMD=("$bin/gf-pack" -q in/g65.exr in/f65.exr -o "$2" -l 1) ;;
     pack:medium) CMD=("$bin/gf-pack" -q in/g65.exr in/f6.exr -o "$2" -l 1) ;;
+    view:old) CMD=("$bin/gf-view" -q in/v.scene --size 24x24 --snapshot "$2") ;;
+    view:new) CMD=("$bin/gf-view" -q in/v.scene --size 16x16 --snapshot "$2") ;;
   esac
 }
-ext_of() { case $1 in param) echo obj ;; pack) echo gfp ;; *) echo exr ;; esac; }
+ext_of() { case $1 in param) echo obj ;; pack) echo gfp ;; view) echo png ;; *) echo exr ;; esac; }
 
-# ---- kill -9 while writing ---------------------------------------------------
-# One Python process per run starts the command, polls its fds every 0.2 ms
-# until one points into DIR (the temporary output: O_TMPFILE leaves no name
-# to see), sleeps DELAY and kills it with SIGKILL. It prints "written" when
-# the command ended before that (then the new output must be complete).
-kill_during_write() { # DIR DELAY (runs CMD)
-  python3 - "$1" "$2" "${CMD[@]}" <<'PY'
-import os, signal, subprocess, sys, time
-folder, delay, cmd = sys.argv[1] + "/", float(sys.argv[2]), sys.argv[3:]
-p = subprocess.Popen(cmd)
-fds = "/proc/%d/fd" % p.pid
-seen = False
-while p.poll() is None and not seen:
-    try:
-        for fd in os.listdir(fds):
-            if os.readlink(os.path.join(fds, fd)).startswith(folder):
-                seen = True
-                break
-    except OSError:
-        pass  # the command is exiting, or closed that fd meanwhile
-    if not seen:
-        time.sleep(0.0002)
-if seen:
-    time.sleep(delay)
-    p.send_signal(signal.SIGKILL)
-p.wait()
-if not seen:
-    print("written")
-PY
-}
-
-# kill_runs NAME: the runs of one command, in its own folder; each verdict a
-# line of kill-NAME.res ("ok", "killed" or a failure), so that two commands
-# can run at a time.
-delays="0 0 0.002 0.005 0.01"
-[ "$sanitized" = 0 ] || delays="0 0.002 0.01" # slower binaries: fewer runs
-kill_runs() {
-  local c=$1 e d delay r left
-  e=$(ext_of "$c")
-  d=$PWD/kill-$c
-  mkdir -p "$d"
-  cmd_of "$c" "$d/out.$e" big1
-  "${CMD[@]}"
-  cp "$d/out.$e" prev.$c
-  for delay in $delays; do
-    echo run
-    cmd_of "$c" "$d/out.$e" big
-    r=$(kill_during_write "$d" "$delay")
-    left=$(ls -A "$d")
-    if [ "$left" != "out.$e" ]; then
-      echo "$c killed after ${delay}s: the folder holds: $left"
-      rm -f "$d"/.??* 2>/dev/null || true
-    else
-      echo ok
-    fi
-    if [ "$r" = written ]; then
-      # Finished before the kill: the output must be the new one, whole.
-      if "$bin/gf-inspect" -q "$d/out.$e" >/dev/null 2>&1; then echo ok; else echo "$c: finished output unreadable"; fi
-      cp "$d/out.$e" prev.$c
-    elif cmp -s "$d/out.$e" prev.$c; then
-      echo ok
-      echo killed
-    else
-      # The kill came after the rename: the file must then be the new output, whole.
-      if "$bin/gf-inspect" -q "$d/out.$e" >/dev/null 2>&1; then echo ok; else echo "$c killed after ${delay}s: out.$e is neither the previous nor a whole new output"; fi
-      cp "$d/out.$e" prev.$c
-    fi
-  done >kill-$c.res
-}
-(kill_runs param && kill_runs field) &
-lane=$!
-kill_runs gimage
-kill_runs pack
-wait "$lane" || true
-killed=0
-runs=0
-for c in param gimage field pack; do
-  while read -r line; do
-    case $line in
-      ok) ok ;;
-      run) runs=$((runs + 1)) ;;
-      killed) killed=$((killed + 1)) ;;
-      *) bad "$line" ;;
+# ---- killed at each step of the atomic write -----------------------------------
+# kill_case C MODE STATE STEP[:SIG]: one run of C's "new" command into
+# kill-C/out.E (over the "old" output when STATE is old, into an empty folder
+# when it is none), killed by the hook at STEP with SIGKILL (or SIG); MODE
+# named forces the fallback. Expected afterwards, from gf/io.h:
+#  - exit 128 + the signal;
+#  - out.E: byte for byte the new output once the data has the destination's
+#    name (step rename; step link with O_TMPFILE into an empty folder: the
+#    direct link), else as before the run (the old output, or absent);
+#  - besides out.E: nothing after SIGTERM/SIGINT (the commands' handler);
+#    after SIGKILL, one ".out.E.tmp.PID.XXXXXX" with the killed run's PID
+#    where a name existed (fallback: steps open to link; O_TMPFILE: step link
+#    over an old output), else nothing;
+#  - where something was left, the next (whole) run leaves out.E alone in the
+#    folder, the new output byte for byte.
+# Each verdict is a line, "ok" or a failure, on stdout.
+kill_case() {
+  local c=$1 mode=$2 state=$3 hook=$4 e=${ext[$1]} step sig=KILL rc=0 want_rc want pid
+  local d=$PWD/kill-$1 r=$PWD/ref-$1 left=()
+  step=${hook%%:*}
+  [ "$step" = "$hook" ] || sig=${hook#*:}
+  case $state in
+    old) cp "$r/old" "$d/out.$e" ;;
+    none) rm -f "$d/out.$e" ;;
+  esac
+  cmd_of "$c" "$d/out.$e" new
+  # The subshell execs the command: $! is the command's PID.
+  (
+    export GF_TEST_ATOMIC_KILL="$hook"
+    [ "$mode" != named ] || export GF_TEST_ATOMIC_NO_TMPFILE=1
+    exec "${CMD[@]}"
+  ) >/dev/null 2>"kill-$c.err" &
+  pid=$!
+  wait "$pid" 2>/dev/null || rc=$? # (no "Killed" line from bash)
+  case $sig in KILL) want_rc=137 ;; TERM) want_rc=143 ;; INT) want_rc=130 ;; esac
+  local what="gf-$c, SIG$sig at $step ($mode, over ${state/none/nothing})"
+  [ "$rc" = "$want_rc" ] && echo ok || echo "$what: exit $rc, want $want_rc: $(head -c 200 "kill-$c.err")"
+  want=$state
+  if [ "$step" = rename ] || { [ "$step" = link ] && [ "$mode" = tmpfile ] && [ "$state" = none ]; }; then
+    want=new
+  fi
+  if [ "$want" = none ]; then
+    [ ! -e "$d/out.$e" ] && echo ok || echo "$what: out.$e exists"
+  else
+    cmp -s "$d/out.$e" "$r/$want" && echo ok || echo "$what: out.$e is not the $want output byte for byte"
+  fi
+  for f in "$d"/* "$d"/.*; do
+    case ${f##*/} in . | .. | "out.$e" | "*" | ".*") ;; *) left+=("${f##*/}") ;; esac
+  done
+  if [ "$sig" = KILL ] && [ "$step" != rename ] &&
+    { [ "$mode" = named ] || { [ "$step" = link ] && [ "$state" = old ]; }; }; then
+    case ${#left[@]}:${left[*]} in
+      "1:.out.$e.tmp.$pid."??????) echo ok ;;
+      *) echo "$what: want one .out.$e.tmp.$pid.XXXXXX beside out.$e; the folder holds: ${left[*]}" ;;
     esac
-  done <kill-$c.res
+  else
+    [ ${#left[@]} = 0 ] && echo ok || echo "$what: the folder holds: ${left[*]}"
+  fi
+  if [ ${#left[@]} != 0 ]; then
+    # The next run (on the O_TMPFILE path) removes the dead writer's leftover.
+    rc=0
+    "${CMD[@]}" 2>"kill-$c.err" || rc=$?
+    left=("$d"/* "$d"/.??*)
+    [ "$rc" = 0 ] && [ "${left[*]}" = "$d/out.$e $d/.??*" ] && cmp -s "$d/out.$e" "$r/new" && echo ok ||
+      echo "$what: the next run (exit $rc) left: ${left[*]}"
+    rm -f "$d"/.??* 2>/dev/null || true
+  fi
+}
+
+# kill_runs C full|short: C's cases, verdicts in kill-C.res (two commands
+# run at a time). full: both paths x (over the old output, into an empty
+# folder) x every step, and the handled signals at four steps; short (the
+# same library code under another command): both paths x every step over
+# the old output, the direct link, and three handled signals. The
+# reference outputs come from whole runs into ref-C/ under the same name.
+kill_runs() {
+  local c=$1 e=${ext[$1]} mode state step
+  mkdir -p "kill-$c" "ref-$c"
+  for state in old new; do
+    cmd_of "$c" "$PWD/ref-$c/out.$e" $state
+    "${CMD[@]}"
+    mv "ref-$c/out.$e" "ref-$c/$state"
+  done
+  if cmp -s "ref-$c/old" "ref-$c/new"; then
+    echo "gf-$c: the old and new outputs of the kill test are the same" >"kill-$c.res"
+    return
+  fi
+  for mode in tmpfile named; do
+    for step in open write sync link rename; do kill_case "$c" $mode old $step; done
+    if [ "$2" = full ]; then
+      for step in open write sync link rename; do kill_case "$c" $mode none $step; done
+      for step in open:INT write:TERM sync:INT link:TERM; do kill_case "$c" $mode old $step; done
+      kill_case "$c" $mode none write:TERM
+    fi
+  done >"kill-$c.res"
+  if [ "$2" = short ]; then
+    kill_case "$c" tmpfile none link
+    kill_case "$c" tmpfile old write:TERM
+    kill_case "$c" named old link:TERM
+    kill_case "$c" named none sync:INT
+  fi >>"kill-$c.res"
+}
+declare -A ext=([param]=obj [gimage]=exr [field]=exr [pack]=gfp [view]=png)
+# verdicts: 3 per run, and one per next run after a leftover. full: 30 runs,
+# 9 leftovers; short: 14 runs, 5 leftovers.
+declare -A verdicts=([full]=99 [short]=47)
+kill_cmds="param:full gimage:short field:short pack:short"
+if [ -x "$bin/gf-view" ] && "$bin/gf-view" -q in/v.scene --size 16x16 --snapshot view.png >/dev/null 2>&1; then
+  kill_cmds="$kill_cmds view:short"
+else
+  skip_part "gf-view cannot render headless here: its kill test skipped"
+fi
+(kill_runs param full && kill_runs gimage short && kill_runs pack short) &
+lane=$!
+kill_runs field short
+[ "${kill_cmds%view:short}" = "$kill_cmds" ] || kill_runs view short
+wait "$lane" || true
+for cv in $kill_cmds; do
+  c=${cv%:*}
+  n=0
+  while read -r line; do
+    n=$((n + 1))
+    if [ "$line" = ok ]; then ok; else bad "$line"; fi
+  done <"kill-$c.res"
+  [ "$n" = "${verdicts[${cv#*:}]}" ] && ok || bad "kill test of gf-$c: $n verdicts, want ${verdicts[${cv#*:}]}"
 done
-note "kill -9 during the write: $killed of $runs runs killed with the previous output intact"
-if [ "$runs" -ge 12 ] && [ $((killed * 10)) -ge $((runs * 3)) ]; then ok; else bad "only $killed of $runs runs were killed during the write (expected most)"; fi
+note "killed at each step of the atomic write: $kill_cmds"
 
 # ---- a full disk ---------------------------------------------------------------
 check_full() { # LABEL DIR CAUSE: runs every command into DIR, expects exit 1, one line naming the file and CAUSE, nothing left
@@ -191,8 +236,7 @@ if mount -t tmpfs -o size=64k tmpfs full 2>/dev/null; then
   check_full "full tmpfs" "$PWD/full" "No space left on device"
   umount full || true
 else
-  note "mount -t tmpfs not permitted here: full-disk test skipped (the file-size limit below still runs)"
-  skip=$((skip + 1))
+  skip_part "mount -t tmpfs not permitted here: the full-disk test skipped (the file-size limit below still runs)"
 fi
 # A file-size limit of 64 KiB: write() fails with EFBIG (SIGXFSZ ignored).
 mkdir -p fsize
@@ -215,8 +259,7 @@ mem_case() {
   (ulimit -v "$kb" && exec "$@") >out.txt 2>err.txt || rc=$?
   if [ "$rc" = 127 ] && grep -q "error while loading shared libraries" err.txt; then
     # A machine whose libraries alone need more: the limit says nothing here.
-    note "memory limit, $label: $kb KB is too little to load the libraries; skipped"
-    skip=$((skip + 1))
+    skip_part "memory limit, $label: $kb KB is too little to load the libraries here"
     return
   fi
   if [ "$rc" = 1 ]; then ok; else bad "memory limit, $label: exit $rc, expected 1 ($(head -c 300 err.txt))"; fi
@@ -264,12 +307,10 @@ with open('in/huge.obj', 'w') as f:
     mem_known="cannot open an EGL display|the EGL driver's dlopen fails: two lines, no word of memory (tools/gf-view)" \
       mem_case 60000 "gf-view starting EGL" "$bin/gf-view" -q mem.scene --size 16x16 --snapshot mem/v.png
   else
-    note "gf-view cannot render headless here: its memory limit is skipped"
-    skip=$((skip + 1))
+    skip_part "gf-view cannot render headless here: its memory limit skipped"
   fi
 else
-  note "sanitizer build: the ulimit -v test is skipped"
-  skip=$((skip + 1))
+  note "sanitizer build: the ulimit -v test does not apply (the shadow memory needs the address space)"
 fi
 
 # ---- valgrind ------------------------------------------------------------------
@@ -307,9 +348,11 @@ if command -v valgrind >/dev/null 2>&1 && [ "$sanitized" = 0 ]; then
   done
   [ "$(ls vg-*.res | wc -l)" = 6 ] && ok || bad "valgrind: $(ls vg-*.res | wc -l) of 6 cases answered"
 else
-  note "valgrind not installed or a sanitizer build: memcheck skipped"
-  skip=$((skip + 1))
+  if [ "$sanitized" = 1 ]; then
+    note "sanitizer build: memcheck does not apply"
+  else
+    skip_part "valgrind is not installed: memcheck skipped"
+  fi
 fi
 
-echo "cmd_faults: $pass passed, $fail failed ($known known, reported; $skip parts skipped)"
-[ "$fail" = 0 ]
+cmd_end

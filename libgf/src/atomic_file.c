@@ -1,13 +1,47 @@
 /* Atomic output files (gf/io.h).
  *
- * Preferred path: O_TMPFILE gives an inode with no name, so a writer killed
- * at any moment leaves nothing behind; on commit it gets a unique hidden name
- * with linkat() and is renamed over the destination at once. File systems
- * without O_TMPFILE get a named hidden temporary that the signal handler and
- * gf_atomic_abort remove. */
+ * Preferred path (O_TMPFILE): the data goes to an inode with no name in the
+ * destination's folder. On commit it is flushed, synced and named:
+ *  - destination absent: linkat() names it the destination at once, so no
+ *    other name ever exists;
+ *  - destination present: linkat() can not replace a name, so the inode gets
+ *    a hidden ".BASE.tmp.PID.XXXXXX" (PID the writer's process id) and is
+ *    renamed over the destination by the very next system call.
+ * A writer killed (even kill -9) before commit leaves nothing; killed between
+ * that linkat() and rename() (two consecutive system calls, destination
+ * present only) it leaves that one hidden temporary beside the intact
+ * previous file.
+ *
+ * Fallback (a file system without O_TMPFILE): a hidden ".BASE.tmp.PID.XXXXXX"
+ * from open to rename. gf_atomic_abort, a failed commit and
+ * gf_atomic_abort_all_signal_safe (the commands' SIGINT/SIGTERM/SIGHUP/
+ * SIGPIPE handler) remove it; only a writer killed without a chance to run
+ * code (SIGKILL, a crash, power loss) leaves it.
+ *
+ * Either way a leftover carries its writer's PID, and the next
+ * gf_atomic_open() of the same destination removes every ".BASE.tmp.PID.*"
+ * beside it whose PID is no longer a live process (or is this process but
+ * not one of its open temporaries). Temporaries of other destinations, of a
+ * live PID, and those of older gf versions (".BASE.tmp.XXXXXX", no PID) are
+ * left alone.
+ *
+ * Test hooks (read from the environment by every gf_atomic_open/commit;
+ * used by tests/cmd_faults.sh and tests/test_atomic_file.c):
+ *  GF_TEST_ATOMIC_KILL=STEP[:SIG] raises SIGKILL (or SIGTERM, SIGINT, SIGHUP
+ *    for SIG = TERM, INT, HUP) at STEP, one of
+ *      open    the temporary exists, nothing written;
+ *      write   at commit, before the stdio buffer is flushed: the temporary
+ *              holds all but the last buffered bytes;
+ *      sync    the data is written and synced, not yet named;
+ *      link    the data has a name: the hidden temporary (destination
+ *              present, or the fallback) or the destination (direct link);
+ *      rename  the destination holds the new data, before commit returns.
+ *  GF_TEST_ATOMIC_NO_TMPFILE=1 forces the named-temporary fallback.
+ */
 #ifndef _GNU_SOURCE
 #define _GNU_SOURCE /* O_TMPFILE, linkat with AT_SYMLINK_FOLLOW */
 #endif
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -60,6 +94,28 @@ void gf_atomic_abort_all_signal_safe(void) {
   }
 }
 
+/* The test hook GF_TEST_ATOMIC_KILL (see the top of the file). */
+static void test_step(const char *step) {
+  const char *h = getenv("GF_TEST_ATOMIC_KILL");
+  size_t n = strlen(step);
+  if (!h || strncmp(h, step, n) != 0 || (h[n] && h[n] != ':'))
+    return;
+  int sig = SIGKILL;
+  if (h[n] == ':') {
+    const char *s = h + n + 1;
+    sig = !strcmp(s, "TERM") ? SIGTERM
+          : !strcmp(s, "INT") ? SIGINT
+          : !strcmp(s, "HUP") ? SIGHUP
+                              : SIGKILL;
+  }
+  raise(sig);
+}
+
+static int force_named(void) {
+  const char *h = getenv("GF_TEST_ATOMIC_NO_TMPFILE");
+  return h && *h && strcmp(h, "0") != 0;
+}
+
 static char *dir_of(const char *path) {
   const char *slash = strrchr(path, '/');
   if (!slash)
@@ -75,16 +131,64 @@ static char *dir_of(const char *path) {
   return d;
 }
 
-static char *temp_name(const char *path) {
+static const char *base_of(const char *path) {
   const char *slash = strrchr(path, '/');
-  const char *base = slash ? slash + 1 : path;
+  return slash ? slash + 1 : path;
+}
+
+/* "DIR/.BASE.tmp.PID.XXXXXX" for the destination path. */
+static char *temp_name(const char *path) {
+  const char *base = base_of(path);
   size_t dlen = (size_t)(base - path);
-  size_t n = strlen(path) + 32;
+  size_t n = strlen(path) + 48;
   char *t = malloc(n);
   if (!t)
     return NULL;
-  snprintf(t, n, "%.*s.%s.tmp.XXXXXX", (int)dlen, path, base);
+  snprintf(t, n, "%.*s.%s.tmp.%ld.XXXXXX", (int)dlen, path, base, (long)getpid());
   return t;
+}
+
+static int is_open_temp(const char *name) {
+  for (int i = 0; i < MAX_OPEN_TEMPS; i++) {
+    const char *p = open_temps[i];
+    if (p && strcmp(base_of(p), name) == 0)
+      return 1;
+  }
+  return 0;
+}
+
+/* Removes the ".BASE.tmp.PID.XXXXXX" beside path whose writer is gone.
+ * Best effort: any failure leaves the file where it is. */
+static void remove_stale_temps(const char *path) {
+  const char *base = base_of(path);
+  size_t plen = strlen(base) + 6;
+  char *prefix = malloc(plen + 1);
+  char *dir = dir_of(path);
+  DIR *d = prefix && dir ? opendir(dir) : NULL;
+  if (d) {
+    snprintf(prefix, plen + 1, ".%s.tmp.", base);
+    long self = (long)getpid();
+    struct dirent *e;
+    while ((e = readdir(d))) {
+      const char *name = e->d_name;
+      if (strncmp(name, prefix, plen) != 0)
+        continue;
+      const char *p = name + plen, *q = p;
+      long pid = 0;
+      while (*q >= '0' && *q <= '9' && q - p < 10)
+        pid = pid * 10 + (*q++ - '0');
+      if (q == p || *q != '.' || strlen(q + 1) != 6 || pid <= 0)
+        continue;
+      if (pid == self ? is_open_temp(name) : (kill((pid_t)pid, 0) == 0 || errno != ESRCH))
+        continue;
+      struct stat st;
+      if (fstatat(dirfd(d), name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISREG(st.st_mode))
+        unlinkat(dirfd(d), name, 0);
+    }
+    closedir(d);
+  }
+  free(prefix);
+  free(dir);
 }
 
 gf_status gf_atomic_open(const char *path, gf_atomic_file **out, FILE **fp, gf_error *err) {
@@ -113,9 +217,10 @@ gf_status gf_atomic_open(const char *path, gf_atomic_file **out, FILE **fp, gf_e
     free(f);
     return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
   }
+  remove_stale_temps(path);
   int fd = -1;
 #ifdef O_TMPFILE
-  char *dir = dir_of(path);
+  char *dir = force_named() ? NULL : dir_of(path);
   if (dir) {
     fd = open(dir, O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666 & ~0u);
     free(dir);
@@ -135,9 +240,11 @@ gf_status gf_atomic_open(const char *path, gf_atomic_file **out, FILE **fp, gf_e
       gf_atomic_abort(f);
       return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
     }
-    fd = mkstemp(f->temp);
+    register_temp(f); /* before it exists: no moment leaves it unlisted */
+    fd = mkostemp(f->temp, O_CLOEXEC);
     if (fd < 0) {
       int e = errno;
+      unregister_temp(f);
       free(f->temp);
       f->temp = NULL;
       gf_atomic_abort(f);
@@ -147,7 +254,6 @@ gf_status gf_atomic_open(const char *path, gf_atomic_file **out, FILE **fp, gf_e
     mode_t um = umask(0);
     umask(um);
     fchmod(fd, 0666 & ~um);
-    register_temp(f);
   }
   f->fp = fdopen(fd, "wb");
   if (!f->fp) {
@@ -158,6 +264,7 @@ gf_status gf_atomic_open(const char *path, gf_atomic_file **out, FILE **fp, gf_e
   }
   *out = f;
   *fp = f->fp;
+  test_step("open");
   return GF_OK;
 }
 
@@ -184,6 +291,42 @@ void gf_atomic_abort(gf_atomic_file *f) {
   free_file(f);
 }
 
+/* Names the unnamed inode: the destination itself when it is absent
+ * (*direct = 1), else a hidden temporary (f->temp, registered for the signal
+ * handler before it exists, so that no moment leaves it unlisted). */
+static gf_status name_unnamed(gf_atomic_file *f, int *direct, gf_error *err) {
+  char proc[64];
+  snprintf(proc, sizeof proc, "/proc/self/fd/%d", fileno(f->fp));
+  *direct = 0;
+  if (linkat(AT_FDCWD, proc, AT_FDCWD, f->dest, AT_SYMLINK_FOLLOW) == 0) {
+    *direct = 1;
+    return GF_OK;
+  }
+  int e = errno;
+  for (int attempt = 0; e == EEXIST && attempt < 100; attempt++) {
+    free(f->temp);
+    f->temp = temp_name(f->dest);
+    if (!f->temp) {
+      e = ENOMEM;
+      break;
+    }
+    size_t len = strlen(f->temp);
+    static const char hex[] = "0123456789abcdef";
+    uintptr_t seed = (uintptr_t)f ^ ((uintptr_t)getpid() << 16) ^ (uintptr_t)attempt * 2654435761u;
+    for (int k = 0; k < 6; k++)
+      f->temp[len - 6 + k] = hex[(seed >> (4 * k)) & 15];
+    register_temp(f);
+    if (linkat(AT_FDCWD, proc, AT_FDCWD, f->temp, AT_SYMLINK_FOLLOW) == 0)
+      return GF_OK;
+    e = errno;
+    unregister_temp(f);
+  }
+  free(f->temp);
+  f->temp = NULL;
+  return gf_error_set(err, GF_ERR_IO, "%s: cannot name the temporary file: %s", f->dest,
+                      strerror(e ? e : EIO));
+}
+
 gf_status gf_atomic_commit(gf_atomic_file *f, gf_error *err) {
   if (!f)
     return gf_error_set(err, GF_ERR_ARGUMENT, "no file to commit");
@@ -195,6 +338,7 @@ gf_status gf_atomic_commit(gf_atomic_file *f, gf_error *err) {
     return GF_OK;
   }
   const char *dest = f->dest;
+  test_step("write");
   int bad = fflush(f->fp) != 0 || ferror(f->fp);
   int e = bad ? errno : 0;
   if (!bad && fsync(fileno(f->fp)) != 0 && errno != EINVAL && errno != EROFS) {
@@ -206,49 +350,16 @@ gf_status gf_atomic_commit(gf_atomic_file *f, gf_error *err) {
     gf_atomic_abort(f);
     return GF_ERR_IO;
   }
-  if (f->unnamed) {
-    char proc[64];
-    snprintf(proc, sizeof proc, "/proc/self/fd/%d", fileno(f->fp));
-    /* A unique name beside the destination, then rename: rename replaces
-     * an existing destination atomically, linkat would not. */
-    for (int attempt = 0; attempt < 100; attempt++) {
-      free(f->temp);
-      f->temp = temp_name(dest);
-      if (!f->temp)
-        break;
-      size_t len = strlen(f->temp);
-      static const char hex[] = "0123456789abcdef";
-      uintptr_t seed =
-          (uintptr_t)f ^ ((uintptr_t)getpid() << 16) ^ (uintptr_t)attempt * 2654435761u;
-      for (int k = 0; k < 6; k++)
-        f->temp[len - 6 + k] = hex[(seed >> (4 * k)) & 15];
-      if (linkat(AT_FDCWD, proc, AT_FDCWD, f->temp, AT_SYMLINK_FOLLOW) == 0) {
-        register_temp(f);
-        break;
-      }
-      if (errno != EEXIST) {
-        e = errno;
-        free(f->temp);
-        f->temp = NULL;
-        break;
-      }
-    }
-    if (!f->temp) {
-      gf_error_set(err, GF_ERR_IO, "%s: cannot name the temporary file: %s", dest,
-                   strerror(e ? e : EIO));
-      gf_atomic_abort(f);
-      return GF_ERR_IO;
-    }
-  }
-  if (fclose(f->fp) != 0) {
-    e = errno;
-    f->fp = NULL;
-    gf_error_set(err, GF_ERR_IO, "%s: write failed: %s", dest, strerror(e));
+  test_step("sync");
+  int direct = 0;
+  if (f->unnamed && name_unnamed(f, &direct, err) != GF_OK) {
     gf_atomic_abort(f);
     return GF_ERR_IO;
   }
-  f->fp = NULL;
-  if (rename(f->temp, dest) != 0) {
+  test_step("link");
+  /* rename at once after the link: the only moment a kill -9 leaves a name
+   * behind is between these two calls. */
+  if (!direct && rename(f->temp, dest) != 0) {
     e = errno;
     gf_error_set(err, GF_ERR_IO, "%s: cannot rename the temporary file into place: %s", dest,
                  strerror(e));
@@ -256,8 +367,16 @@ gf_status gf_atomic_commit(gf_atomic_file *f, gf_error *err) {
     return GF_ERR_IO;
   }
   unregister_temp(f);
+  test_step("rename");
+  /* The data was flushed and synced above, so a close error here (a remote
+   * file system) is reported, with the destination already in place. */
+  int closed = fclose(f->fp);
+  e = errno;
+  f->fp = NULL;
+  if (closed != 0)
+    gf_error_set(err, GF_ERR_IO, "%s: write failed: %s", dest, strerror(e));
   free_file(f);
-  return GF_OK;
+  return closed != 0 ? GF_ERR_IO : GF_OK;
 }
 
 gf_status gf_read_file(const char *path, size_t max_bytes, void **data, size_t *size,
