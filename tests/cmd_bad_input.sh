@@ -18,6 +18,7 @@ param=$GF_BIN/gf-param
   echo "cmd_bad_input: no $inspect" >&2
   exit 1
 }
+[ -x "$param" ] || skip_part "gf-param is not built in $GF_BIN: its runs on the bad files skipped"
 
 # strip TEXT: TEXT without surrounding blanks and backquotes.
 strip() {
@@ -98,6 +99,7 @@ readme=$(<"$bad_dir/README.md")
 for f in "$bad_dir"/*; do
   name=${f##*/}
   [ "$name" = README.md ] && continue
+  [ -d "$f" ] && continue # exr/: its own corpus and table (cmd_exr_bad.sh)
   [[ $readme == *"| \`$name\` |"* ]] && ok || bad "$name is not listed in README.md"
 done
 

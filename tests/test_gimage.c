@@ -315,6 +315,117 @@ static void test_to_mesh(void) {
   gf_mesh_free(m);
 }
 
+/* formats/gimage.md §4.3: mated border pixels are joined into classes and
+ * every pixel takes the values of the member with the LOWEST perimeter index
+ * k. The two copies of a seam vertex get different colours here (the colour
+ * of a vertex is its own uv), so before the copy each border pixel's colour
+ * is its own uv, and after it the uv of its class's lowest member: the class
+ * rule decides the value, and it is computed here from the spec alone
+ * (k <-> C - k per segment, C = (s0 + t1)(N-1)), not from libgf. */
+static long uf_find(long *parent, long k) {
+  while (parent[k] != k)
+    k = parent[k];
+  return k;
+}
+
+static void border_uv(long k, long M, double uv[2]) {
+  if (k < M)
+    uv[0] = (double)k / M, uv[1] = 0;
+  else if (k < 2 * M)
+    uv[0] = 1, uv[1] = (double)(k - M) / M;
+  else if (k < 3 * M)
+    uv[0] = (double)(3 * M - k) / M, uv[1] = 1;
+  else
+    uv[0] = 0, uv[1] = (double)(4 * M - k) / M;
+}
+
+typedef struct seam_seg {
+  double s0, s1, t1; /* copies [s0, s1] and [t0, t1] in sigma */
+} seam_seg;
+
+static void check_seam_classes(gf_mesh *m, uint32_t N, const seam_seg *segs, int nseg,
+                               const char *what) {
+  free(m->colors);
+  m->colors = malloc(3 * m->vertex_count * sizeof(float));
+  for (size_t v = 0; v < m->vertex_count; v++) {
+    m->colors[3 * v] = (float)m->uv[2 * v];
+    m->colors[3 * v + 1] = (float)m->uv[2 * v + 1];
+    m->colors[3 * v + 2] = 0.25f;
+  }
+  gf_gimage_report rep;
+  gf_gimage *g = make(m, N, 1, &rep);
+  if (!g)
+    return;
+  CHECK(rep.seam_aligned);
+  long M = N - 1, P = 4 * M;
+  long *parent = malloc((size_t)P * sizeof *parent);
+  for (long k = 0; k < P; k++)
+    parent[k] = k;
+  for (int i = 0; i < nseg; i++) {
+    long C = lround((segs[i].s0 + segs[i].t1) * M);
+    for (long k = lround(segs[i].s0 * M); k <= lround(segs[i].s1 * M); k++) {
+      long a = uf_find(parent, ((k % P) + P) % P), b = uf_find(parent, (((C - k) % P) + P) % P);
+      if (a != b)
+        parent[a > b ? a : b] = a < b ? a : b; /* the root stays the lowest index */
+    }
+  }
+  int wrong = 0, unequal = 0, highest_would_differ = 0;
+  for (long k = 0; k < P; k++) {
+    long r = uf_find(parent, k), hi = k;
+    for (long q = 0; q < P; q++)
+      if (uf_find(parent, q) == r && q > hi)
+        hi = q;
+    double uv[2], uvk[2], uvhi[2];
+    border_uv(r, M, uv);
+    border_uv(k, M, uvk);
+    border_uv(hi, M, uvhi);
+    size_t px = (size_t)lround(uvk[1] * M) * N + (size_t)lround(uvk[0] * M);
+    size_t pr = (size_t)lround(uv[1] * M) * N + (size_t)lround(uv[0] * M);
+    const float *c = g->colors + 3 * px;
+    if (!(fabs(c[0] - uv[0]) <= 1e-6 && fabs(c[1] - uv[1]) <= 1e-6)) {
+      if (wrong++ < 4)
+        printf("%s: border pixel %ld has colour (%g, %g), expected (%g, %g) of pixel %ld\n", what,
+               k, c[0], c[1], uv[0], uv[1], r);
+    }
+    if (fabs(uvhi[0] - uv[0]) + fabs(uvhi[1] - uv[1]) > 0.5 / M)
+      highest_would_differ++;
+    if (memcmp(g->positions + 3 * px, g->positions + 3 * pr, 12) ||
+        memcmp(g->normals + 3 * px, g->normals + 3 * pr, 12) ||
+        memcmp(g->colors + 3 * px, g->colors + 3 * pr, 12))
+      unequal++;
+  }
+  CHECK_INT(wrong, 0);
+  CHECK_INT(unequal, 0);
+  CHECK(highest_would_differ >= P / 2); /* the rule matters on most of the border */
+  /* The interior keeps its own values. */
+  int inner = 0;
+  for (uint32_t y = 1; y + 1 < N; y++)
+    for (uint32_t x = 1; x + 1 < N; x++) {
+      const float *c = g->colors + 3 * ((size_t)y * N + x);
+      if (!(fabs(c[0] - (double)x / M) <= 1e-6 && fabs(c[1] - (double)y / M) <= 1e-6))
+        inner++;
+    }
+  CHECK_INT(inner, 0);
+  free(parent);
+  gf_gimage_free(g);
+}
+
+static void test_seam_class_lowest(void) {
+  /* Torus: bottom [0,1] ~ top [2,3], right [1,2] ~ left [3,4]; the four
+   * corners are one class, whose lowest member is k = 0. */
+  const seam_seg torus[2] = {{0, 1, 3}, {1, 2, 4}};
+  gf_mesh *m = gimage_synth_torus(4, 0);
+  check_seam_classes(m, 9, torus, 2, "torus 9");
+  check_seam_classes(m, 13, torus, 2, "torus 13");
+  gf_mesh_free(m);
+  /* Octahedral sphere: each side folded at its middle, [a, a+1/2] ~
+   * [a+1/2, a+1]; the four corners (the south pole) are one class. */
+  const seam_seg sphere[4] = {{0, 0.5, 1}, {1, 1.5, 2}, {2, 2.5, 3}, {3, 3.5, 4}};
+  m = gimage_synth_sphere(4);
+  check_seam_classes(m, 9, sphere, 4, "sphere 9");
+  gf_mesh_free(m);
+}
+
 int main(void) {
   test_vertices_exact();
   test_watertight();
@@ -323,5 +434,6 @@ int main(void) {
   test_bad_input();
   test_colors();
   test_to_mesh();
+  test_seam_class_lowest();
   return gf_test_finish("test_gimage");
 }

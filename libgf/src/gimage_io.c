@@ -215,6 +215,8 @@ gf_status gf_exr_read_info(const void *data, size_t size, const char *name, gf_e
   exr_context_t ctx = NULL;
   mem_in in;
   exr_result_t rv = open_memory(data, size, name, 1 << 24, &ctx, &in);
+  if (rv == EXR_ERR_SUCCESS && exr_message[0]) /* an invalid value OpenEXR replaced */
+    rv = EXR_ERR_INVALID_ATTR;
   if (rv != EXR_ERR_SUCCESS) {
     exr_finish(&ctx);
     return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name, exr_why(rv));
@@ -251,6 +253,10 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
   exr_context_t ctx = NULL;
   mem_in in;
   exr_result_t rv = open_memory(data, size, name, GF_GIMAGE_MAX_SIZE, &ctx, &in);
+  /* OpenEXR reports some invalid header values (a compression code it does
+   * not know) and goes on with a default: such a header is corrupt. */
+  if (rv == EXR_ERR_SUCCESS && exr_message[0])
+    rv = EXR_ERR_INVALID_ATTR;
   if (rv != EXR_ERR_SUCCESS) {
     exr_finish(&ctx);
     return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name, exr_why(rv));
@@ -290,6 +296,11 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
     s = gf_error_set(err, info.width != info.height ? GF_ERR_FORMAT : GF_ERR_LIMIT,
                      "%s: data window %d x %d: a geometry image is N x N with N in [%d, %d]", name,
                      info.width, info.height, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+    goto fail;
+  }
+  if (info.gimage_size != -1 && info.gimage_size != info.width) {
+    s = gf_error_set(err, GF_ERR_FORMAT, "%s: gfSize %d differs from the data window's side %d",
+                     name, info.gimage_size, info.width);
     goto fail;
   }
   if (info.compression > EXR_COMPRESSION_PIZ) {
