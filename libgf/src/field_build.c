@@ -131,7 +131,7 @@ void gf_field_sample_position(uint32_t n, const float box_min[3], const float bo
 }
 
 uint64_t gf_field_gimage_hash(const gf_gimage *img) {
-  uint64_t h = 1469598103934665603ull;
+  uint64_t h = 0xcbf29ce484222325ull; /* FNV-1a 64 offset basis (field.md §2) */
   const uint64_t prime = 1099511628211ull;
   uint32_t size = img->size;
   for (int k = 0; k < 4; k++) {

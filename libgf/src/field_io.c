@@ -292,6 +292,12 @@ static gf_status reader_open(const char *path, field_reader *r, gf_error *err) {
   init.max_image_height = 6 * GF_FIELD_MAX_N * GF_FIELD_MAX_N;
   init.flags = EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION;
   exr_result_t rv = exr_start_read(&r->ctx, path, &init);
+  /* OpenEXR reports some invalid header values (a compression code it does
+   * not know) and goes on with a default: such a header is corrupt. */
+  if (rv == EXR_ERR_SUCCESS && r->io.msg[0]) {
+    exr_finish(&r->ctx);
+    rv = EXR_ERR_INVALID_ATTR;
+  }
   if (rv != EXR_ERR_SUCCESS) {
     gf_status s = exr_fail(err, GF_ERR_FORMAT, path, &r->io, rv, "not a readable OpenEXR file");
     r->ctx = NULL;
