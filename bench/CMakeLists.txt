@@ -8,8 +8,7 @@ target_include_directories(gf_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                                   ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(gf_bench_support PUBLIC gf_internal m)
 target_compile_definitions(gf_bench_support PUBLIC
-  GF_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data" GF_TEST_BAD="${PROJECT_SOURCE_DIR}/tests/bad"
-  GF_SHARED_MESHES="${PROJECT_SOURCE_DIR}/../shared/meshes")
+  GF_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data" GF_TEST_BAD="${PROJECT_SOURCE_DIR}/tests/bad")
 
 file(GLOB _bench_lists ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 list(SORT _bench_lists)

@@ -366,7 +366,7 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
 
 int main(int argc, char **argv) {
   const char *out = NULL,
-             *meshes = "closed-spot.obj,genus-bob.obj,closed-bunny.obj,closed-armadillo.obj";
+             *meshes = "closed-spot.obj,genus-bob.obj";
   const char *nlist = "8,12,16,24,32";
   uint32_t N = 257;
   size_t rays = 20000;
@@ -423,9 +423,14 @@ int main(int argc, char **argv) {
     if (strcmp(tok, "synthetic") == 0) {
       mesh = gf_synth_torus(1.0, 0.35, 96, 48);
     } else {
-      const char *dir = getenv("GF_SHARED_MESHES") ? getenv("GF_SHARED_MESHES") : GF_SHARED_MESHES;
+      /* A path as given, else a name in GF_BENCH_MESHES (a folder) or in
+       * the repository's tests/data. */
+      const char *dir = getenv("GF_BENCH_MESHES") ? getenv("GF_BENCH_MESHES") : GF_TEST_DATA;
       char path[4096];
-      snprintf(path, sizeof path, "%s/%s", dir, tok);
+      if (strchr(tok, '/'))
+        snprintf(path, sizeof path, "%s", tok);
+      else
+        snprintf(path, sizeof path, "%s/%s", dir, tok);
       if (gf_mesh_read(path, NULL, &mesh, &err)) {
         fprintf(stderr, "bench_pack: %s (skipped)\n", err.message);
         continue;

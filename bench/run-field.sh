@@ -4,7 +4,7 @@
 # BVH and tracing seconds is reported (compute = both), with the median
 # million rays per second (segments traced over tracing seconds); the file is
 # then written REPEAT times in RLE (the default; median) and once in ZIP.
-# Images: 257 x 257 geometry images of the shared meshes (through gf-param and
+# Images: 257 x 257 geometry images of the repository's meshes, tests/data (through gf-param and
 # gf-gimage, when they are built) and a synthetic bumpy sphere and torus; and
 # the brute-force reference (every segment against every triangle) beside the
 # BVH on a 33 x 33 sphere, n = 8, with the bit-for-bit check. The bar:
@@ -25,7 +25,8 @@ fi
 ns=${GF_FIELD_NS:-16,24,32}
 repeat=${GF_BENCH_REPEAT:-3}
 threads=${GF_BENCH_THREADS:-0}
-shared=${GF_SHARED_MESHES:-$here/../../shared/meshes}
+# The repository's meshes (tests/data); GF_BENCH_MESHES=DIR reads others.
+shared=${GF_BENCH_MESHES:-$here/../tests/data}
 
 # GF_BENCH_REPLOT=1: only redraw the table and plot from an existing field.csv.
 if [ "${GF_BENCH_REPLOT:-0}" = 1 ] && [ -s "$out/field.csv" ]; then
@@ -33,7 +34,7 @@ if [ "${GF_BENCH_REPLOT:-0}" = 1 ] && [ -s "$out/field.csv" ]; then
 else
 images=""
 if [ -x "$build/tools/gf-param" ] && [ -x "$build/tools/gf-gimage" ] && [ -d "$shared" ]; then
-  for name in closed-bunny closed-armadillo closed-spot genus-bob; do
+  for name in closed-spot genus-bob disk-mountain; do
     src=$(ls "$shared/$name".* 2>/dev/null | grep -v LICENSE | head -n 1 || true)
     [ -n "$src" ] || continue
     uv="$out/field-$name.uv.obj"
@@ -46,7 +47,7 @@ if [ -x "$build/tools/gf-param" ] && [ -x "$build/tools/gf-gimage" ] && [ -d "$s
     fi
   done
 else
-  echo "run-field: no gf-param/gf-gimage in $build/tools (or no shared meshes): synthetic images only" >&2
+  echo "run-field: no gf-param/gf-gimage in $build/tools (or no meshes in $shared): synthetic images only" >&2
 fi
 
 # shellcheck disable=SC2086

@@ -5,7 +5,7 @@
 # Hausdorff and RMS against the mesh, fractions of its bounding-box diagonal)
 # is measured once, since it is deterministic. Meshes: synthetic
 # parameterized ones (torus at 2K, 20K, 100K faces, octahedral sphere at
-# 100K), and the shared meshes when BUILD_DIR has gf-param to parameterize
+# 100K), and the repository's meshes (tests/data) when BUILD_DIR has gf-param to parameterize
 # them. Leaves gimage.csv and gimage.png (error against time and against N)
 # in OUT_DIR and a table on stdout.
 #   GF_GIMAGE_SIZES=33,65,129,257,513,1025  GF_BENCH_REPEAT=5  GF_BENCH_THREADS=0
@@ -22,12 +22,12 @@ fi
 sizes=${GF_GIMAGE_SIZES:-33,65,129,257,513,1025}
 repeat=${GF_BENCH_REPEAT:-5}
 threads=${GF_BENCH_THREADS:-0}
-shared=${GF_SHARED_MESHES:-$here/../../shared/meshes}
+# The repository's meshes (tests/data); GF_BENCH_MESHES=DIR reads others.
+shared=${GF_BENCH_MESHES:-$here/../tests/data}
 
 meshes=""
 if [ -x "$build/tools/gf-param" ] && [ -d "$shared" ]; then
-  for name in disk-mountain disk-mannequin-devil closed-spot closed-bunny closed-armadillo \
-      genus-bob genus-fertility holes-face-mask; do
+  for name in disk-mountain disk-mannequin-devil closed-spot genus-bob holes-face-mask; do
     src=$(ls "$shared/$name".* 2>/dev/null | grep -v LICENSE | head -n 1 || true)
     [ -n "$src" ] || continue
     mkdir -p "$out/gimage-uv"
@@ -39,7 +39,7 @@ if [ -x "$build/tools/gf-param" ] && [ -d "$shared" ]; then
     fi
   done
 else
-  echo "run-gimage: no gf-param in $build/tools (or no shared meshes): synthetic meshes only" >&2
+  echo "run-gimage: no gf-param in $build/tools (or no meshes in $shared): synthetic meshes only" >&2
 fi
 
 # shellcheck disable=SC2086

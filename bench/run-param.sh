@@ -26,8 +26,8 @@ if [ ! -x "$bin" ]; then
 fi
 repeat=${GF_BENCH_REPEAT:-3}
 methods=${GF_PARAM_METHODS:-stretch,conformal,mean-value,iterative-authalic}
-shared=${GF_SHARED_MESHES:-$here/../../shared/meshes}
-[ -d "$shared" ] || shared="$here/../tests/data"
+# The repository's meshes (tests/data); GF_BENCH_MESHES=DIR reads others.
+shared=${GF_BENCH_MESHES:-$here/../tests/data}
 meshes=""
 for name in disk-mountain disk-mannequin-devil closed-spot closed-bunny closed-armadillo \
     genus-bob genus-fertility holes-face-mask; do
