@@ -2,6 +2,11 @@
 # its own block below; C++ appears only in the adapter files for C++-only
 # libraries (OpenMesh, Draco, CGAL).
 
+# glTF 2.0 input: Debian's tinygltf (the JSON structure) and meshoptimizer
+# (EXT_meshopt_compression's decoder); Draco decodes KHR_draco_mesh_compression.
+find_package(TinyGLTF REQUIRED CONFIG)
+find_package(meshoptimizer REQUIRED CONFIG)
+
 set(GF_SOURCES
   # core
   src/status.c
@@ -13,6 +18,8 @@ set(GF_SOURCES
   src/mesh_write.c
   src/mesh_io_openmesh.cpp
   src/mesh_io_draco.cpp
+  src/mesh_read_gltf.c
+  src/mesh_io_gltf.cpp
   # param (gf-param) - begin
   src/param_halfedge.c
   src/param_cut.c
@@ -54,8 +61,12 @@ set(GF_SOURCES
 # Compiled once: the shared libgf that is installed and that the commands
 # use (only GF_API symbols are visible), and a static copy for the unit tests,
 # which may also reach internal functions.
+# TinyGLTF comes first: Debian's libdraco.so also exports the tinygltf symbols
+# of the (older, differently laid out) copy it bundles, and the dynamic linker
+# binds to whichever library is needed first.
 set(GF_DEPENDENCIES
-  OpenMeshCore draco::draco OpenEXR::OpenEXRCore PkgConfig::ZSTD
+  TinyGLTF::TinyGLTF OpenMeshCore draco::draco meshoptimizer::meshoptimizer
+  OpenEXR::OpenEXRCore PkgConfig::ZSTD
   CGAL::CGAL CGAL::Eigen3_support Threads::Threads m)
 add_library(gf_objects OBJECT ${GF_SOURCES})
 target_compile_definitions(gf_objects PRIVATE GF_BUILDING_LIBRARY)
@@ -81,7 +92,7 @@ target_include_directories(gf_internal
 target_link_libraries(gf_internal PUBLIC ${GF_DEPENDENCIES})
 
 # OpenMesh and Draco headers trip -Wextra, which is not ours to fix.
-set_source_files_properties(src/mesh_io_openmesh.cpp src/mesh_io_draco.cpp
+set_source_files_properties(src/mesh_io_openmesh.cpp src/mesh_io_draco.cpp src/mesh_io_gltf.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-deprecated-copy;-Wno-unused-but-set-variable;-Wno-sign-compare")
 
 file(RELATIVE_PATH GF_PC_PREFIX_REL /root/${CMAKE_INSTALL_LIBDIR}/pkgconfig /root)

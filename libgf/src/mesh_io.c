@@ -40,6 +40,7 @@
 #include "gf/io.h"
 #include "gf/mesh.h"
 #include "mesh_io_adapter.h"
+#include "mesh_io_gltf.h"
 
 /* ---- Names and sniffing ---------------------------------------------- */
 
@@ -50,6 +51,7 @@ const char *gf_mesh_format_name(gf_mesh_format format) {
   case GF_MESH_FORMAT_OFF: return "off";
   case GF_MESH_FORMAT_STL: return "stl";
   case GF_MESH_FORMAT_DRACO: return "drc";
+  case GF_MESH_FORMAT_GLTF: return "gltf";
   case GF_MESH_FORMAT_AUTO: break;
   }
   return "auto";
@@ -69,6 +71,7 @@ gf_mesh_format gf_mesh_format_from_name(const char *name, int *ok) {
   } names[] = {{"obj", GF_MESH_FORMAT_OBJ},   {"ply", GF_MESH_FORMAT_PLY},
                {"off", GF_MESH_FORMAT_OFF},   {"stl", GF_MESH_FORMAT_STL},
                {"drc", GF_MESH_FORMAT_DRACO}, {"draco", GF_MESH_FORMAT_DRACO},
+               {"gltf", GF_MESH_FORMAT_GLTF}, {"glb", GF_MESH_FORMAT_GLTF},
                {"auto", GF_MESH_FORMAT_AUTO}};
   if (ok)
     *ok = 0;
@@ -180,6 +183,8 @@ gf_mesh_format gf_mesh_format_sniff(const void *data, size_t size) {
     return GF_MESH_FORMAT_AUTO;
   if (starts_with(c, end, "DRACO"))
     return GF_MESH_FORMAT_DRACO;
+  if (gf__gltf_sniff(data, size)) /* the GLB magic, or JSON with "asset" */
+    return GF_MESH_FORMAT_GLTF;
   if (starts_with(c, end, "ply\n") || starts_with(c, end, "ply\r\n"))
     return GF_MESH_FORMAT_PLY;
   /* A binary STL's size is fixed by its count, whatever its 80-byte header
@@ -1701,8 +1706,10 @@ static gf_status obj_merge(scan *s, gf_mesh *m) {
   return GF_OK;
 }
 
-gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
-                              const gf_mesh_read_options *options, gf_mesh **out, gf_error *err) {
+/* `dir`: the folder a .gltf's relative URIs resolve in, or NULL for none. */
+static gf_status read_memory(const void *data, size_t size, const char *name,
+                             const gf_mesh_read_options *options, const char *dir, gf_mesh **out,
+                             gf_error *err) {
   *out = NULL;
   if (!name)
     name = "mesh";
@@ -1723,7 +1730,7 @@ gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
     format = gf_mesh_format_sniff(data, size);
   if (format == GF_MESH_FORMAT_AUTO)
     return gf_error_set(err, GF_ERR_FORMAT,
-                        size ? "%s: not a mesh file (OBJ, PLY, OFF, STL or Draco)"
+                        size ? "%s: not a mesh file (OBJ, PLY, OFF, STL, Draco or glTF)"
                              : "%s: an empty file, not a mesh",
                         name);
   if (format == GF_MESH_FORMAT_DRACO) {
@@ -1732,6 +1739,8 @@ gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
                           name);
     return gf__draco_read(data, size, name, max_elements, out, err);
   }
+  if (format == GF_MESH_FORMAT_GLTF)
+    return gf__gltf_read(data, size, name, dir, &o, max_elements, out, err);
   if (format < GF_MESH_FORMAT_OBJ || format > GF_MESH_FORMAT_DRACO)
     return gf_error_set(err, GF_ERR_ARGUMENT, "%s: unknown mesh format %d", name, (int)format);
 
@@ -1814,6 +1823,11 @@ gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
   return GF_OK;
 }
 
+gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
+                              const gf_mesh_read_options *options, gf_mesh **out, gf_error *err) {
+  return read_memory(data, size, name, options, NULL, out, err);
+}
+
 gf_status gf_mesh_read(const char *path, const gf_mesh_read_options *options, gf_mesh **out,
                        gf_error *err) {
   *out = NULL;
@@ -1825,7 +1839,27 @@ gf_status gf_mesh_read(const char *path, const gf_mesh_read_options *options, gf
   if (st)
     return st;
   const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
-  st = gf_mesh_read_memory(data, size, name, options, out, err);
+  /* A .gltf's external files resolve in its own folder. */
+  char *dir = NULL;
+  if (strcmp(path, "-") != 0) {
+    const char *slash = strrchr(path, '/');
+    size_t n = slash ? (size_t)(slash - path) : 1;
+    dir = malloc(n + 2);
+    if (!dir) {
+      gf_free(data);
+      return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
+    }
+    if (!slash)
+      strcpy(dir, ".");
+    else if (n == 0)
+      strcpy(dir, "/");
+    else {
+      memcpy(dir, path, n);
+      dir[n] = 0;
+    }
+  }
+  st = read_memory(data, size, name, options, dir, out, err);
+  free(dir);
   gf_free(data);
   return st;
 }

@@ -17,6 +17,7 @@ typedef struct inspect_options {
   int trace;           /* --trace: read rays on stdin (.gfp) */
   const char *lookup;  /* --lookup MODE for --trace, or NULL */
   int mesh_format;     /* --format: a gf_mesh_format, 0 to sniff */
+  const char *mesh;    /* --mesh NAME|INDEX (glTF), or NULL */
 } inspect_options;
 
 /* Each returns TOOL_EXIT_OK, or prints "gf-inspect: FILE: problem" on stderr

@@ -169,10 +169,15 @@ int inspect_mesh(const char *path, const void *data, size_t size, const inspect_
   gf_error err = {0};
   gf_mesh_read_options ro = {0};
   ro.format = (gf_mesh_format)o->mesh_format;
+  ro.mesh = o->mesh;
   const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
   if (ro.format == GF_MESH_FORMAT_AUTO) ro.format = gf_mesh_format_sniff(data, size);
   gf_mesh *m = NULL;
-  if (gf_mesh_read_memory(data, size, name, &ro, &m, &err) != GF_OK) return tool_fail(&err);
+  /* A .gltf's external buffers resolve in its own folder: read it by path. */
+  gf_status rs = ro.format == GF_MESH_FORMAT_GLTF && strcmp(path, "-") != 0
+                     ? gf_mesh_read(path, &ro, &m, &err)
+                     : gf_mesh_read_memory(data, size, name, &ro, &m, &err);
+  if (rs != GF_OK) return tool_fail(&err);
   gf_mesh_defects d;
   gf_topology *t = NULL;
   if (gf_mesh_validate(m, &d, &err) != GF_OK || gf_mesh_topology(m, &t, &err) != GF_OK) {

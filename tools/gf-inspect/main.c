@@ -9,7 +9,7 @@
 #include "inspect.h"
 #include "tool.h"
 
-enum { OPT_FORMAT = 100, OPT_PNG, OPT_CHANNEL, OPT_ROWS, OPT_TRACE, OPT_LOOKUP };
+enum { OPT_FORMAT = 100, OPT_PNG, OPT_CHANNEL, OPT_ROWS, OPT_TRACE, OPT_LOOKUP, OPT_MESH };
 
 static const tool_option options[] = {
     TOOL_OPT_HELP,
@@ -17,7 +17,9 @@ static const tool_option options[] = {
     TOOL_OPT_QUIET,
     TOOL_OPT_JSON("print one JSON object per file, one per line, on stdout"),
     {OPT_FORMAT, 'f', "format", "FMT",
-     "mesh format of standard input: obj, ply, off, stl or drc (default: sniffed)"},
+     "mesh format of standard input: obj, ply, off, stl, drc or gltf (default: sniffed)"},
+    {OPT_MESH, 0, "mesh", "NAME|INDEX",
+     "glTF: read only this mesh (default: every mesh instance of the default scene)"},
     {OPT_PNG, 0, "png", "OUT",
      "write a picture of the file (a channel of an image, rows of a field)"},
     {OPT_CHANNEL, 0, "channel", "NAME", "the channel --png shows (default: P for geometry images)"},
@@ -31,7 +33,7 @@ static const tool_info info = {
     "gf-inspect", "[OPTIONS] FILE...",
     "Identify each FILE by its content (mesh, geometry image, geometry field, .gfp) and print a "
     "summary.",
-    "Meshes: OBJ, PLY, OFF, STL and Draco .drc; '-' reads standard input.\n"
+    "Meshes: OBJ, PLY, OFF, STL, Draco .drc and glTF .gltf/.glb; '-' reads standard input.\n"
     "The summary counts vertices, faces, components, boundary loops, Euler characteristic,\n"
     "genus and every defect gf checks for. A file that cannot be read is reported on stderr\n"
     "and the exit status is 1; the other files are still inspected.",
@@ -117,6 +119,7 @@ int main(int argc, char **argv) {
     case OPT_ROWS: o.rows = value; break;
     case OPT_TRACE: o.trace = 1; break;
     case OPT_LOOKUP: o.lookup = value; break;
+    case OPT_MESH: o.mesh = value; break;
     default: break;
     }
   }

@@ -22,7 +22,8 @@ enum {
   OPT_AUGMENT,
   OPT_NO_FALLBACK,
   OPT_FORMAT,
-  OPT_BINARY
+  OPT_BINARY,
+  OPT_MESH
 };
 
 static const tool_option options[] = {
@@ -51,6 +52,8 @@ static const tool_option options[] = {
     {OPT_FORMAT, 'f', "format", "FMT",
      "output format: obj or ply (default: from the name; obj for -)"},
     {OPT_BINARY, 0, "binary", NULL, "write PLY as binary little-endian"},
+    {OPT_MESH, 0, "mesh", "NAME|INDEX",
+     "glTF input: read only this mesh (default: every mesh instance of the default scene)"},
     {0, 0, NULL, NULL, NULL}};
 
 static const tool_info info = {
@@ -138,6 +141,8 @@ int main(int argc, char **argv) {
   memset(&po, 0, sizeof po);
   gf_mesh_write_options wo;
   memset(&wo, 0, sizeof wo);
+  gf_mesh_read_options ro;
+  memset(&ro, 0, sizeof ro);
   const char *value;
   int id;
   while ((id = tool_next_option(&args, &value))) {
@@ -182,6 +187,7 @@ int main(int argc, char **argv) {
       break;
     }
     case OPT_NO_FALLBACK: po.no_fallback = 1; break;
+    case OPT_MESH: ro.mesh = value; break;
     case OPT_FORMAT:
       if (!strcmp(value, "obj"))
         wo.format = GF_MESH_FORMAT_OBJ;
@@ -216,7 +222,7 @@ int main(int argc, char **argv) {
   gf_mesh *mesh = NULL, *out = NULL;
   int rc = TOOL_EXIT_OK;
   double t_read = tool_seconds();
-  if (gf_mesh_read(in, NULL, &mesh, &err)) {
+  if (gf_mesh_read(in, &ro, &mesh, &err)) {
     rc = tool_fail(&err);
     goto done;
   }

@@ -74,13 +74,15 @@ typedef enum gf_mesh_format {
   GF_MESH_FORMAT_PLY,
   GF_MESH_FORMAT_OFF,
   GF_MESH_FORMAT_STL,
-  GF_MESH_FORMAT_DRACO
+  GF_MESH_FORMAT_DRACO,
+  GF_MESH_FORMAT_GLTF /* glTF 2.0: .gltf (JSON) and .glb (binary); written as .glb */
 } gf_mesh_format;
 
-/* "obj", "ply", "off", "stl", "drc"; "auto" for GF_MESH_FORMAT_AUTO. */
+/* "obj", "ply", "off", "stl", "drc", "gltf"; "auto" for GF_MESH_FORMAT_AUTO. */
 GF_API const char *gf_mesh_format_name(gf_mesh_format format);
 
-/* Parses a name as printed by gf_mesh_format_name ("draco" is accepted too).
+/* Parses a name as printed by gf_mesh_format_name ("draco" and "glb" are
+ * accepted too).
  * Returns GF_MESH_FORMAT_AUTO for an unknown name and sets *ok to 0. */
 GF_API gf_mesh_format gf_mesh_format_from_name(const char *name, int *ok);
 
@@ -96,11 +98,18 @@ typedef struct gf_mesh_read_options {
   gf_mesh_format format; /* 0: sniff the content */
   size_t max_bytes;      /* 0: 4 GiB */
   size_t max_elements;   /* 0: GF_MESH_MAX_ELEMENTS; counts above it fail */
+  /* glTF only: NULL reads every mesh instance of the default scene, each
+   * transformed by its node's world matrix (formats/mesh.md); otherwise a
+   * mesh index ("2") or name, read with the world matrix of its first
+   * instance in the scene (as stored when it has none). */
+  const char *mesh;
 } gf_mesh_read_options;
 
 /* Reads a mesh; path "-" reads standard input (every format can be sniffed,
  * so options->format is needed only to override the sniffing). options may be
- * NULL. The mesh is returned as stored: no welding, repair or reordering;
+ * NULL. A .gltf may name external buffer files relative to its own folder
+ * (never outside it); from standard input or memory only data: URIs and the
+ * GLB BIN chunk are read. The mesh is returned as stored: no welding, repair or reordering;
  * unreferenced vertices are kept. Free with gf_mesh_free(). */
 GF_API gf_status gf_mesh_read(const char *path, const gf_mesh_read_options *options,
                               gf_mesh **out, gf_error *err);

@@ -1,0 +1,67 @@
+#!/bin/bash
+# glTF through the commands: gf-inspect reads what gltfpack and
+# draco_transcoder wrote (tests/make_gltf.sh) with the OBJ's counts and
+# topology, in text and --json; every malformed file in tests/bad/gltf fails
+# with exit 1 and one stderr line naming the file and the JSON path.
+set -eu
+. "$GF_SRC/tests/support/cmdlib.sh"
+cmd_begin cmd_gltf
+inspect=$GF_BIN/gf-inspect
+gdir=${GF_GLTF_DIR:-}
+bad=$GF_SRC/tests/bad/gltf
+
+# key FILE NAME: the value of "NAME" in gf-inspect's one-line JSON.
+key() {
+  local v=${1#*\"$2\":}
+  printf '%s' "${v%%[,\}]*}"
+}
+
+if [ -n "$gdir" ] && [ -f "$gdir/bob-noq.glb" ]; then
+  "$inspect" --json "$GF_TEST_DATA/genus-bob.obj" >obj.json
+  ref=$(<obj.json)
+  for f in bob-noq.glb bob-q.glb bob-q.gltf bob-c.glb bob-draco.glb; do
+    if "$inspect" --json "$gdir/$f" >g.json 2>err.txt; then
+      got=$(<g.json)
+      same=1
+      for k in vertices faces edges components boundary_loops euler genus manifold oriented; do
+        [ "$(key "$got" $k)" = "$(key "$ref" $k)" ] || { same=0; bad "$f: $k $(key "$got" $k), OBJ $(key "$ref" $k)"; }
+      done
+      [ "$(key "$got" format)" = '"gltf"' ] || { same=0; bad "$f: format $(key "$got" format)"; }
+      [ $same = 1 ] && ok
+    else
+      bad "$f: gf-inspect failed: $(<err.txt)"
+    fi
+  done
+  # Text summary, and standard input (a .glb holds its own data).
+  if "$inspect" "$gdir/bob-c.glb" >out.txt 2>err.txt && grep -q "gltf mesh" out.txt; then ok; else bad "text summary: $(<err.txt)"; fi
+  if "$inspect" - <"$gdir/bob-q.glb" >out.txt 2>err.txt; then ok; else bad "glb on stdin: $(<err.txt)"; fi
+  # A .gltf on standard input cannot reach its .bin.
+  rc=0
+  "$inspect" - <"$gdir/bob-q.gltf" >out.txt 2>err.txt || rc=$?
+  if [ $rc = 1 ] && grep -q "buffers\[0\].uri: 'bob-q.bin': external files are read only" err.txt; then ok; else bad "gltf on stdin: rc $rc $(<err.txt)"; fi
+else
+  skip_part "no gltfpack/draco_transcoder output (make_gltf fixture)"
+fi
+
+# Malformed files: "FILE | fragment" rows in tests/bad/gltf/expected.txt.
+rows=0
+while IFS='|' read -r file fragment; do
+  [ -z "$file" ] || [ "${file:0:1}" = "#" ] && continue
+  file=${file%% }
+  fragment=${fragment# }
+  rows=$((rows + 1))
+  rc=0
+  "$inspect" "$bad/$file" >out.txt 2>err.txt || rc=$?
+  mapfile -t err <err.txt
+  if [ $rc = 1 ] && [ ${#err[@]} = 1 ] && [[ ${err[0]} == "gf-inspect: $bad/$file: "* ]] &&
+    [[ ${err[0]} == *"$fragment"* ]]; then
+    ok
+  else
+    bad "$file: exit $rc, stderr: ${err[*]:0:3} (expected '$fragment')"
+  fi
+done <"$bad/expected.txt"
+[ $rows -ge 10 ] && ok || bad "only $rows malformed cases listed"
+for f in "$bad"/*.gltf "$bad"/*.glb; do
+  grep -q "^${f##*/} " "$bad/expected.txt" || bad "${f##*/}: not listed in expected.txt"
+done
+cmd_end

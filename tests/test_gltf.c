@@ -1,0 +1,604 @@
+/* glTF 2.0 input (formats/mesh.md, "glTF 2.0"): files written by real
+ * writers (gltfpack, draco_transcoder: tests/make_gltf.sh) read back with
+ * the OBJ's faces, topology and, within quantization, positions; small
+ * hand-built files for every accessor type, mode, transform and extension
+ * rule; and the malformed cases, each with the JSON path its message names. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "gf/io.h"
+#include "gf/mesh.h"
+#include "test_support.h"
+
+#ifndef GF_GLTF_DIR
+#define GF_GLTF_DIR "."
+#endif
+
+static int contains(const char *s, const char *sub) {
+  return strstr(s, sub) != NULL;
+}
+
+/* ---- Real writers ----------------------------------------------------- */
+
+typedef struct vsort {
+  double x;
+  uint32_t i;
+} vsort;
+
+static int cmp_vsort(const void *a, const void *b) {
+  double x = ((const vsort *)a)->x, y = ((const vsort *)b)->x;
+  return x < y ? -1 : x > y;
+}
+
+static int cmp_face(const void *a, const void *b) {
+  const uint32_t *p = a, *q = b;
+  for (int k = 0; k < 3; k++)
+    if (p[k] != q[k])
+      return p[k] < q[k] ? -1 : 1;
+  return 0;
+}
+
+/* Faces rotated so the smallest index leads (winding kept), then sorted. */
+static void canonical(uint32_t *f, size_t n) {
+  for (size_t i = 0; i < n; i++) {
+    uint32_t *t = f + 3 * i;
+    while (t[0] > t[1] || t[0] > t[2]) {
+      uint32_t a = t[0];
+      t[0] = t[1];
+      t[1] = t[2];
+      t[2] = a;
+    }
+  }
+  qsort(f, n, 3 * sizeof *f, cmp_face);
+}
+
+/* Reads `file` and compares it with `obj`: every vertex lies within tol of
+ * exactly one OBJ vertex, and the faces map onto the OBJ's faces. */
+static void compare_with_obj(const char *file, const char *obj, double tol_fraction) {
+  const char *path = gf_test_path(GF_GLTF_DIR, file);
+  gf_error err = {0};
+  gf_mesh *g = NULL, *o = NULL;
+  CHECK_OK(gf_mesh_read(path, NULL, &g, &err), &err);
+  CHECK_OK(gf_mesh_read(gf_test_path(GF_TEST_DATA, obj), NULL, &o, &err), &err);
+  if (!g || !o) {
+    gf_mesh_free(g);
+    gf_mesh_free(o);
+    return;
+  }
+  CHECK_INT(g->vertex_count, o->vertex_count);
+  CHECK_INT(g->face_count, o->face_count);
+  gf_topology *tg = NULL, *to = NULL;
+  CHECK_OK(gf_mesh_topology(g, &tg, &err), &err);
+  CHECK_OK(gf_mesh_topology(o, &to, &err), &err);
+  if (tg && to) {
+    CHECK_INT(tg->component_count, to->component_count);
+    CHECK_INT(tg->euler, to->euler);
+    CHECK_INT(tg->genus, to->genus);
+    CHECK_INT(tg->boundary_loops, to->boundary_loops);
+    CHECK_INT(tg->manifold, to->manifold);
+  }
+  gf_topology_free(tg);
+  gf_topology_free(to);
+  double lo[3], hi[3];
+  gf_mesh_bounds(o, lo, hi);
+  double extent = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+  double tol = tol_fraction * extent;
+  size_t n = o->vertex_count;
+  vsort *s = malloc(n * sizeof *s);
+  uint32_t *map = malloc(g->vertex_count * sizeof *map);
+  size_t unmatched = 0, ambiguous = 0;
+  double worst = 0;
+  for (size_t i = 0; i < n; i++) {
+    s[i].x = o->positions[3 * i];
+    s[i].i = (uint32_t)i;
+  }
+  qsort(s, n, sizeof *s, cmp_vsort);
+  for (size_t v = 0; v < g->vertex_count; v++) {
+    const double *p = g->positions + 3 * v;
+    size_t lo_i = 0, hi_i = n;
+    while (lo_i < hi_i) {
+      size_t mid = (lo_i + hi_i) / 2;
+      if (s[mid].x < p[0] - tol)
+        lo_i = mid + 1;
+      else
+        hi_i = mid;
+    }
+    int found = 0;
+    double best = 1e300;
+    for (size_t k = lo_i; k < n && s[k].x <= p[0] + tol; k++) {
+      const double *q = o->positions + 3 * s[k].i;
+      double d = fmax(fabs(p[0] - q[0]), fmax(fabs(p[1] - q[1]), fabs(p[2] - q[2])));
+      if (d <= tol) {
+        found++;
+        if (d < best) {
+          best = d;
+          map[v] = s[k].i;
+        }
+      }
+    }
+    if (!found)
+      unmatched++;
+    else if (best > worst)
+      worst = best;
+    if (found > 1)
+      ambiguous++;
+  }
+  CHECK_INT(unmatched, 0);
+  /* Quantization can put two close vertices within tol of each other; the
+   * nearest is taken, and the face comparison below catches a wrong pick. */
+  (void)ambiguous;
+  if (!unmatched && g->face_count == o->face_count) {
+    uint32_t *fg = malloc(3 * g->face_count * sizeof *fg);
+    uint32_t *fo = malloc(3 * o->face_count * sizeof *fo);
+    for (size_t i = 0; i < 3 * g->face_count; i++)
+      fg[i] = map[g->faces[i]];
+    memcpy(fo, o->faces, 3 * o->face_count * sizeof *fo);
+    canonical(fg, g->face_count);
+    canonical(fo, o->face_count);
+    CHECK(memcmp(fg, fo, 3 * o->face_count * sizeof *fo) == 0);
+    free(fg);
+    free(fo);
+  }
+  printf("%s: worst position error %.3g of the extent (allowed %.3g)\n", file, worst / extent,
+         tol_fraction);
+  free(s);
+  free(map);
+  gf_mesh_free(g);
+  gf_mesh_free(o);
+}
+
+static void test_real_writers(void) {
+  if (!gf_test_exists(gf_test_path(GF_GLTF_DIR, "bob-noq.glb"))) {
+    gf_test_skip("no gltfpack/draco_transcoder output in %s", GF_GLTF_DIR);
+    return;
+  }
+  /* Plain float32: the OBJ's decimals rounded to float once. */
+  compare_with_obj("bob-noq.glb", "genus-bob.obj", 1e-7);
+  /* gltfpack's 14-bit positions: half a step is 1/32766 of the extent
+   * (measured worst: about 3e-5). */
+  compare_with_obj("bob-q.glb", "genus-bob.obj", 1.0 / 32766 * 1.01);
+  compare_with_obj("bob-q.gltf", "genus-bob.obj", 1.0 / 32766 * 1.01);
+  compare_with_obj("bob-c.glb", "genus-bob.obj", 1.0 / 32766 * 1.01);
+  compare_with_obj("mountain-q.glb", "disk-mountain.obj", 1.0 / 32766 * 1.01);
+  /* draco_transcoder's default 11-bit positions: half a step is 1/4094. */
+  compare_with_obj("bob-draco.glb", "genus-bob.obj", 1.0 / 4094 * 1.01);
+}
+
+/* ---- Hand-built files ------------------------------------------------- */
+
+static const char b64chars[] =
+    "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+/* JSON text with every "@" replaced by a base64 data: URI of the blob. */
+static char *with_data(const char *json, const void *blob, size_t n) {
+  const unsigned char *b = blob;
+  size_t enc = (n + 2) / 3 * 4;
+  char *uri = malloc(enc + 64);
+  size_t w = (size_t)sprintf(uri, "data:application/octet-stream;base64,");
+  for (size_t i = 0; i < n; i += 3) {
+    uint32_t v = (uint32_t)b[i] << 16 | (i + 1 < n ? (uint32_t)b[i + 1] << 8 : 0) |
+                 (i + 2 < n ? b[i + 2] : 0);
+    uri[w++] = b64chars[v >> 18 & 63];
+    uri[w++] = b64chars[v >> 12 & 63];
+    uri[w++] = i + 1 < n ? b64chars[v >> 6 & 63] : '=';
+    uri[w++] = i + 2 < n ? b64chars[v & 63] : '=';
+  }
+  uri[w] = 0;
+  char *out = malloc(strlen(json) + 4 * strlen(uri) + 1);
+  size_t o = 0;
+  for (const char *p = json; *p; p++) {
+    if (*p == '@') {
+      memcpy(out + o, uri, strlen(uri));
+      o += strlen(uri);
+    } else {
+      out[o++] = *p;
+    }
+  }
+  out[o] = 0;
+  free(uri);
+  return out;
+}
+
+/* A GLB of the JSON and a BIN chunk. */
+static unsigned char *make_glb(const char *json, const void *bin, size_t n, size_t *size) {
+  size_t jl = (strlen(json) + 3) & ~(size_t)3, bl = (n + 3) & ~(size_t)3;
+  size_t total = 12 + 8 + jl + (n ? 8 + bl : 0);
+  unsigned char *g = calloc(total, 1);
+  uint32_t h[5] = {0x46546C67u, 2, (uint32_t)total, (uint32_t)jl, 0x4E4F534Au};
+  memcpy(g, h, 20);
+  memset(g + 20, ' ', jl);
+  memcpy(g + 20, json, strlen(json));
+  if (n) {
+    uint32_t c[2] = {(uint32_t)bl, 0x004E4942u};
+    memcpy(g + 20 + jl, c, 8);
+    memcpy(g + 28 + jl, bin, n);
+  }
+  *size = total;
+  return g;
+}
+
+static gf_status read_json(const char *json, const void *blob, size_t n,
+                           const gf_mesh_read_options *o, gf_mesh **m, gf_error *err) {
+  char *text = with_data(json, blob, n);
+  gf_status st = gf_mesh_read_memory(text, strlen(text), "t.gltf", o, m, err);
+  free(text);
+  return st;
+}
+
+/* A unit quad: 4 float positions, 6 ubyte indices (two triangles). */
+typedef struct quad_blob {
+  float pos[12];
+  unsigned char idx[8]; /* 6 used, padded */
+} quad_blob;
+
+static const quad_blob quad = {{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {0, 1, 2, 0, 2, 3, 0, 0}};
+
+#define ASSET "\"asset\":{\"version\":\"2.0\"}"
+#define QUAD_BODY                                                                               \
+  "\"buffers\":[{\"uri\":\"@\",\"byteLength\":54}],"                                           \
+  "\"bufferViews\":[{\"buffer\":0,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":48,"         \
+  "\"byteLength\":6}],"                                                                         \
+  "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\"},"    \
+  "{\"bufferView\":1,\"componentType\":5121,\"count\":6,\"type\":\"SCALAR\"}]"
+
+static void test_quad(void) {
+  gf_error err = {0};
+  gf_mesh *m = NULL;
+  /* Meshes only, no nodes: each mesh once, as stored. */
+  const char *j = "{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"attributes\":"
+                  "{\"POSITION\":0},\"indices\":1}]}]}";
+  CHECK_OK(read_json(j, &quad, 54, NULL, &m, &err), &err);
+  if (m) {
+    CHECK_INT(m->vertex_count, 4);
+    CHECK_INT(m->face_count, 2);
+    CHECK(m->positions[3] == 1 && m->positions[7] == 1);
+    CHECK_INT(m->faces[3], 0);
+    CHECK_INT(m->faces[4], 2);
+    CHECK_INT(m->faces[5], 3);
+    CHECK(m->uv == NULL && m->normals == NULL);
+  }
+  gf_mesh_free(m);
+  m = NULL;
+  /* The same as a GLB, BIN chunk for buffer 0; sniffed. */
+  const char *jb = "{" ASSET ",\"buffers\":[{\"byteLength\":54}],"
+                   "\"bufferViews\":[{\"buffer\":0,\"byteLength\":48},{\"buffer\":0,"
+                   "\"byteOffset\":48,\"byteLength\":6}],"
+                   "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,"
+                   "\"type\":\"VEC3\"},{\"bufferView\":1,\"componentType\":5121,\"count\":6,"
+                   "\"type\":\"SCALAR\"}],\"meshes\":[{\"primitives\":[{\"attributes\":"
+                   "{\"POSITION\":0},\"indices\":1}]}],\"nodes\":[{\"mesh\":0,"
+                   "\"translation\":[10,0,0]}],\"scenes\":[{\"nodes\":[0]}],\"scene\":0}";
+  size_t n;
+  unsigned char *g = make_glb(jb, &quad, 54, &n);
+  CHECK_INT(gf_mesh_format_sniff(g, n), GF_MESH_FORMAT_GLTF);
+  CHECK_OK(gf_mesh_read_memory(g, n, "t.glb", NULL, &m, &err), &err);
+  if (m) {
+    CHECK_INT(m->face_count, 2);
+    CHECK(m->positions[0] == 10 && m->positions[3] == 11);
+  }
+  gf_mesh_free(m);
+  m = NULL;
+  /* Every truncation of the GLB fails cleanly. */
+  size_t failures = 0;
+  for (size_t k = 0; k < n; k++) {
+    if (gf_mesh_read_memory(g, k, "t.glb", NULL, &m, &err) == GF_OK)
+      gf_mesh_free(m);
+    else
+      failures++;
+    m = NULL;
+  }
+  CHECK_INT(failures, n);
+  /* Every single-byte corruption of the JSON is read or refused, no crash. */
+  for (size_t k = 20; k < 20 + strlen(jb); k += 3) {
+    unsigned char save = g[k];
+    g[k] = (unsigned char)(save ^ 0x21);
+    if (gf_mesh_read_memory(g, n, "t.glb", NULL, &m, &err) == GF_OK)
+      gf_mesh_free(m);
+    m = NULL;
+    g[k] = save;
+  }
+  free(g);
+}
+
+static void test_types_and_modes(void) {
+  gf_error err = {0};
+  gf_mesh *m = NULL;
+  /* Normalized shorts and bytes, a strip, no indices, TEXCOORD_0 as
+   * normalized ubyte, COLOR_0 as normalized ubyte VEC4. */
+  struct {
+    int16_t pos[12];
+    unsigned char uv[8];
+    unsigned char col[16];
+  } blob = {{0, 0, 0, 32767, 0, 0, 0, 32767, 0, 32767, 32767, 0},
+            {0, 0, 255, 0, 0, 255, 255, 255},
+            {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255}};
+  const char *j =
+      "{" ASSET ",\"extensionsUsed\":[\"KHR_mesh_quantization\"],\"extensionsRequired\":"
+      "[\"KHR_mesh_quantization\"],\"buffers\":[{\"uri\":\"@\",\"byteLength\":48}],"
+      "\"bufferViews\":[{\"buffer\":0,\"byteLength\":24},{\"buffer\":0,\"byteOffset\":24,"
+      "\"byteLength\":8},{\"buffer\":0,\"byteOffset\":32,\"byteLength\":16}],"
+      "\"accessors\":[{\"bufferView\":0,\"componentType\":5122,\"normalized\":true,\"count\":4,"
+      "\"type\":\"VEC3\"},{\"bufferView\":1,\"componentType\":5121,\"normalized\":true,"
+      "\"count\":4,\"type\":\"VEC2\"},{\"bufferView\":2,\"componentType\":5121,\"normalized\":"
+      "true,\"count\":4,\"type\":\"VEC4\"}],\"meshes\":[{\"primitives\":[{\"mode\":5,"
+      "\"attributes\":{\"POSITION\":0,\"TEXCOORD_0\":1,\"COLOR_0\":2}}]}]}";
+  CHECK_OK(read_json(j, &blob, 48, NULL, &m, &err), &err);
+  if (m) {
+    CHECK_INT(m->vertex_count, 4);
+    CHECK_INT(m->face_count, 2);
+    CHECK(m->positions[3] == 1.0 && m->positions[10] == 1.0);
+    /* Strip: (0,1,2), then (1,3,2) so both face +z. */
+    CHECK_INT(m->faces[0], 0);
+    CHECK_INT(m->faces[1], 1);
+    CHECK_INT(m->faces[2], 2);
+    CHECK_INT(m->faces[3], 1);
+    CHECK_INT(m->faces[4], 3);
+    CHECK_INT(m->faces[5], 2);
+    /* glTF's v runs down the image, as gf's own: read as stored. */
+    CHECK(m->uv && m->uv[1] == 0.0 && m->uv[2] == 1.0 && m->uv[3] == 0.0 && m->uv[5] == 1.0);
+    CHECK(m->colors && m->colors[0] == 1.0f && m->colors[1] == 0.0f && m->colors[4] == 1.0f);
+  }
+  gf_mesh_free(m);
+  m = NULL;
+  /* A fan over the quad: (1,2,0), (2,3,0). */
+  const char *jf = "{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"mode\":6,"
+                   "\"attributes\":{\"POSITION\":0}}]}]}";
+  CHECK_OK(read_json(jf, &quad, 54, NULL, &m, &err), &err);
+  if (m) {
+    CHECK_INT(m->face_count, 2);
+    CHECK_INT(m->faces[0], 1);
+    CHECK_INT(m->faces[2], 0);
+    CHECK_INT(m->faces[3], 2);
+  }
+  gf_mesh_free(m);
+  m = NULL;
+  /* Sparse: an accessor without a bufferView (zeros) with two values set. */
+  struct {
+    unsigned char idx[4];
+    float val[6];
+    unsigned char tri[4];
+  } sp = {{1, 2, 0, 0}, {1, 0, 0, 0, 1, 0}, {0, 1, 2, 0}};
+  const char *js =
+      "{" ASSET ",\"buffers\":[{\"uri\":\"@\",\"byteLength\":31}],\"bufferViews\":[{\"buffer\":0,"
+      "\"byteLength\":2},{\"buffer\":0,\"byteOffset\":4,\"byteLength\":24},{\"buffer\":0,"
+      "\"byteOffset\":28,\"byteLength\":3}],\"accessors\":[{\"componentType\":5126,\"count\":3,"
+      "\"type\":\"VEC3\",\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":0,"
+      "\"componentType\":5121},\"values\":{\"bufferView\":1}}},{\"bufferView\":2,"
+      "\"componentType\":5121,\"count\":3,\"type\":\"SCALAR\"}],\"meshes\":[{\"primitives\":"
+      "[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}]}";
+  CHECK_OK(read_json(js, &sp, 31, NULL, &m, &err), &err);
+  if (m) {
+    CHECK_INT(m->vertex_count, 3);
+    CHECK(m->positions[0] == 0 && m->positions[3] == 1 && m->positions[7] == 1);
+  }
+  gf_mesh_free(m);
+  m = NULL;
+}
+
+static void test_scene(void) {
+  gf_error err = {0};
+  gf_mesh *m = NULL;
+  /* Two meshes; node 0 (mirrored: scale -1 in x) has node 1 as a child
+   * with a matrix; the default scene flattens both, windings kept outward. */
+  const char *j =
+      "{" ASSET "," QUAD_BODY ",\"meshes\":[{\"name\":\"a\",\"primitives\":[{\"attributes\":"
+      "{\"POSITION\":0},\"indices\":1}]},{\"name\":\"b\",\"primitives\":[{\"attributes\":"
+      "{\"POSITION\":0},\"indices\":1}]}],\"nodes\":[{\"mesh\":0,\"scale\":[-1,1,1],"
+      "\"children\":[1]},{\"mesh\":1,\"matrix\":[1,0,0,0,0,1,0,0,0,0,1,0,0,0,5,1]}],"
+      "\"scenes\":[{\"nodes\":[0]}]}";
+  CHECK_OK(read_json(j, &quad, 54, NULL, &m, &err), &err);
+  if (m) {
+    CHECK_INT(m->vertex_count, 8);
+    CHECK_INT(m->face_count, 4);
+    CHECK(m->positions[3] == -1);
+    /* mirrored: (0,1,2) becomes (0,2,1), still facing +z after the mirror */
+    CHECK_INT(m->faces[1], 2);
+    CHECK_INT(m->faces[2], 1);
+    /* child: mirrored by its parent, then 5 along z */
+    CHECK(m->positions[3 * 4 + 2] == 5 && m->positions[3 * 5] == -1);
+  }
+  gf_mesh_free(m);
+  m = NULL;
+  gf_mesh_read_options o = {0};
+  o.mesh = "b";
+  CHECK_OK(read_json(j, &quad, 54, &o, &m, &err), &err);
+  if (m) {
+    CHECK_INT(m->face_count, 2);
+    CHECK(m->positions[2] == 5);
+  }
+  gf_mesh_free(m);
+  m = NULL;
+  o.mesh = "0";
+  CHECK_OK(read_json(j, &quad, 54, &o, &m, &err), &err);
+  if (m)
+    CHECK(m->face_count == 2 && m->positions[2] == 0 && m->positions[3] == -1);
+  gf_mesh_free(m);
+  m = NULL;
+  o.mesh = "7";
+  CHECK_STATUS(read_json(j, &quad, 54, &o, &m, &err), GF_ERR_ARGUMENT);
+  CHECK(contains(err.message, "--mesh 7"));
+  o.mesh = "zz";
+  CHECK_STATUS(read_json(j, &quad, 54, &o, &m, &err), GF_ERR_ARGUMENT);
+  /* Two instances of one mesh at one place: not merged (merging by
+   * position is within one instance). */
+  const char *j2 = "{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"attributes\":"
+                   "{\"POSITION\":0},\"indices\":1}]}],\"nodes\":[{\"mesh\":0},{\"mesh\":0}],"
+                   "\"scenes\":[{\"nodes\":[0,1]}]}";
+  CHECK_OK(read_json(j2, &quad, 54, NULL, &m, &err), &err);
+  if (m)
+    CHECK(m->vertex_count == 8 && m->face_count == 4 && m->faces[6] == 4);
+  gf_mesh_free(m);
+  m = NULL;
+  /* A cycle. */
+  const char *jc = "{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"attributes\":"
+                   "{\"POSITION\":0},\"indices\":1}]}],\"nodes\":[{\"mesh\":0,\"children\":[1]},"
+                   "{\"children\":[0]}],\"scenes\":[{\"nodes\":[0]}]}";
+  CHECK_STATUS(read_json(jc, &quad, 54, NULL, &m, &err), GF_ERR_FORMAT);
+  CHECK(contains(err.message, "reached twice"));
+}
+
+/* One malformed variant: `json` must fail with `status` and a message
+ * holding `fragment`. */
+static void expect_fail(const char *json, const void *blob, size_t n, gf_status status,
+                        const char *fragment) {
+  gf_error err = {0};
+  gf_mesh *m = NULL;
+  gf_status st = read_json(json, blob, n, NULL, &m, &err);
+  gf_test_checks++;
+  if (st != status || !contains(err.message, fragment) || !contains(err.message, "t.gltf: "))
+    gf_test_fail(__FILE__, __LINE__, "expected %s with '%s', got %s: %s",
+                 gf_status_string(status), fragment, gf_status_string(st), err.message);
+  gf_mesh_free(m);
+}
+
+#define MESH_PART                                                                               \
+  ",\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}]}"
+
+static void test_malformed(void) {
+  const char *views_ok = "\"bufferViews\":[{\"buffer\":0,\"byteLength\":48},{\"buffer\":0,"
+                         "\"byteOffset\":48,\"byteLength\":6}]";
+  char j[2048];
+  /* An accessor past its view. */
+  snprintf(j, sizeof j, "{" ASSET ",\"buffers\":[{\"uri\":\"@\",\"byteLength\":54}],%s,"
+           "\"accessors\":[{\"bufferView\":0,\"byteOffset\":4,\"componentType\":5126,\"count\":4,"
+           "\"type\":\"VEC3\"},{\"bufferView\":1,\"componentType\":5121,\"count\":6,\"type\":"
+           "\"SCALAR\"}]" MESH_PART, views_ok);
+  expect_fail(j, &quad, 54, GF_ERR_FORMAT, "accessors[0]: 4 elements");
+  /* A view past its buffer. */
+  expect_fail("{" ASSET ",\"buffers\":[{\"uri\":\"@\",\"byteLength\":54}],\"bufferViews\":"
+              "[{\"buffer\":0,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":50,\"byteLength\":"
+              "6}],\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":"
+              "\"VEC3\"},{\"bufferView\":1,\"componentType\":5121,\"count\":6,\"type\":"
+              "\"SCALAR\"}]" MESH_PART,
+              &quad, 54, GF_ERR_FORMAT, "bufferViews[1]: bytes 50 to 56");
+  /* A short data: URI. */
+  expect_fail("{" ASSET ",\"buffers\":[{\"uri\":\"@\",\"byteLength\":80}]}", &quad, 54,
+              GF_ERR_FORMAT, "buffers[0]: the data: URI holds 54 bytes");
+  /* An index out of range. */
+  quad_blob q = quad;
+  q.idx[4] = 9;
+  expect_fail("{" ASSET "," QUAD_BODY MESH_PART, &q, 54, GF_ERR_FORMAT,
+              "meshes[0].primitives[0].indices: element 4 is 9");
+  /* A NaN position. */
+  q = quad;
+  q.pos[4] = NAN;
+  expect_fail("{" ASSET "," QUAD_BODY MESH_PART, &q, 54, GF_ERR_FORMAT,
+              "accessors[0]: element 1 component 1 is not finite");
+  /* An absurd count on an accessor without data. */
+  expect_fail("{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"attributes\":"
+              "{\"POSITION\":2}}]}]}",
+              &quad, 54, GF_ERR_FORMAT, "accessors[2] does not exist");
+  char big[1024];
+  snprintf(big, sizeof big, "{" ASSET ",\"accessors\":[{\"componentType\":5126,\"count\":"
+           "3000000000,\"type\":\"VEC3\"}],\"meshes\":[{\"primitives\":[{\"attributes\":"
+           "{\"POSITION\":0}}]}]}");
+  expect_fail(big, "", 0, GF_ERR_LIMIT, "accessors[0].count: 3000000000");
+  /* Lines. */
+  expect_fail("{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"mode\":1,"
+              "\"attributes\":{\"POSITION\":0},\"indices\":1}]}]}",
+              &quad, 54, GF_ERR_UNSUPPORTED, "meshes[0].primitives[0].mode: 1 (lines)");
+  /* URIs that leave the folder or name a scheme; from memory, every file. */
+  expect_fail("{" ASSET ",\"buffers\":[{\"uri\":\"/etc/passwd\",\"byteLength\":4}]}", "", 0,
+              GF_ERR_UNSUPPORTED, "buffers[0].uri: '/etc/passwd' is an absolute path");
+  expect_fail("{" ASSET ",\"buffers\":[{\"uri\":\"a/../../x.bin\",\"byteLength\":4}]}", "", 0,
+              GF_ERR_UNSUPPORTED, "leaves the glTF's folder");
+  expect_fail("{" ASSET ",\"buffers\":[{\"uri\":\"%2e%2e/x.bin\",\"byteLength\":4}]}", "", 0,
+              GF_ERR_UNSUPPORTED, "leaves the glTF's folder");
+  expect_fail("{" ASSET ",\"buffers\":[{\"uri\":\"https://example.com/x.bin\","
+              "\"byteLength\":4}]}", "", 0, GF_ERR_UNSUPPORTED, "has a URI scheme");
+  expect_fail("{" ASSET ",\"buffers\":[{\"uri\":\"file:///etc/passwd\",\"byteLength\":4}]}", "",
+              0, GF_ERR_UNSUPPORTED, "has a URI scheme");
+  expect_fail("{" ASSET ",\"buffers\":[{\"uri\":\"x.bin\",\"byteLength\":4}]}", "", 0,
+              GF_ERR_UNSUPPORTED, "read only when the glTF is read from a file");
+  /* A required extension gf does not read. */
+  expect_fail("{" ASSET ",\"extensionsRequired\":[\"EXT_mesh_gpu_instancing\"]," QUAD_BODY
+              MESH_PART, &quad, 54, GF_ERR_UNSUPPORTED,
+              "extensionsRequired[0]: 'EXT_mesh_gpu_instancing'");
+  /* A buffer without data read through a view. */
+  expect_fail("{" ASSET ",\"buffers\":[{\"byteLength\":54}],\"bufferViews\":[{\"buffer\":0,"
+              "\"byteLength\":48}],\"accessors\":[{\"bufferView\":0,\"componentType\":5126,"
+              "\"count\":4,\"type\":\"VEC3\"}],\"meshes\":[{\"primitives\":[{\"attributes\":"
+              "{\"POSITION\":0}}]}]}",
+              "", 0, GF_ERR_FORMAT, "buffers[0], which has no data");
+  /* Not a multiple of three. */
+  expect_fail("{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"attributes\":"
+              "{\"POSITION\":0}}]}]}",
+              &quad, 54, GF_ERR_FORMAT, "4 vertices is not a multiple of 3");
+  /* Deep nesting and bad JSON. */
+  char deep[400];
+  strcpy(deep, "{" ASSET ",\"x\":");
+  for (int i = 0; i < 100; i++)
+    strcat(deep, "[");
+  expect_fail(deep, "", 0, GF_ERR_FORMAT, "nested more than 64 deep");
+  expect_fail("{" ASSET ",\"buffers\":[{\"byteLength\":4,}]}", "", 0, GF_ERR_FORMAT,
+              "JSON byte");
+}
+
+/* External files: inside the folder read; a symbolic link out refused. */
+static void test_files(void) {
+  const char *dir = "test_gltf.scratch";
+  mkdir(dir, 0755);
+  char path[256];
+  snprintf(path, sizeof path, "%s/q.bin", dir);
+  FILE *fp = fopen(path, "wb");
+  if (!fp) {
+    CHECK(0);
+    return;
+  }
+  fwrite(&quad, 1, 54, fp);
+  fclose(fp);
+  const char *j = "{" ASSET ",\"buffers\":[{\"uri\":\"./sub/../q%2Ebin\",\"byteLength\":54}],"
+                  "\"bufferViews\":[{\"buffer\":0,\"byteLength\":48},{\"buffer\":0,"
+                  "\"byteOffset\":48,\"byteLength\":6}],\"accessors\":[{\"bufferView\":0,"
+                  "\"componentType\":5126,\"count\":4,\"type\":\"VEC3\"},{\"bufferView\":1,"
+                  "\"componentType\":5121,\"count\":6,\"type\":\"SCALAR\"}]" MESH_PART;
+  snprintf(path, sizeof path, "%s/sub", dir);
+  mkdir(path, 0755);
+  snprintf(path, sizeof path, "%s/q.gltf", dir);
+  fp = fopen(path, "wb");
+  fputs(j, fp);
+  fclose(fp);
+  gf_error err = {0};
+  gf_mesh *m = NULL;
+  CHECK_OK(gf_mesh_read(path, NULL, &m, &err), &err);
+  if (m)
+    CHECK_INT(m->face_count, 2);
+  gf_mesh_free(m);
+  m = NULL;
+  /* A link inside the folder that leads out of it. */
+  snprintf(path, sizeof path, "%s/out.bin", dir);
+  unlink(path);
+  CHECK(symlink("/etc/hostname", path) == 0);
+  snprintf(path, sizeof path, "%s/l.gltf", dir);
+  fp = fopen(path, "wb");
+  fputs("{" ASSET ",\"buffers\":[{\"uri\":\"out.bin\",\"byteLength\":1}]}", fp);
+  fclose(fp);
+  CHECK_STATUS(gf_mesh_read(path, NULL, &m, &err), GF_ERR_UNSUPPORTED);
+  CHECK(contains(err.message, "buffers[0].uri: 'out.bin' leads out of the glTF's folder"));
+  /* A missing file, and one shorter than byteLength. */
+  fp = fopen(path, "wb");
+  fputs("{" ASSET ",\"buffers\":[{\"uri\":\"none.bin\",\"byteLength\":1}]}", fp);
+  fclose(fp);
+  CHECK_STATUS(gf_mesh_read(path, NULL, &m, &err), GF_ERR_IO);
+  CHECK(contains(err.message, "buffers[0].uri: cannot open"));
+  fp = fopen(path, "wb");
+  fputs("{" ASSET ",\"buffers\":[{\"uri\":\"q.bin\",\"byteLength\":99}]}", fp);
+  fclose(fp);
+  CHECK_STATUS(gf_mesh_read(path, NULL, &m, &err), GF_ERR_FORMAT);
+  CHECK(contains(err.message, "buffers[0]: 'q.bin' holds 54 bytes, byteLength says 99"));
+}
+
+int main(void) {
+  test_real_writers();
+  test_quad();
+  test_types_and_modes();
+  test_scene();
+  test_malformed();
+  test_files();
+  return gf_test_finish("test_gltf");
+}
