@@ -2,7 +2,7 @@
 # corpus and every crash input ever found (tests/fuzz/regressions/NAME) as a
 # ctest; `make fuzz` builds the real libFuzzer binaries with clang
 # (-DGF_FUZZ=ON) and runs each for a bounded time (scripts/fuzz.sh).
-set(GF_FUZZ_TARGETS mesh gimage field gfp options scene)
+set(GF_FUZZ_TARGETS mesh gimage field gfp options scene gltf)
 foreach(t IN LISTS GF_FUZZ_TARGETS)
   set(_src ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_${t}.c)
   add_executable(replay_${t} ${_src} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.c)
