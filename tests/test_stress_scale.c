@@ -3,7 +3,9 @@
  * (gf_param_run -> gf_gimage_from_mesh -> gf_field_build -> gf_tracer_trace)
  * and is compared with the chain of the untouched mesh, in object
  * coordinates (the images and fields store floats relative to a double
- * origin, the centre of the mesh's box):
+ * origin, the centre of the mesh's box). Where gf-param picks another map
+ * for the transformed mesh (symmetric ties), the reference is the untouched
+ * mesh through that run's own uv, so that every bound applies to every run:
  *   - uv: the largest difference of any output vertex's uv;
  *   - geometry image: the largest distance between a pixel and the scaled,
  *     translated reference pixel, as a fraction of the scaled diagonal;
@@ -40,6 +42,7 @@
 
 typedef struct chain {
   gf_mesh *uv;
+  uint32_t *src; /* gf_param_run's source_vertex of uv (NULL for a chain from given uv) */
   gf_gimage *g;
   gf_field *f;
   gf_tracer *tr;
@@ -63,19 +66,19 @@ static void chain_free(chain *c) {
   gf_field_free(c->f);
   gf_gimage_free(c->g);
   gf_mesh_free(c->uv);
+  gf_free(c->src);
   memset(c, 0, sizeof *c);
 }
 
-static int chain_run(const gf_mesh *m, chain *c, gf_error *err) {
-  memset(c, 0, sizeof *c);
+static double mesh_diag(const gf_mesh *m) {
   double lo[3], hi[3];
   gf_mesh_bounds(m, lo, hi);
-  c->diag = sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                 (hi[2] - lo[2]) * (hi[2] - lo[2]));
-  gf_param_options po = {0};
-  po.threads = 1;
-  if (gf_param_run(m, &po, &c->uv, NULL, &c->rep, err) != GF_OK)
-    return 0;
+  return sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+              (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+/* The chain after gf-param: from c->uv on. */
+static int chain_rest(chain *c, gf_error *err) {
   gf_gimage_options go = {0};
   go.size = GIMAGE_N;
   go.threads = 1;
@@ -99,6 +102,35 @@ static int chain_run(const gf_mesh *m, chain *c, gf_error *err) {
   gf_pack_free(p);
   gf_free(data);
   return st == GF_OK;
+}
+
+static int chain_run(const gf_mesh *m, chain *c, gf_error *err) {
+  memset(c, 0, sizeof *c);
+  c->diag = mesh_diag(m);
+  gf_param_options po = {0};
+  po.threads = 1;
+  if (gf_param_run(m, &po, &c->uv, &c->src, &c->rep, err) != GF_OK)
+    return 0;
+  return chain_rest(c, err);
+}
+
+/* The reference for a run whose gf-param chose another map (symmetric ties):
+ * the run's own uv mesh with the untouched mesh m's positions (each vertex
+ * copies its input vertex bit for bit; one inserted at an edge's midpoint
+ * is mapped back, (p - off) / s), through the rest of the chain. */
+static int chain_own_uv(const gf_mesh *m, const chain *run, double s, const double off[3],
+                        chain *c, gf_error *err) {
+  memset(c, 0, sizeof *c);
+  c->diag = mesh_diag(m);
+  c->rep = run->rep;
+  if (gf_mesh_clone(run->uv, &c->uv, err) != GF_OK)
+    return 0;
+  for (size_t v = 0; v < c->uv->vertex_count; v++)
+    for (int k = 0; k < 3; k++)
+      c->uv->positions[3 * v + k] = run->src[v] == UINT32_MAX
+                                        ? (run->uv->positions[3 * v + k] - off[k]) / s
+                                        : m->positions[3 * (size_t)run->src[v] + k];
+  return chain_rest(c, err);
 }
 
 static gf_mesh *transformed(const gf_mesh *m, double s, const double off[3]) {
@@ -285,8 +317,10 @@ static bounds supported_bounds(double offset_ratio) {
   bounds b;
   double q = 0x1p-24 + offset_ratio * 0x1p-52;
   b.gimage = 4 * q;
-  b.field_mismatch = 0.01;
-  b.trace_mismatch = 0.02;
+  /* Hit/miss flips: measured 0 in every run in range (each against its own
+   * uv); allowed: 9 of the 9216 entries, 1 of the 300 rays. */
+  b.field_mismatch = 0.001;
+  b.trace_mismatch = 0.005;
   b.field_pos_p50 = 2 * q;
   b.field_pos_p99 = 16 * q;
   b.trace_t = 8 * q;
@@ -368,10 +402,28 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
     return;
   }
   int same_uv = r.uv_err <= 1e-6;
-  if (!same_uv)
-    uv_changed++;
   if (uv_must_match || exact || strict_uv)
     CHECK_NEAR(r.uv_err, 0, 1e-6);
+  chain own = {0};
+  if (!same_uv) {
+    /* Another map resamples the surface elsewhere: measure against the
+     * untouched mesh through the run's own uv, so that every bound below
+     * applies to this run as well. */
+    uv_changed++;
+    int own_ok = chain_own_uv(m, &c, s, off, &own, &err);
+    CHECK(own_ok);
+    if (!own_ok) {
+      printf("  (%s: the own-uv reference failed: %s)\n", name, err.message);
+      chain_free(&own);
+      chain_free(&c);
+      gf_mesh_free(t);
+      return;
+    }
+    r = compare(&own, &c, s, off);
+    print_row("  own uv", s, offset, fabs(offset) / (s * ref->diag), &r);
+    CHECK(!r.nonfinite);
+    ref = &own;
+  }
   bounds b = supported_bounds(fabs(offset) / (s * ref->diag));
   if (exact) {
     /* Scales by powers of two without offset are exact in binary floating
@@ -392,14 +444,6 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
   CHECK_NEAR(r.field_mismatch, 0, b.field_mismatch);
   CHECK_NEAR(r.trace_mismatch, 0, b.trace_mismatch);
   CHECK_NEAR(r.gfp_mismatch, 0, b.trace_mismatch);
-  if (!same_uv) {
-    /* Another map resamples the surface elsewhere: a 33 x 33 image of it
-     * differs from the reference's by its own sampling error, which is
-     * what the row prints. Nothing more to assert. */
-    chain_free(&c);
-    gf_mesh_free(t);
-    return;
-  }
   CHECK_NEAR(r.gimage_err, 0, b.gimage);
   CHECK_NEAR(r.field_pos_p50, 0, b.field_pos_p50);
   CHECK_NEAR(r.field_pos_p99, 0, b.field_pos_p99);
@@ -419,6 +463,7 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
     CHECK_NEAR(eb.hausdorff, ea.hausdorff, 4 * b.gimage);
     CHECK_NEAR(eb.rms, ea.rms, 4 * b.gimage);
   }
+  chain_free(&own);
   chain_free(&c);
   gf_mesh_free(t);
 }
@@ -494,6 +539,8 @@ int main(void) {
   CHECK_OK(gf_mesh_read(path, NULL, &bob, &err), &err);
   if (bob)
     test_mesh("bob", bob, 0, 1);
-  printf("runs in range whose uv changed (symmetric ties in gf-param): %zu\n", uv_changed);
+  printf("runs in range whose uv changed (symmetric ties in gf-param; measured against their own "
+         "uv): %zu\n",
+         uv_changed);
   return gf_test_finish("test_stress_scale");
 }
