@@ -1,7 +1,9 @@
 # Entry points for people and CI. The real build is CMake; these targets do
 # the set-up (Debian packages, configure) so that one command does it all.
 #   make demo   - build, run the whole pipeline on a bundled mesh, results in build/demo/
-#   make test   - build and run the test suite, then again under ASan+UBSan
+#   make test   - build and run the test suite, then again under ASan+UBSan;
+#                 with CI=true (.ci/run) every skip is a failure: GF_REQUIRE_ALL=1
+#                 for the tests, and any test ctest reports as skipped fails
 #   make bench  - build and run every benchmark, tables/CSV/plots in build/bench/
 #   make fuzz   - run each libFuzzer target for FUZZ_SECONDS (clang)
 #   make valgrind - valgrind memcheck over the unit tests and the pipeline
@@ -12,6 +14,11 @@ SAN_BUILD ?= build-sanitize
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 PREFIX ?= /usr/local
 CMAKE_FLAGS ?=
+# CI=true: nothing may be skipped (CI installs scripts/debian-packages.txt).
+ifeq ($(CI),true)
+export GF_REQUIRE_ALL = 1
+endif
+CTEST = bash tests/support/ctest-all.sh
 
 .PHONY: all deps configure build test test-release test-sanitize demo bench fuzz install clean format
 
@@ -31,7 +38,7 @@ build: configure
 test: test-release test-sanitize
 
 test-release: build
-	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	$(CTEST) $(BUILD) -j $(JOBS)
 
 $(SAN_BUILD)/CMakeCache.txt: | deps
 	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGF_SANITIZE=ON $(CMAKE_FLAGS)
@@ -39,7 +46,7 @@ $(SAN_BUILD)/CMakeCache.txt: | deps
 test-sanitize: deps $(SAN_BUILD)/CMakeCache.txt
 	cmake --build $(SAN_BUILD) -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --test-dir $(SAN_BUILD) --output-on-failure -j $(JOBS)
+	  $(CTEST) $(SAN_BUILD) -j $(JOBS)
 
 demo: build
 	sh scripts/demo.sh $(BUILD)

@@ -24,6 +24,10 @@ touch meshes/a.obj
 plan=$(mk -n all inspect)
 if [ -n "$built" ]; then
   echo "$plan" | grep -q "meshes/a.obj" && ok || bad "touched mesh not rebuilt: $plan"
+elif [ -x "$GF_BIN/gf-param" ]; then
+  bad "gf-param is built, but examples/Makefile built no stage"
+else
+  skip_part "gf-param is not built in $GF_BIN: no stage to build, the rebuild checks skipped"
 fi
 echo "$plan" | grep -q "b\.off\|out/b\." && bad "untouched mesh rebuilt: $plan" || ok
 cmd_end

@@ -76,13 +76,11 @@ set -e
 [ $rc = 0 ] && cmp -s stdout.exr j1.exr && ok || bad "-o - differs"
 
 # ---- other OpenEXR tools read it ----------------------------------------------
-if command -v exrheader >/dev/null 2>&1; then
+if have exrheader "reading the EXR with OpenEXR's exrheader"; then
   expect 0 exrheader torus.exr
   has "P.X" out.txt
   has "gfGimageVersion" out.txt
   has "gfBoundsMin" out.txt
-else
-  echo "exrheader not installed: skipped"
 fi
 
 # ---- gf-inspect: summary, validation, pictures ---------------------------------
@@ -173,7 +171,7 @@ if [ -x "$GF_BIN/gf-param" ]; then
   check out.txt 'all(x["watertight"] and x["boundary_edges"] == 0 and x["nonmanifold_edges"] == 0 for x in d)' \
     'len(d) == 2'
 else
-  echo "no gf-param in $GF_BIN: the real-mesh checks are skipped"
+  skip_part "gf-param is not built in $GF_BIN: the real-mesh checks skipped"
 fi
 
 cmd_end

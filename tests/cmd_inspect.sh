@@ -1,7 +1,7 @@
 #!/bin/bash
 # gf-inspect on real meshes: the counts must equal the measured table
-# (tests/data/expected.json, from the shared set's README), for the meshes in
-# the repo and, when ../shared/meshes exists, for all of them.
+# (tests/data/expected.json, measured with other tools; it lists exactly the
+# meshes in tests/data), and -f forces the mesh format.
 set -eu
 . "$GF_SRC/tests/support/cmdlib.sh"
 cmd_begin cmd_inspect
@@ -11,9 +11,6 @@ bin=$GF_BIN
 # JSON line a mesh, in order; exit 0 only when all were read), and one
 # comparison: a verdict line per mesh.
 meshes=("$GF_TEST_DATA"/*.obj "$GF_TEST_DATA"/*.off)
-if [ -d "$GF_SHARED_MESHES" ]; then
-  meshes+=("$GF_SHARED_MESHES"/*.obj "$GF_SHARED_MESHES"/*.off)
-fi
 half1=() half2=()
 for ((i = 0; i < ${#meshes[@]}; i++)); do
   if ((i % 2)); then half2+=("${meshes[i]}"); else half1+=("${meshes[i]}"); fi
@@ -35,11 +32,18 @@ lines = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
 files = sys.argv[3:]
 if len(lines) != len(files):
     print("%d meshes, %d JSON lines" % (len(files), len(lines)))
+# The table and the folder agree: no entry without its mesh, no mesh unlisted.
+names = sorted(os.path.basename(f) for f in files)
+print("ok" if names == sorted(table) else
+      "expected.json lists %s, tests/data holds %s" % (sorted(table), names))
 pairs = [("vertices", "vertices"), ("faces", "faces"), ("edges", "edges"),
          ("euler_characteristic", "euler"), ("components", "components"),
          ("boundary_loops", "boundary_loops"), ("genus", "genus"), ("manifold", "manifold")]
 for path, got in zip(files, lines):
     name = os.path.basename(path)
+    if name not in table:
+        print("%s: not in expected.json" % name)
+        continue
     exp = table[name]
     # Boundary loops of a non-manifold mesh depend on how a walk chooses its
     # way through pinched vertices; gf traces them through each vertex's fan

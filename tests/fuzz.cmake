@@ -17,7 +17,7 @@ foreach(t IN LISTS GF_FUZZ_TARGETS)
   add_test(NAME fuzz_replay_${t}
     COMMAND replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t}
             ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${t})
-  set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 300)
+  set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
   if(GF_FUZZ)
     add_executable(fuzz_${t} ${_src})
     target_link_libraries(fuzz_${t} PRIVATE gf_internal m)

@@ -174,30 +174,23 @@ static void check_mesh_file(const char *path, size_t vertices, size_t faces, int
 }
 
 static void test_real_meshes(void) {
+  /* The meshes in tests/data (their counts: tests/data/expected.json). */
   static const struct {
     const char *name;
     size_t vertices, faces; /* vertices as stored (v lines), faces */
-    int uv, in_repo;
+    int uv;
   } meshes[] = {
-      {"closed-spot.obj", 11533, 23062, 0, 1},
-      {"dirty-spider.obj", 762, 1368, 1, 1},
-      {"dirty-wuson.obj", 2117, 3732, 1, 1},
-      {"disk-mountain.obj", 25600, 50562, 0, 1},
-      {"genus-bob.obj", 5344, 10688, 1, 1},
-      {"disk-mannequin-devil.off", 12977, 25888, 0, 1},
-      {"holes-face-mask.off", 4291, 8288, 0, 1},
-      {"closed-bunny.obj", 29834, 59664, 0, 0},
-      {"closed-armadillo.obj", 14587, 29170, 0, 0},
-      {"dirty-bunny-raw.obj", 35947, 69451, 0, 0},
-      {"genus-fertility.off", 9994, 20000, 0, 0},
+      {"closed-spot.obj", 11533, 23062, 0},
+      {"dirty-spider.obj", 762, 1368, 1},
+      {"dirty-wuson.obj", 2117, 3732, 1},
+      {"disk-mountain.obj", 25600, 50562, 0},
+      {"genus-bob.obj", 5344, 10688, 1},
+      {"disk-mannequin-devil.off", 12977, 25888, 0},
+      {"holes-face-mask.off", 4291, 8288, 0},
   };
-  for (size_t i = 0; i < sizeof meshes / sizeof meshes[0]; i++) {
-    const char *path =
-        gf_test_path(meshes[i].in_repo ? GF_TEST_DATA : GF_SHARED_MESHES, meshes[i].name);
-    if (!meshes[i].in_repo && !gf_test_exists(path))
-      continue;
-    check_mesh_file(path, meshes[i].vertices, meshes[i].faces, meshes[i].uv);
-  }
+  for (size_t i = 0; i < sizeof meshes / sizeof meshes[0]; i++)
+    check_mesh_file(gf_test_path(GF_TEST_DATA, meshes[i].name), meshes[i].vertices,
+                    meshes[i].faces, meshes[i].uv);
   /* Bob's texture seams split vt, not v: vertices get conflicting uv. */
   gf_mesh *m = NULL;
   gf_error err = {0};

@@ -364,10 +364,10 @@ static void determinism(void) {
   gf_mesh_free(m);
 }
 
+/* A mesh of tests/data: it is in the repository, so a missing or unreadable
+ * file is a failure. */
 static gf_mesh *read_mesh(const char *dir, const char *file) {
   const char *p = gf_test_path(dir, file);
-  if (!gf_test_exists(p))
-    return NULL;
   gf_mesh *m = NULL;
   gf_error err = {0};
   CHECK_OK(gf_mesh_read(p, NULL, &m, &err), &err);
@@ -402,14 +402,36 @@ static void real_meshes(void) {
     CHECK(r.quality.stretch_l2 < 2.0);
     gf_mesh_free(bob);
   }
-  /* Genus 4 (research licence: only when the shared set is there). */
-  gf_mesh *fert = read_mesh(GF_SHARED_MESHES, "genus-fertility.off");
-  if (fert) {
-    gf_param_options o = quick(GF_PARAM_STRETCH);
-    expect ex = {4, 0, 1};
-    check_run("genus-fertility", fert, &o, ex, NULL);
-    gf_mesh_free(fert);
+}
+
+/* Genus 4, made in code (it stood in for a research-licence scan, which the
+ * repository cannot hold): a four-holed slab with rounded creases, its
+ * topology checked first, then cut to one disk with the quick options and
+ * with the defaults (augmentation included). */
+static void genus4(void) {
+  gf_mesh *m = gf_synth_genus4(4, 3);
+  CHECK(m != NULL);
+  if (!m)
+    return;
+  gf_topology *t = NULL;
+  gf_error err = {0};
+  CHECK_OK(gf_mesh_topology(m, &t, &err), &err);
+  if (t) {
+    CHECK_INT(t->faces, 172 * 4 * 4);
+    CHECK_INT(t->euler, -6);
+    CHECK_INT(t->genus, 4);
+    CHECK_INT(t->boundary_loops, 0);
+    CHECK_INT(t->component_count, 1);
+    CHECK(t->manifold && t->oriented);
+    gf_topology_free(t);
   }
+  expect ex = {4, 0, 1};
+  gf_param_options o = quick(GF_PARAM_STRETCH);
+  gf_param_report r = check_run("genus 4, quick", m, &o, ex, NULL);
+  CHECK_INT(r.faces, m->face_count);
+  r = check_run("genus 4, defaults", m, NULL, ex, NULL);
+  CHECK_INT(r.method_used, GF_PARAM_STRETCH);
+  gf_mesh_free(m);
 }
 
 static void expect_invalid(const gf_mesh *m, const gf_param_options *o, const char *needle) {
@@ -604,6 +626,7 @@ int main(void) {
   seam_grid_option();
   determinism();
   real_meshes();
+  genus4();
   bad_input();
   return gf_test_finish("test_param");
 }

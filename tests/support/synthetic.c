@@ -274,3 +274,43 @@ gf_mesh *gf_synth_cube(int s) {
   for (size_t i = 0; i < 3 * m->vertex_count; i++) m->positions[i] = 2 * m->positions[i] - 1;
   return m;
 }
+
+gf_mesh *gf_synth_genus4(int s, int smooth) {
+  gf_mesh *m = gf_synth_holed_slab(4, s);
+  if (!m || smooth <= 0) return m;
+  size_t nv = m->vertex_count, nf = m->face_count;
+  double *sum = malloc(3 * nv * sizeof *sum);
+  unsigned *deg = malloc(nv * sizeof *deg);
+  if (!sum || !deg) {
+    free(sum);
+    free(deg);
+    gf_mesh_free(m);
+    return NULL;
+  }
+  /* Taubin's lambda|mu smoothing: rounds the creases, keeps the size. Each
+   * edge of the closed surface is in two faces, so every neighbour counts
+   * twice: a uniform umbrella. */
+  for (int it = 0; it < 2 * smooth; it++) {
+    double step = (it & 1) ? -0.53 : 0.5;
+    memset(sum, 0, 3 * nv * sizeof *sum);
+    memset(deg, 0, nv * sizeof *deg);
+    for (size_t f = 0; f < nf; f++)
+      for (int k = 0; k < 3; k++) {
+        uint32_t a = m->faces[3 * f + k], b = m->faces[3 * f + (k + 1) % 3];
+        for (int c = 0; c < 3; c++) {
+          sum[3 * a + c] += m->positions[3 * b + c];
+          sum[3 * b + c] += m->positions[3 * a + c];
+        }
+        deg[a]++;
+        deg[b]++;
+      }
+    for (size_t v = 0; v < nv; v++)
+      for (int c = 0; c < 3; c++) {
+        double *p = &m->positions[3 * v + c];
+        *p += step * (sum[3 * v + c] / deg[v] - *p);
+      }
+  }
+  free(sum);
+  free(deg);
+  return m;
+}

@@ -25,6 +25,12 @@ gf_mesh *gf_synth_torus(double R, double r, int nu, int nv);
  * surface of genus `holes` with sharp edges. holes = 0 gives a 1 x 3 x 1 box. */
 gf_mesh *gf_synth_holed_slab(int holes, int s);
 
+/* A closed genus-4 surface in place of a scanned one (such as fertility):
+ * gf_synth_holed_slab(4, s) (a 9 x 3 x 1 slab with four holes, 172 s^2
+ * triangles), its creases rounded by `smooth` rounds of Taubin smoothing
+ * (0: none). Euler characteristic -6, one component, no boundary. */
+gf_mesh *gf_synth_genus4(int s, int smooth);
+
 /* The cube [-1,1]^3, each face s x s quads: genus 0 with sharp corners. */
 gf_mesh *gf_synth_cube(int s);
 

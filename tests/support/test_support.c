@@ -2,10 +2,13 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 #include <sys/stat.h>
 
 int gf_test_checks;
 int gf_test_failed;
+int gf_test_skipped;
 
 void gf_test_fail(const char *file, int line, const char *fmt, ...) {
   va_list ap;
@@ -17,9 +20,30 @@ void gf_test_fail(const char *file, int line, const char *fmt, ...) {
   fputc('\n', stderr);
 }
 
+void gf_test_skip(const char *fmt, ...) {
+  const char *req = getenv("GF_REQUIRE_ALL");
+  int required = req && strcmp(req, "1") == 0;
+  va_list ap;
+  if (required) {
+    gf_test_checks++;
+    gf_test_failed++;
+  } else {
+    gf_test_skipped++;
+  }
+  fputs(required ? "FAIL: skipped, but GF_REQUIRE_ALL=1 (CI) requires it: " : "SKIP: ", stderr);
+  va_start(ap, fmt);
+  vfprintf(stderr, fmt, ap);
+  va_end(ap);
+  fputc('\n', stderr);
+}
+
 int gf_test_finish(const char *name) {
-  printf("%s: %d passed, %d failed\n", name, gf_test_checks - gf_test_failed, gf_test_failed);
-  return gf_test_failed ? 1 : 0;
+  if (gf_test_skipped)
+    printf("%s: %d passed, %d failed, %d skipped\n", name, gf_test_checks - gf_test_failed,
+           gf_test_failed, gf_test_skipped);
+  else
+    printf("%s: %d passed, %d failed\n", name, gf_test_checks - gf_test_failed, gf_test_failed);
+  return gf_test_failed ? 1 : gf_test_skipped ? 77 : 0;
 }
 
 const char *gf_test_path(const char *dir, const char *file) {

@@ -11,6 +11,7 @@
 
 extern int gf_test_checks;
 extern int gf_test_failed;
+extern int gf_test_skipped;
 
 void gf_test_fail(const char *file, int line, const char *fmt, ...);
 
@@ -53,7 +54,16 @@ void gf_test_fail(const char *file, int line, const char *fmt, ...);
                                        gf_status_string(s_), gf_status_string(expected));       \
   } while (0)
 
-/* Prints "NAME: N passed, M failed" and returns 0 when nothing failed. */
+/* A part of the test that cannot run here (a missing optional tool or
+ * file): printed as "SKIP: why" and counted; gf_test_finish() then returns
+ * 77, which ctest reports as skipped (gf_unit_test sets SKIP_RETURN_CODE).
+ * With GF_REQUIRE_ALL=1 in the environment (`make test` under CI=true) it is
+ * a failure instead. Never for something the repository holds: that is a
+ * failure. */
+void gf_test_skip(const char *fmt, ...);
+
+/* Prints "NAME: N passed, M failed[, S skipped]"; returns 1 when a check
+ * failed, 77 when a part was skipped, else 0. */
 int gf_test_finish(const char *name);
 
 /* Joins a folder and a file name into a static buffer (one of 8 rotating). */
