@@ -13,7 +13,8 @@ need_tools gf-param gf-gimage gf-field gf-inspect
 "$bin/gf-param" -q "$GF_TEST_DATA/closed-spot.obj" -o spot_uv.obj
 "$bin/gf-gimage" -q --no-error --size 33 spot_uv.obj -o spot.exr
 
-# The build: counts add up, the hit fraction is plausible.
+# The build: counts add up, the hit fraction is the measured one, the
+# report's figures agree with each other.
 "$bin/gf-field" spot.exr -o f.exr -n 6 --json >f.json 2>notes.txt && ok || bad "gf-field build"
 python3 - f.json <<'PY' && ok || bad "gf-field --json"
 import json, sys
@@ -23,11 +24,22 @@ assert d["n"] == 6 and d["samples"] == S and d["rows"] == [0, S], d
 assert d["entries"] == S * S
 assert d["same_face"] == S * 36
 assert d["traced"] + d["culled"] + d["same_face"] == d["entries"]
-assert 0.2 < d["valid_fraction"] < 0.8, d["valid_fraction"]
+# Measured 22128 hits of 46656 (0.47428; release and sanitizer builds):
+# within 0.5% of the entries. The hits equal the brute force's, bit for bit,
+# below (--brute-force, the same bytes); test_field_brute checks the table
+# entry by entry against an independent brute force.
+assert abs(d["valid_fraction"] - 22128 / 46656) <= 0.005, d["valid_fraction"]
 assert d["hits"] == round(d["valid_fraction"] * d["entries"])
-assert d["triangles"] > 1000 and d["gimage_size"] == 33
-for k in ("bvh_seconds", "trace_seconds", "compute_seconds", "write_seconds", "rays_per_second"):
-    assert d[k] >= 0, k
+# 32 x 32 quads, two triangles each, none degenerate on this surface.
+assert d["triangles"] == 2048 and d["gimage_size"] == 33, d["triangles"]
+assert d["table_bytes"] == d["entries"] * 8
+assert d["method"] == "bvh" and d["threads"] >= 1
+# Timings are not asserted, only the report's arithmetic: compute = BVH +
+# trace, rays per second = traced / trace seconds.
+for k in ("read_seconds", "bvh_seconds", "trace_seconds", "compute_seconds", "write_seconds"):
+    assert d[k] > 0 and d[k] < 1e6, (k, d[k])
+assert abs(d["compute_seconds"] - (d["bvh_seconds"] + d["trace_seconds"])) <= 1e-9 * d["compute_seconds"] + 1e-12, d
+assert abs(d["rays_per_second"] * d["trace_seconds"] - d["traced"]) <= 1e-9 * d["traced"], d
 PY
 grep -q "needs .* MB" notes.txt && grep -q "segments traced" notes.txt && ok || bad "notes: $(cat notes.txt)"
 
@@ -74,10 +86,19 @@ done
 expect_msg 1 "no band" "$bin/gf-field" --merge r2.exr -o gap.exr
 [ ! -e gap.exr ] && ok || bad "a failed merge left gap.exr"
 
-# The reference: every segment against every triangle, bit for bit.
+# The reference: every segment against every triangle, bit for bit, and the
+# same hit count in its report.
 "$bin/gf-field" -q spot.exr -o bvh3.exr -n 3
 "$bin/gf-field" -q spot.exr -o brute3.exr -n 3 --brute-force
 cmp -s bvh3.exr brute3.exr && ok || bad "--brute-force differs from the BVH build"
+"$bin/gf-field" spot.exr -o brute6.exr -n 6 --brute-force --json >brute6.json 2>/dev/null
+cmp -s f.exr brute6.exr && ok || bad "--brute-force differs from the BVH build (n = 6)"
+python3 - f.json brute6.json <<'PY' && ok || bad "--brute-force: another hit count"
+import json, sys
+b, r = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert r["method"] == "brute-force" and r["hits"] == b["hits"], (r["hits"], b["hits"])
+assert r["culled"] == 0 and r["traced"] == b["traced"] + b["culled"]
+PY
 
 # Bad input: one line on stderr naming the file, exit 1, no output.
 expect_msg 1 "^gf-field: $GF_TEST_DATA/closed-spot.obj: " "$bin/gf-field" "$GF_TEST_DATA/closed-spot.obj" -o x.exr

@@ -13,7 +13,6 @@
 # Thresholds hold at 96x96 with 65x65 geometry images and n = 12 fields,
 # the sizes this test builds (measured values are in the comments).
 set -eu
-. "$GF_SRC/tests/support/cmdlib.sh"
 mkdir -p "$GF_SCRATCH"
 cd "$GF_SCRATCH"
 rm -rf obj out
@@ -95,7 +94,10 @@ set -e
 # ---- The example scenes' objects through the pipeline ----------------------------
 for t in gf-param gf-gimage gf-field gf-pack; do
   if [ ! -x "$GF_BIN/$t" ]; then
-    skip_all "$t is not built: the rendering checks skipped"
+    echo "cmd_view: $t is not built: skipping the rendering checks"
+    echo "cmd_view: $pass passed, $fail failed"
+    [ $fail = 0 ] || exit 1
+    exit 77
   fi
 done
 # The objects of examples/scenes (examples/Makefile builds them at 257x257 and
@@ -133,47 +135,58 @@ check() { # label key min
 
 # ---- Every example scene against the exact reference of its original meshes -------
 # The GL image (refine, the scenes' lookup) against the CPU ray tracer of the
-# ORIGINAL meshes, same scene and camera. Thresholds, in dB (measured values
-# in brackets, 96x96, 65x65 geometry images, n = 12): the whole image, then
-# the reflection pixels (those both renderers see first on a mirror or
-# glass); the first surface must be of the same kind in 99% of the pixels.
+# ORIGINAL meshes, same scene and camera. Thresholds 1.5 dB below what was
+# measured (in brackets, 96x96, 65x65 geometry images, n = 12; release
+# build, llvmpipe): the whole image, then the reflection
+# pixels (those both renderers see first on a mirror or glass); the first
+# surface must be of the same kind in 99.7% of the pixels (measured 99.84 to
+# 99.98%), and the count of reflection pixels within 3% of the measured one.
 # The whole image's error is mostly the 65x65 geometry images' own
 # approximation of the meshes (diffuse pixels: 32-36 dB).
-expect() { # scene psnr-min reflection-min
-  compare "$E/$1.scene" "$1" --snapshot "out/$1.png" --save-reference "out/$1-ref.png"
-  check "$1" psnr "$2"
-  check "$1" psnr_reflection "$3"
-  check "$1" kind_agreement 0.99
-  check "$1" reflection_pixels 500
+expect() { # scene psnr-min reflection-min reflection-pixels [options]
+  local scene=$1 psnr=$2 refl=$3 pixels=$4
+  shift 4
+  compare "$E/$scene.scene" "$scene" --snapshot "out/$scene.png" \
+    --save-reference "out/$scene-ref.png" "$@"
+  check "$scene" psnr "$psnr"
+  check "$scene" psnr_reflection "$refl"
+  check "$scene" kind_agreement 0.997
+  want "$scene: reflection_pixels within 3% of $pixels" \
+    "abs(j('$scene')['reflection_pixels'] - $pixels) <= 0.03 * $pixels" "j('$scene')['reflection_pixels']"
 }
-expect heads-torus 31 34  # [34.4, 37.3]
-expect heads-ball 33 40   # [36.4, 44.3]
-expect two-balls 34 38    # [37.2, 42.2]
-expect face-face 28 24    # [31.8, 27.8]: the devil's fine detail is beyond 65x65
-expect glass-ball 38 33   # [41.6, 36.7]
-expect concave-bowl 38 35 # [41.3, 39.1]
+expect heads-torus 33 36 2914 # [34.44, 37.45]
+expect heads-ball 35 45 1599  # [36.49, 46.84]
+# --min-reflection-psnr below the measured value passes (the failing side is
+# checked further down).
+expect two-balls 36 51.5 3774 --min-reflection-psnr 51.5 # [37.70, 53.22]
+expect face-face 30 26 1806   # [31.77, 27.85]: the devil's fine detail is beyond 65x65
+expect glass-ball 40.5 36 1387 # [42.15, 37.82]
+expect concave-bowl 40 38 2461 # [41.53, 39.51]
 
 # ---- The lookup's error alone: against the geometry images' own meshes -----------
-# Rasterizing the geometry image is exact (diffuse pixels 100 dB), so what is
-# left is the field lookup. Measured over the reflection pixels: heads-ball
-# nearest 35.5, linear 36.8, refine 81.9; two-balls 100 (refine finds the
-# exact hits), glass-ball 63.8, concave-bowl 39.2 (self-reflection).
+# Rasterizing the geometry image is exact (diffuse pixels 100 dB, the value
+# gf-view gives identical pixels), so what is left is the field lookup.
+# Refine finds the exact hits: heads-ball, two-balls and glass-ball measure
+# 100 dB over the reflection pixels, every pixel equal to the reference's
+# (one pixel off by one level in 1600 would be 85 dB), so the threshold 97
+# asks for exactly that. Measured otherwise: heads-ball nearest 36.79,
+# concave-bowl 39.58 (self-reflection: the second bounce inside the bowl).
 for m in nearest refine; do
   compare "$E/heads-ball.scene" "heads-ball-$m-gimage" --reference-gimage --lookup $m
 done
-check heads-ball-nearest-gimage psnr_reflection 32
-check heads-ball-refine-gimage psnr_reflection 55
-check heads-ball-refine-gimage psnr_diffuse 60
-check heads-ball-refine-gimage kind_agreement 0.999
-# Refinement is what makes the reflections nearly exact: 8 dB or more over nearest.
-want "refine is 8 dB above nearest over the reflection pixels" \
-  "j('heads-ball-refine-gimage')['psnr_reflection'] >= j('heads-ball-nearest-gimage')['psnr_reflection'] + 8"
+check heads-ball-nearest-gimage psnr_reflection 35 # [36.79]
+check heads-ball-refine-gimage psnr_reflection 97  # [100]
+check heads-ball-refine-gimage psnr_diffuse 97     # [100]
+check heads-ball-refine-gimage kind_agreement 1    # [1]
+# Refinement is what makes the reflections exact: 60 dB or more over nearest [63.2].
+want "refine is 60 dB above nearest over the reflection pixels" \
+  "j('heads-ball-refine-gimage')['psnr_reflection'] >= j('heads-ball-nearest-gimage')['psnr_reflection'] + 60"
 compare "$E/two-balls.scene" two-balls-gimage --reference-gimage
-check two-balls-gimage psnr_reflection 55
+check two-balls-gimage psnr_reflection 97 # [100]
 compare "$E/glass-ball.scene" glass-ball-gimage --reference-gimage
-check glass-ball-gimage psnr_reflection 50
+check glass-ball-gimage psnr_reflection 97 # [100]
 compare "$E/concave-bowl.scene" concave-bowl-gimage --reference-gimage
-check concave-bowl-gimage psnr_reflection 36
+check concave-bowl-gimage psnr_reflection 38 # [39.58]
 
 # ---- The second-level reflection of two-balls -------------------------------------
 # At depth 1 a ray reflected off one ball that hits the other sees only that
@@ -185,8 +198,9 @@ check concave-bowl-gimage psnr_reflection 36
 # of those pixels it must be within 30 of the depth-3 reference (so not the
 # depth-1 picture), and the GL at depth 1 within 30 of the depth-1 reference.
 # A fraction, not a PSNR: a few pixels on the reflected ball's silhouette
-# would rule a PSNR over so small a set. Measured at 96x96: 108 pixels, 98.1%
-# and 96.3% (at 160x160: 290 pixels, 98.3% and 99.3%).
+# would rule a PSNR over so small a set. Measured at 96x96: 108 pixels, 99.07%
+# and 97.22% (1 and 3 pixels off); the thresholds allow 100 pixels, 3 and 5
+# off (at 160x160: 290 pixels, 98.3% and 99.3%).
 "$V" "$E/two-balls.scene" --assets obj --size $S -q --reference --depth 1 --snapshot out/two-balls-ref-d1.png
 "$V" "$E/two-balls.scene" --assets obj --size $S -q --depth 1 --snapshot out/two-balls-d1.png
 cat >png_masked.py <<'PY'
@@ -238,9 +252,9 @@ PY
 python3 png_masked.py out/two-balls-ref-d1.png out/two-balls-ref.png out/two-balls.png \
   out/two-balls-d1.png >out/second.json || echo '{}' >out/second.json
 echo "cmd_view: two-balls second-level reflection: $(cat out/second.json)"
-check second pixels 80
-check second gl 0.85
-check second gl_depth1 0.85
+check second pixels 100    # [108]
+check second gl 0.97       # [0.9907]
+check second gl_depth1 0.95 # [0.9722]
 
 # ---- Self-reflection, determinism, instancing, thresholds, bad input --------------
 sed 's/ self$//' "$E/concave-bowl.scene" >noself.scene
@@ -250,17 +264,22 @@ sed 's/ self$//' "$E/concave-bowl.scene" >noself.scene
 "$V" "$E/two-balls.scene" --assets obj -q --reference --snapshot out/r1.png --size 32x32 -j 1
 "$V" "$E/two-balls.scene" --assets obj -q --reference --snapshot out/r2.png --size 32x32 -j 2
 cmp -s out/r1.png out/r2.png && ok || bad "the reference depends on the thread count"
-"$V" "$E/two-balls.scene" --assets obj -q --snapshot out/x.png --size $S --json --frames 3 >out/frames.json
-check frames frames 3
-check frames fps 0.0001
-cmp -s out/two-balls.png out/x.png && ok || bad "two renders of one scene differ"
+# -o is --snapshot: the same picture as the --compare run's --snapshot.
+"$V" "$E/two-balls.scene" --assets obj -q -o out/x.png --size $S --json --frames 3 >out/frames.json
+want "frames: 3 drawn" "j('frames')['frames'] == 3" "j('frames')['frames']"
+# Timings are not asserted; the report's own arithmetic is: fps is 1000 over
+# the median frame time in ms.
+want "frames: fps = 1000 / frame_ms" \
+  "abs(j('frames')['fps'] * j('frames')['frame_ms'] - 1000) <= 1e-6" "(j('frames')['fps'], j('frames')['frame_ms'])"
+cmp -s out/two-balls.png out/x.png && ok || bad "-o and --snapshot give different pictures"
 # The memory a scene takes: reported, split, and shared by instances.
 F="j('frames')"
 want "memory: geometry images and fields, within the total" \
   "0 < $F['gpu_bytes_gimages'] and 0 < $F['gpu_bytes_fields'] and $F['gpu_bytes_gimages'] + $F['gpu_bytes_fields'] <= $F['gpu_bytes']" "$F"
-# Four objects (ball, spot, bob, floor) of n = 12: (6 * 12^2)^2 entries of 4 bytes each.
-want "memory: the fields take at least what they hold" \
-  "$F['gpu_bytes_fields'] >= 4 * 864 * 864 * 4" "$F['gpu_bytes_fields']"
+# Four objects (ball, spot, bob, floor) of n = 12: (6 * 12^2)^2 entries of 4 bytes each,
+# exactly (measured 11943936).
+want "memory: the fields take what they hold" \
+  "$F['gpu_bytes_fields'] == 4 * 864 * 864 * 4" "$F['gpu_bytes_fields']"
 grep -v 'instance ball material gold' "$E/two-balls.scene" >one.scene
 "$V" one.scene --assets obj -q --snapshot out/one.png --size 32x32 --json >out/one.json
 want "two instances of one object take the memory of one" \
@@ -284,6 +303,13 @@ set +e
 rc=$?
 set -e
 [ $rc = 1 ] && grep -q "below --min-psnr" err.txt && ok || bad "--min-psnr 99 did not fail: rc=$rc"
+# Likewise over the reflection pixels alone (measured 53.2 dB at 96x96).
+set +e
+"$V" "$E/two-balls.scene" --assets obj -q --compare --min-reflection-psnr 99 --size 16x16 >/dev/null 2>err.txt
+rc=$?
+set -e
+[ $rc = 1 ] && grep -q "two-balls.scene: reflection PSNR [0-9.]* dB is below --min-reflection-psnr 99.00" err.txt &&
+  [ "$(wc -l <err.txt)" = 1 ] && ok || bad "--min-reflection-psnr 99 did not fail: rc=$rc: $(cat err.txt)"
 # The reference needs the original meshes.
 sed -e "s|mesh ../meshes/ball.obj||" -e "s|\.\./\.\./tests/data|$D|" "$E/two-balls.scene" >nomesh.scene
 set +e
@@ -327,7 +353,7 @@ assert abs(ball["rotate"][0] - 1) > 1e-3, ball
 assert abs(w["eye"][0] - 0.3) > 0.1, w["eye"]  # the drag orbited the eye
 PY
   elif grep -q "built without GLFW" err.txt; then
-    skip_part "gf-view was built without GLFW (libglfw3-dev): the window checks skipped"
+    echo "cmd_view: gf-view was built without GLFW: window not tested"
   else
     bad "window under xvfb-run: $(cat err.txt)"
   fi
@@ -336,7 +362,7 @@ PY
       ok || bad "window under xvfb-run (--exit-after): $(cat err.txt)"
   fi
 else
-  skip_part "xvfb-run is not installed (xvfb): the window checks skipped"
+  echo "cmd_view: no xvfb-run: window not tested"
 fi
 
 # The checks on the JSON outputs, all at once.
@@ -363,4 +389,5 @@ pass=$((pass + $(grep -c '^ok$' checks.out || true)))
 fail=$((fail + $(grep -c '^FAIL' checks.out || true)))
 grep '^FAIL' checks.out | sed 's/^FAIL /FAIL: /' >&2 || true
 
-cmd_end
+echo "cmd_view: $pass passed, $fail failed"
+[ $fail = 0 ]
