@@ -13,6 +13,7 @@
 # Thresholds hold at 96x96 with 65x65 geometry images and n = 12 fields,
 # the sizes this test builds (measured values are in the comments).
 set -eu
+. "$GF_SRC/tests/support/cmdlib.sh"
 mkdir -p "$GF_SCRATCH"
 cd "$GF_SCRATCH"
 rm -rf obj out
@@ -94,10 +95,7 @@ set -e
 # ---- The example scenes' objects through the pipeline ----------------------------
 for t in gf-param gf-gimage gf-field gf-pack; do
   if [ ! -x "$GF_BIN/$t" ]; then
-    echo "cmd_view: $t is not built: skipping the rendering checks"
-    echo "cmd_view: $pass passed, $fail failed"
-    [ $fail = 0 ] || exit 1
-    exit 77
+    skip_all "$t is not built: the rendering checks skipped"
   fi
 done
 # The objects of examples/scenes (examples/Makefile builds them at 257x257 and
@@ -353,7 +351,7 @@ assert abs(ball["rotate"][0] - 1) > 1e-3, ball
 assert abs(w["eye"][0] - 0.3) > 0.1, w["eye"]  # the drag orbited the eye
 PY
   elif grep -q "built without GLFW" err.txt; then
-    echo "cmd_view: gf-view was built without GLFW: window not tested"
+    skip_part "gf-view was built without GLFW (libglfw3-dev): the window checks skipped"
   else
     bad "window under xvfb-run: $(cat err.txt)"
   fi
@@ -362,7 +360,7 @@ PY
       ok || bad "window under xvfb-run (--exit-after): $(cat err.txt)"
   fi
 else
-  echo "cmd_view: no xvfb-run: window not tested"
+  skip_part "xvfb-run is not installed (xvfb): the window checks skipped"
 fi
 
 # The checks on the JSON outputs, all at once.
@@ -389,5 +387,4 @@ pass=$((pass + $(grep -c '^ok$' checks.out || true)))
 fail=$((fail + $(grep -c '^FAIL' checks.out || true)))
 grep '^FAIL' checks.out | sed 's/^FAIL /FAIL: /' >&2 || true
 
-echo "cmd_view: $pass passed, $fail failed"
-[ $fail = 0 ]
+cmd_end
