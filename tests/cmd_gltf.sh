@@ -39,6 +39,22 @@ if [ -n "$gdir" ] && [ -f "$gdir/bob-noq.glb" ]; then
   rc=0
   "$inspect" - <"$gdir/bob-q.gltf" >out.txt 2>err.txt || rc=$?
   if [ $rc = 1 ] && grep -q "buffers\[0\].uri: 'bob-q.bin': external files are read only" err.txt; then ok; else bad "gltf on stdin: rc $rc $(<err.txt)"; fi
+  # --mesh: by index and by a name the file lacks.
+  if "$inspect" --mesh 0 "$gdir/bob-q.glb" >out.txt 2>err.txt && grep -q "vertices      5344" out.txt; then ok; else bad "--mesh 0: $(<err.txt)"; fi
+  rc=0
+  "$inspect" --mesh nosuch "$gdir/bob-q.glb" >out.txt 2>err.txt || rc=$?
+  if [ $rc = 2 ] && grep -q "mesh 'nosuch': no mesh of that name" err.txt; then ok; else bad "--mesh nosuch: rc $rc $(<err.txt)"; fi
+  # gf-param writes a .glb that gltfpack (a real reader) loads with every
+  # vertex of the OBJ it writes (seams apart).
+  param=$GF_BIN/gf-param
+  if [ -x "$param" ]; then
+    if "$param" -q "$GF_TEST_DATA/genus-bob.obj" -o p.glb 2>err.txt && "$param" -q "$GF_TEST_DATA/genus-bob.obj" -o p.obj 2>>err.txt; then
+      nv=$(grep -c '^v ' p.obj)
+      if gltfpack -i p.glb -o rt.glb -noq -v >pack.txt 2>&1 && grep -q "^input: 1 mesh primitives (.* triangles, $nv vertices)" pack.txt; then ok; else bad "gltfpack on gf-param's .glb ($nv vertices): $(head -3 pack.txt)"; fi
+    else
+      bad "gf-param -o p.glb: $(<err.txt)"
+    fi
+  fi
 else
   skip_part "no gltfpack/draco_transcoder output (make_gltf fixture)"
 fi

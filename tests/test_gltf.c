@@ -593,6 +593,55 @@ static void test_files(void) {
   CHECK(contains(err.message, "buffers[0]: 'q.bin' holds 54 bytes, byteLength says 99"));
 }
 
+/* gf's own .glb: a quad split along its diagonal's uv seam (vertex 4
+ * repeats vertex 0's position with another uv). Read back as stored with
+ * gltf_keep_vertices, merged by position by default. */
+static void test_write(void) {
+  gf_error err = {0};
+  gf_mesh *m = NULL, *back = NULL;
+  CHECK_OK(gf_mesh_create(5, 2, GF_MESH_UV | GF_MESH_NORMAL, &m, &err), &err);
+  if (!m)
+    return;
+  const double p[15] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 0};
+  const double uv[10] = {0, 0, 1, 0, 1, 1, 0, 1, 0.5, 0.5};
+  const uint32_t f[6] = {0, 1, 2, 4, 2, 3};
+  memcpy(m->positions, p, sizeof p);
+  memcpy(m->uv, uv, sizeof uv);
+  memcpy(m->faces, f, sizeof f);
+  for (int v = 0; v < 5; v++)
+    m->normals[3 * v + 2] = 1;
+  mkdir("test_gltf.scratch", 0755);
+  const char *path = "test_gltf.scratch/w.glb";
+  gf_mesh_write_options wo = {0};
+  wo.comment = "a \"quoted\"\tcomment";
+  CHECK_OK(gf_mesh_write(path, m, &wo, &err), &err);
+  gf_mesh_read_options ro = {0};
+  ro.gltf_keep_vertices = 1;
+  CHECK_OK(gf_mesh_read(path, &ro, &back, &err), &err);
+  if (back) {
+    CHECK_INT(back->vertex_count, 5);
+    CHECK_INT(back->face_count, 2);
+    CHECK(memcmp(back->positions, p, sizeof p) == 0);
+    CHECK(memcmp(back->uv, uv, sizeof uv) == 0);
+    CHECK(memcmp(back->faces, f, sizeof f) == 0);
+    CHECK(back->normals && back->normals[14] == 1.0f);
+  }
+  gf_mesh_free(back);
+  back = NULL;
+  CHECK_OK(gf_mesh_read(path, NULL, &back, &err), &err);
+  if (back) {
+    CHECK_INT(back->vertex_count, 4);
+    CHECK_INT(back->faces[3], 0);
+    CHECK_INT(back->uv_conflicts, 1);
+  }
+  gf_mesh_free(back);
+  /* Only binary glTF is written; non-finite positions are refused. */
+  CHECK_STATUS(gf_mesh_write("test_gltf.scratch/w.gltf", m, &wo, &err), GF_ERR_UNSUPPORTED);
+  m->positions[0] = NAN;
+  CHECK_STATUS(gf_mesh_write(path, m, NULL, &err), GF_ERR_INVALID);
+  gf_mesh_free(m);
+}
+
 int main(void) {
   test_real_writers();
   test_quad();
@@ -600,5 +649,6 @@ int main(void) {
   test_scene();
   test_malformed();
   test_files();
+  test_write();
   return gf_test_finish("test_gltf");
 }

@@ -103,6 +103,7 @@ typedef struct reader {
   uint32_t *faces;
   size_t nv, nf, cap_v, cap_f;
   int want_uv, want_nrm, want_col;
+  int keep_vertices; /* no merging by position */
   size_t uv_conflicts;
   /* Position hash for merging within one mesh instance. */
   uint32_t *hash;
@@ -1299,8 +1300,8 @@ static gf_status attribute(reader *r, const char *where, const char *what, long 
 
 static gf_status draco_data(reader *r, const char *where, const gf_gltf_primitive *pr,
                             prim_data *p) {
-  const unsigned char *bytes;
-  size_t len;
+  const unsigned char *bytes = NULL;
+  size_t len = 0;
   char path[128];
   snprintf(path, sizeof path, "%s.extensions.KHR_draco_mesh_compression", where);
   gf_status st = view_bytes(r, pr->draco_view, path, &bytes, &len);
@@ -1485,7 +1486,7 @@ static gf_status add_primitive(reader *r, size_t pi, const char *where, const do
       w[rr] += 0.0; /* -0 becomes +0 */
     size_t s = hash_pos(w) & (r->hash_cap - 1);
     uint32_t found = UINT32_MAX;
-    while (r->hash[s] != UINT32_MAX) {
+    while (!r->keep_vertices && r->hash[s] != UINT32_MAX) {
       if (memcmp(r->pos + 3 * (size_t)r->hash[s], w, sizeof w) == 0) {
         found = r->hash[s];
         break;
@@ -1505,7 +1506,8 @@ static gf_status add_primitive(reader *r, size_t pi, const char *where, const do
       continue;
     }
     size_t id = r->nv++;
-    r->hash[s] = (uint32_t)id;
+    if (!r->keep_vertices)
+      r->hash[s] = (uint32_t)id;
     map[v] = (uint32_t)id;
     memcpy(r->pos + 3 * id, w, sizeof w);
     if (r->uv) {
@@ -1884,6 +1886,7 @@ gf_status gf__gltf_read(const void *data, size_t size, const char *name, const c
   r.max_elements = max_elements;
   r.max_bytes = options && options->max_bytes ? options->max_bytes : (size_t)4 << 30;
   r.input_size = size;
+  r.keep_vertices = options && options->gltf_keep_vertices;
   const char *json = data;
   size_t json_size = size;
   gf_status st = GF_OK;
@@ -1902,6 +1905,77 @@ gf_status gf__gltf_read(const void *data, size_t size, const char *name, const c
   free(text);
   if (!st)
     st = read_doc(&r, options, out);
+  reader_free(&r);
+  return st;
+}
+
+/* ---- The summary (gf-inspect) ----------------------------------------- */
+
+static void join(char *dst, size_t cap, char *const *names, size_t n) {
+  size_t w = 0;
+  dst[0] = 0;
+  for (size_t i = 0; i < n; i++) {
+    size_t l = strlen(names[i]);
+    if (w + l + 5 >= cap) {
+      snprintf(dst + w, cap - w, "%s...", w ? "," : "");
+      return;
+    }
+    w += (size_t)snprintf(dst + w, cap - w, "%s%s", w ? "," : "", names[i]);
+  }
+}
+
+gf_status gf_mesh_gltf_summary(const void *data, size_t size, const char *name,
+                               gf_gltf_summary *out, gf_error *err) {
+  memset(out, 0, sizeof *out);
+  reader r = {0};
+  r.name = name ? name : "glTF";
+  r.err = err;
+  r.max_elements = GF_MESH_MAX_ELEMENTS;
+  r.max_bytes = (size_t)4 << 30;
+  r.input_size = size;
+  const char *json = data;
+  size_t json_size = size;
+  gf_status st = GF_OK;
+  if (!data)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: no data", r.name);
+  if (size >= 4 && memcmp(data, "glTF", 4) == 0) {
+    r.is_glb = 1;
+    st = glb_split(&r, data, size, &json, &json_size);
+  }
+  char *text = NULL;
+  size_t text_size = 0;
+  if (!st)
+    st = json_buffers(&r, json, json_size, &text, &text_size);
+  if (!st)
+    st = gf__tinygltf_parse(text, text_size, r.name, &r.doc, err);
+  free(text);
+  instance *in = NULL;
+  size_t ni = 0;
+  if (!st)
+    st = collect(&r, &in, &ni);
+  if (!st) {
+    gf_gltf_doc *d = r.doc;
+    out->meshes = d->mesh_count;
+    out->primitives = d->primitive_count;
+    out->nodes = d->node_count;
+    out->scenes = d->scene_count;
+    out->materials = d->material_count;
+    out->images = d->image_count;
+    out->accessors = d->accessor_count;
+    out->buffer_views = d->view_count;
+    out->buffers = d->buffer_count;
+    out->instances = ni;
+    out->binary = r.is_glb;
+    for (size_t i = 0; i < d->primitive_count; i++)
+      out->draco_primitives += d->primitives[i].has_draco ? 1 : 0;
+    for (size_t i = 0; i < d->view_count; i++)
+      out->meshopt_views += d->views[i].has_meshopt ? 1 : 0;
+    join(out->extensions_used, sizeof out->extensions_used, d->extensions_used,
+         d->extensions_used_count);
+    join(out->extensions_required, sizeof out->extensions_required, d->extensions_required,
+         d->extensions_required_count);
+  }
+  free(in);
   reader_free(&r);
   return st;
 }

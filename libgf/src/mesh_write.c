@@ -275,6 +275,128 @@ static void write_ply(writer *w, const gf_mesh *m, int binary, const char *comme
   }
 }
 
+/* glTF 2.0 binary (.glb): one mesh, one node, one triangle primitive; the
+ * BIN chunk holds POSITION (float32 VEC3, with min and max), NORMAL,
+ * TEXCOORD_0 (float32 VEC2, v down as stored), COLOR_0 (float32 VEC3) and
+ * uint32 indices, in that order (formats/mesh.md, section 10.3). */
+static void emit_json_string(writer *w, const char *s) {
+  emit_str(w, "\"");
+  for (; *s; s++) {
+    unsigned char c = (unsigned char)*s;
+    char e[8];
+    if (c == '"' || c == '\\') {
+      e[0] = '\\', e[1] = (char)c, e[2] = 0;
+    } else if (c < 0x20) {
+      snprintf(e, sizeof e, "\\u%04x", c);
+    } else {
+      e[0] = (char)c, e[1] = 0;
+    }
+    emit_str(w, e);
+  }
+  emit_str(w, "\"");
+}
+
+static void write_glb(writer *w, const gf_mesh *m, const char *comment, char *json, size_t cap) {
+  size_t nv = m->vertex_count, nf = m->face_count;
+  size_t off = 0, views = 0;
+  char acc[1024], bv[1024], attr[256];
+  size_t an = 0, bn = 0, tn = 0;
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t v = 0; v < nv; v++)
+    for (int k = 0; k < 3; k++) {
+      float f = (float)m->positions[3 * v + (size_t)k];
+      lo[k] = f < lo[k] ? f : lo[k];
+      hi[k] = f > hi[k] ? f : hi[k];
+    }
+  struct {
+    const char *name, *type;
+    size_t comps;
+    int present;
+  } a[4] = {{"POSITION", "VEC3", 3, 1},
+            {"NORMAL", "VEC3", 3, m->normals != NULL},
+            {"TEXCOORD_0", "VEC2", 2, m->uv != NULL},
+            {"COLOR_0", "VEC3", 3, m->colors != NULL}};
+  for (int i = 0; i < 4; i++) {
+    if (!a[i].present)
+      continue;
+    size_t len = 4 * a[i].comps * nv;
+    bn += (size_t)snprintf(bv + bn, sizeof bv - bn,
+                           "%s{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu,\"target\":34962}",
+                           views ? "," : "", off, len);
+    an += (size_t)snprintf(acc + an, sizeof acc - an,
+                           "%s{\"bufferView\":%zu,\"componentType\":5126,\"count\":%zu,\"type\":\"%s\"",
+                           views ? "," : "", views, nv, a[i].type);
+    if (i == 0)
+      an += (size_t)snprintf(acc + an, sizeof acc - an,
+                             ",\"min\":[%.9g,%.9g,%.9g],\"max\":[%.9g,%.9g,%.9g]", lo[0], lo[1],
+                             lo[2], hi[0], hi[1], hi[2]);
+    an += (size_t)snprintf(acc + an, sizeof acc - an, "}");
+    tn += (size_t)snprintf(attr + tn, sizeof attr - tn, "%s\"%s\":%zu", tn ? "," : "",
+                           a[i].name, views);
+    off += len;
+    views++;
+  }
+  bn += (size_t)snprintf(bv + bn, sizeof bv - bn,
+                         ",{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu,\"target\":34963}",
+                         off, 12 * nf);
+  an += (size_t)snprintf(acc + an, sizeof acc - an,
+                         ",{\"bufferView\":%zu,\"componentType\":5125,\"count\":%zu,\"type\":"
+                         "\"SCALAR\"}", views, 3 * nf);
+  size_t bin = off + 12 * nf;
+  /* The JSON, then padded with spaces to 4 bytes. */
+  int n = snprintf(json, cap,
+                   "{\"asset\":{\"version\":\"2.0\",\"generator\":\"gf " GF_VERSION_STRING "\"},"
+                   "\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+                   "\"meshes\":[{\"primitives\":[{\"attributes\":{%s},\"indices\":%zu,\"mode\":4}]}],"
+                   "\"buffers\":[{\"byteLength\":%zu}],\"bufferViews\":[%s],\"accessors\":[%s]",
+                   attr, views, bin, bv, acc);
+  size_t jl = n > 0 && (size_t)n < cap ? (size_t)n : 0;
+  /* The comment goes into the top-level "extras" as {"c": "..."}: its
+   * escaped length is counted first, for the chunk header. */
+  size_t comment_len = 0;
+  if (comment)
+    for (const char *c = comment; *c; c++)
+      comment_len += (unsigned char)*c < 0x20 ? 6 : (*c == '"' || *c == '\\') ? 2 : 1;
+  size_t total_json = jl + (comment ? 18 + comment_len : 0) + 1;
+  size_t padded = (total_json + 3) & ~(size_t)3;
+  unsigned char h[28];
+  le32(h, 0x46546C67u);
+  le32(h + 4, 2);
+  le32(h + 8, (uint32_t)(12 + 8 + padded + 8 + bin));
+  le32(h + 12, (uint32_t)padded);
+  le32(h + 16, 0x4E4F534Au);
+  emit(w, h, 20);
+  emit(w, json, jl);
+  if (comment) {
+    emit_str(w, ",\"extras\":{\"c\":");
+    emit_json_string(w, comment);
+    emit_str(w, "}");
+  }
+  emit_str(w, "}");
+  for (size_t k = total_json; k < padded; k++)
+    emit_str(w, " ");
+  le32(h, (uint32_t)bin);
+  le32(h + 4, 0x004E4942u);
+  emit(w, h, 8);
+  for (size_t v = 0; v < nv; v++)
+    for (int k = 0; k < 3; k++)
+      emit_f32(w, (float)m->positions[3 * v + (size_t)k]);
+  if (m->normals)
+    for (size_t i = 0; i < 3 * nv; i++)
+      emit_f32(w, m->normals[i]);
+  if (m->uv)
+    for (size_t i = 0; i < 2 * nv; i++)
+      emit_f32(w, (float)m->uv[i]);
+  if (m->colors)
+    for (size_t i = 0; i < 3 * nv; i++)
+      emit_f32(w, m->colors[i]);
+  for (size_t i = 0; i < 3 * nf; i++) {
+    unsigned char b[4];
+    le32(b, m->faces[i]);
+    emit(w, b, 4);
+  }
+}
+
 gf_status gf_mesh_write(const char *path, const gf_mesh *mesh, const gf_mesh_write_options *options,
                         gf_error *err) {
   if (!path || !*path)
@@ -290,9 +412,27 @@ gf_status gf_mesh_write(const char *path, const gf_mesh *mesh, const gf_mesh_wri
                         "%s: cannot tell the mesh format from the name: use .obj or .ply, or set "
                         "the format",
                         path);
-  if (format != GF_MESH_FORMAT_OBJ && format != GF_MESH_FORMAT_PLY)
-    return gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: writing %s is not supported (OBJ or PLY)",
-                        path, gf_mesh_format_name(format));
+  if (format != GF_MESH_FORMAT_OBJ && format != GF_MESH_FORMAT_PLY &&
+      format != GF_MESH_FORMAT_GLTF)
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "%s: writing %s is not supported (OBJ, PLY or glTF .glb)", path,
+                        gf_mesh_format_name(format));
+  if (format == GF_MESH_FORMAT_GLTF) {
+    const char *dot = strrchr(path, '.');
+    if (dot && !strchr(dot, '/') && strcmp(dot, ".gltf") == 0)
+      return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                          "%s: gf writes binary glTF only: name the file .glb", path);
+    /* glTF holds float32 and needs at least one triangle. */
+    if (mesh->vertex_count == 0 || mesh->face_count == 0)
+      return gf_error_set(err, GF_ERR_INVALID, "%s: glTF cannot hold a mesh without faces", path);
+    for (size_t i = 0; i < 3 * mesh->vertex_count; i++)
+      if (!isfinite((float)mesh->positions[i]))
+        return gf_error_set(err, GF_ERR_INVALID,
+                            "%s: vertex %zu is not finite as float32 (glTF positions)", path,
+                            i / 3);
+    if (mesh->vertex_count > (size_t)1 << 26 || mesh->face_count > (size_t)1 << 26)
+      return gf_error_set(err, GF_ERR_LIMIT, "%s: a .glb is limited to 4 GiB", path);
+  }
   if (mesh->vertex_count > GF_MESH_MAX_ELEMENTS || mesh->face_count > GF_MESH_MAX_ELEMENTS)
     return gf_error_set(err, GF_ERR_LIMIT, "%s: the mesh exceeds the limit of %zu elements", path,
                         (size_t)GF_MESH_MAX_ELEMENTS);
@@ -316,8 +456,11 @@ gf_status gf_mesh_write(const char *path, const gf_mesh *mesh, const gf_mesh_wri
   w->n = 0;
   w->failed = 0;
   w->error = 0;
+  char json[4096];
   if (format == GF_MESH_FORMAT_OBJ)
     write_obj(w, mesh, o.comment);
+  else if (format == GF_MESH_FORMAT_GLTF)
+    write_glb(w, mesh, o.comment, json, sizeof json);
   else
     write_ply(w, mesh, o.binary, o.comment);
   flush(w);

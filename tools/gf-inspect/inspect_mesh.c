@@ -46,9 +46,24 @@ static void json_defects(tool_json *j, const gf_mesh_defects *d) {
   json_object_end(j);
 }
 
+/* "a,b" as a JSON array of strings. */
+static void json_names(tool_json *j, const char *list) {
+  json_array_begin(j);
+  char buf[512];
+  snprintf(buf, sizeof buf, "%s", list);
+  for (char *s = buf; *s;) {
+    char *e = strchr(s, ',');
+    if (e) *e = 0;
+    json_string(j, s);
+    if (!e) break;
+    s = e + 1;
+  }
+  json_array_end(j);
+}
+
 static void print_json(const char *path, const gf_mesh *m, const char *format,
                        const gf_topology *t, const gf_mesh_defects *d, const double lo[3],
-                       const double hi[3], const uv_stats *uv) {
+                       const double hi[3], const uv_stats *uv, const gf_gltf_summary *g) {
   tool_json j;
   json_begin(&j, stdout, 0);
   json_object_begin(&j);
@@ -89,6 +104,26 @@ static void print_json(const char *path, const gf_mesh *m, const char *format,
     json_key(&j, "stretch_l2"), json_double(&j, uv->q.stretch_l2);
   }
   json_defects(&j, d);
+  if (g) {
+    json_key(&j, "gltf");
+    json_object_begin(&j);
+    json_key(&j, "container"), json_string(&j, g->binary ? "glb" : "gltf");
+    json_key(&j, "meshes"), json_uint(&j, g->meshes);
+    json_key(&j, "primitives"), json_uint(&j, g->primitives);
+    json_key(&j, "nodes"), json_uint(&j, g->nodes);
+    json_key(&j, "scenes"), json_uint(&j, g->scenes);
+    json_key(&j, "instances"), json_uint(&j, g->instances);
+    json_key(&j, "materials"), json_uint(&j, g->materials);
+    json_key(&j, "images"), json_uint(&j, g->images);
+    json_key(&j, "accessors"), json_uint(&j, g->accessors);
+    json_key(&j, "buffer_views"), json_uint(&j, g->buffer_views);
+    json_key(&j, "buffers"), json_uint(&j, g->buffers);
+    json_key(&j, "draco_primitives"), json_uint(&j, g->draco_primitives);
+    json_key(&j, "meshopt_views"), json_uint(&j, g->meshopt_views);
+    json_key(&j, "extensions_used"), json_names(&j, g->extensions_used);
+    json_key(&j, "extensions_required"), json_names(&j, g->extensions_required);
+    json_object_end(&j);
+  }
   json_key(&j, "component_list");
   json_array_begin(&j);
   for (size_t c = 0; c < t->component_count; c++) {
@@ -119,8 +154,17 @@ static void print_defect(const char *what, size_t n) {
 
 static void print_human(const char *path, const gf_mesh *m, const char *format,
                         const gf_topology *t, const gf_mesh_defects *d, const double lo[3],
-                        const double hi[3], const uv_stats *uv) {
+                        const double hi[3], const uv_stats *uv, const gf_gltf_summary *g) {
   printf("%s: %s mesh\n", path, format);
+  if (g) {
+    printf("  glTF          %s: %zu meshes, %zu primitives, %zu nodes, %zu scenes; %zu mesh "
+           "instances read\n", g->binary ? "glb" : "gltf", g->meshes, g->primitives, g->nodes,
+           g->scenes, g->instances);
+    if (g->draco_primitives || g->meshopt_views)
+      printf("  compressed    %zu Draco primitives, %zu meshopt buffer views\n",
+             g->draco_primitives, g->meshopt_views);
+    printf("  extensions    %s\n", g->extensions_used[0] ? g->extensions_used : "none");
+  }
   printf("  vertices      %zu", t->vertices);
   if (m->vertex_count != t->vertices) printf(" (%zu stored)", m->vertex_count);
   printf("\n  faces         %zu\n  edges         %zu\n", m->face_count, t->edges);
@@ -200,10 +244,13 @@ int inspect_mesh(const char *path, const void *data, size_t size, const inspect_
     gf_mesh_free(m);
     return TOOL_EXIT_FAILURE;
   }
+  gf_gltf_summary gs, *g = NULL;
+  if (ro.format == GF_MESH_FORMAT_GLTF && gf_mesh_gltf_summary(data, size, name, &gs, &err) == GF_OK)
+    g = &gs;
   if (o->json)
-    print_json(path, m, format, t, &d, lo, hi, &uv);
+    print_json(path, m, format, t, &d, lo, hi, &uv, g);
   else if (!o->args->quiet)
-    print_human(path, m, format, t, &d, lo, hi, &uv);
+    print_human(path, m, format, t, &d, lo, hi, &uv, g);
   gf_topology_free(t);
   gf_mesh_free(m);
   return TOOL_EXIT_OK;

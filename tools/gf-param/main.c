@@ -31,7 +31,7 @@ static const tool_option options[] = {
     TOOL_OPT_VERSION,
     TOOL_OPT_QUIET,
     TOOL_OPT_VERBOSE,
-    TOOL_OPT_OUTPUT("write the parameterized mesh to FILE (.obj or .ply; - for standard output)"),
+    TOOL_OPT_OUTPUT("write the parameterized mesh to FILE (.obj, .ply or .glb; - for standard output)"),
     TOOL_OPT_JSON("print counts, distortion and timings as one JSON object on stdout"),
     TOOL_OPT_THREADS,
     TOOL_OPT_PROGRESS,
@@ -50,7 +50,7 @@ static const tool_option options[] = {
     {OPT_NO_FALLBACK, 0, "no-fallback", NULL,
      "fail instead of falling back when the method flips triangles"},
     {OPT_FORMAT, 'f', "format", "FMT",
-     "output format: obj or ply (default: from the name; obj for -)"},
+     "output format: obj, ply or glb (default: from the name; obj for -)"},
     {OPT_BINARY, 0, "binary", NULL, "write PLY as binary little-endian"},
     {OPT_MESH, 0, "mesh", "NAME|INDEX",
      "glTF input: read only this mesh (default: every mesh instance of the default scene)"},
@@ -193,8 +193,10 @@ int main(int argc, char **argv) {
         wo.format = GF_MESH_FORMAT_OBJ;
       else if (!strcmp(value, "ply"))
         wo.format = GF_MESH_FORMAT_PLY;
+      else if (!strcmp(value, "glb"))
+        wo.format = GF_MESH_FORMAT_GLTF;
       else
-        tool_usage_error("--format: '%s' is not obj or ply", value);
+        tool_usage_error("--format: '%s' is not obj, ply or glb", value);
       break;
     case OPT_BINARY: wo.binary = 1; break;
     default: break;
@@ -209,8 +211,9 @@ int main(int argc, char **argv) {
     tool_usage_error("--json and -o - both want standard output");
   if (!wo.format) {
     gf_mesh_format f = to_stdout ? GF_MESH_FORMAT_OBJ : gf_mesh_format_from_path(args.output);
-    if (f != GF_MESH_FORMAT_OBJ && f != GF_MESH_FORMAT_PLY)
-      tool_usage_error("%s: the output must be .obj or .ply (or give --format)", args.output);
+    if (f != GF_MESH_FORMAT_OBJ && f != GF_MESH_FORMAT_PLY && f != GF_MESH_FORMAT_GLTF)
+      tool_usage_error("%s: the output must be .obj, .ply or .glb (or give --format)",
+                       args.output);
     wo.format = f;
   }
   if (wo.binary && wo.format != GF_MESH_FORMAT_PLY)

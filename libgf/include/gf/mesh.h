@@ -103,6 +103,11 @@ typedef struct gf_mesh_read_options {
    * mesh index ("2") or name, read with the world matrix of its first
    * instance in the scene (as stored when it has none). */
   const char *mesh;
+  /* glTF only: 0 merges the vertices of one mesh instance whose positions
+   * are bitwise equal (glTF splits vertices at uv seams and normal creases;
+   * gf's connectivity follows positions, as for OBJ); 1 keeps every glTF
+   * vertex as stored (a .glb gf-param wrote keeps its cut). */
+  int gltf_keep_vertices;
 } gf_mesh_read_options;
 
 /* Reads a mesh; path "-" reads standard input (every format can be sniffed,
@@ -118,6 +123,24 @@ GF_API gf_status gf_mesh_read(const char *path, const gf_mesh_read_options *opti
 GF_API gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
                                      const gf_mesh_read_options *options, gf_mesh **out,
                                      gf_error *err);
+
+/* The structure of a glTF file, as gf-inspect summarizes it. Only the JSON
+ * (and the GLB container) is read: no buffer, no URI. */
+typedef struct gf_gltf_summary {
+  size_t meshes, primitives, nodes, scenes, materials, images, accessors, buffer_views, buffers;
+  size_t instances;         /* mesh instances in the default scene (what is read) */
+  size_t draco_primitives;  /* primitives with KHR_draco_mesh_compression */
+  size_t meshopt_views;     /* bufferViews with EXT_meshopt_compression */
+  int binary;               /* 1 for .glb */
+  char extensions_used[512];     /* comma-separated, truncated with "..." */
+  char extensions_required[512];
+} gf_gltf_summary;
+
+/* Fills *out for a .gltf or .glb held in memory; `name` is for messages.
+ * GF_ERR_FORMAT for what gf_mesh_read would also refuse as malformed JSON,
+ * GLB or node graph. */
+GF_API gf_status gf_mesh_gltf_summary(const void *data, size_t size, const char *name,
+                                      gf_gltf_summary *out, gf_error *err);
 
 typedef struct gf_mesh_write_options {
   gf_mesh_format format; /* 0: from the path's extension; OBJ or PLY */
