@@ -473,7 +473,7 @@ static void test_off_stl_details(void) {
   void *d = read_bytes(gf_test_path(GF_TEST_BAD, "count-mismatch.stl"), &n);
   CHECK(d != NULL);
   if (d) {
-    gf_mesh_read_options o = {GF_MESH_FORMAT_STL, 0, 0, NULL};
+    gf_mesh_read_options o = {GF_MESH_FORMAT_STL, 0, 0, NULL, 0};
     CHECK_STATUS(gf_mesh_read_memory(d, n, "c.stl", &o, &m, &err), GF_ERR_FORMAT);
     CHECK(
         contains(err.message, "c.stl: byte 80: binary STL of 1000 triangles must be 50084 bytes"));
@@ -659,7 +659,7 @@ static void test_stdin_and_limits(void) {
     CHECK_OK(gf_mesh_read_memory(d, n, "standard input", NULL, &m, &err), &err);
     gf_mesh_free(m);
     m = NULL;
-    gf_mesh_read_options o = {0, 0, 100, NULL};
+    gf_mesh_read_options o = {0, 0, 100, NULL, 0};
     CHECK_STATUS(gf_mesh_read_memory(d, n, "standard input", &o, &m, &err), GF_ERR_LIMIT);
     CHECK(contains(err.message, "standard input: line "));
     o.max_elements = 0;
@@ -667,7 +667,7 @@ static void test_stdin_and_limits(void) {
     CHECK_STATUS(gf_mesh_read_memory(d, n, "standard input", &o, &m, &err), GF_ERR_LIMIT);
     gf_free(d);
   }
-  gf_mesh_read_options o = {0, 1000, 0, NULL};
+  gf_mesh_read_options o = {0, 1000, 0, NULL, 0};
   CHECK_STATUS(gf_mesh_read(path, &o, &m, &err), GF_ERR_LIMIT);
   CHECK_STATUS(gf_mesh_read(gf_test_path(scratch, "missing.obj"), NULL, &m, &err), GF_ERR_IO);
   CHECK(m == NULL);
@@ -769,7 +769,7 @@ static void read_untrusted(const unsigned char *data, size_t n, gf_mesh_format f
   memcpy(copy, data, n);
   gf_mesh *m = NULL;
   gf_error err = {0};
-  gf_mesh_read_options o = {format, 0, 0, NULL};
+  gf_mesh_read_options o = {format, 0, 0, NULL, 0};
   gf_status s = gf_mesh_read_memory(copy, n, "u", &o, &m, &err);
   int fine;
   if (s == GF_OK) {
@@ -893,7 +893,7 @@ static void test_draco(void) {
   CHECK_STATUS(gf_mesh_read(gf_test_path(GF_DRC_DIR, "points.drc"), NULL, &m, &err),
                GF_ERR_UNSUPPORTED);
   CHECK(contains(err.message, "point cloud"));
-  gf_mesh_read_options o = {0, 0, 10, NULL};
+  gf_mesh_read_options o = {0, 0, 10, NULL, 0};
   CHECK_STATUS(gf_mesh_read(grid, &o, &m, &err), GF_ERR_LIMIT);
 }
 
