@@ -110,11 +110,20 @@ def z(x, y):  # the mesh itself: the image's triangles subdivide its triangles
     if fx >= fy:
         return z00 + fx * (z10 - z00) + fy * (z11 - z10)
     return z00 + fx * (z11 - z01) + fy * (z01 - z00)
-tol = 1e-5 if mode == "refine" else 0.2
-t, x, y, zz = map(float, lines[0].split())
-assert abs(zz - z(0.5, 0.5)) < tol and abs(t - (5 - zz)) < 1e-6, lines[0]
-t, x, y, zz = map(float, lines[1].split())
-assert abs(zz - z(0.25, 0.75)) < tol and abs(t - (5 + zz)) < 1e-6, lines[1]
+# Tolerances a few times what was measured (n = 4, N = 17, heights in
+# [-0.3, 0.13]; rays at (0.5, 0.5) and (0.25, 0.75)):
+# - height at the ray: nearest 0.073, 0.069; linear 0.0089, 0.0042; refine < 1e-7;
+# - distance in xy from the ray: nearest 0.180, 0.173; linear 0.0052, 0.0053;
+# - the nearest hit is a point of the surface: |z - z(x, y)| 2.4e-6, 1.3e-6
+#   (linear blends points of 16 chords, so it is not).
+# A flat answer (z = 0) fails every mode: the height at the first ray is 0.16.
+tol, xy_tol = {"nearest": (0.15, 0.4), "linear": (0.03, 0.02), "refine": (1e-5, 1e-9)}[mode]
+for line, (rx, ry), sign in ((lines[0], (0.5, 0.5), -1), (lines[1], (0.25, 0.75), 1)):
+    t, x, y, zz = map(float, line.split())
+    assert abs(zz - z(rx, ry)) < tol and abs(t - (5 + sign * zz)) < 1e-6, line
+    assert math.hypot(x - rx, y - ry) < xy_tol, line
+    if mode != "linear":
+        assert abs(zz - z(x, y)) < 2e-5, line
 if mode == "refine":
     # From inside the box, above the surface, downwards.
     t, x, y, zz = map(float, lines[3].split())

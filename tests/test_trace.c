@@ -55,22 +55,52 @@ static void random_chord(const gf_field *f, uint64_t *rng, double o[3], double d
   }
 }
 
-/* Entry (i, j) comes back exactly for a ray along the chord i -> j. */
+/* The surface point at uv on an N x N image's triangles, written from
+ * gimage.md (quad (x, y) split along p00-p11), not from libgf's helper. */
+static void spec_surface(const float *pos, uint32_t N, double u, double v, double out[3]) {
+  double px = u * (N - 1), py = v * (N - 1);
+  long x = (long)floor(px), y = (long)floor(py);
+  x = x < 0 ? 0 : x > (long)N - 2 ? (long)N - 2 : x;
+  y = y < 0 ? 0 : y > (long)N - 2 ? (long)N - 2 : y;
+  double fx = px - x, fy = py - y;
+  const float *p00 = pos + 3 * ((size_t)y * N + x), *p10 = p00 + 3, *p01 = p00 + 3 * (size_t)N,
+              *p11 = p01 + 3;
+  for (int k = 0; k < 3; k++)
+    out[k] = fx >= fy ? p00[k] + fx * ((double)p10[k] - p00[k]) + fy * ((double)p11[k] - p10[k])
+                      : p00[k] + fx * ((double)p11[k] - p01[k]) + fy * ((double)p01[k] - p00[k]);
+}
+
+/* Entry (i, j) comes back exactly for a ray along the chord i -> j. The
+ * quantized expectations are formats/gfp.md's formulas written out here
+ * (uv16: q = round(u 65534), decoded q / 65534; unorm16 positions: q =
+ * round(65535 (p - lo) / (hi - lo)), decoded lo + (hi - lo) q / 65535), never
+ * libgf's own encoders, so that a changed constant fails. */
 static void test_sample_pairs(void) {
   gf_gimage *g = tu_sphere_gimage(9);
   gf_field *f = tu_field_alloc(g, 3);
   uint64_t rng = 11;
-  uint32_t S = f->samples, nn = 9;
+  uint32_t S = f->samples, nn = 9, N = g->size;
   for (size_t e = 0; e < (size_t)S * S; e++)
     if (e / S / nn != e % S / nn && tu_rand(&rng) < 0.7) {
       f->uv[2 * e] = (float)tu_rand(&rng);
       f->uv[2 * e + 1] = (float)tu_rand(&rng);
     }
+  /* The positions a uv16/unorm16 file decodes to, by the spec. */
+  float *qpos = malloc((size_t)N * N * 3 * sizeof(float));
+  CHECK(qpos != NULL);
+  for (size_t i = 0; i < (size_t)N * N * 3; i++) {
+    int k = (int)(i % 3);
+    double lo = f->box_min[k], hi = f->box_max[k];
+    double q = floor(65535.0 * (g->positions[i] - lo) / (hi - lo) + 0.5);
+    q = q < 0 ? 0 : q > 65535 ? 65535 : q;
+    qpos[i] = (float)(lo + (hi - lo) * (q / 65535.0));
+  }
   for (int quantized = 0; quantized <= 1; quantized++) {
     gf_tracer *tr = tracer_of(g, f, quantized, 0);
     if (!tr)
       continue;
     size_t wrong[2] = {0, 0}, hits = 0;
+    double worst = 0;
     for (uint32_t i = 0; i < S; i++)
       for (uint32_t j = 0; j < S; j++) {
         if (i / nn == j / nn)
@@ -84,32 +114,36 @@ static void test_sample_pairs(void) {
           ray.origin[k] = a[k] - 0.25 * ray.direction[k];
         }
         const float *stored = &f->uv[2 * ((size_t)i * S + j)];
-        float su = stored[0], sv = stored[1];
+        double su = stored[0], sv = stored[1];
         if (quantized && su >= 0) {
-          uint16_t q[2];
-          gfq_uv_encode(su, sv, q);
-          gfq_uv_decode(q, &su, &sv);
+          su = (float)(floor(su * 65534.0 + 0.5) / 65534.0);
+          sv = (float)(floor(sv * 65534.0 + 0.5) / 65534.0);
         }
         double expect[3] = {0, 0, 0};
         if (su >= 0)
-          gfp_gimage_eval(g->positions, g->size, su, sv, expect);
+          spec_surface(quantized ? qpos : g->positions, N, su, sv, expect);
         hits += su >= 0;
         for (int mode = 0; mode < 2; mode++) {
           gf_trace_hit h;
           int hit = gf_tracer_trace(tr, &ray, (gf_lookup)mode, &h);
           int ok = hit == (su >= 0);
-          if (ok && hit)
-            ok = h.entry == i && h.exit == j && h.uv[0] == su && h.uv[1] == sv &&
-                 dist3(h.position, expect) <= (quantized ? 5e-5 : 1e-9) && !h.reverse;
+          if (ok && hit) {
+            double d = dist3(h.position, expect);
+            worst = d > worst ? d : worst;
+            ok = h.entry == i && h.exit == j && h.uv[0] == su && h.uv[1] == sv && d <= 1e-9 &&
+                 !h.reverse;
+          }
           if (!ok)
             wrong[mode]++;
         }
       }
+    /* Measured: worst 0 (the same double arithmetic on the same floats). */
     CHECK(hits > 1000);
     CHECK_INT(wrong[0], 0);
     CHECK_INT(wrong[1], 0);
     gf_tracer_free(tr);
   }
+  free(qpos);
   tu_field_free(f);
   gf_gimage_free(g);
 }

@@ -275,9 +275,9 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   }
   hdr.source_hash = gfp_get64(p + 128);
   hdr.file_size = size;
-  if (hdr.n < 1 || hdr.n > GF_PACK_MAX_N)
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: field n = %u is out of range [1, %d]", name, hdr.n,
-                        GF_PACK_MAX_N);
+  if (hdr.n < GF_FIELD_MIN_N || hdr.n > GF_PACK_MAX_N)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: field n = %u is out of range [%d, %d]", name,
+                        hdr.n, GF_FIELD_MIN_N, GF_PACK_MAX_N);
   if (hdr.gimage_size < GF_GIMAGE_MIN_SIZE || hdr.gimage_size > GF_GIMAGE_MAX_SIZE)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: geometry image size %u is out of range [%d, %d]",
                         name, hdr.gimage_size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
@@ -286,7 +286,8 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     return gf_error_set(err, GF_ERR_FORMAT, "%s: the box or bounds are not finite", name);
   for (int k = 0; k < 3; k++)
     if (!(hdr.box_max[k] > hdr.box_min[k]) || hdr.bounds_max[k] < hdr.bounds_min[k])
-      return gf_error_set(err, GF_ERR_FORMAT, "%s: the box is empty on axis %c", name, "xyz"[k]);
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: the %s is empty on axis %c", name,
+                          hdr.box_max[k] > hdr.box_min[k] ? "bounds' box" : "box", "xyz"[k]);
 
   uint32_t S = 6 * hdr.n * hdr.n, N = hdr.gimage_size;
   uint64_t total_raw = 0;

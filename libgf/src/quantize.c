@@ -86,7 +86,9 @@ void gfq_oct_encode(const float n[3], uint16_t q[2]) {
   oct_project(n, e);
   double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
   double fx = floor((e[0] * 0.5 + 0.5) * 65535.0), fy = floor((e[1] * 0.5 + 0.5) * 65535.0);
-  double best = -2;
+  /* Closest by distance between unit vectors: a cosine near 1 would drown
+   * the candidates' differences (1e-10) in the binary32 decode's (6e-8). */
+  double best = INFINITY;
   for (int dy = 0; dy <= 1; dy++)
     for (int dx = 0; dx <= 1; dx++) {
       double cx = fx + dx, cy = fy + dy;
@@ -95,13 +97,17 @@ void gfq_oct_encode(const float n[3], uint16_t q[2]) {
       uint16_t c[2] = {(uint16_t)cx, (uint16_t)cy};
       float d[3];
       gfq_oct_decode(c, d);
-      double cosang = len > 0 ? (d[0] * n[0] + d[1] * n[1] + d[2] * (double)n[2]) / len : 0;
-      if (cosang > best) {
-        best = cosang;
+      double dist = 0;
+      for (int k = 0; k < 3; k++) {
+        double t = d[k] - (len > 0 ? n[k] / len : 0);
+        dist += t * t;
+      }
+      if (dist < best) {
+        best = dist;
         q[0] = c[0];
         q[1] = c[1];
       }
     }
-  if (best == -2)
+  if (best == INFINITY)
     q[0] = q[1] = 32768; /* unreachable for finite input */
 }
