@@ -8,8 +8,9 @@
 # gf-gimage, when they are built) and a synthetic bumpy sphere and torus; and
 # the brute-force reference (every segment against every triangle) beside the
 # BVH on a 33 x 33 sphere, n = 8, with the bit-for-bit check. The bar:
-# Embree 3.13 (robust, 2 threads) casts these chords at 10-11 M rays/s here
-# (shared/DEPENDENCIES.md). Leaves field.csv and field.png (rays per second
+# Embree 3.13 (robust, 2 threads) casts these chords at 10-11 M rays/s on a
+# quiet 2-core machine; bench/run-table1.sh measures it in the same run
+# (bench/bench_embree.c). Leaves field.csv and field.png (rays per second
 # and seconds against n) in OUT_DIR and a table on stdout.
 #   GF_FIELD_NS=16,24,32  GF_BENCH_REPEAT=3  GF_BENCH_THREADS=0 (all cores)  GF_BENCH_REPLOT=0
 set -eu
@@ -26,16 +27,16 @@ ns=${GF_FIELD_NS:-16,24,32}
 repeat=${GF_BENCH_REPEAT:-3}
 threads=${GF_BENCH_THREADS:-0}
 # The repository's meshes (tests/data); GF_BENCH_MESHES=DIR reads others.
-shared=${GF_BENCH_MESHES:-$here/../tests/data}
+meshdir=${GF_BENCH_MESHES:-$here/../tests/data}
 
 # GF_BENCH_REPLOT=1: only redraw the table and plot from an existing field.csv.
 if [ "${GF_BENCH_REPLOT:-0}" = 1 ] && [ -s "$out/field.csv" ]; then
   :
 else
 images=""
-if [ -x "$build/tools/gf-param" ] && [ -x "$build/tools/gf-gimage" ] && [ -d "$shared" ]; then
+if [ -x "$build/tools/gf-param" ] && [ -x "$build/tools/gf-gimage" ] && [ -d "$meshdir" ]; then
   for name in closed-spot genus-bob disk-mountain; do
-    src=$(ls "$shared/$name".* 2>/dev/null | grep -v LICENSE | head -n 1 || true)
+    src=$(ls "$meshdir/$name".* 2>/dev/null | grep -v LICENSE | head -n 1 || true)
     [ -n "$src" ] || continue
     uv="$out/field-$name.uv.obj"
     gi="$out/field-$name.gimage.exr"
@@ -47,7 +48,7 @@ if [ -x "$build/tools/gf-param" ] && [ -x "$build/tools/gf-gimage" ] && [ -d "$s
     fi
   done
 else
-  echo "run-field: no gf-param/gf-gimage in $build/tools (or no meshes in $shared): synthetic images only" >&2
+  echo "run-field: no gf-param/gf-gimage in $build/tools (or no meshes in $meshdir): synthetic images only" >&2
 fi
 
 # shellcheck disable=SC2086

@@ -23,12 +23,12 @@ sizes=${GF_GIMAGE_SIZES:-33,65,129,257,513,1025}
 repeat=${GF_BENCH_REPEAT:-5}
 threads=${GF_BENCH_THREADS:-0}
 # The repository's meshes (tests/data); GF_BENCH_MESHES=DIR reads others.
-shared=${GF_BENCH_MESHES:-$here/../tests/data}
+meshdir=${GF_BENCH_MESHES:-$here/../tests/data}
 
 meshes=""
-if [ -x "$build/tools/gf-param" ] && [ -d "$shared" ]; then
+if [ -x "$build/tools/gf-param" ] && [ -d "$meshdir" ]; then
   for name in disk-mountain disk-mannequin-devil closed-spot genus-bob holes-face-mask; do
-    src=$(ls "$shared/$name".* 2>/dev/null | grep -v LICENSE | head -n 1 || true)
+    src=$(ls "$meshdir/$name".* 2>/dev/null | grep -v LICENSE | head -n 1 || true)
     [ -n "$src" ] || continue
     mkdir -p "$out/gimage-uv"
     uv="$out/gimage-uv/$name.uv.obj"
@@ -39,7 +39,7 @@ if [ -x "$build/tools/gf-param" ] && [ -d "$shared" ]; then
     fi
   done
 else
-  echo "run-gimage: no gf-param in $build/tools (or no meshes in $shared): synthetic meshes only" >&2
+  echo "run-gimage: no gf-param in $build/tools (or no meshes in $meshdir): synthetic meshes only" >&2
 fi
 
 # shellcheck disable=SC2086

@@ -1,6 +1,6 @@
 #!/bin/sh
 # The runtime lookup's run time against its error (bench/bench_pack.c): for
-# the shared closed meshes, n in {8, 12, 16, 24, 32} x each lookup mode, on
+# the repository's closed meshes (tests/data: closed-spot, genus-bob), n in {8, 12, 16, 24, 32} x each lookup mode, on
 # random chords of the box and on reflection rays off a mirror ball, against
 # exact ray casting on the original mesh and on the geometry image's mesh.
 # Method: one thread; each timing is the median of 5 runs over 20000 rays.

@@ -7,9 +7,8 @@
 # The result is then resampled into a 257^2 geometry image by libgf's
 # gf_gimage_from_mesh() (issue 4's resampler) and measured against the mesh
 # with gf_gimage_measure_error(): two-sided Hausdorff and RMS distances, as
-# fractions of the bounding-box diagonal. Meshes: the shared set (when
-# present; research-only meshes are read in place, never copied), the test
-# meshes otherwise, and subdivided synthetic spheres and tori of 1.3K to 150K
+# fractions of the bounding-box diagonal. Meshes: the repository's test
+# meshes (tests/data; GF_BENCH_MESHES=DIR reads another folder), and subdivided synthetic spheres and tori of 1.3K to 150K
 # faces for the speed curve. Leaves param.csv, param-speed.png (seconds
 # against faces) and param-error.png (Hausdorff per mesh and method) in OUT_DIR
 # and a table on stdout.
@@ -27,11 +26,11 @@ fi
 repeat=${GF_BENCH_REPEAT:-3}
 methods=${GF_PARAM_METHODS:-stretch,conformal,mean-value,iterative-authalic}
 # The repository's meshes (tests/data); GF_BENCH_MESHES=DIR reads others.
-shared=${GF_BENCH_MESHES:-$here/../tests/data}
+meshdir=${GF_BENCH_MESHES:-$here/../tests/data}
 meshes=""
 for name in disk-mountain disk-mannequin-devil closed-spot closed-bunny closed-armadillo \
     genus-bob genus-fertility holes-face-mask; do
-  src=$(ls "$shared/$name".* 2>/dev/null | grep -v LICENSE | head -n 1 || true)
+  src=$(ls "$meshdir/$name".* 2>/dev/null | grep -v LICENSE | head -n 1 || true)
   [ -n "$src" ] && meshes="$meshes $src"
 done
 csv="$out/param.csv"

@@ -12,8 +12,8 @@
 #     writing the EXR) against Embree 3 in robust mode tracing the same
 #     chords through the same geometry-image triangles on the same number of
 #     threads, the tracing alone, nothing written (bench/bench_embree.c).
-# Method: every command is one whole process timed by /usr/bin/time (wall
-# seconds and user + system processor seconds); gf-field and the Embree
+# Method: every command is one whole process, timed from its start to its
+# exit (wall seconds, and user + system processor seconds); gf-field and the Embree
 # anchor take the median of REPEAT runs (default 3). On a shared machine the
 # processor seconds are the steadier figure: ratios are printed for both.
 # The geometry image is 257 x 257 (gf-gimage --size 257 --no-error).
@@ -34,10 +34,10 @@ for t in gf-param gf-gimage gf-field; do
     exit 1
   fi
 done
-if [ ! -x /usr/bin/time ]; then
-  echo "run-table1: needs /usr/bin/time (Debian: apt-get install time)" >&2
+command -v python3 >/dev/null 2>&1 || {
+  echo "run-table1: needs python3 (scripts/debian-packages.txt)" >&2
   exit 1
-fi
+}
 embree="$build/bench/bench_embree"
 [ -x "$embree" ] || {
   echo "run-table1: no $embree (Embree 3 not found at configure time): no gf-field anchor" >&2
@@ -47,13 +47,24 @@ work="$out/table1"
 mkdir -p "$work"
 python3 "$here/table1-meshes.py" "$here/../tests/data" "$work/meshes" >/dev/null
 
-# timed LOG CMD...: runs CMD, appends "wall cpu rc" to LOG's last line.
+# timed LOG CMD...: runs CMD (stdout to LOG.out, stderr to LOG.err) and
+# prints "wall_seconds cpu_seconds exit_status" (cpu: user + system of the
+# process and its children).
 timed() {
   log=$1
   shift
-  rc=0
-  /usr/bin/time -f "%e %U %S" -o "$log.time" "$@" >"$log.out" 2>"$log.err" || rc=$?
-  awk -v rc="$rc" 'END { printf "%s %.3f %d\n", $1, $2 + $3, rc }' "$log.time"
+  python3 -c '
+import resource, subprocess, sys, time
+log = sys.argv[1]
+def cpu():
+    u = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return u.ru_utime + u.ru_stime
+with open(log + ".out", "wb") as o, open(log + ".err", "wb") as e:
+    c0, t0 = cpu(), time.monotonic()
+    rc = subprocess.call(sys.argv[2:], stdout=o, stderr=e)
+    wall, c = time.monotonic() - t0, cpu() - c0
+print("%.3f %.3f %d" % (wall, c, rc))
+' "$log" "$@"
 }
 
 # median FILE COLUMN: the median of a column of numbers.
@@ -77,15 +88,18 @@ for name in sphere-1922 torus-7938 mountain mask-x9 bob-x9; do
   uv="$work/$name.uv.obj"
   gi="$work/$name.gimage.exr"
   fi="$work/$name.field.exr"
+  # shellcheck disable=SC2046 # "wall cpu rc", split on purpose
   set -- $(timed "$work/$name.param" "$tools/gf-param" -q "$mesh" -o "$uv")
   param_s=$1 param_cpu=$2
   if [ "$3" != 0 ]; then
     echo "run-table1: gf-param failed on $name: $(head -n 1 "$work/$name.param.err")" >&2
     continue
   fi
+  # shellcheck disable=SC2046 # "wall cpu rc", split on purpose
   set -- $(timed "$work/$name.dcm" "$tools/gf-param" -q --method conformal --no-fallback "$mesh" \
     -o "$work/$name.dcm.uv.obj")
   dcm_s=$1 dcm_cpu=$2 dcm_rc=$3
+  # shellcheck disable=SC2046 # "wall cpu rc", split on purpose
   set -- $(timed "$work/$name.gimage" "$tools/gf-gimage" -q --no-error --size 257 "$uv" -o "$gi")
   gimage_s=$1 gimage_cpu=$2
   if [ "$3" != 0 ]; then
