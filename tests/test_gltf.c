@@ -345,6 +345,25 @@ static void test_types_and_modes(void) {
   }
   gf_mesh_free(m);
   m = NULL;
+  /* KHR_texture_transform of the base-colour texture (set 0): u' = 0.5 u + 0.25,
+   * v' = 2 v + 0.125; applied before anything else. */
+  const char *jt =
+      "{" ASSET ",\"buffers\":[{\"uri\":\"@\",\"byteLength\":48}],"
+      "\"bufferViews\":[{\"buffer\":0,\"byteLength\":24},{\"buffer\":0,\"byteOffset\":24,"
+      "\"byteLength\":8}],\"accessors\":[{\"bufferView\":0,\"componentType\":5122,"
+      "\"normalized\":true,\"count\":4,\"type\":\"VEC3\"},{\"bufferView\":1,\"componentType\":"
+      "5121,\"normalized\":true,\"count\":4,\"type\":\"VEC2\"}],\"textures\":[{}],"
+      "\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0,"
+      "\"extensions\":{\"KHR_texture_transform\":{\"offset\":[0.25,0.125],\"scale\":[0.5,2]}}}}}],"
+      "\"meshes\":[{\"primitives\":[{\"mode\":5,\"material\":0,\"attributes\":"
+      "{\"POSITION\":0,\"TEXCOORD_0\":1}}]}]}";
+  CHECK_OK(read_json(jt, &blob, 48, NULL, &m, &err), &err);
+  if (m && m->uv) {
+    CHECK(m->uv[0] == 0.25 && m->uv[1] == 0.125);
+    CHECK(m->uv[2] == 0.75 && m->uv[5] == 2.125);
+  }
+  gf_mesh_free(m);
+  m = NULL;
   /* A fan over the quad: (1,2,0), (2,3,0). */
   const char *jf = "{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"mode\":6,"
                    "\"attributes\":{\"POSITION\":0}}]}]}";

@@ -94,6 +94,9 @@ typedef struct reader {
   } *prims;
   size_t prim_count, prim_cap;
   size_t mesh_count;
+  /* "images" is renamed too: gf decodes no image, and tinygltf would decode
+   * data: URIs and index the (stand-in) buffers for bufferView images. */
+  size_t images_key_at, image_count;
   gf_gltf_doc *doc;
   unsigned char **decoded; /* per view: meshopt output, or NULL */
   /* The output, grown as primitives are added. */
@@ -573,6 +576,31 @@ static gf_status top_member(json *j, const char *key, size_t klen, int esc, void
   scan_state *ss = user;
   if (esc)
     return json_fail(j, "an escaped key in the top-level object");
+  if (key_is(key, klen, "images")) {
+    if (r->images_key_at)
+      return json_fail(j, "two \"images\" members");
+    r->images_key_at = (size_t)(key - j->s) - 1;
+    if (j->at < j->n && j->s[j->at] == '[') { /* count the elements */
+      size_t save = j->at;
+      j->at++;
+      json_ws(j);
+      if (j->at < j->n && j->s[j->at] != ']')
+        for (;;) {
+          gf_status st = json_value(j, depth + 1);
+          if (st)
+            return st;
+          r->image_count++;
+          json_ws(j);
+          if (j->at < j->n && j->s[j->at] == ',') {
+            j->at++;
+            continue;
+          }
+          break;
+        }
+      j->at = save;
+    }
+    return json_value(j, depth + 1);
+  }
   if (key_is(key, klen, "meshes")) {
     if (ss->seen_meshes)
       return json_fail(j, "two \"meshes\" members");
@@ -655,6 +683,8 @@ static gf_status json_buffers(reader *r, const char *s, size_t n, char **out, si
   for (size_t i = 0; i < r->prim_count; i++)
     if (r->prims[i].key_at)
       renamed[r->prims[i].key_at + 1] = '_';
+  if (r->images_key_at)
+    renamed[r->images_key_at + 1] = '_';
   s = renamed;
   /* Each buffer: uri value replaced (or a uri inserted), byteLength -> 1. */
   size_t extra = 64 * r->buffer_count + 1;
@@ -1960,7 +1990,7 @@ gf_status gf_mesh_gltf_summary(const void *data, size_t size, const char *name,
     out->nodes = d->node_count;
     out->scenes = d->scene_count;
     out->materials = d->material_count;
-    out->images = d->image_count;
+    out->images = r.image_count;
     out->accessors = d->accessor_count;
     out->buffer_views = d->view_count;
     out->buffers = d->buffer_count;
