@@ -517,6 +517,12 @@ static void test_malformed(void) {
            "3000000000,\"type\":\"VEC3\"}],\"meshes\":[{\"primitives\":[{\"attributes\":"
            "{\"POSITION\":0}}]}]}");
   expect_fail(big, "", 0, GF_ERR_LIMIT, "accessors[0].count: 3000000000");
+  /* Zeros without a bufferView: bounded by the file's size, not only by
+   * the element limit (10^7 VEC3 from a 200-byte file). */
+  expect_fail("{" ASSET ",\"accessors\":[{\"componentType\":5126,\"count\":10000000,"
+              "\"type\":\"VEC3\"}],\"meshes\":[{\"primitives\":[{\"attributes\":"
+              "{\"POSITION\":0}}]}]}",
+              "", 0, GF_ERR_LIMIT, "10000000 elements without a bufferView exceed the limit");
   /* Lines. */
   expect_fail("{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"mode\":1,"
               "\"attributes\":{\"POSITION\":0},\"indices\":1}]}]}",

@@ -1117,6 +1117,11 @@ static gf_status read_accessor(reader *r, long long k, size_t limit, double **ou
     return fail(r, a->count ? GF_ERR_LIMIT : GF_ERR_FORMAT, "%s.count: %zu (must be 1 to %zu)",
                 path, a->count, limit);
   size_t nc = (size_t)a->components, elem = nc * (size_t)cs;
+  /* Without a bufferView the data is zeros: a tiny file must not make a huge
+   * array (the same bound as for decompression). */
+  if (a->view < 0 && a->count > (r->input_size * 64 + ((size_t)16 << 20)) / elem)
+    return fail(r, GF_ERR_LIMIT, "%s.count: %zu elements without a bufferView exceed the limit "
+                "for a file of %zu bytes", path, a->count, r->input_size);
   double *v = calloc(a->count * nc, sizeof *v);
   if (!v)
     return nomem(r);
@@ -1443,6 +1448,14 @@ static gf_status add_primitive(reader *r, size_t pi, const char *where, const do
   if (r->nv + p.n > r->max_elements || r->nf + tris > r->max_elements) {
     prim_free(&p);
     return fail(r, GF_ERR_LIMIT, "%s: more than %zu vertices or faces", where, r->max_elements);
+  }
+  /* Instancing multiplies: the flattened scene is bounded by the file size
+   * (--mesh reads one mesh). */
+  size_t bound = r->input_size * 64 + ((size_t)1 << 20);
+  if (r->nv + p.n + r->nf + tris > bound) {
+    prim_free(&p);
+    return fail(r, GF_ERR_LIMIT, "%s: the flattened scene exceeds %zu vertices and faces (64 per "
+                "byte of the file); pick one mesh", where, bound);
   }
   /* Normal matrix: the cofactors of the upper 3x3 (det * inverse transpose). */
   double a[9] = {m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]}; /* columns */
