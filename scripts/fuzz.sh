@@ -8,7 +8,7 @@ build=${1:-build-fuzz}
 seconds=${2:-60}
 src=$(cd "$(dirname "$0")/.." && pwd)
 CC=clang CXX=clang++ cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGF_FUZZ=ON >/dev/null
-targets=${FUZZ_TARGETS:-"mesh gimage field gfp options scene"}
+targets=${FUZZ_TARGETS:-"mesh gimage field gfp options scene gltf"}
 for t in $targets; do cmake --build "$build" -j "$(nproc)" --target "fuzz_$t" >/dev/null; done
 status=0
 for t in $targets; do
