@@ -7,7 +7,9 @@
 #
 # Every band is an independent job (about 1/TILES of the time and memory of
 # the whole build), so the same bands can run on a cluster instead: see
-# slurm.sh (a Slurm array job) and parallel.sh (GNU parallel over ssh hosts).
+# slurm.sh (a Slurm array job) and parallel.sh (GNU parallel, local job slots
+# or ssh hosts); farm.sh builds many meshes' .gfp files, one Slurm task each.
+# README.md: running them on a real cluster, and a scaling table.
 
 GIMAGE  ?= ../out/closed-spot.gimage.exr
 N       ?= 24

@@ -982,7 +982,11 @@ static const float *merge_rows(void *user, int worker, uint32_t y, uint32_t coun
 
 static int cmp_band(const void *a, const void *b) {
   const field_reader *x = *(field_reader *const *)a, *y = *(field_reader *const *)b;
-  return x->info.row_begin < y->info.row_begin ? -1 : x->info.row_begin > y->info.row_begin;
+  if (x->info.row_begin != y->info.row_begin)
+    return x->info.row_begin < y->info.row_begin ? -1 : 1;
+  if (x->info.row_end != y->info.row_end)
+    return x->info.row_end > y->info.row_end ? -1 : 1; /* the wider first */
+  return x < y ? -1 : x > y; /* the operands' order: the messages are deterministic */
 }
 
 gf_status gf_field_merge(const char *const *paths, size_t count, const char *path,
@@ -1006,35 +1010,58 @@ gf_status gf_field_merge(const char *const *paths, size_t count, const char *pat
       break;
   }
   if (s == GF_OK) {
+    /* Every band must come from the same build: one line naming the first
+     * property that differs. */
     const gf_field_info *a = &bands[0].info;
     for (size_t b = 1; b < count && s == GF_OK; b++) {
       const gf_field_info *c = &bands[b].info;
-      if (c->n != a->n || memcmp(c->box_min, a->box_min, sizeof a->box_min) ||
-          memcmp(c->box_max, a->box_max, sizeof a->box_max) ||
-          memcmp(c->origin, a->origin, sizeof a->origin) || c->gimage_size != a->gimage_size ||
-          c->gimage_hash != a->gimage_hash)
+      const char *what = NULL;
+      if (c->n != a->n)
         s = gf_error_set(err, GF_ERR_INVALID,
-                         "%s: not a band of the same field as %s (n, box, origin or geometry "
-                         "image differ)",
-                         paths[b], paths[0]);
+                         "%s: not a band of the same field as %s: n = %u, not %u", paths[b],
+                         paths[0], c->n, a->n);
+      else if (c->gimage_size != a->gimage_size || c->gimage_hash != a->gimage_hash)
+        what = "built from another geometry image";
+      else if (memcmp(c->box_min, a->box_min, sizeof a->box_min) ||
+               memcmp(c->box_max, a->box_max, sizeof a->box_max))
+        what = "another box";
+      else if (memcmp(c->origin, a->origin, sizeof a->origin))
+        what = "another origin";
+      if (what)
+        s = gf_error_set(err, GF_ERR_INVALID, "%s: not a band of the same field as %s: %s",
+                         paths[b], paths[0], what);
     }
   }
   if (s == GF_OK) {
     for (size_t b = 0; b < count; b++)
       sorted[b] = &bands[b];
     qsort(sorted, count, sizeof *sorted, cmp_band);
+    /* In row order, each band must start where the one before it ended: a
+     * gap is a missing band, the same rows twice a duplicate (the same band
+     * given twice, or two runs of one task), any other overlap bands of
+     * different splits. */
     uint32_t at = 0;
+    const field_reader *prev = NULL;
     for (size_t b = 0; b < count && s == GF_OK; b++) {
       const gf_field_info *c = &sorted[b]->info;
       if (c->row_begin > at)
-        s = gf_error_set(err, GF_ERR_INVALID, "rows %u:%u are in no band", at, c->row_begin);
+        s = gf_error_set(err, GF_ERR_INVALID, "rows %u:%u are in no band (a band is missing)", at,
+                         c->row_begin);
+      else if (prev && c->row_begin == prev->info.row_begin && c->row_end == prev->info.row_end)
+        s = gf_error_set(err, GF_ERR_INVALID, "%s: rows %u:%u again, as in %s (a duplicate band)",
+                         sorted[b]->path, c->row_begin, c->row_end, prev->path);
       else if (c->row_begin < at)
-        s = gf_error_set(err, GF_ERR_INVALID, "%s: rows %u:%u are also in another band",
-                         sorted[b]->path, c->row_begin, at < c->row_end ? at : c->row_end);
-      at = c->row_end;
+        s = gf_error_set(err, GF_ERR_INVALID, "%s: rows %u:%u overlap %s (rows %u:%u)",
+                         sorted[b]->path, c->row_begin, c->row_end, prev->path,
+                         prev->info.row_begin, prev->info.row_end);
+      if (c->row_end > at) {
+        at = c->row_end;
+        prev = sorted[b];
+      }
     }
     if (s == GF_OK && at != bands[0].info.samples)
-      s = gf_error_set(err, GF_ERR_INVALID, "rows %u:%u are in no band", at, bands[0].info.samples);
+      s = gf_error_set(err, GF_ERR_INVALID, "rows %u:%u are in no band (a band is missing)", at,
+                       bands[0].info.samples);
   }
   if (s == GF_OK) {
     gf_field_write_options o = {0};

@@ -19,7 +19,8 @@ enum {
   OPT_MERGE,
   OPT_COMPRESSION,
   OPT_MAX_MEMORY,
-  OPT_BRUTE_FORCE
+  OPT_BRUTE_FORCE,
+  OPT_DRY_RUN
 };
 
 static const tool_option options[] = {
@@ -41,6 +42,8 @@ static const tool_option options[] = {
      "refuse a table larger than MB megabytes (default 4096)"},
     {OPT_BRUTE_FORCE, 0, "brute-force", NULL,
      "test every segment against every triangle (the slow reference)"},
+    {OPT_DRY_RUN, 0, "dry-run", NULL,
+     "show the memory the build (or band) needs, and exit (no -o needed)"},
     {0, 0, NULL, NULL, NULL}};
 
 static const tool_info info = {
@@ -155,7 +158,7 @@ static int run(tool_args *argsp) {
   const char *value;
   int id;
   long n = GF_FIELD_DEFAULT_N, row_a = -1, row_b = -1, tile_k = 0, tile_count = 0;
-  int merge = 0, brute = 0;
+  int merge = 0, brute = 0, dry_run = 0;
   double max_mb = 4096;
   gf_field_compression comp = GF_FIELD_COMPRESSION_RLE;
   while ((id = tool_next_option(&args, &value))) {
@@ -167,16 +170,17 @@ static int run(tool_args *argsp) {
     case OPT_COMPRESSION: comp = parse_compression(value); break;
     case OPT_MAX_MEMORY: max_mb = tool_parse_double("--max-memory", value, 1, 1e9); break;
     case OPT_BRUTE_FORCE: brute = 1; break;
+    case OPT_DRY_RUN: dry_run = 1; break;
     default: break;
     }
   }
-  if (!args.output)
+  if (!args.output && !(dry_run && !merge))
     tool_usage_error("no output file (-o FIELD.exr, or -o - for standard output)");
-  if (args.json && strcmp(args.output, "-") == 0)
+  if (args.json && args.output && strcmp(args.output, "-") == 0)
     tool_usage_error("--json and -o - both want standard output");
   if (merge) {
-    if (row_a >= 0 || tile_count || brute)
-      tool_usage_error("--merge takes no --rows, --tile or --brute-force");
+    if (row_a >= 0 || tile_count || brute || dry_run)
+      tool_usage_error("--merge takes no --rows, --tile, --brute-force or --dry-run");
     return do_merge(&args, comp);
   }
   if (args.operand_count != 1)
@@ -211,6 +215,40 @@ static int run(tool_args *argsp) {
   size_t max_bytes = (size_t)(max_mb * 1e6);
   tool_note(&args, "%s: n = %ld: rows %u:%u of the %u x %u table: needs %.1f MB (table %.1f MB)",
             in, n, rb, re, S, S, need / 1e6, bytes / 1e6);
+  if (dry_run) {
+    /* The estimate alone, for a scheduler's memory request (Slurm's --mem). */
+    if (args.json) {
+      gf_field_info h = {0};
+      h.n = (uint32_t)n;
+      h.samples = S;
+      h.row_begin = rb;
+      h.row_end = re;
+      tool_json j;
+      json_begin(&j, stdout, 1);
+      json_object_begin(&j);
+      json_key(&j, "input");
+      json_string(&j, in);
+      json_key(&j, "gimage_size");
+      json_uint(&j, img->size);
+      json_info(&j, &h);
+      json_key(&j, "table_bytes");
+      json_uint(&j, bytes);
+      json_key(&j, "memory_bytes");
+      json_uint(&j, need);
+      json_key(&j, "max_memory_bytes");
+      json_uint(&j, max_bytes);
+      json_key(&j, "fits");
+      json_bool(&j, need <= max_bytes);
+      json_object_end(&j);
+      json_end(&j);
+    }
+    gf_gimage_free(img);
+    if (need <= max_bytes)
+      return TOOL_EXIT_OK;
+    tool_error("%s: rows %u:%u of n = %ld need %.1f MB, above --max-memory %.1f MB: use more bands",
+               in, rb, re, n, need / 1e6, max_bytes / 1e6);
+    return TOOL_EXIT_FAILURE;
+  }
   gf_field_options fo = {0};
   fo.n = (uint32_t)n;
   fo.row_begin = rb;
