@@ -73,15 +73,17 @@ median() {
     if (NR % 2) print v[m]; else printf "%.3f\n", (v[m] + v[m + 1]) / 2 }'
 }
 
-# The paper's Table 1 (Li et al., EG 2006), per-stage seconds as ranges over
-# its five rows (sphere 1,922 faces to ~100K): the exact per-row figures
-# were not at hand when this was written.
+# The paper's Table 1 (S. Li, Z. Fan, X. Yin, K. Mueller, A. Kaufman and
+# X. Gu, "Real-time Reflection using Ray Tracing with Geometry Field", EG
+# 2006 Short Papers, doi:10.2312/egs.20061021), per-stage seconds as ranges
+# over its five rows (sphere 1,922 faces to ~100K): the exact per-row
+# figures were not at hand when this was written.
 paper_param="15-250"
 paper_gimage="0.8-20"
 paper_field="420-672"
 
 csv="$out/table1.csv"
-echo "mesh,faces,param_s,param_cpu_s,dcm_s,dcm_cpu_s,dcm_rc,gimage_s,gimage_cpu_s,field_s,field_cpu_s,field_hits,embree_s,embree_cpu_s,embree_way,embree_hits,field_over_embree,field_over_embree_cpu,param_over_dcm,param_over_dcm_cpu" >"$csv"
+echo "mesh,faces,param_s,param_cpu_s,dcm_s,dcm_cpu_s,dcm_rc,gimage_s,gimage_cpu_s,field_s,field_cpu_s,field_hits,embree_s,embree_cpu_s,embree_way,embree_hits,field_over_embree,field_over_embree_cpu,param_over_dcm,param_over_dcm_cpu,field_compute_s,field_trace_cpu_s" >"$csv"
 for name in sphere-1922 torus-7938 mountain mask-x9 bob-x9; do
   mesh="$work/meshes/$name.obj"
   faces=$(grep -c '^f ' "$mesh")
@@ -116,6 +118,10 @@ for name in sphere-1922 torus-7938 mountain mask-x9 bob-x9; do
   field_s=$(median "$work/$name.field.runs" 1)
   field_cpu=$(median "$work/$name.field.runs" 2)
   field_hits=$(sed -n 's/.*"hits": *\([0-9]*\).*/\1/p' "$work/$name.field.out" | head -n 1)
+  # The last run's own figures: BVH + tracing seconds, and the tracing
+  # threads' processor seconds (what compares with Embree's trace alone).
+  field_compute=$(sed -n 's/.*"compute_seconds": *\([0-9.e+-]*\).*/\1/p' "$work/$name.field.out" | head -n 1)
+  field_trace_cpu=$(sed -n 's/.*"trace_cpu_seconds": *\([0-9.e+-]*\).*/\1/p' "$work/$name.field.out" | head -n 1)
   embree_s=NA embree_cpu=NA embree_way=NA embree_hits=NA
   if [ -n "$embree" ]; then
     "$embree" -n "$n" -j "$threads" -r "$repeat" "$gi" >"$work/$name.embree.csv"
@@ -132,21 +138,23 @@ for name in sphere-1922 torus-7938 mountain mask-x9 bob-x9; do
       r3 = d > 0 ? sprintf("%.3f", p / d) : "NA";
       r4 = dc > 0 ? sprintf("%.3f", pc / dc) : "NA";
       print r1 "," r2 "," r3 "," r4 }')
-  echo "$name,$faces,$param_s,$param_cpu,$dcm_s,$dcm_cpu,$dcm_rc,$gimage_s,$gimage_cpu,$field_s,$field_cpu,$field_hits,$embree_s,$embree_cpu,$embree_way,$embree_hits,$ratios" >>"$csv"
+  echo "$name,$faces,$param_s,$param_cpu,$dcm_s,$dcm_cpu,$dcm_rc,$gimage_s,$gimage_cpu,$field_s,$field_cpu,$field_hits,$embree_s,$embree_cpu,$embree_way,$embree_hits,$ratios,$field_compute,$field_trace_cpu" >>"$csv"
 done
 
-echo "Table 1 (Li et al., EG 2006) beside gf, $(nproc 2>/dev/null || echo '?') cores, load $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?'):"
+echo "Table 1 (Li et al., EG 2006 short papers) beside gf, $(nproc 2>/dev/null || echo '?') cores, load $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?'):"
 echo "  paper, per stage over its five rows: parameterization $paper_param s, geometry image $paper_gimage s, field $paper_field s"
 echo "  gf: whole processes, wall seconds (processor seconds); field: n = $n, 257^2 image, -j $threads, median of $repeat"
 echo "  anchors: CGAL DCM onto a square (gf-param -m conformal --no-fallback; rc != 0: it refused a flipped map);"
 echo "           Embree 3 robust, -j $threads, the same chords, trace only (median of $repeat;"
 echo "           hits-gf: Embree's hits minus gf-field's, of the same chords)"
-awk -F, 'NR == 1 { printf "%-12s %6s | %15s %15s %6s | %13s | %15s %15s %8s | %7s %7s\n",
+awk -F, 'NR == 1 { printf "%-12s %6s | %15s %15s %6s | %13s | %15s %15s %8s | %7s %7s %9s\n",
                      "mesh", "faces", "gf-param", "CGAL DCM", "gf/DCM", "gf-gimage", "gf-field",
-                     "Embree", "hits-gf", "fld/Emb", "(cpu)"; next }
-         { printf "%-12s %6d | %6.2f (%6.2f) %6.2f (%6.2f)%s %6s | %5.2f (%5.2f) | %6.2f (%6.2f) %6s (%6s) %8s | %7s %7s\n",
+                     "Embree", "hits-gf", "fld/Emb", "(cpu)", "trace/Emb"; next }
+         { printf "%-12s %6d | %6.2f (%6.2f) %6.2f (%6.2f)%s %6s | %5.2f (%5.2f) | %6.2f (%6.2f) %6.2f (%6.2f) %8s | %7s %7s %9s\n",
                   $1, $2, $3, $4, $5, $6, ($7 == 0 ? " " : "!"), $19, $8, $9, $10, $11, $13, $14,
-                  ($16 == "NA" ? "NA" : sprintf("%+d", $16 - $12)), $17, $18 }' "$csv"
+                  ($16 == "NA" ? "NA" : sprintf("%+d", $16 - $12)), $17, $18,
+                  ($14 == "NA" || $14 == 0 ? "NA" : sprintf("%.3f", $22 / $14)) }' "$csv"
 echo "(fld/Emb: gf-field's whole process over Embree's trace-only time, wall; (cpu): processor seconds;"
+echo " trace/Emb: gf-field's tracing threads' processor seconds over Embree's, the tracing alone;"
 echo " the goal is at most 0.5. The field step's cost depends on the 257^2 image (131,072 triangles), not the mesh.)"
 echo "run-table1: $csv"
