@@ -302,10 +302,11 @@ with open('in/huge.obj', 'w') as f:
   printf 'gf-scene 1\ncamera eye 0 0 4 target 0 0 0\nobject a gfp %s\ninstance a\n' "$PWD/in/p16.gfp" >mem.scene
   if [ -x "$bin/gf-view" ] && "$bin/gf-view" -q mem.scene --size 16x16 --snapshot view.png >/dev/null 2>&1; then
     mem_case 25000 "gf-view loading" "$bin/gf-view" -q mem.scene --size 16x16 --snapshot mem/v.png
-    # Between loading and the GL, the EGL driver fails to load; later (about
-    # 300 MB) llvmpipe crashes compiling a shader, in Mesa: not tested here.
-    mem_known="cannot open an EGL display|the EGL driver's dlopen fails: two lines, no word of memory (tools/gf-view)" \
-      mem_case 60000 "gf-view starting EGL" "$bin/gf-view" -q mem.scene --size 16x16 --snapshot mem/v.png
+    # Between loading and the GL, the EGL driver cannot map its libraries:
+    # gf-view says so in one line. Between about 200 and 600 MB, Mesa's
+    # llvmpipe may crash compiling a shader or fail a texture, in Mesa: not
+    # tested here.
+    mem_case 60000 "gf-view starting EGL" "$bin/gf-view" -q mem.scene --size 16x16 --snapshot mem/v.png
   else
     skip_part "gf-view cannot render headless here: its memory limit skipped"
   fi

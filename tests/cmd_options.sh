@@ -66,8 +66,8 @@ cp out.txt stdout-bin.ply
 grep -a -q "^format binary_little_endian" stdout-bin.ply && ok || bad "-f ply --binary is not binary"
 expect 0 "$I" --json -f ply - <stdout-bin.ply
 check out.txt 'd["has_uv"] and d["flipped_triangles"] == 0 and d["faces"] == 8296'
-expect_msg 2 "'stl' is not obj or ply" "$P" "$MASK" -o x.obj -f stl
-expect_msg 2 "must be .obj or .ply" "$P" "$MASK" -o x.dat
+expect_msg 2 "'stl' is not obj, ply or glb" "$P" "$MASK" -o x.obj -f stl
+expect_msg 2 "must be .obj, .ply or .glb" "$P" "$MASK" -o x.dat
 absent x.obj
 absent x.dat
 

@@ -328,8 +328,8 @@ static int run(tool_args *args, const run_options *o, scene *s) {
     gl_headless *ctx = NULL;
     gl_renderer *r = NULL;
     gf_status st = load_objects(s, &l, &err);
-    if (!st)
-      st = gl_headless_create(&ctx, &err);
+    if (!st && (st = gl_headless_create(&ctx, &err)) != GF_OK)
+      gf_error_prefix(&err, s->path);
     if (!st)
       st = gl_renderer_create(s, l.view, &r, &err);
     loaded_free(&l); /* the GL has its copy */

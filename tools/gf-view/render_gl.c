@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 
 /* The GLSL sources, embedded at build time by extra.cmake. */
@@ -77,7 +78,23 @@ static EGLDisplay hardware_device_display(PFNEGLGETPLATFORMDISPLAYEXTPROC get_pl
   return EGL_NO_DISPLAY;
 }
 
+/* Mesa's EGL driver (llvmpipe) maps its libraries on initialization; when that
+ * fails for lack of address space (ulimit -v), EGL says only "not
+ * initialized". A reservation of the driver's size tells the two apart. */
+#define GL_DRIVER_MB 256
+static int address_space_short(void) {
+  size_t bytes = (size_t)GL_DRIVER_MB << 20;
+  void *p = mmap(NULL, bytes, PROT_NONE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (p == MAP_FAILED)
+    return 1;
+  munmap(p, bytes);
+  return 0;
+}
+
 gf_status gl_headless_create(gl_headless **out, gf_error *err) {
+  /* The loader's warnings would precede gf-view's own one-line error; a
+   * caller's own EGL_LOG_LEVEL is kept. */
+  setenv("EGL_LOG_LEVEL", "fatal", 0);
   *out = NULL;
   gl_headless *h = calloc(1, sizeof *h);
   if (!h)
@@ -103,6 +120,11 @@ gf_status gl_headless_create(gl_headless **out, gf_error *err) {
     h->display = eglGetDisplay(EGL_DEFAULT_DISPLAY);
     if (h->display == EGL_NO_DISPLAY || !eglInitialize(h->display, &major, &minor)) {
       free(h);
+      if (address_space_short())
+        return gf_error_set(err, GF_ERR_NOMEM,
+                            "out of memory starting the GL driver (it needs about %d MB of "
+                            "address space)",
+                            GL_DRIVER_MB);
       return gf_error_set(err, GF_ERR_UNSUPPORTED,
                           "cannot open an EGL display for headless rendering (%s)",
                           egl_error_string(eglGetError()));
