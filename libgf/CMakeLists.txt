@@ -1,62 +1,22 @@
-# libgf: the library every command is built on. Each area keeps its sources in
-# its own block below; C++ appears only in the adapter files for C++-only
-# libraries (OpenMesh, Draco, CGAL).
+# libgf: the library every command is built on. C++ appears only in the
+# adapter files for C++-only libraries (OpenMesh, Draco, CGAL, tinygltf).
 
 # glTF 2.0 input: Debian's tinygltf (the JSON structure) and meshoptimizer
 # (EXT_meshopt_compression's decoder); Draco decodes KHR_draco_mesh_compression.
 find_package(TinyGLTF REQUIRED CONFIG)
 find_package(meshoptimizer REQUIRED CONFIG)
 
-set(GF_SOURCES
-  # core
-  src/status.c
-  src/atomic_file.c
-  src/mesh.c
-  src/mesh_validate.c
-  src/mesh_topology.c
-  src/mesh_io.c
-  src/mesh_write.c
-  src/mesh_io_openmesh.cpp
-  src/mesh_io_draco.cpp
-  src/mesh_read_gltf.c
-  src/mesh_io_gltf.cpp
-  # param (gf-param) - begin
-  src/param_halfedge.c
-  src/param_cut.c
-  src/param_disk.c
-  src/param_border.c
-  src/param_stretch.c
-  src/param_measure.c
-  src/param_seams.c
-  src/param_run.c
-  src/param_cgal.cpp
-  # param - end
-  # gimage (gf-gimage) - begin
-  src/gimage.c
-  src/gimage_bvh.c
-  src/gimage_raster.c
-  src/gimage_seam.c
-  src/gimage_error.c
-  src/gimage_io.c
-  src/gimage_texture.c
-  src/gimage_mates.c
-  # gimage - end
-  # field (gf-field) - begin
-  src/ray_triangle.c
-  src/bvh.c
-  src/bvh_stream.c
-  src/bvh_stream_avx2.c
-  src/field_build.c
-  src/field_io.c
-  # field - end
-  # pack (gf-pack, trace) - begin
-  src/quantize.c
-  src/pack_write.c
-  src/pack_read.c
-  src/trace_lookup.c
-  src/trace_refine.c
-  # pack - end
-)
+# One folder per stage, in the order data flows (docs/ARCHITECTURE.md); a
+# stage includes only common/, its own folder and earlier stages' public
+# headers (tests/check_include_rule.py holds the rule).
+set(GF_STAGES common mesh param gimage field pack trace)
+set(GF_SOURCES)
+foreach(stage IN LISTS GF_STAGES)
+  file(GLOB _stage_sources CONFIGURE_DEPENDS
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/*.c ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/*.cpp)
+  list(SORT _stage_sources)
+  list(APPEND GF_SOURCES ${_stage_sources})
+endforeach()
 
 # Compiled once: the shared libgf that is installed and that the commands
 # use (only GF_API symbols are visible), and a static copy for the unit tests,
@@ -87,12 +47,14 @@ target_include_directories(gf
 target_link_libraries(gf PRIVATE ${GF_DEPENDENCIES})
 
 add_library(gf_internal STATIC $<TARGET_OBJECTS:gf_objects>)
+# The unit tests reach internal headers by their bare names.
+list(TRANSFORM GF_STAGES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/src/ OUTPUT_VARIABLE _stage_dirs)
 target_include_directories(gf_internal
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src ${_stage_dirs})
 target_link_libraries(gf_internal PUBLIC ${GF_DEPENDENCIES})
 
 # OpenMesh and Draco headers trip -Wextra, which is not ours to fix.
-set_source_files_properties(src/mesh_io_openmesh.cpp src/mesh_io_draco.cpp src/mesh_io_gltf.cpp
+set_source_files_properties(src/mesh/mesh_io_openmesh.cpp src/mesh/mesh_io_draco.cpp src/mesh/mesh_io_gltf.cpp
   PROPERTIES COMPILE_OPTIONS "-Wno-deprecated-copy;-Wno-unused-but-set-variable;-Wno-sign-compare")
 
 file(RELATIVE_PATH GF_PC_PREFIX_REL /root/${CMAKE_INSTALL_LIBDIR}/pkgconfig /root)

@@ -3,7 +3,7 @@
 # gf-gimage, gf-field, gf-pack, gf-view --snapshot), and gf-inspect and
 # gf-view where they read:
 #  - killed at each step of the atomic write: the test hook
-#    GF_TEST_ATOMIC_KILL of libgf/src/atomic_file.c raises the signal at an
+#    GF_TEST_ATOMIC_KILL of libgf/src/common/atomic_file.c raises the signal at an
 #    exact step, so nothing depends on timing. On the O_TMPFILE path and the
 #    named fallback (GF_TEST_ATOMIC_NO_TMPFILE=1), over a previous output and
 #    into an empty folder, the destination is after SIGKILL the previous

@@ -3,3 +3,10 @@
 if(TARGET gf-pack AND TARGET gf-inspect)
   gf_command_test(cmd_output_hashes cmd_output_hashes.sh)
 endif()
+
+# The include rule of libgf's stage folders (docs/ARCHITECTURE.md).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME test_include_rule
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_include_rule.py ${PROJECT_SOURCE_DIR})
+endif()

@@ -23,7 +23,7 @@
  * ".NAME.tmp.XXXXXX", without a PID, are never removed automatically.
  *
  * Test hooks, environment variables that gf_atomic_open/commit read (see
- * libgf/src/atomic_file.c): GF_TEST_ATOMIC_KILL=STEP[:TERM|INT|HUP] raises
+ * libgf/src/common/atomic_file.c): GF_TEST_ATOMIC_KILL=STEP[:TERM|INT|HUP] raises
  * SIGKILL (or that signal) at STEP = open, write, sync, link or rename;
  * GF_TEST_ATOMIC_NO_TMPFILE=1 forces the named fallback. Not for production.
  */

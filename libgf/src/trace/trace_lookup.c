@@ -9,7 +9,7 @@
 
 #include "gf/pack.h"
 #include "gf/trace.h"
-#include "pack_internal.h"
+#include "pack/pack_internal.h"
 #include "trace_internal.h"
 
 const char *gf_lookup_name(gf_lookup mode) {

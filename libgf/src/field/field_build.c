@@ -26,7 +26,7 @@
 #include "bvh_internal.h"
 #include "gf/bvh.h"
 #include "gf/field.h"
-#include "ray_triangle.h"
+#include "common/ray_triangle.h"
 
 #define DEFAULT_MAX_BYTES ((size_t)4 << 30)
 

@@ -40,7 +40,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "gimage_internal.h"
+#include "gimage/gimage_internal.h"
 #include "trace_internal.h"
 
 static void wray_setup(tr_wray *r, const double o[3], const double d[3], double tmin, double tmax) {

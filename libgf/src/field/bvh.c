@@ -17,7 +17,7 @@
 
 #include "bvh_internal.h"
 #include "gf/bvh.h"
-#include "ray_triangle.h"
+#include "common/ray_triangle.h"
 
 #define BINS 16
 #define MAX_DEPTH 48       /* beyond this, ranges are halved without SAH */
@@ -737,4 +737,13 @@ size_t bvh_grid_memory(const bvh_grid *G) {
 
 size_t bvh_grid_scratch_size(const bvh_grid *G, int count) {
   return (size_t)(G->depth + 2) * (size_t)(count > 0 ? count : 1);
+}
+
+/* The public single-triangle test (gf/bvh.h) over the shared one. */
+int gf_ray_triangle(const gf_ray *ray, const float p0[3], const float p1[3], const float p2[3],
+                    float *t, float *u, float *v) {
+  rt_ray r;
+  if (!rt_ray_setup(&r, ray->org, ray->dir))
+    return 0;
+  return rt_intersect(&r, p0, p1, p2, ray->tmin, ray->tmax, t, u, v);
 }

@@ -21,7 +21,7 @@
 #include <string.h>
 
 #include "bvh_internal.h"
-#include "ray_triangle.h"
+#include "common/ray_triangle.h"
 
 #if FK_W == 4
 typedef float fk_vf __attribute__((vector_size(16)));
