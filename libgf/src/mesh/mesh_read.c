@@ -1,0 +1,199 @@
+/* Mesh input (gf/mesh.h): the checks that stand
+ * between an untrusted file and the C++ readers (mesh_io_adapter.h).
+ *
+ * OpenMesh's readers parse the OBJ, PLY, OFF and STL files, but they trust
+ * their input: a PLY header without end_header loops forever, a header count
+ * of 10^12 or a face of 4 billion corners turns into a huge loop or
+ * allocation, an unknown list property desynchronises the binary reader, the
+ * text readers silently zero or drop any value iostreams cannot parse (nan,
+ * inf, 1e39), the OBJ reader opens the files `mtllib` names and quietly
+ * removes repeated corners from faces, the OFF reader ignores comments and
+ * reads header flags only from files it opens itself, and the STL reader
+ * keys a std::map on coordinates (undefined order for NaN).
+ *
+ * So each format is scanned here first, completely and strictly, in one pass
+ * over the bytes, with the line or byte offset of every problem; every count
+ * is checked against the file's size and the element limit before anything
+ * is allocated for it. The scan then hands OpenMesh an input it reads
+ * correctly:
+ *   OBJ  the same text, with `mtllib`/`usemtl`/`vc` lines and trailing
+ *        comments blanked, faces that repeat a vertex blanked (added back
+ *        afterwards exactly as stored) and non-finite coordinates replaced
+ *        by 0 (restored afterwards);
+ *   PLY  a canonical binary little-endian PLY holding only what gf keeps
+ *        (x y z, nx ny nz, u v, red green blue as float32/uchar, the faces),
+ *        whatever the input's encoding, types and extra elements;
+ *   OFF  a canonical ASCII OFF (comments gone, one record a line, face
+ *        colours dropped, non-finite coordinates as 0 and restored);
+ *   STL  binary STL (ASCII is converted).
+ * After the read, the counts OpenMesh produced are checked against the scan.
+ *
+ * This file is the driver: it checks the caller's contract, picks the
+ * reader and hands over; each format's scanner is mesh_read_<format>.c, their
+ * shared tools mesh_scan.c (mesh_scan.h), glTF mesh_read_gltf*.c. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gf/io.h"
+#include "gf/mesh.h"
+#include "mesh_io_adapter.h"
+#include "mesh_io_gltf.h"
+#include "mesh_scan.h"
+
+static gf_status read_memory(const void *data, size_t size, const char *name,
+                             const gf_mesh_read_options *options, const char *dir, gf_mesh **out,
+                             gf_error *err) {
+  *out = NULL;
+  if (!name)
+    name = "mesh";
+  if (!data && size)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: no data", name);
+  gf_mesh_read_options o = {0};
+  if (options)
+    o = *options;
+  size_t max_elements = GF_MESH_MAX_ELEMENTS;
+  if (o.max_elements && o.max_elements < max_elements)
+    max_elements = o.max_elements;
+  size_t max_bytes = o.max_bytes ? o.max_bytes : (size_t)4 << 30;
+  if (size > max_bytes)
+    return gf_error_set(err, GF_ERR_LIMIT, "%s: %zu bytes exceed the limit of %zu", name, size,
+                        max_bytes);
+  gf_mesh_format format = o.format;
+  if (format == GF_MESH_FORMAT_AUTO)
+    format = gf_mesh_format_sniff(data, size);
+  if (format == GF_MESH_FORMAT_AUTO)
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        size ? "%s: not a mesh file (OBJ, PLY, OFF, STL, Draco or glTF)"
+                             : "%s: an empty file, not a mesh",
+                        name);
+  if (format == GF_MESH_FORMAT_DRACO) {
+    if (size < 5 || memcmp(data, "DRACO", 5) != 0)
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: byte 0: not a Draco file (no 'DRACO' magic)",
+                          name);
+    return gf__draco_read(data, size, name, max_elements, out, err);
+  }
+  if (format == GF_MESH_FORMAT_GLTF)
+    return gf__gltf_read(data, size, name, dir, &o, max_elements, out, err);
+  if (format < GF_MESH_FORMAT_OBJ || format > GF_MESH_FORMAT_DRACO)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: unknown mesh format %d", name, (int)format);
+
+  scan s = {0};
+  s.name = name;
+  s.data = size ? data : "";
+  s.size = size;
+  s.max_elements = max_elements;
+  s.err = err;
+  gf_status st;
+  switch (format) {
+  case GF_MESH_FORMAT_OBJ: st = scan_obj(&s); break;
+  case GF_MESH_FORMAT_PLY: st = scan_ply(&s); break;
+  case GF_MESH_FORMAT_OFF: st = scan_off(&s); break;
+  default: st = scan_stl(&s); break;
+  }
+  if (st) {
+    scan_free(&s);
+    return st;
+  }
+  gf_mesh *m = NULL;
+  st = gf__openmesh_read(s.input ? s.input : s.data, s.input ? s.input_size : s.size, format, name,
+                         max_elements, &m, err);
+  if (st) {
+    scan_free(&s);
+    return st;
+  }
+  /* The scan saw every vertex and face; OpenMesh must agree (STL welds
+   * vertices and drops triangles whose corners weld together). */
+  int agree = format == GF_MESH_FORMAT_STL
+                  ? m->face_count <= s.triangles
+                  : m->vertex_count == s.vertices && m->face_count == s.triangles;
+  if (!agree) {
+    st = gf_error_set(err, GF_ERR_INTERNAL,
+                      "%s: OpenMesh read %zu vertices and %zu faces where %zu and %zu were "
+                      "expected",
+                      name, m->vertex_count, m->face_count, s.vertices, s.triangles);
+    gf_mesh_free(m);
+    scan_free(&s);
+    return st;
+  }
+  for (size_t i = 0; i < s.patch_count; i++)
+    m->positions[3 * s.patches[i].vertex + (size_t)s.patches[i].component] = s.patches[i].value;
+  if (s.pos && s.pos_count == m->vertex_count) {
+    /* The scan's binary64 positions replace OpenMesh's float32 ones (and
+     * the patches). Both list the vertices in file order: every finite
+     * coordinate OpenMesh read must be the float32 rounding of the scan's
+     * (one float step apart at most, where rounding the decimal to double
+     * first rounds the other way), or the orders differ. */
+    for (size_t i = 0; i < 3 * s.pos_count; i++) {
+      double d = s.pos[i], f = m->positions[i];
+      float r = (float)d;
+      if (isfinite(d) && isfinite(f) && isfinite(r) && f != r && f != nextafterf(r, INFINITY) &&
+          f != nextafterf(r, -INFINITY)) {
+        st = gf_error_set(err, GF_ERR_INTERNAL,
+                          "%s: vertex %zu: OpenMesh read coordinate %.9g where the file holds "
+                          "%.17g: the vertex orders differ",
+                          name, i / 3, f, d);
+        gf_mesh_free(m);
+        scan_free(&s);
+        return st;
+      }
+    }
+    memcpy(m->positions, s.pos, 3 * s.pos_count * sizeof(double));
+  }
+  if (format == GF_MESH_FORMAT_OBJ) {
+    /* OpenMesh indexes OBJ colours by vertex only when every v line has one. */
+    if (m->colors && s.obj_colored_lines != s.vertices) {
+      free(m->colors);
+      m->colors = NULL;
+    }
+    st = scan_obj_merge(&s, m);
+  }
+  scan_free(&s);
+  if (st) {
+    gf_mesh_free(m);
+    return st;
+  }
+  *out = m;
+  return GF_OK;
+}
+
+gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
+                              const gf_mesh_read_options *options, gf_mesh **out, gf_error *err) {
+  return read_memory(data, size, name, options, NULL, out, err);
+}
+
+gf_status gf_mesh_read(const char *path, const gf_mesh_read_options *options, gf_mesh **out,
+                       gf_error *err) {
+  *out = NULL;
+  if (!path)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "no input path");
+  void *data = NULL;
+  size_t size = 0;
+  gf_status st = gf_read_file(path, options ? options->max_bytes : 0, &data, &size, err);
+  if (st)
+    return st;
+  const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
+  /* A .gltf's external files resolve in its own folder. */
+  char *dir = NULL;
+  if (strcmp(path, "-") != 0) {
+    const char *slash = strrchr(path, '/');
+    size_t n = slash ? (size_t)(slash - path) : 1;
+    dir = malloc(n + 2);
+    if (!dir) {
+      gf_free(data);
+      return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
+    }
+    if (!slash)
+      strcpy(dir, ".");
+    else if (n == 0)
+      strcpy(dir, "/");
+    else {
+      memcpy(dir, path, n);
+      dir[n] = 0;
+    }
+  }
+  st = read_memory(data, size, name, options, dir, out, err);
+  free(dir);
+  gf_free(data);
+  return st;
+}

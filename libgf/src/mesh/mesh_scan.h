@@ -1,0 +1,177 @@
+/* The mesh stage's scanners (mesh_scan.c, mesh_read_{obj,ply,off,stl}.c):
+ * the state one strict pass over an untrusted OBJ, PLY, OFF or STL file
+ * fills, the lexer and number parsers they share, and the canonical input
+ * each hands OpenMesh (mesh_read.c explains the whole read). Internal to
+ * libgf/src/mesh/. */
+#ifndef GF_MESH_SCAN_H
+#define GF_MESH_SCAN_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "gf/mesh.h"
+
+/* ---- Characters and keywords (mesh_format.c) ---------------------------- */
+
+static inline int is_space(int c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+static inline int is_ws(int c) {
+  return is_space(c) || c == '\n';
+}
+
+static inline int starts_with(const char *p, const char *end, const char *s) {
+  size_t n = strlen(s);
+  return (size_t)(end - p) >= n && memcmp(p, s, n) == 0;
+}
+
+/* The triangle count of a binary STL (bytes 80-83, little-endian): the file
+ * is binary STL exactly when it is 84 + 50 * count bytes long. */
+static inline uint64_t mesh_stl_count(const unsigned char *d) {
+  return (uint64_t)d[80] | (uint64_t)d[81] << 8 | (uint64_t)d[82] << 16 | (uint64_t)d[83] << 24;
+}
+
+/* ASCII case-insensitive equality of two NUL-terminated strings. */
+int mesh_name_is(const char *a, const char *b);
+
+/* The header keyword of OFF and its variants: [ST][C][N][4][n]OFF. Returns
+ * its length when `p` starts with one followed by white space or the end. */
+size_t mesh_off_keyword(const char *p, const char *end);
+
+/* ---- The scan state ------------------------------------------------------ */
+
+typedef struct patch {
+  size_t vertex;
+  int component;
+  double value;
+} patch;
+
+typedef struct repeat {
+  size_t at;  /* index of the triangle it goes before, among OpenMesh's */
+  size_t len; /* its triangles */
+} repeat;
+
+typedef struct scan {
+  const char *name;
+  const char *data;
+  size_t size;
+  size_t max_elements;
+  gf_error *err;
+  /* What OpenMesh is handed. */
+  char *input;
+  size_t input_size;
+  /* Expected results. */
+  size_t vertices, triangles;
+  /* Non-finite coordinates OpenMesh cannot parse from text: restored after. */
+  patch *patches;
+  size_t patch_count, patch_cap;
+  /* Every vertex's position as the scan parsed it, in binary64, in file
+   * order (OBJ, OFF, PLY): OpenMesh parses float32, and these replace its
+   * positions after the read. 24 bytes a vertex, as the mesh itself. */
+  double *pos;
+  size_t pos_count, pos_cap; /* in vertices */
+  /* OBJ: faces that repeat a vertex, blanked for OpenMesh and put back
+   * afterwards: where each one's fan goes, and their triangles. */
+  repeat *repeats;
+  uint32_t *repeat_tris;
+  size_t repeat_count, repeat_cap, repeat_tri_count, repeat_tri_cap;
+  size_t obj_colored_lines;
+} scan;
+
+void scan_free(scan *s);
+/* Grows *p to hold at least `need` elements of `elem` bytes; 0 when out of
+ * memory (then *p is unchanged). */
+int scan_grow(void **p, size_t *cap, size_t need, size_t elem);
+gf_status scan_nomem(scan *s);
+gf_status scan_add_pos(scan *s, const double p[3]);
+gf_status scan_add_patch(scan *s, size_t vertex, int component, double value);
+
+/* Sets st to the error and jumps to the scanner's `done:` cleanup. */
+#define SCAN_FAIL(status, ...)                                                                     \
+  do {                                                                                             \
+    st = gf_error_set(s->err, status, __VA_ARGS__);                                                \
+    goto done;                                                                                     \
+  } while (0)
+
+/* ---- Numbers ------------------------------------------------------------- */
+
+/* Numbers as libstdc++'s `>> float` reads them, which is what OpenMesh's text
+ * readers use. A token is a number only when all of it is one; `nan`, `inf`
+ * and `infinity` (any case, signed) and decimals beyond float's range are
+ * NUM_NONFINITE: iostreams fail on them, so they are patched in afterwards. */
+enum { NUM_BAD, NUM_FINITE, NUM_NONFINITE };
+
+/* *f gets the float iostreams would read; *d, when d is not NULL, the
+ * double (strtod's: finite for a decimal beyond float's range but within
+ * double's; for nan and inf the float's value). */
+int scan_parse_real(const char *s, size_t n, double *d, float *f);
+
+/* A decimal integer, optionally signed; *ok = 0 when it is not one or its
+ * magnitude exceeds 2^62 (no count or index gets near that). */
+long long scan_parse_int(const char *s, size_t n, int *ok);
+
+/* ---- Tokens -------------------------------------------------------------- */
+
+/* A text token with the line it is on. */
+typedef struct token {
+  const char *p;
+  size_t n;
+  size_t line;
+  size_t offset;
+} token;
+
+typedef struct lexer {
+  const char *begin, *p, *end;
+  size_t line;
+  int hash_comments; /* '#' starts a comment to the end of the line (OFF) */
+} lexer;
+
+/* The next token, across lines. Returns 0 at the end of the input. */
+int scan_lex(lexer *lx, token *t);
+/* Skips to the start of the next line. */
+void scan_skip_line(lexer *lx);
+/* A token quoted for a message: at most 24 characters. */
+const char *scan_quote(const token *t, char buf[40]);
+/* GF_ERR_FORMAT naming the first NUL byte of a text `label` file. */
+gf_status scan_no_nul(scan *s, const char *label);
+
+/* ---- The canonical inputs ------------------------------------------------ */
+
+/* A growable byte buffer for the canonical inputs. */
+typedef struct bytes {
+  unsigned char *p;
+  size_t n, cap;
+} bytes;
+
+static inline int put(bytes *b, const void *src, size_t n) {
+  if (b->n + n + 1 > b->cap && !scan_grow((void **)&b->p, &b->cap, b->n + n + 1, 1))
+    return 0;
+  memcpy(b->p + b->n, src, n);
+  b->n += n;
+  b->p[b->n] = 0;
+  return 1;
+}
+
+static inline int put_u32(bytes *b, uint32_t v) {
+  unsigned char c[4] = {(unsigned char)v, (unsigned char)(v >> 8), (unsigned char)(v >> 16),
+                        (unsigned char)(v >> 24)};
+  return put(b, c, 4);
+}
+
+static inline int put_f32(bytes *b, float f) {
+  uint32_t u;
+  memcpy(&u, &f, 4);
+  return put_u32(b, u);
+}
+
+/* ---- The scanners: each checks the whole file and fills s ---------------- */
+
+gf_status scan_obj(scan *s);
+gf_status scan_ply(scan *s);
+gf_status scan_off(scan *s);
+gf_status scan_stl(scan *s);
+/* OBJ: puts the faces OpenMesh was not shown back where they were. */
+gf_status scan_obj_merge(scan *s, gf_mesh *m);
+
+#endif
