@@ -109,7 +109,7 @@ static gf_param_report check_run(const char *name, const gf_mesh *in, const gf_p
   if (b) {
     CHECK(b->mirrored);
     CHECK_INT(b->seam_count, r.seam_pairs);
-    CHECK(r.seam_grid % b->grid == 0);
+    CHECK(r.seam_step % b->seam_step == 0);
     CHECK(ex.cut ? b->seam_count > 0 : b->seam_count == 0);
     double tol = 1e-9 * diag_of(out), worst = 0;
     long mated = 0;
@@ -300,7 +300,7 @@ static void genus0_reflection(void) {
     CHECK_INT(b->seam_count, 1);
     if (b->seam_count == 1) {
       CHECK(b->seams[0].a0 == 1 && b->seams[0].b0 == 3 && b->seams[0].length == 2);
-      CHECK_INT(b->grid, 1);
+      CHECK_INT(b->seam_step, 1);
     }
     for (long k = 0; k < 4 * 64; k++)
       CHECK_INT(gf_param_border_mate_pixel(b, 65, k), (6 * 64 - k) % (4 * 64));
@@ -325,14 +325,14 @@ static void genus0_reflection(void) {
   gf_mesh_free(s);
 }
 
-static void seam_grid_option(void) {
+static void seam_step_option(void) {
   gf_mesh *m = gf_synth_holed_slab(2, 2);
   gf_param_options o = quick(GF_PARAM_STRETCH);
-  o.seam_grid = 16;
+  o.seam_step = 16;
   expect ex = {2, 0, 1};
   gf_param_report r = check_run("slab grid 16", m, &o, ex, NULL);
-  CHECK(r.seam_grid >= 16);
-  o.seam_grid = 12; /* not a power of two */
+  CHECK(r.seam_step >= 16);
+  o.seam_step = 12; /* not a power of two */
   gf_mesh *out = NULL;
   gf_error err = {0};
   CHECK_STATUS(gf_param_run(m, &o, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
@@ -623,7 +623,7 @@ int main(void) {
   every_method();
   conformal_bounds();
   genus0_reflection();
-  seam_grid_option();
+  seam_step_option();
   determinism();
   real_meshes();
   genus4();

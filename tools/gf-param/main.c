@@ -99,7 +99,7 @@ static void json_report(const char *in, const char *out, const gf_param_report *
       REPORT_D("cut_length_relative", r->cut_length_relative),
       REPORT_I("augmentations", r->augmentations),
       REPORT_U("seam_pairs", r->seam_pairs),
-      REPORT_U("seam_grid", r->seam_grid),
+      REPORT_U("seam_grid", r->seam_step),
       REPORT_U("split_edges", r->split_edges),
       REPORT_U("output_vertices", r->output_vertices),
       REPORT_U("output_faces", r->output_faces),
@@ -175,7 +175,7 @@ int main(int argc, char **argv) {
       long l = tool_parse_long("--seam-grid", value, 4, 1024);
       if (l & (l - 1))
         tool_usage_error("--seam-grid: %ld is not a power of two", l);
-      po.seam_grid = (unsigned)l;
+      po.seam_step = (unsigned)l;
       break;
     }
     case OPT_ITERATIONS:
@@ -276,7 +276,7 @@ int main(int argc, char **argv) {
                 "grid, %zu split edges; seconds: prepare %.3f, cut %.3f, layout %.3f, solve %.3f, "
                 "check %.3f",
                 rep.cut_edges, rep.cut_length_relative, rep.augmentations, rep.seam_pairs,
-                rep.seam_grid, rep.split_edges, rep.seconds_prepare, rep.seconds_cut,
+                rep.seam_step, rep.split_edges, rep.seconds_prepare, rep.seconds_cut,
                 rep.seconds_layout, rep.seconds_solve, rep.seconds_check);
   }
   if (args.json)

@@ -88,7 +88,8 @@ typedef struct gf_param_options {
   int fixed_corners;                /* nonzero: corner_vertices names the corners (disks only) */
   uint32_t corner_vertices[4];      /* input vertex indices, counter-clockwise along the
                                  boundary; the first lands on uv (0,0) */
-  unsigned seam_grid;               /* L, the grid of seam endpoints (a power of two in [4,1024]);
+  unsigned seam_step;               /* L, the seam step (formats/mesh-uv.md): seam endpoints on
+                                       multiples of 1/L, a power of two in [4,1024];
                                        0: 32. Raised automatically when the cut has more
                                        pieces than L per side allows (the report says so). */
   int iterations;          /* iterative methods (stretch, iterative authalic); 0: default */
@@ -144,7 +145,7 @@ typedef struct gf_param_report {
   double cut_length;          /* their total 3D length */
   double cut_length_relative; /* cut_length / bounding-box diagonal */
   size_t seam_pairs;          /* mated pairs of border runs (formats/mesh-uv.md) */
-  unsigned seam_grid;         /* L actually used */
+  unsigned seam_step;         /* the seam step L actually used */
   size_t split_edges;                 /* edges split at their midpoint (a midpoint on the
                                          cut has two copies, like any seam vertex) */
   size_t output_vertices, output_faces;
@@ -201,8 +202,9 @@ typedef struct gf_param_border {
                          (1,v) -> 1+v, (u,1) -> 3-u, (0,v) -> 4-v */
   size_t seam_count;
   gf_param_seam *seams; /* seam_count pairs, ordered by a0; a0 < b0 */
-  unsigned grid;        /* smallest power of two L <= 2^24 such that every a0, b0
-                           and length is a multiple of 1/L; 1 when no seams */
+  unsigned seam_step;   /* the seam step L: the smallest power of two <= 2^24 such
+                           that every a0, b0 and length is a multiple of 1/L; 1 when
+                           no seams */
   int mirrored;         /* 1 when every seam vertex sits exactly at its mirrored
                            sigma (always, for gf_param_run output) */
 } gf_param_border;
@@ -220,7 +222,7 @@ GF_API void gf_param_border_free(gf_param_border *border);
 /* The mate of border pixel k (0 <= k < 4 * (size - 1), perimeter coordinate
  * k / (size - 1)) of a size x size geometry image, or -1 when that pixel lies
  * on no seam (an original boundary) or on a seam whose endpoints are not on
- * the pixel grid (size - 1 not a multiple of border->grid). A pixel at a seam
+ * the pixel grid (size - 1 not a multiple of border->seam_step). A pixel at a seam
  * endpoint (a cut-graph node) has several mates: this returns the one of the
  * first seam (in border->seams order) that covers it. */
 GF_API long gf_param_border_mate_pixel(const gf_param_border *border, uint32_t size, long k);

@@ -393,7 +393,7 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
 
   /* Breaks and pieces. */
   uint32_t nb = 0;
-  c.L = o->grid ? o->grid : 32;
+  c.L = o->seam_step ? o->seam_step : 32;
   if (!any_cut) {
     uint32_t corner[4];
     s = disk_corners(&c, o, corner, err);
@@ -537,7 +537,7 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
     s = gf_error_set(err, GF_ERR_INTERNAL, "no layout of the %u border pieces fits the square", nb);
     goto fail;
   }
-  lay->grid = (unsigned)c.L;
+  lay->seam_step = (unsigned)c.L;
 
   /* Place every class on its representative, mirror onto the mate. */
   for (uint32_t p = 0; p < nb; p++) {

@@ -102,6 +102,16 @@ gf_status pm_cut_augment(const pm_mesh *m, const pm_edges *e, pm_cut *cut, uint3
  * links and *e. */
 gf_status pm_split_work_edge(pm_mesh *m, pm_edges *e, uint32_t ed, gf_error *err);
 
+/* ---- The input (param_prepare.c) --------------------------------------- */
+
+/* Checks `in`, copies its component (the largest when keep_largest, else
+ * the only one) into *w, links it and builds its edges; fills the report's
+ * input, genus and boundary fields. */
+gf_status pm_prepare(const gf_mesh *in, int keep_largest, pm_mesh *w, pm_edges *e,
+                     gf_param_report *r, gf_error *err);
+double pm_bbox_diagonal(const pm_mesh *m);
+double pm_face_area(const pm_mesh *m, uint32_t f);
+
 /* ---- The disk (param_disk.c) -------------------------------------------- */
 
 typedef struct pm_disk {
@@ -129,7 +139,7 @@ void pm_disk_free(pm_disk *d);
 
 typedef struct pm_layout {
   int64_t *sigma; /* per border position, in units of 2^-24, in [0, 4 * 2^24) */
-  unsigned grid;  /* L */
+  unsigned seam_step; /* L */
   size_t seam_pairs;
   uint8_t *on_border; /* per disk vertex */
 } pm_layout;
@@ -138,7 +148,7 @@ typedef struct pm_layout_options {
   gf_param_corner_rule rule;
   int fixed;
   uint32_t fixed_work[4]; /* work vertex indices of fixed corners */
-  unsigned grid;
+  unsigned seam_step;     /* L; 0: 32 */
   uint32_t path_start;
 } pm_layout_options;
 
@@ -174,6 +184,11 @@ gf_status pm_stretch_map(const pm_mesh *disk, const uint8_t *fixed, int iteratio
 void pm_stretch_free(pm_stretch_ctx *ctx);
 /* The disk the context belongs to moved (same contents, new address). */
 void pm_stretch_rebind(pm_stretch_ctx *ctx, const pm_mesh *disk);
+
+/* Rounds the interior of `raw` onto the 2^-24 grid into uv (the border
+ * entries of uv, fixed[v] != 0, are kept) and repairs what rounding flipped;
+ * returns the number of triangles still flat or flipped (param_round.c). */
+size_t pm_round_and_repair(const pm_mesh *d, const uint8_t *fixed, const double *raw, double *uv);
 
 /* ---- Exact geometry (param_measure.c) ----------------------------------- */
 

@@ -291,13 +291,13 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
     sm->edges = len;
   }
   free(brk);
-  /* The coarsest grid holding every seam endpoint. */
-  b->grid = 1;
+  /* The seam step: the coarsest 1/L holding every seam endpoint. */
+  b->seam_step = 1;
   for (size_t k = 0; k < b->seam_count; k++) {
     const double xs[3] = {b->seams[k].a0, b->seams[k].b0, b->seams[k].length};
     for (int j = 0; j < 3; j++)
-      while (b->grid < PM_UV_ONE && floor(xs[j] * b->grid) != xs[j] * b->grid)
-        b->grid *= 2;
+      while (b->seam_step < PM_UV_ONE && floor(xs[j] * b->seam_step) != xs[j] * b->seam_step)
+        b->seam_step *= 2;
   }
   *out = b;
   b = NULL;
