@@ -91,14 +91,6 @@ GF_API void gf_bvh_free(gf_bvh *bvh);
 /* Bytes the BVH occupies. */
 GF_API size_t gf_bvh_memory(const gf_bvh *bvh);
 
-/* Triangles stored (those left out as degenerate are not counted), nodes. */
-GF_API size_t gf_bvh_triangle_count(const gf_bvh *bvh);
-GF_API size_t gf_bvh_node_count(const gf_bvh *bvh);
-
-/* The scene's bounding box (of the triangles stored, unpadded). Returns 0
- * when the BVH holds no triangle. */
-GF_API int gf_bvh_bounds(const gf_bvh *bvh, float lo[3], float hi[3]);
-
 /* First hit of `ray` with tmin < t <= tmax: the smallest t, ties to the lowest
  * triangle index. Returns 1 and fills *hit on a hit; returns 0 and sets
  * hit->triangle = GF_BVH_MISS otherwise. A ray with a zero or non-finite

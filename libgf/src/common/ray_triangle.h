@@ -41,14 +41,28 @@ typedef struct rt_ray {
   float sx, sy, sz;
 } rt_ray;
 
-/* Returns 0 for a direction that is zero or not finite. */
-static inline int rt_ray_setup(rt_ray *r, const float org[3], const float dir[3]) {
-  float ax = fabsf(dir[0]), ay = fabsf(dir[1]), az = fabsf(dir[2]);
+/* The test's axis kz for a direction (x, y, z): that of the largest
+ * magnitude, the lowest on ties. Packet tracers that set up their lanes
+ * themselves call this and rt_minor_axes, so that they agree bit for bit. */
+static inline int rt_major_axis(float x, float y, float z) {
+  const float ax = fabsf(x), ay = fabsf(y), az = fabsf(z);
   int kz = 0;
   if (ay > ax)
     kz = 1;
   if (az > (kz == 0 ? ax : ay))
     kz = 2;
+  return kz;
+}
+
+/* The next two axes after kz, cyclically (keeps the frame right-handed). */
+static inline void rt_minor_axes(int kz, int *kx, int *ky) {
+  *kx = kz == 2 ? 0 : kz + 1;
+  *ky = *kx == 2 ? 0 : *kx + 1;
+}
+
+/* Returns 0 for a direction that is zero or not finite. */
+static inline int rt_ray_setup(rt_ray *r, const float org[3], const float dir[3]) {
+  const int kz = rt_major_axis(dir[0], dir[1], dir[2]);
   float m = fabsf(dir[kz]);
   if (!(m > 0) || !isfinite(dir[0]) || !isfinite(dir[1]) || !isfinite(dir[2]))
     return 0;
@@ -56,8 +70,7 @@ static inline int rt_ray_setup(rt_ray *r, const float org[3], const float dir[3]
   r->org[1] = org[1];
   r->org[2] = org[2];
   r->kz = kz;
-  r->kx = kz == 2 ? 0 : kz + 1;
-  r->ky = r->kx == 2 ? 0 : r->kx + 1;
+  rt_minor_axes(kz, &r->kx, &r->ky);
   r->sx = dir[r->kx] / dir[kz];
   r->sy = dir[r->ky] / dir[kz];
   r->sz = 1.0f / dir[kz];

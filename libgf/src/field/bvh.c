@@ -11,13 +11,14 @@
  * query agree bit for bit. */
 #include <float.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "bvh_internal.h"
-#include "gf/bvh.h"
 #include "common/ray_triangle.h"
+#include "common/util.h"
+#include "gf/bvh.h"
+#include "gf/parallel.h"
 
 #define BINS 16
 #define MAX_DEPTH 48       /* beyond this, ranges are halved without SAH */
@@ -39,25 +40,10 @@ typedef struct builder {
   int depth;
 } builder;
 
+/* The SAH's area: the whole surface, as the costs below were tuned for
+ * (twice the half area, exactly). */
 static float box_area(const float lo[3], const float hi[3]) {
-  float dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
-  return 2.0f * (dx * dy + dy * dz + dz * dx);
-}
-
-static void box_empty(float lo[3], float hi[3]) {
-  for (int k = 0; k < 3; k++) {
-    lo[k] = FLT_MAX;
-    hi[k] = -FLT_MAX;
-  }
-}
-
-static void box_grow(float lo[3], float hi[3], const float blo[3], const float bhi[3]) {
-  for (int k = 0; k < 3; k++) {
-    if (blo[k] < lo[k])
-      lo[k] = blo[k];
-    if (bhi[k] > hi[k])
-      hi[k] = bhi[k];
-  }
+  return 2.0f * gf_box_half_area(lo, hi);
 }
 
 typedef struct split {
@@ -79,7 +65,7 @@ static split find_split(const build_ref *refs, size_t n, const float clo[3], con
     float ext = chi[k] - clo[k];
     scale[k] = ext > 0 ? (float)BINS * (1.0f - 1e-6f) / ext : 0.0f;
     for (int b = 0; b < BINS; b++) {
-      box_empty(bins[k][b].lo, bins[k][b].hi);
+      gf_box_empty(bins[k][b].lo, bins[k][b].hi);
       bins[k][b].count = 0;
     }
   }
@@ -93,7 +79,7 @@ static split find_split(const build_ref *refs, size_t n, const float clo[3], con
         b = 0;
       if (b >= BINS)
         b = BINS - 1;
-      box_grow(bins[k][b].lo, bins[k][b].hi, r->lo, r->hi);
+      gf_box_grow(bins[k][b].lo, bins[k][b].hi, r->lo, r->hi);
       bins[k][b].count++;
     }
   }
@@ -103,18 +89,18 @@ static split find_split(const build_ref *refs, size_t n, const float clo[3], con
     float right_area[BINS];
     size_t right_count[BINS];
     float lo[3], hi[3];
-    box_empty(lo, hi);
+    gf_box_empty(lo, hi);
     size_t cnt = 0;
     for (int b = BINS - 1; b > 0; b--) {
-      box_grow(lo, hi, bins[k][b].lo, bins[k][b].hi);
+      gf_box_grow(lo, hi, bins[k][b].lo, bins[k][b].hi);
       cnt += bins[k][b].count;
       right_area[b] = cnt ? box_area(lo, hi) : 0;
       right_count[b] = cnt;
     }
-    box_empty(lo, hi);
+    gf_box_empty(lo, hi);
     cnt = 0;
     for (int b = 1; b < BINS; b++) {
-      box_grow(lo, hi, bins[k][b - 1].lo, bins[k][b - 1].hi);
+      gf_box_grow(lo, hi, bins[k][b - 1].lo, bins[k][b - 1].hi);
       cnt += bins[k][b - 1].count;
       if (cnt == 0 || right_count[b] == 0)
         continue;
@@ -147,11 +133,11 @@ static size_t choose_partition(builder *bd, size_t begin, size_t end, int depth,
   build_ref *refs = bd->refs;
   size_t n = end - begin;
   float clo[3], chi[3];
-  box_empty(lo, hi);
-  box_empty(clo, chi);
+  gf_box_empty(lo, hi);
+  gf_box_empty(clo, chi);
   for (size_t i = begin; i < end; i++) {
-    box_grow(lo, hi, refs[i].lo, refs[i].hi);
-    box_grow(clo, chi, refs[i].c, refs[i].c);
+    gf_box_grow(lo, hi, refs[i].lo, refs[i].hi);
+    gf_box_grow(clo, chi, refs[i].c, refs[i].c);
   }
   *axis = 0;
   if (n <= 1)
@@ -217,67 +203,64 @@ static size_t build_node(builder *bd, size_t begin, size_t end, int depth) {
   return idx;
 }
 
+/* The two halves of the root, built at once: the left one into the
+ * caller's node array after the root, the right one into its own. */
 typedef struct subtree_job {
-  builder bd;
-  size_t begin, end;
-  int depth;
+  builder *left;
+  builder right;
+  size_t mid, end;
 } subtree_job;
 
-static void *subtree_thread(void *arg) {
-  subtree_job *j = arg;
-  build_node(&j->bd, j->begin, j->end, j->depth);
-  return NULL;
+static void subtree_body(void *ctx, unsigned worker) {
+  subtree_job *j = ctx;
+  if (worker == 0)
+    build_node(j->left, 0, j->mid, 1);
+  else
+    build_node(&j->right, j->mid, j->end, 1);
 }
 
 /* Builds the root's right subtree on a second thread into its own node
  * array, then appends it: the same nodes in the same order as the serial
  * build. */
-static int build_parallel(builder *bd, size_t n) {
+static gf_status build_parallel(builder *bd, size_t n) {
   float lo[3], hi[3];
   int axis;
   size_t mid = choose_partition(bd, 0, n, 0, lo, hi, &axis);
+  bd->node_count = 1;
   if (mid == 0) {
     make_node(bd, 0, 0, n, 0, mid, lo, hi, axis);
-    bd->node_count = 1;
-    return 1;
+    return GF_OK;
   }
-  bd->node_count = 1;
   subtree_job job;
-  job.bd = *bd;
-  job.bd.node_count = 0;
-  job.bd.node_cap = 2 * (n - mid);
-  job.bd.nodes = malloc(job.bd.node_cap * sizeof(bvh_node));
-  job.bd.depth = 0;
-  job.begin = mid;
+  job.left = bd;
+  job.right = *bd;
+  job.right.node_count = 0;
+  job.right.node_cap = 2 * (n - mid);
+  job.right.nodes = malloc(job.right.node_cap * sizeof(bvh_node));
+  job.right.depth = 0;
+  job.mid = mid;
   job.end = n;
-  job.depth = 1;
-  pthread_t th;
-  int threaded = job.bd.nodes && pthread_create(&th, NULL, subtree_thread, &job) == 0;
-  if (!job.bd.nodes)
-    return 0;
-  if (!threaded)
-    subtree_thread(&job);
+  if (!job.right.nodes)
+    return GF_ERR_NOMEM;
   bvh_node *root = &bd->nodes[0];
   memcpy(root->lo, lo, sizeof root->lo);
   memcpy(root->hi, hi, sizeof root->hi);
   root->count = 0;
   root->axis = (uint16_t)axis;
-  build_node(bd, 0, mid, 1);
-  if (threaded)
-    pthread_join(th, NULL);
+  gf_parallel_run(2, subtree_body, &job);
   size_t off = bd->node_count;
-  for (size_t i = 0; i < job.bd.node_count; i++) {
-    bvh_node nd = job.bd.nodes[i];
+  for (size_t i = 0; i < job.right.node_count; i++) {
+    bvh_node nd = job.right.nodes[i];
     if (nd.count == 0)
       nd.index += (uint32_t)off;
     bd->nodes[off + i] = nd;
   }
   bd->nodes[0].index = (uint32_t)off;
-  bd->node_count += job.bd.node_count;
-  if (job.bd.depth > bd->depth)
-    bd->depth = job.bd.depth;
-  free(job.bd.nodes);
-  return 1;
+  bd->node_count += job.right.node_count;
+  if (job.right.depth > bd->depth)
+    bd->depth = job.right.depth;
+  free(job.right.nodes);
+  return GF_OK;
 }
 
 /* Rounds lo - pad down and hi + pad up to float, so the padded box really
@@ -303,16 +286,16 @@ static int same3(const float *a, const float *b) {
 }
 
 /* Builds the tree over refs[0, n) (reordered in place) and pads its boxes. */
-static int build_tree(build_ref *refs, size_t n, unsigned max_leaf, int threads, double pad,
-                      bvh_node **nodes, size_t *node_count, int *depth) {
+static gf_status build_tree(build_ref *refs, size_t n, unsigned max_leaf, int threads, double pad,
+                            bvh_node **nodes, size_t *node_count, int *depth) {
   builder bd = {refs, NULL, 0, 2 * n, max_leaf, 0};
   bd.nodes = malloc(bd.node_cap * sizeof(bvh_node));
   if (!bd.nodes)
-    return 0;
+    return GF_ERR_NOMEM;
   if (threads >= 2 && n >= PARALLEL_MIN) {
-    if (!build_parallel(&bd, n)) {
+    if (build_parallel(&bd, n) != GF_OK) {
       free(bd.nodes);
-      return 0;
+      return GF_ERR_NOMEM;
     }
   } else {
     build_node(&bd, 0, n, 0);
@@ -325,7 +308,7 @@ static int build_tree(build_ref *refs, size_t n, unsigned max_leaf, int threads,
   *nodes = bd.nodes;
   *node_count = bd.node_count;
   *depth = bd.depth;
-  return 1;
+  return GF_OK;
 }
 
 static double pad_of(const float lo[3], const float hi[3]) {
@@ -366,7 +349,7 @@ gf_status gf_bvh_build(const float *positions, size_t vertex_count, const uint32
                         triangle_count);
   }
   size_t n = 0;
-  box_empty(b->lo, b->hi);
+  gf_box_empty(b->lo, b->hi);
   for (size_t i = 0; i < triangle_count; i++) {
     const uint32_t *t = &triangles[3 * i];
     if (t[0] >= vertex_count || t[1] >= vertex_count || t[2] >= vertex_count) {
@@ -396,7 +379,7 @@ gf_status gf_bvh_build(const float *positions, size_t vertex_count, const uint32
     }
     ref_finish(r);
     r->tri = (uint32_t)i;
-    box_grow(b->lo, b->hi, r->lo, r->hi);
+    gf_box_grow(b->lo, b->hi, r->lo, r->hi);
   }
   b->tri_count = n;
   if (n == 0) {
@@ -408,7 +391,8 @@ gf_status gf_bvh_build(const float *positions, size_t vertex_count, const uint32
   b->tris = malloc(n * 9 * sizeof(float));
   b->ids = malloc(n * sizeof(uint32_t));
   if (!b->tris || !b->ids ||
-      !build_tree(refs, n, max_leaf, threads, b->pad, &b->nodes, &b->node_count, &b->depth)) {
+      build_tree(refs, n, max_leaf, threads, b->pad, &b->nodes, &b->node_count, &b->depth) !=
+          GF_OK) {
     free(refs);
     gf_bvh_free(b);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a BVH of %zu triangles",
@@ -452,21 +436,6 @@ void gf_bvh_free(gf_bvh *b) {
 
 size_t gf_bvh_memory(const gf_bvh *b) {
   return sizeof *b + b->node_count * sizeof(bvh_node) + b->tri_count * (9 * sizeof(float) + 4);
-}
-
-size_t gf_bvh_triangle_count(const gf_bvh *b) {
-  return b->tri_count;
-}
-size_t gf_bvh_node_count(const gf_bvh *b) {
-  return b->node_count;
-}
-
-int gf_bvh_bounds(const gf_bvh *b, float lo[3], float hi[3]) {
-  if (!b->tri_count)
-    return 0;
-  memcpy(lo, b->lo, sizeof b->lo);
-  memcpy(hi, b->hi, sizeof b->hi);
-  return 1;
 }
 
 float bvh_box_inverse(float d) {
@@ -649,7 +618,7 @@ gf_status bvh_grid_build(const float *positions, uint32_t size, int threads, bvh
     for (int e = 0; e < 4; e++)
       G->plane[k][(size_t)G->stride * size + (size_t)e] = 0;
   }
-  box_empty(G->lo, G->hi);
+  gf_box_empty(G->lo, G->hi);
   size_t n = 0;
   for (uint32_t by = 0; by < G->blocks_y; by++)
     for (uint32_t bx = 0; bx < G->blocks_x; bx++) {
@@ -670,7 +639,7 @@ gf_status bvh_grid_build(const float *positions, uint32_t size, int threads, bvh
         }
       uint32_t valid = 0;
       build_ref *ref = &refs[n];
-      box_empty(ref->lo, ref->hi);
+      gf_box_empty(ref->lo, ref->hi);
       for (int r = 0; r < BVH_GRID_ROWS; r++)
         for (int c = 0; c < BVH_GRID_COLUMNS; c++) {
           /* Triangle 0 (p00, p10, p11): edges H(r, c), V(r, c+1), D(r, c);
@@ -687,7 +656,7 @@ gf_status bvh_grid_build(const float *positions, uint32_t size, int threads, bvh
           if (valid & ((1u << BVH_TRI_BIT(r, 0, c)) | (1u << BVH_TRI_BIT(r, 1, c)))) {
             const float *corner[4] = {v[r][c], v[r][c + 1], v[r + 1][c], v[r + 1][c + 1]};
             for (int k = 0; k < 4; k++)
-              box_grow(ref->lo, ref->hi, corner[k], corner[k]);
+              gf_box_grow(ref->lo, ref->hi, corner[k], corner[k]);
           }
         }
       uint32_t id = by * G->blocks_x + bx;
@@ -698,12 +667,12 @@ gf_status bvh_grid_build(const float *positions, uint32_t size, int threads, bvh
         continue;
       ref_finish(ref);
       ref->tri = id;
-      box_grow(G->lo, G->hi, ref->lo, ref->hi);
+      gf_box_grow(G->lo, G->hi, ref->lo, ref->hi);
       n++;
     }
   if (n) {
     G->pad = pad_of(G->lo, G->hi);
-    if (!build_tree(refs, n, 1, threads, G->pad, &G->nodes, &G->node_count, &G->depth)) {
+    if (build_tree(refs, n, 1, threads, G->pad, &G->nodes, &G->node_count, &G->depth) != GF_OK) {
       free(refs);
       bvh_grid_free(G);
       return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the BVH of a %ux%u image", size,

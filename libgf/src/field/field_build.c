@@ -16,25 +16,18 @@
  * the brute-force reference (GF_FIELD_BRUTE_FORCE, here too). */
 #include <float.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-#include <unistd.h>
 
 #include "bvh_internal.h"
+#include "common/clock.h"
+#include "common/ray_triangle.h"
 #include "gf/bvh.h"
 #include "gf/field.h"
-#include "common/ray_triangle.h"
+#include "gf/parallel.h"
 
 #define DEFAULT_MAX_BYTES ((size_t)4 << 30)
-
-static double now_seconds(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 size_t gf_field_table_bytes(uint32_t n, uint32_t rows) {
   uint64_t s = 6ull * n * n;
@@ -208,8 +201,7 @@ static void fill_fan(bvh_fan *fan, const float org[3], int kz, const fan_ray *ra
   fan->org[1] = org[1];
   fan->org[2] = org[2];
   fan->kz = kz;
-  fan->kx = kz == 2 ? 0 : kz + 1;
-  fan->ky = fan->kx == 2 ? 0 : fan->kx + 1;
+  rt_minor_axes(kz, &fan->kx, &fan->ky);
   fan->count = count;
   for (int l = 0; l < BVH_FAN_LANES; l++) {
     if (l < count) {
@@ -391,14 +383,10 @@ static void trace_row(const build_ctx *c, uint32_t i, scratch *sc, worker_stats 
         ws->culled++;
         continue;
       }
-      /* rt_ray_setup's choice of axes and its constants, bit for bit. */
-      const float ax = fabsf(e[0]->d), ay = fabsf(e[1]->d), az = fabsf(e[2]->d);
-      int kz = 0;
-      if (ay > ax)
-        kz = 1;
-      if (az > (kz == 0 ? ax : ay))
-        kz = 2;
-      const int kx = kz == 2 ? 0 : kz + 1, ky = kx == 2 ? 0 : kx + 1;
+      /* rt_ray_setup's axes and constants (sz: the tabulated 1 / d). */
+      const int kz = rt_major_axis(e[0]->d, e[1]->d, e[2]->d);
+      int kx, ky;
+      rt_minor_axes(kz, &kx, &ky);
       fan_ray *fr = &sc->pending[pending++];
       fr->j = j;
       fr->key = (uint8_t)(8 * kz + (e[0]->inv < 0) + 2 * (e[1]->inv < 0) + 4 * (e[2]->inv < 0));
@@ -432,16 +420,10 @@ typedef struct worker {
   void *progress_user;
 } worker;
 
-static double thread_cpu_seconds(void) {
-  struct timespec ts;
-  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0)
-    return 0;
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void *worker_run(void *arg) {
-  worker *w = arg;
-  const double cpu0 = thread_cpu_seconds();
+/* One worker of the fan-out: rows one at a time until none is left. */
+static void worker_run(void *arg, unsigned index) {
+  worker *w = &((worker *)arg)[index];
+  const double cpu0 = gf_clock_thread_cpu();
   build_ctx *c = w->ctx;
   const uint32_t n = c->n, nn = n * n;
   scratch sc;
@@ -475,13 +457,7 @@ static void *worker_run(void *arg) {
   free(sc.rows);
   free(sc.fans);
   free(sc.lists);
-  w->cpu_seconds = thread_cpu_seconds() - cpu0;
-  return NULL;
-}
-
-static int online_cores(void) {
-  long n = sysconf(_SC_NPROCESSORS_ONLN);
-  return n < 1 ? 1 : n > 256 ? 256 : (int)n;
+  w->cpu_seconds = gf_clock_thread_cpu() - cpu0;
 }
 
 gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_field **out,
@@ -514,9 +490,7 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
                         "rows %u:%u of the field for n = %u need %.1f MB, above the limit of "
                         "%.1f MB: build it in bands (--rows A:B or --tile K/N) and merge them",
                         rb, re, n, need / 1e6, max_bytes / 1e6);
-  int threads = o.threads > 0 ? o.threads : online_cores();
-  if (threads > 256)
-    threads = 256;
+  const unsigned threads = gf_parallel_workers(o.threads);
 
   gf_field *f = calloc(1, sizeof *f);
   if (!f)
@@ -547,7 +521,7 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
   /* The geometry image's mesh, in gf/gimage.h's triangle order. */
   const uint32_t N = img->size, m = N - 1;
   bvh_grid *bvh = NULL;
-  double t0 = now_seconds();
+  double t0 = gf_clock_seconds();
   if (o.method != GF_FIELD_BRUTE_FORCE) {
     st = bvh_grid_build(img->positions, N, threads, &bvh, err);
     if (st != GF_OK) {
@@ -556,7 +530,7 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
       return st;
     }
   }
-  double t1 = now_seconds();
+  double t1 = gf_clock_seconds();
 
   build_ctx ctx;
   ctx.img = img;
@@ -571,36 +545,26 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
   atomic_init(&ctx.next_row, 0u);
   atomic_init(&ctx.rows_done, 0u);
   worker *ws = calloc((size_t)threads, sizeof *ws);
-  pthread_t *th = calloc((size_t)threads, sizeof *th);
-  int *started = calloc((size_t)threads, sizeof *started);
-  if (!ws || !th || !started) {
-    free(ws);
-    free(th);
-    free(started);
+  if (!ws) {
     bvh_grid_free(bvh);
     free(samples);
     gf_field_free(f);
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   }
-  for (int k = 0; k < threads; k++) {
+  for (unsigned k = 0; k < threads; k++) {
     ws[k].ctx = &ctx;
     ws[k].is_caller = k == 0;
     ws[k].progress = o.progress;
     ws[k].progress_user = o.progress_user;
   }
-  for (int k = 1; k < threads; k++)
-    started[k] = pthread_create(&th[k], NULL, worker_run, &ws[k]) == 0;
-  worker_run(&ws[0]);
-  for (int k = 1; k < threads; k++)
-    if (started[k])
-      pthread_join(th[k], NULL);
+  gf_parallel_run(threads, worker_run, ws);
   /* A worker that could not get its buffers takes no rows; the others do. */
   int ok = atomic_load(&ctx.rows_done) == re - rb;
-  double t2 = now_seconds();
+  double t2 = gf_clock_seconds();
   gf_field_stats s = {0};
   s.entries = (uint64_t)(re - rb) * S;
   s.same_face = (uint64_t)(re - rb) * n * n; /* every row has n^2 columns on its face */
-  for (int k = 0; k < threads; k++) {
+  for (unsigned k = 0; k < threads; k++) {
     s.culled += ws[k].stats.culled;
     s.traced += ws[k].stats.traced;
     s.hits += ws[k].stats.hits;
@@ -613,8 +577,6 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
   s.trace_seconds = t2 - t1;
   s.threads = threads;
   free(ws);
-  free(th);
-  free(started);
   bvh_grid_free(bvh);
   free(samples);
   if (!ok) {

@@ -13,103 +13,11 @@
 
 #include <openexr.h>
 
+#include "common/exr_io.h"
 #include "gf/gimage.h"
 #include "gf/io.h"
 
-/* The last message OpenEXR reported on this thread (its callback has no
- * room for ours). */
-static _Thread_local char exr_message[256];
-
-static void on_exr_error(exr_const_context_t ctxt, exr_result_t code, const char *msg) {
-  (void)ctxt;
-  snprintf(exr_message, sizeof exr_message, "%s", msg ? msg : exr_get_default_error_message(code));
-}
-
-static const char *exr_why(exr_result_t rv) {
-  return exr_message[0] ? exr_message : exr_get_default_error_message(rv);
-}
-
-static const char *compression_name(int c) {
-  static const char *names[] = {"none",  "rle", "zips", "zip",  "piz",
-                                "pxr24", "b44", "b44a", "dwaa", "dwab"};
-  return c >= 0 && c < (int)(sizeof names / sizeof *names) ? names[c] : "unknown";
-}
-
-/* ---- Memory streams --------------------------------------------------------- */
-
-typedef struct mem_in {
-  const uint8_t *data;
-  size_t size;
-} mem_in;
-
-static int64_t mem_read(exr_const_context_t ctxt, void *user, void *buffer, uint64_t sz,
-                        uint64_t offset, exr_stream_error_func_ptr_t error_cb) {
-  (void)ctxt, (void)error_cb;
-  const mem_in *m = user;
-  if (offset > m->size)
-    return -1;
-  uint64_t n = m->size - offset;
-  if (n > sz)
-    n = sz;
-  memcpy(buffer, m->data + offset, (size_t)n);
-  return (int64_t)n;
-}
-
-static int64_t mem_size(exr_const_context_t ctxt, void *user) {
-  (void)ctxt;
-  return (int64_t)((const mem_in *)user)->size;
-}
-
-typedef struct mem_out {
-  uint8_t *data;
-  size_t size, cap;
-  int failed;
-} mem_out;
-
-static int64_t mem_write(exr_const_context_t ctxt, void *user, const void *buffer, uint64_t sz,
-                         uint64_t offset, exr_stream_error_func_ptr_t error_cb) {
-  (void)ctxt, (void)error_cb;
-  mem_out *m = user;
-  uint64_t end = offset + sz;
-  if (end < offset || end > ((uint64_t)1 << 40))
-    return m->failed = 1, -1;
-  if (end > m->cap) {
-    size_t cap = m->cap ? m->cap : 1 << 16;
-    while (cap < end)
-      cap *= 2;
-    uint8_t *p = realloc(m->data, cap);
-    if (!p)
-      return m->failed = 1, -1;
-    if (cap > m->cap)
-      memset(p + m->cap, 0, cap - m->cap);
-    m->data = p;
-    m->cap = cap;
-  }
-  memcpy(m->data + offset, buffer, (size_t)sz);
-  if (end > m->size)
-    m->size = (size_t)end;
-  return (int64_t)sz;
-}
-
 /* ---- Header ----------------------------------------------------------------- */
-
-static exr_result_t open_memory(const void *data, size_t size, const char *name, int max_dim,
-                                exr_context_t *ctx, mem_in *in) {
-  in->data = data;
-  in->size = size;
-  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-  init.user_data = in;
-  init.read_fn = mem_read;
-  init.size_fn = mem_size;
-  init.error_handler_fn = on_exr_error;
-  init.max_image_width = max_dim;
-  init.max_image_height = max_dim;
-  init.max_tile_width = max_dim;
-  init.max_tile_height = max_dim;
-  init.flags = EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION;
-  exr_message[0] = 0;
-  return exr_start_read(ctx, name, &init);
-}
 
 static int find_channel(const gf_exr_info *info, const char *name) {
   int n = info->channel_count < GF_EXR_MAX_CHANNELS ? info->channel_count : GF_EXR_MAX_CHANNELS;
@@ -146,7 +54,8 @@ static gf_status parse_header(exr_context_t ctx, const char *name, gf_exr_info *
   exr_compression_t comp = EXR_COMPRESSION_NONE;
   exr_get_compression(ctx, 0, &comp);
   info->compression = (int)comp;
-  snprintf(info->compression_name, sizeof info->compression_name, "%s", compression_name(comp));
+  snprintf(info->compression_name, sizeof info->compression_name, "%s",
+           gf_exr_compression_name(comp));
   const exr_attr_chlist_t *ch = NULL;
   if (exr_get_channels(ctx, 0, &ch) != EXR_ERR_SUCCESS || !ch)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: OpenEXR header without channels", name);
@@ -174,31 +83,13 @@ static gf_status parse_header(exr_context_t ctx, const char *name, gf_exr_info *
     for (int k = 0; k < 3; k++)
       info->bounds_min[k] = lo.arr[k], info->bounds_max[k] = hi.arr[k];
   }
-  exr_attr_v3d_t org;
-  exr_result_t orv = exr_attr_get_v3d(ctx, 0, "gfOrigin", &org);
-  if (orv == EXR_ERR_SUCCESS) {
-    info->has_origin = 1;
-    for (int k = 0; k < 3; k++)
-      info->origin[k] = org.arr[k];
-  } else if (orv != EXR_ERR_NO_ATTR_BY_NAME) {
-    info->has_origin = -1; /* present, but not a v3d: readers reject it */
-  }
+  /* -1: present, but not a v3d: readers reject it */
+  info->has_origin = gf_exr_get_v3d(ctx, "gfOrigin", info->origin);
+  uint64_t h = 0;
+  info->has_source_hash = gf_exr_get_hex64(ctx, "gfSourceHash", &h) > 0;
+  info->source_hash = info->has_source_hash ? h : 0;
   int32_t len = 0;
   const char *str = NULL;
-  if (exr_attr_get_string(ctx, 0, "gfSourceHash", &len, &str) == EXR_ERR_SUCCESS && str &&
-      len == 16) {
-    uint64_t h = 0;
-    int ok = 1;
-    for (int i = 0; i < 16; i++) {
-      char c = str[i];
-      int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
-      if (d < 0)
-        ok = 0;
-      h = h << 4 | (uint64_t)(d < 0 ? 0 : d);
-    }
-    info->has_source_hash = ok;
-    info->source_hash = ok ? h : 0;
-  }
   if (exr_attr_get_string(ctx, 0, "gfSoftware", &len, &str) == EXR_ERR_SUCCESS && str && len > 0)
     snprintf(info->software, sizeof info->software, "%.*s", (int)len, str);
   return GF_OK;
@@ -213,14 +104,12 @@ gf_status gf_exr_read_info(const void *data, size_t size, const char *name, gf_e
   if (!data || size < 8 || memcmp(data, magic, 4) != 0)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: not an OpenEXR file", name);
   exr_context_t ctx = NULL;
-  mem_in in;
-  exr_result_t rv = open_memory(data, size, name, 1 << 24, &ctx, &in);
-  if (rv == EXR_ERR_SUCCESS && exr_message[0]) /* an invalid value OpenEXR replaced */
-    rv = EXR_ERR_INVALID_ATTR;
-  if (rv != EXR_ERR_SUCCESS) {
-    exr_finish(&ctx);
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name, exr_why(rv));
-  }
+  gf_exr_stream in;
+  gf_exr_stream_memory_in(&in, data, size);
+  exr_result_t rv = gf_exr_start_read(&ctx, name, &in, 1 << 24, 1 << 24);
+  if (rv != EXR_ERR_SUCCESS)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name,
+                        gf_exr_why(&in, rv));
   gf_status s = parse_header(ctx, name, info, err);
   exr_finish(&ctx);
   return s;
@@ -251,16 +140,12 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
   if (!data || size < 8 || memcmp(data, magic, 4) != 0)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: not an OpenEXR file", name);
   exr_context_t ctx = NULL;
-  mem_in in;
-  exr_result_t rv = open_memory(data, size, name, GF_GIMAGE_MAX_SIZE, &ctx, &in);
-  /* OpenEXR reports some invalid header values (a compression code it does
-   * not know) and goes on with a default: such a header is corrupt. */
-  if (rv == EXR_ERR_SUCCESS && exr_message[0])
-    rv = EXR_ERR_INVALID_ATTR;
-  if (rv != EXR_ERR_SUCCESS) {
-    exr_finish(&ctx);
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name, exr_why(rv));
-  }
+  gf_exr_stream in;
+  gf_exr_stream_memory_in(&in, data, size);
+  exr_result_t rv = gf_exr_start_read(&ctx, name, &in, GF_GIMAGE_MAX_SIZE, GF_GIMAGE_MAX_SIZE);
+  if (rv != EXR_ERR_SUCCESS)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name,
+                        gf_exr_why(&in, rv));
   gf_exr_info info;
   gf_status s = parse_header(ctx, name, &info, err);
   gf_gimage *g = NULL;
@@ -303,7 +188,7 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
                      name, info.gimage_size, info.width);
     goto fail;
   }
-  if (info.compression > EXR_COMPRESSION_PIZ) {
+  if (!gf_exr_lossless((exr_compression_t)info.compression)) {
     s = gf_error_set(err, GF_ERR_UNSUPPORTED,
                      "%s: %s compression is lossy; geometry images must be lossless (none, rle, "
                      "zips, zip or piz)",
@@ -368,7 +253,7 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
                       : exr_decoding_initialize(ctx, 0, &ci, &dec);
     if (rv != EXR_ERR_SUCCESS) {
       s = gf_error_set(err, GF_ERR_FORMAT, "%s: corrupt or truncated chunk at line %" PRId64 ": %s",
-                       name, y - dw.min.y, exr_why(rv));
+                       name, y - dw.min.y, gf_exr_why(&in, rv));
       goto fail;
     }
     int first = !dec_inited;
@@ -383,23 +268,20 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
           if (base)
             dst = base + 3 * row0 * n + (k % 3);
         }
-      cc->decode_to_ptr = (uint8_t *)dst;
-      cc->user_pixel_stride = 3 * sizeof(float);
-      cc->user_line_stride = (int32_t)(3 * sizeof(float) * n);
-      cc->user_data_type = EXR_PIXEL_FLOAT;
-      cc->user_bytes_per_element = sizeof(float);
+      gf_exr_channel_floats(cc, 1, dst, 3 * sizeof(float), (int32_t)(3 * sizeof(float) * n));
     }
     if (first) {
       rv = exr_decoding_choose_default_routines(ctx, 0, &dec);
       if (rv != EXR_ERR_SUCCESS) {
-        s = gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: cannot decode: %s", name, exr_why(rv));
+        s = gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: cannot decode: %s", name,
+                         gf_exr_why(&in, rv));
         goto fail;
       }
     }
     rv = exr_decoding_run(ctx, 0, &dec);
     if (rv != EXR_ERR_SUCCESS) {
       s = gf_error_set(err, GF_ERR_FORMAT, "%s: corrupt or truncated chunk at line %" PRId64 ": %s",
-                       name, y - dw.min.y, exr_why(rv));
+                       name, y - dw.min.y, gf_exr_why(&in, rv));
       goto fail;
     }
   }
@@ -469,17 +351,13 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
                         (int)opt.compression);
   const char *name = strcmp(path, "-") == 0 ? "standard output" : path;
   uint32_t n = g->size;
-  mem_out mo = {0};
-  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-  init.user_data = &mo;
-  init.write_fn = mem_write;
-  init.error_handler_fn = on_exr_error;
-  exr_message[0] = 0;
+  gf_exr_stream mo;
+  gf_exr_stream_out(&mo, -1); /* encoded in memory: no file until it all worked */
   exr_context_t ctx = NULL;
   exr_encode_pipeline_t enc = EXR_ENCODE_PIPELINE_INITIALIZER;
   int enc_inited = 0;
   int part = 0;
-  exr_result_t rv = exr_start_write(&ctx, name, EXR_WRITE_FILE_DIRECTLY, &init);
+  exr_result_t rv = gf_exr_start_write(&ctx, name, &mo, 0);
   if (rv == EXR_ERR_SUCCESS)
     rv = exr_add_part(ctx, "gimage", EXR_STORAGE_SCANLINE, &part);
   if (rv == EXR_ERR_SUCCESS)
@@ -505,23 +383,16 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
   if (rv == EXR_ERR_SUCCESS) {
     gf_gimage tmp = *g;
     gf_gimage_update_bounds(&tmp); /* from the float positions, so exact as v3f */
-    exr_attr_v3f_t lo = {
-        {{(float)tmp.bbox_min[0], (float)tmp.bbox_min[1], (float)tmp.bbox_min[2]}}};
-    exr_attr_v3f_t hi = {
-        {{(float)tmp.bbox_max[0], (float)tmp.bbox_max[1], (float)tmp.bbox_max[2]}}};
-    rv = exr_attr_set_v3f(ctx, part, "gfBoundsMin", &lo);
+    const float lo[3] = {(float)tmp.bbox_min[0], (float)tmp.bbox_min[1], (float)tmp.bbox_min[2]};
+    const float hi[3] = {(float)tmp.bbox_max[0], (float)tmp.bbox_max[1], (float)tmp.bbox_max[2]};
+    rv = gf_exr_set_v3f(ctx, part, "gfBoundsMin", lo);
     if (rv == EXR_ERR_SUCCESS)
-      rv = exr_attr_set_v3f(ctx, part, "gfBoundsMax", &hi);
+      rv = gf_exr_set_v3f(ctx, part, "gfBoundsMax", hi);
   }
-  if (rv == EXR_ERR_SUCCESS) {
-    exr_attr_v3d_t org = {{{g->origin[0], g->origin[1], g->origin[2]}}};
-    rv = exr_attr_set_v3d(ctx, part, "gfOrigin", &org);
-  }
-  if (rv == EXR_ERR_SUCCESS) {
-    char hex[17];
-    snprintf(hex, sizeof hex, "%016" PRIx64, g->source_hash);
-    rv = exr_attr_set_string(ctx, part, "gfSourceHash", hex);
-  }
+  if (rv == EXR_ERR_SUCCESS)
+    rv = gf_exr_set_v3d(ctx, part, "gfOrigin", g->origin);
+  if (rv == EXR_ERR_SUCCESS)
+    rv = gf_exr_set_hex64(ctx, part, "gfSourceHash", g->source_hash);
   if (rv == EXR_ERR_SUCCESS) {
     char sw[128];
     snprintf(sw, sizeof sw, "%s", opt.software ? opt.software : "libgf " GF_VERSION_STRING);
@@ -549,13 +420,12 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
     enc_inited = 1;
     for (int c = 0; c < enc.channel_count; c++) {
       exr_coding_channel_info_t *cc = &enc.channels[c];
+      const float *from = NULL;
       for (int k = 0; k < 9; k++)
         if (src[k] && strcmp(cc->channel_name, channel_names[k]) == 0)
-          cc->encode_from_ptr = (const uint8_t *)(src[k] + 3 * (size_t)y * n);
-      cc->user_pixel_stride = 3 * sizeof(float);
-      cc->user_line_stride = (int32_t)(3 * sizeof(float) * n);
-      cc->user_data_type = EXR_PIXEL_FLOAT;
-      cc->user_bytes_per_element = sizeof(float);
+          from = src[k] + 3 * (size_t)y * n;
+      gf_exr_channel_floats(cc, 0, (void *)from, 3 * sizeof(float),
+                            (int32_t)(3 * sizeof(float) * n));
     }
     if (first)
       rv = exr_encoding_choose_default_routines(ctx, part, &enc);
@@ -569,26 +439,26 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
     rv = fr;
   (void)nch;
   if (rv != EXR_ERR_SUCCESS || mo.failed) {
-    free(mo.data);
+    gf_exr_stream_free(&mo);
     return gf_error_set(err, mo.failed ? GF_ERR_NOMEM : GF_ERR_INTERNAL,
                         "%s: cannot encode the geometry image: %s", name,
-                        mo.failed ? "out of memory" : exr_why(rv));
+                        mo.failed ? "out of memory" : gf_exr_why(&mo, rv));
   }
   gf_atomic_file *f = NULL;
   FILE *fp = NULL;
   gf_status s = gf_atomic_open(path, &f, &fp, err);
   if (s) {
-    free(mo.data);
+    gf_exr_stream_free(&mo);
     return s;
   }
   errno = 0;
-  if (fwrite(mo.data, 1, mo.size, fp) != mo.size) {
+  if (fwrite(mo.buf, 1, mo.len, fp) != mo.len) {
     int e = errno;
-    free(mo.data);
+    gf_exr_stream_free(&mo);
     gf_atomic_abort(f);
     return gf_error_set(err, GF_ERR_IO, "%s: write failed: %s", name,
                         e ? strerror(e) : "short write");
   }
-  free(mo.data);
+  gf_exr_stream_free(&mo);
   return gf_atomic_commit(f, err);
 }

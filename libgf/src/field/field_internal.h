@@ -1,0 +1,71 @@
+/* Geometry field files (formats/field.md), private to the field stage:
+ * scanline OpenEXR through common/exr_io.h. field_header.c checks and
+ * writes the header, field_read.c decodes rows on several threads,
+ * field_write.c compresses chunks on several threads and writes them in
+ * order (so the bytes do not depend on the thread count), field_merge.c
+ * joins bands. */
+#ifndef GF_FIELD_INTERNAL_H
+#define GF_FIELD_INTERNAL_H
+
+#include <stdint.h>
+
+#include "common/exr_io.h"
+#include "gf/field.h"
+
+#define FIELD_MAX_THREADS 64
+#define FIELD_DEFAULT_MAX_BYTES ((size_t)4 << 30)
+/* The table's side bounds OpenEXR's image sides. */
+#define FIELD_MAX_SIDE (6 * GF_FIELD_MAX_N * GF_FIELD_MAX_N)
+
+/* ---- field_header.c ---------------------------------------------------- */
+
+exr_compression_t field_exr_compression(gf_field_compression c);
+/* Checks everything formats/field.md requires of a header. */
+gf_status field_header_read(exr_context_t ctx, const char *path, const gf_exr_stream *io,
+                            gf_field_info *info, gf_error *err);
+/* Adds the part, its channels and attributes, and writes the header;
+ * *lines: scanlines per chunk. */
+exr_result_t field_header_write(exr_context_t ctx, const gf_field_info *h, exr_compression_t comp,
+                                int32_t *lines);
+
+/* ---- field_read.c ----------------------------------------------------- */
+
+typedef struct field_reader {
+  const char *path;
+  exr_context_t ctx;
+  gf_exr_stream io;
+  gf_field_info info;
+  int lines; /* scanlines per chunk */
+} field_reader;
+
+/* One thread's decoding pipeline (zeroed before the first use). */
+typedef struct reader_pipe {
+  exr_decode_pipeline_t dec;
+  int init;
+} reader_pipe;
+
+gf_status field_reader_open(const char *path, field_reader *r, gf_error *err);
+void field_reader_close(field_reader *r);
+void field_reader_pipe_free(field_reader *r, reader_pipe *p);
+/* Decodes rows [y0, y0 + count) (within the file's rows) into dst, S * 2
+ * floats per row, using `scratch` (lines * S * 2 floats) for chunks that
+ * stick out of the range. */
+gf_status field_reader_rows(field_reader *r, reader_pipe *p, uint32_t y0, uint32_t count,
+                            float *dst, float *scratch, gf_error *err);
+/* Every entry is a miss (-1, -1) or a uv in [0,1]^2; same-face ones miss. */
+gf_status field_check_rows(const char *path, const gf_field_info *h, uint32_t y0, uint32_t count,
+                           const float *uv, gf_error *err);
+/* Threads for `requested` (0: all cores), at most FIELD_MAX_THREADS. */
+unsigned field_threads(int requested);
+
+/* ---- field_write.c ---------------------------------------------------- */
+
+/* Gives rows [y, y + count) of the table: a pointer into the caller's table,
+ * or `buf` (count * S * 2 floats) filled; NULL with err set on failure. */
+typedef const float *(*field_row_fn)(void *user, unsigned worker, uint32_t y, uint32_t count,
+                                     float *buf, gf_error *err);
+
+gf_status field_write_exr(const char *path, const gf_field_info *h, field_row_fn rows, void *user,
+                          const gf_field_write_options *opt, gf_error *err);
+
+#endif
