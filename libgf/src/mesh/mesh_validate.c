@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/util.h"
 #include "gf/mesh.h"
 
 static int finite3(const double *p) {
@@ -24,15 +25,20 @@ static int cmp_tri(const void *a, const void *b) {
   return 0;
 }
 
-static const double *sort_positions; /* qsort has no context argument */
+/* A referenced vertex with its position, sorted by the position's bytes: a
+ * record rather than an index into the mesh, so that the comparison needs no
+ * context (qsort has no argument for one) and validation stays reentrant. */
+typedef struct pos_key {
+  double p[3];
+  uint32_t v;
+} pos_key;
 
 static int cmp_pos(const void *a, const void *b) {
-  uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-  int c =
-      memcmp(sort_positions + 3 * (size_t)x, sort_positions + 3 * (size_t)y, 3 * sizeof(double));
+  const pos_key *x = a, *y = b;
+  int c = memcmp(x->p, y->p, sizeof x->p);
   if (c)
     return c;
-  return x < y ? -1 : x > y;
+  return x->v < y->v ? -1 : x->v > y->v;
 }
 
 gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) {
@@ -52,11 +58,13 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
     }
     d->nonfinite_attributes += (size_t)bad;
   }
+  gf_status status = GF_OK;
   unsigned char *used = calloc(nv + 1, 1);
   tri_key *keys = malloc((nf + 1) * sizeof *keys);
-  if (!used || !keys) {
-    free(used), free(keys);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory validating the mesh");
+  pos_key *ids = malloc((nv + 1) * sizeof *ids);
+  if (!used || !keys || !ids) {
+    status = gf_error_set(err, GF_ERR_NOMEM, "out of memory validating the mesh");
+    goto done;
   }
   double lo[3], hi[3];
   gf_mesh_bounds(m, lo, hi);
@@ -81,13 +89,8 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
       d->repeated_index_faces++;
       d->zero_area_faces++;
     } else {
-      const double *a = m->positions + 3 * (size_t)t[0], *b = m->positions + 3 * (size_t)t[1],
-                   *c = m->positions + 3 * (size_t)t[2];
-      double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-      double w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-      double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2],
-             z = u[0] * w[1] - u[1] * w[0];
-      double area = 0.5 * sqrt(x * x + y * y + z * z);
+      double area = gf_tri_area(m->positions + 3 * (size_t)t[0], m->positions + 3 * (size_t)t[1],
+                                m->positions + 3 * (size_t)t[2]);
       /* NaN compares false: a face on a non-finite vertex is not counted
        * here, it is already counted as a non-finite vertex. */
       if (area <= zero_area)
@@ -108,38 +111,33 @@ gf_status gf_mesh_validate(const gf_mesh *m, gf_mesh_defects *d, gf_error *err) 
   for (size_t i = 1; i < nk; i++)
     if (cmp_tri(&keys[i], &keys[i - 1]) == 0)
       d->duplicate_faces++;
-  free(keys);
 
-  uint32_t *ids = malloc((nv + 1) * sizeof *ids);
-  if (!ids) {
-    free(used);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory validating the mesh");
-  }
   size_t ni = 0;
   for (size_t v = 0; v < nv; v++) {
-    if (!used[v])
+    if (!used[v]) {
       d->unreferenced_vertices++;
-    else
-      ids[ni++] = (uint32_t)v;
+      continue;
+    }
+    memcpy(ids[ni].p, m->positions + 3 * v, sizeof ids[ni].p);
+    ids[ni++].v = (uint32_t)v;
   }
-  free(used);
-  sort_positions = m->positions;
   qsort(ids, ni, sizeof *ids, cmp_pos);
   for (size_t i = 1; i < ni; i++)
-    if (memcmp(m->positions + 3 * (size_t)ids[i], m->positions + 3 * (size_t)ids[i - 1],
-               3 * sizeof(double)) == 0)
+    if (memcmp(ids[i].p, ids[i - 1].p, sizeof ids[i].p) == 0)
       d->duplicate_vertices++;
-  free(ids);
 
   gf_topology *topo = NULL;
-  gf_status s = gf_mesh_topology(m, &topo, err);
-  if (s)
-    return s;
+  if ((status = gf_mesh_topology(m, &topo, err)))
+    goto done;
   d->nonmanifold_edges = topo->nonmanifold_edges;
   d->nonmanifold_vertices = topo->nonmanifold_vertices;
   d->inconsistent_edges = topo->inconsistent_edges;
   gf_topology_free(topo);
-  return GF_OK;
+done:
+  free(used);
+  free(keys);
+  free(ids);
+  return status;
 }
 
 static void append(char *buf, size_t cap, size_t *len, size_t count, const char *what) {
