@@ -1172,8 +1172,6 @@ static void test_corpus(const unsigned char *q, size_t qsize, const unsigned cha
               err.message, status, fragment);
     CHECK(ok);
     gf_pack_free(p);
-    gf_tracer *tr = NULL;
-    CHECK(gf_tracer_load(path, &tr, &err) == st && tr == NULL);
     /* Still what the generator makes (else: --write-corpus, see README). */
     size_t have = 0, want = 0;
     unsigned char *bytes = slurp(path, &have);

@@ -8,7 +8,6 @@
 #include "gf/io.h"
 #include "gf/pack.h"
 #include "gf/trace.h"
-#include "pack_internal.h"
 #include "test_support.h"
 #include "test_trace_util.h"
 

@@ -7,13 +7,13 @@
 
 #include <float.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "gf/gimage.h"
 #include "gf/mesh.h"
 #include "gf/pack.h"
+#include "gf/parallel.h"
 
 #define BINS 16
 #define LEAF_SIZE 4
@@ -604,32 +604,20 @@ static vec3 shade_pixel(const ref_scene *r, const scene *s, const inst_cache *ic
   return st.radiance;
 }
 
-double ref_trace(const ref_scene *r, const scene *s, const double origin[3], const double dir[3]) {
-  inst_cache ic;
-  for (int k = 0; k < s->instance_count; k++) {
-    scene_instance_matrix(&s->instances[k], ic.m[k]);
-    scene_instance_inverse(&s->instances[k], ic.inv[k]);
-  }
-  ref_hit h = {INFINITY, -1, 0, 0, 0};
-  vec3 o = v3(origin[0], origin[1], origin[2]), d = v3(dir[0], dir[1], dir[2]);
-  for (int k = 0; k < s->instance_count; k++)
-    cast_instance(r, s, &ic, k, o, d, 0.0, &h);
-  return h.inst < 0 ? -1.0 : h.t;
-}
-
 typedef struct render_job {
   const ref_scene *r;
   const scene *s;
   const inst_cache *ic;
-  int width, height, threads, index;
+  int width, height;
+  unsigned workers;
   uint8_t *rgba;
 } render_job;
 
-static void *render_rows(void *arg) {
-  const render_job *j = arg;
+static void render_rows(void *ctx, unsigned worker) {
+  const render_job *j = ctx;
   vec3 eye = v3(j->s->camera.eye[0], j->s->camera.eye[1], j->s->camera.eye[2]);
   /* Interleaved rows balance the load; each pixel depends on nothing else. */
-  for (int y = j->index; y < j->height; y += j->threads)
+  for (int y = (int)worker; y < j->height; y += (int)j->workers)
     for (int x = 0; x < j->width; x++) {
       double d[3];
       scene_camera_ray(j->s, j->width, j->height, x, y, d);
@@ -641,35 +629,17 @@ static void *render_rows(void *arg) {
       px[2] = scene_srgb8(c.z);
       px[3] = kind == 0 ? 0 : kind == 1 ? 128 : 255;
     }
-  return NULL;
 }
 
 gf_status ref_render(const ref_scene *r, const scene *s, int width, int height, int threads,
                      uint8_t *rgba, gf_error *err) {
-  if (threads < 1)
-    threads = 1;
-  if (threads > 64)
-    threads = 64;
   inst_cache ic;
   for (int k = 0; k < s->instance_count; k++) {
     scene_instance_matrix(&s->instances[k], ic.m[k]);
     scene_instance_inverse(&s->instances[k], ic.inv[k]);
   }
-  render_job jobs[64];
-  pthread_t tid[64];
-  int running[64] = {0};
-  for (int i = 0; i < threads; i++)
-    jobs[i] = (render_job){r, s, &ic, width, height, threads, i, rgba};
-  for (int i = 1; i < threads; i++)
-    running[i] = pthread_create(&tid[i], NULL, render_rows, &jobs[i]) == 0;
-  render_rows(&jobs[0]);
-  /* The rows of a thread that could not start are done here. */
-  for (int i = 1; i < threads; i++) {
-    if (running[i])
-      pthread_join(tid[i], NULL);
-    else
-      render_rows(&jobs[i]);
-  }
+  render_job job = {r, s, &ic, width, height, gf_parallel_workers(threads < 1 ? 1 : threads), rgba};
+  gf_parallel_run(job.workers, render_rows, &job);
   (void)err;
   return GF_OK;
 }

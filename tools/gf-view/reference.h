@@ -29,8 +29,4 @@ size_t ref_scene_triangles(const ref_scene *r);
 gf_status ref_render(const ref_scene *r, const scene *s, int width, int height, int threads,
                      uint8_t *rgba, gf_error *err);
 
-/* Traces one ray (world space) against the scene's instances as the
- * renderers do for a camera ray: the nearest hit's distance, or -1. */
-double ref_trace(const ref_scene *r, const scene *s, const double origin[3], const double dir[3]);
-
 #endif

@@ -6,6 +6,7 @@
 #include "render_gl.h"
 
 #include "gf/gimage.h"
+#include "gf/trace.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -451,60 +452,19 @@ static float *normals_from_positions(uint32_t n, const float *p) {
   return nr;
 }
 
-/* ---- refine's structures: seam mates and the quadtree (trace_refine.c) ---- */
+/* ---- refine's structures: seam mates and the quadtree (gf/trace.h) -------- */
 
-/* The levels of an N x N image's quadtree: level 0 one node per quad, each
- * next level halving the side (rounding up) down to 1 x 1. Returns the
- * node count. */
-static size_t tree_levels(uint32_t n, int *levels, int32_t offset[16], int32_t side[16]) {
-  size_t total = 0;
-  int32_t s = (int32_t)n - 1;
-  *levels = 0;
-  for (;;) {
-    side[*levels] = s;
-    offset[*levels] = (int32_t)total;
-    total += (size_t)s * s;
-    (*levels)++;
-    if (s == 1)
-      break;
-    s = (s + 1) / 2;
+/* The quadtree's layout as the shader's uniforms (int32 offsets in nodes). */
+static gf_status tree_uniforms(uint32_t n, gf_tracer_tree *tree, int *levels, int32_t offset[16],
+                               int32_t side[16], gf_error *err) {
+  if (gf_tracer_tree_layout(n, tree) != GF_OK || tree->levels > 16 || tree->nodes > INT32_MAX)
+    return gf_error_set(err, GF_ERR_LIMIT, "a %ux%u geometry image is too large for the GL", n, n);
+  *levels = (int)tree->levels;
+  for (uint32_t l = 0; l < tree->levels; l++) {
+    offset[l] = (int32_t)tree->offset[l];
+    side[l] = (int32_t)tree->side[l];
   }
-  return total;
-}
-
-/* The nodes' boxes: lo xyz then hi xyz (two RGB texels) per node. */
-static void tree_fill(uint32_t n, const float *pos, int levels, const int32_t *offset,
-                      const int32_t *side, float *box) {
-  for (uint32_t y = 0; y + 1 < n; y++)
-    for (uint32_t x = 0; x + 1 < n; x++) {
-      float *b = box + 6 * ((size_t)y * (n - 1) + x);
-      const float *p[4] = {pos + 3 * ((size_t)y * n + x), pos + 3 * ((size_t)y * n + x + 1),
-                           pos + 3 * ((size_t)(y + 1) * n + x),
-                           pos + 3 * ((size_t)(y + 1) * n + x + 1)};
-      for (int k = 0; k < 3; k++) {
-        b[k] = fminf(fminf(p[0][k], p[1][k]), fminf(p[2][k], p[3][k]));
-        b[3 + k] = fmaxf(fmaxf(p[0][k], p[1][k]), fmaxf(p[2][k], p[3][k]));
-      }
-    }
-  for (int l = 1; l < levels; l++) {
-    int32_t cs = side[l - 1], ps = side[l];
-    const float *child = box + 6 * (size_t)offset[l - 1];
-    float *parent = box + 6 * (size_t)offset[l];
-    for (int32_t y = 0; y < ps; y++)
-      for (int32_t x = 0; x < ps; x++) {
-        float *b = parent + 6 * ((size_t)y * ps + x);
-        for (int k = 0; k < 3; k++)
-          b[k] = INFINITY, b[3 + k] = -INFINITY;
-        for (int32_t cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
-          for (int32_t cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {
-            const float *c = child + 6 * ((size_t)cy * cs + cx);
-            for (int k = 0; k < 3; k++) {
-              b[k] = fminf(b[k], c[k]);
-              b[3 + k] = fmaxf(b[3 + k], c[3 + k]);
-            }
-          }
-      }
-  }
+  return GF_OK;
 }
 
 static gf_status upload_objects(gl_renderer *r, const scene *s, const view_object *objs,
@@ -531,7 +491,12 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     r->has_color[i] = o->colors != NULL;
     r->tree_base[i] = (int32_t)tree_total;
     r->mate_base[i] = (int32_t)mate_total;
-    tree_total += tree_levels(o->gimage_n, &r->levels[i], r->level_offset[i], r->level_side[i]);
+    gf_tracer_tree tree;
+    gf_status st =
+        tree_uniforms(o->gimage_n, &tree, &r->levels[i], r->level_offset[i], r->level_side[i], err);
+    if (st != GF_OK)
+      return st;
+    tree_total += tree.nodes;
     mate_total += 4 * ((size_t)o->gimage_n - 1);
     memcpy(r->origin[i], o->origin, sizeof o->origin);
     memcpy(r->box_min[i], o->box_min, sizeof o->box_min);
@@ -597,7 +562,12 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     upload_linear(r->tex_shift, r->gimage_base[i], o->normals ? o->normals : computed, pix, 12,
                   GL_RGB, GL_FLOAT);
     free(computed);
-    size_t nodes = (size_t)r->level_offset[i][r->levels[i] - 1] + 1;
+    gf_tracer_tree tree;
+    gf_status st = gf_tracer_tree_layout(o->gimage_n, &tree);
+    if (st != GF_OK)
+      return gf_error_set(err, st, "%s: no quadtree for a %ux%u geometry image", s->objects[i].gfp,
+                          o->gimage_n, o->gimage_n);
+    size_t nodes = tree.nodes;
     float *box = malloc(nodes * 6 * sizeof *box);
     int32_t *mate = malloc(4 * ((size_t)o->gimage_n - 1) * sizeof *mate);
     if (!box || !mate) {
@@ -606,13 +576,13 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
       return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
     }
     /* The seam's mates, as libgf's tracer links them. */
-    gf_status st = gf_gimage_border_mates(o->gimage_n, o->positions, mate, err);
+    st = gf_gimage_border_mates(o->gimage_n, o->positions, mate, err);
     if (st != GF_OK) {
       free(box);
       free(mate);
       return st;
     }
-    tree_fill(o->gimage_n, o->positions, r->levels[i], r->level_offset[i], r->level_side[i], box);
+    gf_tracer_tree_boxes(o->gimage_n, o->positions, &tree, box);
     glBindTexture(GL_TEXTURE_2D, r->tex_tree);
     upload_linear(r->tree_shift, 2 * (size_t)r->tree_base[i], box, 2 * nodes, 12, GL_RGB, GL_FLOAT);
     glBindTexture(GL_TEXTURE_2D, r->tex_mate);

@@ -118,6 +118,18 @@ GF_API gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
                                 const gf_pack_options *options, void **data, size_t *size,
                                 gf_pack_report *report, gf_error *err);
 
+/* The checks gf_pack_encode() and gf_tracer_create() make of their inputs
+ * (the contract stated above, in that order: both pointers and their
+ * arrays, the sizes, the whole field, the same image, the same frame, finite
+ * values, the box, the entries): GF_OK, or the first failure's status and
+ * message. Reads every value once; allocates nothing. */
+GF_API gf_status gf_pack_check(const gf_gimage *gimage, const gf_field *field, gf_error *err);
+
+/* A uv16 field entry (GF_PACK_UV16) as the shader decodes it: 0 for a miss
+ * (either code 65535), else 1 and u = q[0] / 65534, v = q[1] / 65534, each
+ * rounded once to float. */
+GF_API int gf_pack_uv16_decode(const uint16_t q[2], float *u, float *v);
+
 /* The same, written atomically to path (gf/io.h); "-" is standard output. */
 GF_API gf_status gf_pack_write(const char *path, const gf_gimage *gimage, const gf_field *field,
                                const gf_pack_options *options, gf_pack_report *report,

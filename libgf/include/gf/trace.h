@@ -65,6 +65,7 @@
 #ifndef GF_TRACE_H
 #define GF_TRACE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "gf/gimage.h"
@@ -89,8 +90,9 @@ GF_API int gf_lookup_from_name(const char *name, gf_lookup *mode);
 typedef struct gf_tracer gf_tracer;
 
 /* Makes a tracer from a geometry image and a field in memory (copied: the
- * caller keeps and frees both). The field's uv stay float32. Checks as
- * gf_pack_encode() does. Free with gf_tracer_free(). */
+ * caller keeps and frees both). The field's uv stay float32. The inputs are
+ * checked by gf_pack_check(), as gf_pack_encode() checks them. Free with
+ * gf_tracer_free(). */
 GF_API gf_status gf_tracer_create(const gf_gimage *gimage, const gf_field *field, gf_tracer **out,
                                   gf_error *err);
 
@@ -99,9 +101,6 @@ GF_API gf_status gf_tracer_create(const gf_gimage *gimage, const gf_field *field
  * to float32. Without a normals section, normals are those of the hit
  * triangle (the renderer copes the same way). */
 GF_API gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *err);
-
-/* Reads a .gfp (gf_pack_read) and makes its tracer. */
-GF_API gf_status gf_tracer_load(const char *path, gf_tracer **out, gf_error *err);
 
 GF_API void gf_tracer_free(gf_tracer *tracer);
 
@@ -154,6 +153,41 @@ typedef struct gf_trace_hit {
  * hierarchy (log2 N levels) on a typical hit. */
 GF_API int gf_tracer_trace(const gf_tracer *tracer, const gf_trace_ray *ray, gf_lookup mode,
                            gf_trace_hit *hit);
+
+/* ---- Refine's structures, for a renderer's upload -------------------------
+ *
+ * Refine (above) uses two structures built from the geometry image alone;
+ * a renderer running refine on the GPU uploads the same ones (gf-view's
+ * trace.glsl reads them exactly as laid out here):
+ *  - the seam mates, gf_gimage_border_mates() (gf/gimage.h): 4 (N - 1)
+ *    int32, one per border pixel;
+ *  - the min-max quadtree of the image's quads, below. Level 0 has one node
+ *    per quad, (N - 1) x (N - 1); each next level halves the side, rounding
+ *    up, down to a single 1 x 1 root. Node (x, y) of level l is at index
+ *    offset[l] + y side[l] + x; its box is 6 float32, lo xyz then hi xyz:
+ *    at level 0 the fminf / fmaxf of the quad's 4 corner positions, above
+ *    it those of its children (2x + i, 2y + j), i, j in {0, 1}, that lie
+ *    within the level below (fminf / fmaxf starting from +inf / -inf), so a
+ *    box holds bitwise the extremes of the positions under it. */
+
+/* The most levels a quadtree has (N <= GF_GIMAGE_MAX_SIZE needs 14). */
+#define GF_TRACER_TREE_MAX_LEVELS 16
+
+typedef struct gf_tracer_tree {
+  uint32_t levels;                            /* root: level levels - 1 */
+  uint32_t side[GF_TRACER_TREE_MAX_LEVELS];   /* level l is side[l] x side[l] nodes */
+  size_t offset[GF_TRACER_TREE_MAX_LEVELS];   /* index of level l's first node */
+  size_t nodes;                               /* in all levels */
+} gf_tracer_tree;
+
+/* The quadtree's layout for an N x N image. GF_ERR_ARGUMENT for N outside
+ * [GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE]. */
+GF_API gf_status gf_tracer_tree_layout(uint32_t size, gf_tracer_tree *tree);
+
+/* Fills boxes (6 tree->nodes floats) from the image's 3 N^2 positions, for
+ * the layout gf_tracer_tree_layout() gave for this size. */
+GF_API void gf_tracer_tree_boxes(uint32_t size, const float *positions, const gf_tracer_tree *tree,
+                                 float *boxes);
 
 #ifdef __cplusplus
 }

@@ -35,7 +35,7 @@ uint32_t gf_crc32c(uint32_t crc, const void *data, size_t size) {
   const unsigned char *p = data;
   uint32_t c = ~crc;
   while (size >= 8) {
-    uint32_t lo = c ^ gfp_get32(p), hi = gfp_get32(p + 4);
+    uint32_t lo = c ^ gf_le_get32(p), hi = gf_le_get32(p + 4);
     c = crc_table[7][lo & 0xFF] ^ crc_table[6][(lo >> 8) & 0xFF] ^ crc_table[5][(lo >> 16) & 0xFF] ^
         crc_table[4][lo >> 24] ^ crc_table[3][hi & 0xFF] ^ crc_table[2][(hi >> 8) & 0xFF] ^
         crc_table[1][(hi >> 16) & 0xFF] ^ crc_table[0][hi >> 24];
@@ -122,7 +122,7 @@ static int layout_of(uint32_t kind, uint32_t encoding, uint32_t *components, uin
 }
 
 static float get_f32(const unsigned char *p) {
-  uint32_t u = gfp_get32(p);
+  uint32_t u = gf_le_get32(p);
   float f;
   memcpy(&f, &u, 4);
   return f;
@@ -153,12 +153,12 @@ static gf_status check_values(const gf_pack_section *s, const char *name, gf_err
       }
   } else if (s->encoding == GF_PACK_FLOAT64) {
     for (size_t i = 0; i < texels * s->components; i++)
-      if (!isfinite(gfp_getf64(d + 8 * i)))
+      if (!isfinite(gf_le_getf64(d + 8 * i)))
         return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: value %zu is not finite", name,
                             kind, i);
   } else if (s->encoding == GF_PACK_UV16) {
     for (size_t i = 0; i < texels; i++) {
-      uint32_t u = gfp_get16(d + 4 * i), v = gfp_get16(d + 4 * i + 2);
+      uint32_t u = gf_le_get16(d + 4 * i), v = gf_le_get16(d + 4 * i + 2);
       if ((u == GFP_UV16_MISS) != (v == GFP_UV16_MISS))
         return gf_error_set(err, GF_ERR_FORMAT,
                             "%s: field entry (%zu, %zu) has one 65535 (miss) code of two", name,
@@ -226,13 +226,13 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   if (size < GF_PACK_HEADER_SIZE)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: truncated: %zu bytes, the .gfp header alone is %d",
                         name, size, GF_PACK_HEADER_SIZE);
-  uint32_t major = gfp_get16(p + 4), minor = gfp_get16(p + 6);
+  uint32_t major = gf_le_get16(p + 4), minor = gf_le_get16(p + 6);
   if (major != GF_PACK_VERSION_MAJOR)
     return gf_error_set(err, GF_ERR_UNSUPPORTED,
                         "%s: .gfp version %u.%u; this libgf reads version %d.x", name, major, minor,
                         GF_PACK_VERSION_MAJOR);
-  uint32_t header_size = gfp_get32(p + 8), count = gfp_get32(p + 12),
-           entry_size = gfp_get32(p + 16);
+  uint32_t header_size = gf_le_get32(p + 8), count = gf_le_get32(p + 12),
+           entry_size = gf_le_get32(p + 16);
   if (header_size != GF_PACK_HEADER_SIZE || entry_size != GF_PACK_SECTION_ENTRY_SIZE)
     return gf_error_set(err, GF_ERR_FORMAT,
                         "%s: header size %u and table entry size %u must be %d and %d", name,
@@ -240,7 +240,7 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   if (count < 2 || count > GF_PACK_MAX_SECTIONS)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: section count %u is out of range [2, %d]", name,
                         count, GF_PACK_MAX_SECTIONS);
-  uint64_t declared = gfp_get64(p + 136);
+  uint64_t declared = gf_le_get64(p + 136);
   if (declared != size)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: %s: the header gives %llu bytes, the file has %zu",
                         name, declared > size ? "truncated" : "trailing data",
@@ -250,13 +250,13 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     return gf_error_set(err, GF_ERR_FORMAT, "%s: truncated in the section table", name);
   uint32_t crc = gf_crc32c(0, p, 156);
   crc = gf_crc32c(crc, p + GF_PACK_HEADER_SIZE, table_end - GF_PACK_HEADER_SIZE);
-  if (crc != gfp_get32(p + 156))
+  if (crc != gf_le_get32(p + 156))
     return gf_error_set(err, GF_ERR_FORMAT,
                         "%s: header checksum mismatch: the header or section table is corrupt",
                         name);
-  if (gfp_get32(p + 20) != 0)
+  if (gf_le_get32(p + 20) != 0)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: reserved flags 0x%x must be zero", name,
-                        gfp_get32(p + 20));
+                        gf_le_get32(p + 20));
   for (int k = 144; k < 156; k++)
     if (p[k])
       return gf_error_set(err, GF_ERR_FORMAT, "%s: reserved header byte %d must be zero", name, k);
@@ -265,15 +265,15 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   memset(&hdr, 0, sizeof hdr);
   hdr.version_major = major;
   hdr.version_minor = minor;
-  hdr.n = gfp_get32(p + 24);
-  hdr.gimage_size = gfp_get32(p + 28);
+  hdr.n = gf_le_get32(p + 24);
+  hdr.gimage_size = gf_le_get32(p + 28);
   for (int k = 0; k < 3; k++) {
-    hdr.box_min[k] = gfp_getf64(p + 32 + 8 * k);
-    hdr.box_max[k] = gfp_getf64(p + 56 + 8 * k);
-    hdr.bounds_min[k] = gfp_getf64(p + 80 + 8 * k);
-    hdr.bounds_max[k] = gfp_getf64(p + 104 + 8 * k);
+    hdr.box_min[k] = gf_le_getf64(p + 32 + 8 * k);
+    hdr.box_max[k] = gf_le_getf64(p + 56 + 8 * k);
+    hdr.bounds_min[k] = gf_le_getf64(p + 80 + 8 * k);
+    hdr.bounds_max[k] = gf_le_getf64(p + 104 + 8 * k);
   }
-  hdr.source_hash = gfp_get64(p + 128);
+  hdr.source_hash = gf_le_get64(p + 128);
   hdr.file_size = size;
   if (hdr.n < GF_FIELD_MIN_N || hdr.n > GF_PACK_MAX_N)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: field n = %u is out of range [%d, %d]", name,
@@ -295,20 +295,20 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   for (uint32_t i = 0; i < count; i++) {
     const unsigned char *e = p + GF_PACK_HEADER_SIZE + (size_t)i * GF_PACK_SECTION_ENTRY_SIZE;
     gf_pack_section *s = &hdr.sections[i];
-    s->kind = gfp_get32(e + 0);
-    s->encoding = gfp_get32(e + 4);
-    s->compression = gfp_get32(e + 8);
-    s->width = gfp_get32(e + 12);
-    s->height = gfp_get32(e + 16);
-    s->components = gfp_get32(e + 20);
-    s->component_bytes = gfp_get32(e + 24);
-    s->offset = gfp_get64(e + 32);
-    s->stored_size = gfp_get64(e + 40);
-    s->raw_size = gfp_get64(e + 48);
-    s->stored_crc = gfp_get32(e + 56);
-    s->raw_crc = gfp_get32(e + 60);
+    s->kind = gf_le_get32(e + 0);
+    s->encoding = gf_le_get32(e + 4);
+    s->compression = gf_le_get32(e + 8);
+    s->width = gf_le_get32(e + 12);
+    s->height = gf_le_get32(e + 16);
+    s->components = gf_le_get32(e + 20);
+    s->component_bytes = gf_le_get32(e + 24);
+    s->offset = gf_le_get64(e + 32);
+    s->stored_size = gf_le_get64(e + 40);
+    s->raw_size = gf_le_get64(e + 48);
+    s->stored_crc = gf_le_get32(e + 56);
+    s->raw_crc = gf_le_get32(e + 60);
     const char *kind = gf_pack_kind_name(s->kind);
-    if (gfp_get32(e + 28) != 0)
+    if (gf_le_get32(e + 28) != 0)
       return gf_error_set(err, GF_ERR_FORMAT, "%s: section %u: reserved field must be zero", name,
                           i);
     if (s->offset < table_end || s->offset % GFP_ALIGN != 0 || s->offset > size ||
@@ -402,7 +402,7 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     }
     if (s->kind == GF_PACK_ORIGIN)
       for (int k = 0; k < 3; k++)
-        pack->origin[k] = gfp_getf64((const unsigned char *)s->data + 8 * k);
+        pack->origin[k] = gf_le_getf64((const unsigned char *)s->data + 8 * k);
   }
   *out = pack;
   return GF_OK;
@@ -444,8 +444,8 @@ gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *
       for (int k = 0; k < 3; k++)
         g->positions[3 * i + k] = get_f32(d + 12 * i + 4 * k);
     } else {
-      uint16_t q[3] = {(uint16_t)gfp_get16(d + 6 * i), (uint16_t)gfp_get16(d + 6 * i + 2),
-                       (uint16_t)gfp_get16(d + 6 * i + 4)};
+      uint16_t q[3] = {(uint16_t)gf_le_get16(d + 6 * i), (uint16_t)gf_le_get16(d + 6 * i + 2),
+                       (uint16_t)gf_le_get16(d + 6 * i + 4)};
       gfq_position_decode(q, pack->box_min, pack->box_max, g->positions + 3 * i);
     }
   }
@@ -456,7 +456,7 @@ gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *
         for (int k = 0; k < 3; k++)
           g->normals[3 * i + k] = get_f32(d + 12 * i + 4 * k);
       } else {
-        uint16_t q[2] = {(uint16_t)gfp_get16(d + 4 * i), (uint16_t)gfp_get16(d + 4 * i + 2)};
+        uint16_t q[2] = {(uint16_t)gf_le_get16(d + 4 * i), (uint16_t)gf_le_get16(d + 4 * i + 2)};
         gfq_oct_decode(q, g->normals + 3 * i);
       }
     }
@@ -465,7 +465,7 @@ gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *
     d = cs->data;
     for (size_t i = 0; i < 3 * pixels; i++)
       g->colors[i] = cs->encoding == GF_PACK_FLOAT32 ? get_f32(d + 4 * i)
-                                                     : (float)(gfp_get16(d + 2 * i) / 65535.0);
+                                                     : (float)(gf_le_get16(d + 2 * i) / 65535.0);
   }
   for (int k = 0; k < 3; k++) {
     g->bbox_min[k] = pack->bounds_min[k];
@@ -492,8 +492,8 @@ gf_status gf_pack_decode_field(const gf_pack *pack, float **uv, gf_error *err) {
       out[2 * e] = get_f32(d + 8 * e);
       out[2 * e + 1] = get_f32(d + 8 * e + 4);
     } else {
-      uint16_t q[2] = {(uint16_t)gfp_get16(d + 4 * e), (uint16_t)gfp_get16(d + 4 * e + 2)};
-      if (!gfq_uv_decode(q, &out[2 * e], &out[2 * e + 1]))
+      uint16_t q[2] = {(uint16_t)gf_le_get16(d + 4 * e), (uint16_t)gf_le_get16(d + 4 * e + 2)};
+      if (!gf_pack_uv16_decode(q, &out[2 * e], &out[2 * e + 1]))
         out[2 * e] = out[2 * e + 1] = -1.0f;
     }
   }

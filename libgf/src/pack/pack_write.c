@@ -44,92 +44,18 @@ static void put_floats(unsigned char *dst, const float *src, size_t count) {
   for (size_t i = 0; i < count; i++) {
     uint32_t u;
     memcpy(&u, &src[i], 4);
-    gfp_put32(dst + 4 * i, u);
+    gf_le_put32(dst + 4 * i, u);
   }
 }
 
 static void put_u16s(unsigned char *dst, const uint16_t *src, size_t count) {
   for (size_t i = 0; i < count; i++)
-    gfp_put16(dst + 2 * i, src[i]);
-}
-
-static int all_finite(const float *v, size_t count) {
-  for (size_t i = 0; i < count; i++)
-    if (!isfinite(v[i]))
-      return 0;
-  return 1;
+    gf_le_put16(dst + 2 * i, src[i]);
 }
 
 static double dist3(const double a[3], const double b[3]) {
   return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
               (a[2] - b[2]) * (a[2] - b[2]));
-}
-
-static gf_status check_inputs(const gf_gimage *g, const gf_field *f, gf_error *err) {
-  if (!g || !f || !f->uv || !g->positions)
-    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_pack: missing geometry image or field");
-  uint32_t N = g->size;
-  if (N < GF_GIMAGE_MIN_SIZE || N > GF_GIMAGE_MAX_SIZE)
-    return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]", N,
-                        GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
-  if (f->n < GF_FIELD_MIN_N || f->n > GF_PACK_MAX_N)
-    return gf_error_set(err, GF_ERR_LIMIT, "field n = %u is out of range [%d, %d] for a .gfp", f->n,
-                        GF_FIELD_MIN_N, GF_PACK_MAX_N);
-  if (f->samples != 6 * f->n * f->n || f->row_begin != 0 || f->row_end != f->samples)
-    return gf_error_set(err, GF_ERR_INVALID,
-                        "the field holds rows [%u, %u) of %u: a .gfp needs the whole field "
-                        "(merge the bands first)",
-                        f->row_begin, f->row_end, 6 * f->n * f->n);
-  if (f->gimage_size != N)
-    return gf_error_set(err, GF_ERR_INVALID,
-                        "the field was built from a %ux%u geometry image, this one is %ux%u",
-                        f->gimage_size, f->gimage_size, N, N);
-  if (f->gimage_hash != 0 && f->gimage_hash != gf_field_gimage_hash(g))
-    return gf_error_set(err, GF_ERR_INVALID,
-                        "the field was built from another geometry image (hash %016llx, this "
-                        "image's is %016llx)",
-                        (unsigned long long)f->gimage_hash,
-                        (unsigned long long)gf_field_gimage_hash(g));
-  if (gfp_same_frame(f, g, err))
-    return GF_ERR_INVALID;
-  if (!isfinite(g->origin[0]) || !isfinite(g->origin[1]) || !isfinite(g->origin[2]))
-    return gf_error_set(err, GF_ERR_INVALID, "the geometry image's origin is not finite");
-  size_t pixels = (size_t)N * N;
-  if (!all_finite(g->positions, 3 * pixels))
-    return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite position");
-  if (g->normals && !all_finite(g->normals, 3 * pixels))
-    return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite normal");
-  if (g->colors && !all_finite(g->colors, 3 * pixels))
-    return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite color");
-  for (int k = 0; k < 3; k++) {
-    if (!isfinite(f->box_min[k]) || !isfinite(f->box_max[k]) || !(f->box_max[k] > f->box_min[k]))
-      return gf_error_set(err, GF_ERR_INVALID,
-                          "field box is empty or not finite on axis %c: [%g, %g]", "xyz"[k],
-                          f -> box_min[k], f -> box_max[k]);
-  }
-  for (size_t i = 0; i < pixels; i++)
-    for (int k = 0; k < 3; k++) {
-      double p = g->positions[3 * i + k];
-      double slack = 1e-6 * (f->box_max[k] - f->box_min[k]);
-      if (p < f->box_min[k] - slack || p > f->box_max[k] + slack)
-        return gf_error_set(err, GF_ERR_INVALID,
-                            "pixel (%zu, %zu) lies outside the field's box on axis %c (%.9g not "
-                            "in [%.9g, %.9g]): the field was not built from this geometry image",
-                            i % N, i / N, "xyz"[k], p, f -> box_min[k], f -> box_max[k]);
-    }
-  size_t S = (size_t)6 * f->n * f->n;
-  size_t entries = S * S;
-  for (size_t e = 0; e < entries; e++) {
-    float u = f->uv[2 * e], v = f->uv[2 * e + 1];
-    if (u == -1.0f && v == -1.0f)
-      continue;
-    if (!(u >= -1e-5f && u <= 1 + 1e-5f && v >= -1e-5f && v <= 1 + 1e-5f))
-      return gf_error_set(err, GF_ERR_INVALID,
-                          "field entry (%zu, %zu) has uv (%g, %g): neither a miss (-1, -1) nor "
-                          "in [0,1]^2",
-                          e / S, e % S, u, v);
-  }
-  return GF_OK;
 }
 
 static gf_status alloc_raw(section_out *s, uint32_t kind, uint32_t encoding, uint32_t components,
@@ -227,15 +153,15 @@ static gf_status encode_field(const gf_gimage *g, const gf_field *f, int lossles
     if (!hit)
       continue;
     float du, dv;
-    gfq_uv_decode(q, &du, &dv);
+    gf_pack_uv16_decode(q, &du, &dv);
     double eu = fabs((double)du - u), ev = fabs((double)dv - v);
     if (eu > uv_err)
       uv_err = eu;
     if (ev > uv_err)
       uv_err = ev;
     double a[3], b[3];
-    gfp_gimage_eval(g->positions, N, u, v, a);
-    gfp_gimage_eval(g->positions, N, du, dv, b);
+    gf_surface_eval(g->positions, N, u, v, a);
+    gf_surface_eval(g->positions, N, du, dv, b);
     double d = dist3(a, b);
     if (d > pos_err)
       pos_err = d;
@@ -330,7 +256,7 @@ static gf_status encode_colors(const gf_gimage *g, int lossless, section_out *s,
   double worst = 0;
   for (size_t i = 0; i < count; i++) {
     uint16_t q = gfq_unorm16(g->colors[i]);
-    gfp_put16(s->raw + 2 * i, q);
+    gf_le_put16(s->raw + 2 * i, q);
     double d = fabs((float)(q / 65535.0) - (double)g->colors[i]);
     if (d > worst)
       worst = d;
@@ -393,7 +319,7 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
     opt = *options;
   gf_pack_report rep;
   memset(&rep, 0, sizeof rep);
-  gf_status st = check_inputs(gimage, field, err);
+  gf_status st = gf_pack_check(gimage, field, err);
   if (st)
     return st;
   double box_lo[3], box_hi[3];
@@ -433,7 +359,7 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
     st = alloc_raw(o, GF_PACK_ORIGIN, GF_PACK_FLOAT64, 3, 8, 1, 1, err);
     if (!st) {
       for (int k = 0; k < 3; k++)
-        gfp_putf64(o->raw + 8 * k, gimage->origin[k]);
+        gf_le_putf64(o->raw + 8 * k, gimage->origin[k]);
       o->stored = o->raw;
       o->stored_size = o->raw_size;
       o->compression = GF_PACK_STORED;
@@ -463,14 +389,14 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
     if (!st) {
       unsigned char *h = out;
       memcpy(h, "GFPK", 4);
-      gfp_put16(h + 4, GF_PACK_VERSION_MAJOR);
-      gfp_put16(h + 6, GF_PACK_VERSION_MINOR);
-      gfp_put32(h + 8, GF_PACK_HEADER_SIZE);
-      gfp_put32(h + 12, (uint32_t)count);
-      gfp_put32(h + 16, GF_PACK_SECTION_ENTRY_SIZE);
-      gfp_put32(h + 20, 0); /* flags */
-      gfp_put32(h + 24, field->n);
-      gfp_put32(h + 28, gimage->size);
+      gf_le_put16(h + 4, GF_PACK_VERSION_MAJOR);
+      gf_le_put16(h + 6, GF_PACK_VERSION_MINOR);
+      gf_le_put32(h + 8, GF_PACK_HEADER_SIZE);
+      gf_le_put32(h + 12, (uint32_t)count);
+      gf_le_put32(h + 16, GF_PACK_SECTION_ENTRY_SIZE);
+      gf_le_put32(h + 20, 0); /* flags */
+      gf_le_put32(h + 24, field->n);
+      gf_le_put32(h + 28, gimage->size);
       double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
       size_t pixels = (size_t)gimage->size * gimage->size;
       for (size_t i = 0; i < pixels; i++)
@@ -482,35 +408,35 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
             hi[k] = p;
         }
       for (int k = 0; k < 3; k++) {
-        gfp_putf64(h + 32 + 8 * k, box_lo[k]);
-        gfp_putf64(h + 56 + 8 * k, box_hi[k]);
-        gfp_putf64(h + 80 + 8 * k, lo[k]);
-        gfp_putf64(h + 104 + 8 * k, hi[k]);
+        gf_le_putf64(h + 32 + 8 * k, box_lo[k]);
+        gf_le_putf64(h + 56 + 8 * k, box_hi[k]);
+        gf_le_putf64(h + 80 + 8 * k, lo[k]);
+        gf_le_putf64(h + 104 + 8 * k, hi[k]);
       }
-      gfp_put64(h + 128, gimage->source_hash);
-      gfp_put64(h + 136, total);
+      gf_le_put64(h + 128, gimage->source_hash);
+      gf_le_put64(h + 136, total);
       /* 144..155 reserved, zero */
       for (int i = 0; i < count; i++) {
         unsigned char *e = out + GF_PACK_HEADER_SIZE + (size_t)i * GF_PACK_SECTION_ENTRY_SIZE;
-        gfp_put32(e + 0, sec[i].kind);
-        gfp_put32(e + 4, sec[i].encoding);
-        gfp_put32(e + 8, sec[i].compression);
-        gfp_put32(e + 12, sec[i].width);
-        gfp_put32(e + 16, sec[i].height);
-        gfp_put32(e + 20, sec[i].components);
-        gfp_put32(e + 24, sec[i].component_bytes);
-        gfp_put32(e + 28, 0);
-        gfp_put64(e + 32, offsets[i]);
-        gfp_put64(e + 40, sec[i].stored_size);
-        gfp_put64(e + 48, sec[i].raw_size);
-        gfp_put32(e + 56, gf_crc32c(0, sec[i].stored, sec[i].stored_size));
-        gfp_put32(e + 60, sec[i].stored == sec[i].raw ? gfp_get32(e + 56)
+        gf_le_put32(e + 0, sec[i].kind);
+        gf_le_put32(e + 4, sec[i].encoding);
+        gf_le_put32(e + 8, sec[i].compression);
+        gf_le_put32(e + 12, sec[i].width);
+        gf_le_put32(e + 16, sec[i].height);
+        gf_le_put32(e + 20, sec[i].components);
+        gf_le_put32(e + 24, sec[i].component_bytes);
+        gf_le_put32(e + 28, 0);
+        gf_le_put64(e + 32, offsets[i]);
+        gf_le_put64(e + 40, sec[i].stored_size);
+        gf_le_put64(e + 48, sec[i].raw_size);
+        gf_le_put32(e + 56, gf_crc32c(0, sec[i].stored, sec[i].stored_size));
+        gf_le_put32(e + 60, sec[i].stored == sec[i].raw ? gf_le_get32(e + 56)
                                                       : gf_crc32c(0, sec[i].raw, sec[i].raw_size));
         memcpy(out + offsets[i], sec[i].stored, sec[i].stored_size);
       }
       uint32_t crc = gf_crc32c(0, out, 156);
       crc = gf_crc32c(crc, out + GF_PACK_HEADER_SIZE, (size_t)count * GF_PACK_SECTION_ENTRY_SIZE);
-      gfp_put32(h + 156, crc);
+      gf_le_put32(h + 156, crc);
 
       double diag = image_diagonal(gimage);
       double box_diag = dist3(box_lo, box_hi);

@@ -23,7 +23,7 @@ void gfq_uv_encode(float u, float v, uint16_t q[2]) {
   q[1] = (uint16_t)lrint(b * GFP_UV16_SCALE);
 }
 
-int gfq_uv_decode(const uint16_t q[2], float *u, float *v) {
+int gf_pack_uv16_decode(const uint16_t q[2], float *u, float *v) {
   if (q[0] == GFP_UV16_MISS || q[1] == GFP_UV16_MISS)
     return 0;
   *u = (float)(q[0] / GFP_UV16_SCALE);

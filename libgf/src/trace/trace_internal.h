@@ -1,11 +1,13 @@
-/* Private to libgf: the tracer shared by the lookup (trace_lookup.c) and the
- * local refinement (trace_refine.c). */
+/* Private to the trace stage: the tracer, made by trace_build.c, read by the
+ * lookup (trace_lookup.c) and the local refinement (trace_refine.c). Calls
+ * go one way: lookup -> refine; build only makes the structures. */
 #ifndef GF_TRACE_INTERNAL_H
 #define GF_TRACE_INTERNAL_H
 
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/border.h"
 #include "gf/trace.h"
 
 struct gf_tracer {
@@ -18,18 +20,15 @@ struct gf_tracer {
   uint16_t *uvq;   /* 2 S^2 uv16 codes, or NULL */
   float *pos;      /* 3 N^2 */
   float *nrm;      /* 3 N^2, or NULL */
-  /* Seams: gf_gimage_border_mates() (perimeter order as gimage_border_pixel):
+  /* Seams: gf_gimage_border_mates() (perimeter order of common/border.h):
    * each border pixel linked to the next one holding bitwise the same
    * position (itself when none), the cut's two sides, which the walk
    * crosses. */
   int32_t *mate; /* 4 (N - 1) */
-  /* Min-max boxes of the quads, a square level at a time (level 0: one per
-   * quad; each next level halves the side, rounding up, to 1 x 1): refine's
-   * exact fallback (tr_refine_exact). 6 floats per node: lo xyz, hi xyz. */
+  /* Min-max boxes of the quads (gf_tracer_tree_boxes(), the layout of
+   * gf/trace.h): refine's exact fallback (tr_refine_exact). */
   float *tree;
-  uint32_t levels;
-  uint32_t level_side[16];
-  size_t level_offset[16];
+  gf_tracer_tree layout;
   size_t bytes;
 };
 
@@ -86,25 +85,9 @@ int tr_refine_exact(tr_refine_state *st);
 /* Fills hit (t, position, normal, uv) from the hit found. */
 void tr_refine_end(const tr_refine_state *st, gf_trace_hit *hit);
 
-/* The perimeter index of a border pixel (x, y). */
-static inline uint32_t tr_border_index(uint32_t N, uint32_t x, uint32_t y) {
-  uint32_t m = N - 1;
-  if (y == 0 && x < m)
-    return x;
-  if (x == m && y < m)
-    return m + y;
-  if (y == m && x > 0)
-    return 2 * m + (m - x);
-  return 3 * m + (m - y);
-}
-
-/* Links tr->mate and builds tr->tree (trace_refine.c). Returns 0 when out
- * of memory. */
-int tr_build_structures(gf_tracer *tr);
-
 /* The unit normal at pixel coordinates (x, y) within triangle `upper` (0:
  * (p00, p10, p11), 1: (p00, p11, p01)) of quad (qx, qy): the normal map's
- * when there is one, else the triangle's. */
+ * when there is one, else the triangle's (trace_refine.c). */
 void tr_normal_at(const gf_tracer *tr, uint32_t qx, uint32_t qy, int upper, double x, double y,
                   double n[3]);
 

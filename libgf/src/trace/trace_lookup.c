@@ -2,14 +2,15 @@
  * gf-view's fragment shader runs it: the paper's TraceRay (Yuan et al.,
  * Eurographics 2006): into the box frame, entry and exit on the cube, the
  * sample indices on the cube's faces, the field entry, the surface point of
- * the geometry image. Sample layout: formats/field.md. */
+ * the geometry image. Sample layout: formats/field.md. The tracer itself is
+ * made in trace_build.c; refine's walk is trace_refine.c. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/surface.h"
 #include "gf/pack.h"
 #include "gf/trace.h"
-#include "pack/pack_internal.h"
 #include "trace_internal.h"
 
 const char *gf_lookup_name(gf_lookup mode) {
@@ -29,214 +30,6 @@ int gf_lookup_from_name(const char *name, gf_lookup *mode) {
       return 1;
     }
   return 0;
-}
-
-/* ---- Making a tracer -------------------------------------------------------- */
-
-void gf_tracer_free(gf_tracer *tr) {
-  if (!tr)
-    return;
-  free(tr->uvf);
-  free(tr->uvq);
-  free(tr->pos);
-  free(tr->nrm);
-  free(tr->mate);
-  free(tr->tree);
-  free(tr);
-}
-
-static double dist3(const double a[3], const double b[3]) {
-  double x = a[0] - b[0], y = a[1] - b[1], z = a[2] - b[2];
-  return sqrt(x * x + y * y + z * z);
-}
-
-/* Everything but the field entries; the caller fills uvf or uvq. */
-static gf_status tracer_alloc(uint32_t n, uint32_t N, const double lo[3], const double hi[3],
-                              int normals, gf_tracer **out, gf_error *err) {
-  *out = NULL;
-  gf_tracer *tr = calloc(1, sizeof *tr);
-  if (!tr)
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
-  tr->n = n;
-  tr->N = N;
-  tr->S = 6 * n * n;
-  for (int k = 0; k < 3; k++) {
-    tr->lo[k] = lo[k];
-    tr->hi[k] = hi[k];
-    tr->ext[k] = hi[k] - lo[k];
-  }
-  tr->box_diagonal = dist3(lo, hi);
-  size_t pixels = (size_t)N * N;
-  tr->pos = malloc(pixels * 3 * sizeof(float));
-  tr->nrm = normals ? malloc(pixels * 3 * sizeof(float)) : NULL;
-  if (!tr->pos || (normals && !tr->nrm)) {
-    gf_tracer_free(tr);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %ux%u geometry image", N, N);
-  }
-  tr->bytes = sizeof *tr + pixels * 3 * sizeof(float) * (normals ? 2 : 1);
-  *out = tr;
-  return GF_OK;
-}
-
-static gf_status finish(gf_tracer *tr, gf_error *err) {
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t i = 0; i < (size_t)tr->N * tr->N; i++)
-    for (int k = 0; k < 3; k++) {
-      double p = tr->pos[3 * i + k];
-      if (p < lo[k])
-        lo[k] = p;
-      if (p > hi[k])
-        hi[k] = p;
-    }
-  tr->diagonal = dist3(lo, hi);
-  if (!(tr->diagonal > 0))
-    tr->diagonal = tr->box_diagonal;
-  if (!tr_build_structures(tr))
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the seams and box hierarchy");
-  return GF_OK;
-}
-
-gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **out, gf_error *err) {
-  *out = NULL;
-  /* The checks of the writer, on a throwaway zero-size encode would cost a
-   * copy; repeat the few that the lookup relies on instead. */
-  if (!g || !f || !f->uv || !g->positions)
-    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_tracer_create: missing image or field");
-  if (g->size < GF_GIMAGE_MIN_SIZE || g->size > GF_GIMAGE_MAX_SIZE)
-    return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]",
-                        g->size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
-  if (f->n < GF_FIELD_MIN_N || f->n > GF_PACK_MAX_N)
-    return gf_error_set(err, GF_ERR_LIMIT, "field n = %u is out of range [%d, %d]", f->n,
-                        GF_FIELD_MIN_N, GF_PACK_MAX_N);
-  if (f->samples != 6 * f->n * f->n || f->row_begin != 0 || f->row_end != f->samples)
-    return gf_error_set(err, GF_ERR_INVALID, "the tracer needs the whole field, not a band");
-  for (int k = 0; k < 3; k++)
-    if (!isfinite(f->box_min[k]) || !isfinite(f->box_max[k]) || !(f->box_max[k] > f->box_min[k]))
-      return gf_error_set(err, GF_ERR_INVALID, "field box is empty or not finite on axis %c",
-                          "xyz"[k]);
-  size_t pixels = (size_t)g->size * g->size;
-  for (size_t i = 0; i < 3 * pixels; i++)
-    if (!isfinite(g->positions[i]) || (g->normals && !isfinite(g->normals[i])))
-      return gf_error_set(err, GF_ERR_INVALID, "geometry image has a NaN or infinite value");
-  uint32_t S = 6 * f->n * f->n;
-  size_t entries = (size_t)S * S;
-  for (size_t e = 0; e < entries; e++) {
-    float u = f->uv[2 * e], v = f->uv[2 * e + 1];
-    if (u == -1.0f && v == -1.0f)
-      continue;
-    if (!(u >= -1e-5f && u <= 1 + 1e-5f && v >= -1e-5f && v <= 1 + 1e-5f))
-      return gf_error_set(err, GF_ERR_INVALID,
-                          "field entry (%zu, %zu) has uv (%g, %g): neither a miss nor in [0,1]^2",
-                          e / S, e % S, u, v);
-  }
-  if (gfp_same_frame(f, g, err))
-    return GF_ERR_INVALID;
-  double lo[3] = {f->box_min[0], f->box_min[1], f->box_min[2]};
-  double hi[3] = {f->box_max[0], f->box_max[1], f->box_max[2]};
-  gf_tracer *tr;
-  gf_status st = tracer_alloc(f->n, g->size, lo, hi, g->normals != NULL, &tr, err);
-  if (st)
-    return st;
-  memcpy(tr->origin, f->origin, sizeof tr->origin);
-  tr->uvf = malloc(entries * 2 * sizeof(float));
-  if (!tr->uvf) {
-    gf_tracer_free(tr);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a field of n = %u", f->n);
-  }
-  tr->bytes += entries * 2 * sizeof(float);
-  for (size_t e = 0; e < 2 * entries; e++) {
-    float u = f->uv[e];
-    tr->uvf[e] = u == -1.0f ? u : u < 0 ? 0 : u > 1 ? 1 : u;
-  }
-  memcpy(tr->pos, g->positions, pixels * 3 * sizeof(float));
-  if (tr->nrm)
-    memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
-  st = finish(tr, err);
-  if (st) {
-    gf_tracer_free(tr);
-    return st;
-  }
-  *out = tr;
-  return GF_OK;
-}
-
-gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *err) {
-  *out = NULL;
-  const gf_pack_section *fs = gf_pack_find(pack, GF_PACK_FIELD_UV);
-  if (!fs || !fs->data)
-    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_tracer_from_pack: the field was not decoded");
-  gf_gimage *g;
-  gf_status st = gf_pack_decode_gimage(pack, &g, err);
-  if (st)
-    return st;
-  gf_tracer *tr;
-  st = tracer_alloc(pack->n, pack->gimage_size, pack->box_min, pack->box_max, g->normals != NULL,
-                    &tr, err);
-  if (st) {
-    gf_gimage_free(g);
-    return st;
-  }
-  size_t pixels = (size_t)g->size * g->size;
-  memcpy(tr->origin, pack->origin, sizeof tr->origin);
-  memcpy(tr->pos, g->positions, pixels * 3 * sizeof(float));
-  if (tr->nrm)
-    memcpy(tr->nrm, g->normals, pixels * 3 * sizeof(float));
-  gf_gimage_free(g);
-  size_t entries = (size_t)tr->S * tr->S;
-  const unsigned char *d = fs->data;
-  if (fs->encoding == GF_PACK_UV16) {
-    tr->uvq = malloc(entries * 2 * sizeof(uint16_t));
-    if (tr->uvq)
-      for (size_t e = 0; e < 2 * entries; e++)
-        tr->uvq[e] = (uint16_t)gfp_get16(d + 2 * e);
-    tr->bytes += entries * 2 * sizeof(uint16_t);
-  } else {
-    tr->uvf = malloc(entries * 2 * sizeof(float));
-    if (tr->uvf)
-      for (size_t e = 0; e < 2 * entries; e++) {
-        uint32_t u = gfp_get32(d + 4 * e);
-        memcpy(&tr->uvf[e], &u, 4);
-      }
-    tr->bytes += entries * 2 * sizeof(float);
-  }
-  if (!tr->uvq && !tr->uvf) {
-    gf_tracer_free(tr);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a field of n = %u", pack->n);
-  }
-  st = finish(tr, err);
-  if (st) {
-    gf_tracer_free(tr);
-    return st;
-  }
-  *out = tr;
-  return GF_OK;
-}
-
-gf_status gf_tracer_load(const char *path, gf_tracer **out, gf_error *err) {
-  *out = NULL;
-  gf_pack *pack;
-  gf_status st = gf_pack_read(path, NULL, &pack, err);
-  if (st)
-    return st;
-  st = gf_tracer_from_pack(pack, out, err);
-  gf_pack_free(pack);
-  return st;
-}
-
-void gf_tracer_get_info(const gf_tracer *tr, gf_tracer_info *info) {
-  memset(info, 0, sizeof *info);
-  info->n = tr->n;
-  info->gimage_size = tr->N;
-  info->samples = tr->S;
-  for (int k = 0; k < 3; k++) {
-    info->box_min[k] = tr->lo[k];
-    info->box_max[k] = tr->hi[k];
-    info->origin[k] = tr->origin[k];
-  }
-  info->diagonal = tr->diagonal;
-  info->has_normals = tr->nrm != NULL;
-  info->quantized_field = tr->uvq != NULL;
-  info->bytes = tr->bytes;
 }
 
 /* ---- Samples ------------------------------------------------------------- */
@@ -270,7 +63,7 @@ static inline int fetch(const gf_tracer *tr, uint32_t i, uint32_t j, double *u, 
   size_t e = 2 * ((size_t)i * tr->S + j);
   if (tr->uvq) {
     float fu, fv;
-    if (!gfq_uv_decode(tr->uvq + e, &fu, &fv))
+    if (!gf_pack_uv16_decode(tr->uvq + e, &fu, &fv))
       return 0;
     *u = fu;
     *v = fv;
@@ -327,45 +120,14 @@ static void face_kernel(const gf_tracer *tr, int face, const double q[3], kernel
   K->nearest = base + (uint32_t)(rn * n + cn);
 }
 
-void tr_normal_at(const gf_tracer *tr, uint32_t qx, uint32_t qy, int upper, double x, double y,
-                  double n[3]) {
-  uint32_t N = tr->N;
-  if (tr->nrm) {
-    gfp_gimage_eval(tr->nrm, N, x / (N - 1), y / (N - 1), n);
-  } else {
-    const float *p00 = tr->pos + 3 * ((size_t)qy * N + qx), *p10 = p00 + 3,
-                *p01 = p00 + 3 * (size_t)N, *p11 = p01 + 3;
-    const float *b = upper ? p11 : p10, *c = upper ? p01 : p11;
-    double e1[3], e2[3];
-    for (int k = 0; k < 3; k++) {
-      e1[k] = (double)b[k] - p00[k];
-      e2[k] = (double)c[k] - p00[k];
-    }
-    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
-  }
-  double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  if (len > 0)
-    for (int k = 0; k < 3; k++)
-      n[k] /= len;
-}
-
 /* The surface point and normal at a looked-up uv. */
 static void surface_at(const gf_tracer *tr, double u, double v, double p[3], double nrm[3]) {
   uint32_t N = tr->N;
-  gfp_gimage_eval(tr->pos, N, u, v, p);
-  double x = u * (N - 1), y = v * (N - 1);
-  long qx = (long)x, qy = (long)y;
-  if (qx > (long)N - 2)
-    qx = (long)N - 2;
-  if (qy > (long)N - 2)
-    qy = (long)N - 2;
-  if (qx < 0)
-    qx = 0;
-  if (qy < 0)
-    qy = 0;
-  tr_normal_at(tr, (uint32_t)qx, (uint32_t)qy, (x - qx) < (y - qy), x, y, nrm);
+  gf_surface_eval(tr->pos, N, u, v, p);
+  long qx, qy;
+  double fx, fy;
+  gf_surface_quad(N, u, v, &qx, &qy, &fx, &fy);
+  tr_normal_at(tr, (uint32_t)qx, (uint32_t)qy, fx < fy, u * (N - 1), v * (N - 1), nrm);
 }
 
 static double project_t(const double o[3], const double d[3], double dd, const double p[3]) {
@@ -427,7 +189,7 @@ static int add_seeds(const gf_tracer *tr, const kernel *from, const kernel *to, 
       if (!fetch(tr, from->index[a], to->index[b], &u, &v))
         continue;
       double p[3];
-      gfp_gimage_eval(tr->pos, tr->N, u, v, p);
+      gf_surface_eval(tr->pos, tr->N, u, v, p);
       seeds[count].x = u * (tr->N - 1);
       seeds[count].y = v * (tr->N - 1);
       seeds[count].t = project_t(o, d, dd, p);

@@ -40,7 +40,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "gimage/gimage_internal.h"
+#include "common/border.h"
+#include "common/surface.h"
 #include "trace_internal.h"
 
 static void wray_setup(tr_wray *r, const double o[3], const double d[3], double tmin, double tmax) {
@@ -190,68 +191,6 @@ static uint32_t clamp_quad(double c, uint32_t N) {
   return (uint32_t)c;
 }
 
-static int build_tree(gf_tracer *tr) {
-  uint32_t N = tr->N, side = N - 1;
-  size_t total = 0;
-  tr->levels = 0;
-  for (;;) {
-    tr->level_side[tr->levels] = side;
-    tr->level_offset[tr->levels] = total;
-    total += (size_t)side * side;
-    tr->levels++;
-    if (side == 1)
-      break;
-    side = (side + 1) / 2;
-  }
-  tr->tree = malloc(total * 6 * sizeof(float));
-  if (!tr->tree)
-    return 0;
-  tr->bytes += total * 6 * sizeof(float);
-  for (uint32_t y = 0; y + 1 < N; y++)
-    for (uint32_t x = 0; x + 1 < N; x++) {
-      float *box = tr->tree + 6 * ((size_t)y * (N - 1) + x);
-      const float *p[4] = {tr->pos + 3 * ((size_t)y * N + x), tr->pos + 3 * ((size_t)y * N + x + 1),
-                           tr->pos + 3 * ((size_t)(y + 1) * N + x),
-                           tr->pos + 3 * ((size_t)(y + 1) * N + x + 1)};
-      for (int k = 0; k < 3; k++) {
-        box[k] = fminf(fminf(p[0][k], p[1][k]), fminf(p[2][k], p[3][k]));
-        box[3 + k] = fmaxf(fmaxf(p[0][k], p[1][k]), fmaxf(p[2][k], p[3][k]));
-      }
-    }
-  for (uint32_t l = 1; l < tr->levels; l++) {
-    uint32_t cs = tr->level_side[l - 1], ps = tr->level_side[l];
-    const float *child = tr->tree + 6 * tr->level_offset[l - 1];
-    float *parent = tr->tree + 6 * tr->level_offset[l];
-    for (uint32_t y = 0; y < ps; y++)
-      for (uint32_t x = 0; x < ps; x++) {
-        float *box = parent + 6 * ((size_t)y * ps + x);
-        for (int k = 0; k < 3; k++) {
-          box[k] = INFINITY;
-          box[3 + k] = -INFINITY;
-        }
-        for (uint32_t cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
-          for (uint32_t cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {
-            const float *c = child + 6 * ((size_t)cy * cs + cx);
-            for (int k = 0; k < 3; k++) {
-              box[k] = fminf(box[k], c[k]);
-              box[3 + k] = fmaxf(box[3 + k], c[3 + k]);
-            }
-          }
-      }
-  }
-  return 1;
-}
-
-int tr_build_structures(gf_tracer *tr) {
-  if (!build_tree(tr))
-    return 0;
-  uint32_t M = 4 * (tr->N - 1);
-  tr->bytes += M * sizeof *tr->mate;
-  tr->mate = malloc(M * sizeof *tr->mate);
-  /* The image's size was checked and positions is there: only memory fails. */
-  return tr->mate && gf_gimage_border_mates(tr->N, tr->pos, tr->mate, NULL) == GF_OK;
-}
-
 /* Where the step from (x, y) by (a, b) leaves the square [0, N-1]^2: the
  * border pixel nearest the exit point, or 0 when the step stays inside. */
 static int exit_pixel(uint32_t N, double x, double y, double a, double b, uint32_t *px,
@@ -327,11 +266,11 @@ static int walk(const gf_tracer *tr, const tr_wray *r, const double o[3], const 
     uint32_t bx, by;
     if (exit_pixel(N, qx + fx, qy + fy, a, b, &bx, &by)) {
       /* Across the seam: the first mate whose quad is still untested. */
-      uint32_t k = tr_border_index(N, bx, by), m = (uint32_t)tr->mate[k];
+      uint32_t k = gf_border_index(N, bx, by), m = (uint32_t)tr->mate[k];
       int jumped = 0;
       for (; m != k; m = (uint32_t)tr->mate[m]) {
         uint32_t mx, my;
-        gimage_border_pixel(N, m, &mx, &my);
+        gf_border_pixel(N, m, &mx, &my);
         if (was_visited(vis, clamp_quad(mx, N), clamp_quad(my, N)))
           continue;
         x = mx;
@@ -350,6 +289,30 @@ static int walk(const gf_tracer *tr, const tr_wray *r, const double o[3], const 
       return 0;
   }
   return 0;
+}
+
+void tr_normal_at(const gf_tracer *tr, uint32_t qx, uint32_t qy, int upper, double x, double y,
+                  double n[3]) {
+  uint32_t N = tr->N;
+  if (tr->nrm) {
+    gf_surface_eval(tr->nrm, N, x / (N - 1), y / (N - 1), n);
+  } else {
+    const float *p00 = tr->pos + 3 * ((size_t)qy * N + qx), *p10 = p00 + 3,
+                *p01 = p00 + 3 * (size_t)N, *p11 = p01 + 3;
+    const float *b = upper ? p11 : p10, *c = upper ? p01 : p11;
+    double e1[3], e2[3];
+    for (int k = 0; k < 3; k++) {
+      e1[k] = (double)b[k] - p00[k];
+      e2[k] = (double)c[k] - p00[k];
+    }
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  }
+  double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (len > 0)
+    for (int k = 0; k < 3; k++)
+      n[k] /= len;
 }
 
 static int seed_before(const tr_seed *a, const tr_seed *b, double tmin) {
@@ -455,8 +418,8 @@ int tr_refine_exact(tr_refine_state *st) {
     double t;
   } stack[4 * 16 + 4];
   int top = 0;
-  uint32_t L = tr->levels - 1;
-  double t = box_entry(&sl, tr->tree + 6 * tr->level_offset[L], tmin, st->r.tmax);
+  uint32_t L = tr->layout.levels - 1;
+  double t = box_entry(&sl, tr->tree + 6 * tr->layout.offset[L], tmin, st->r.tmax);
   if (t == INFINITY)
     return st->best.found;
   stack[top].level = L;
@@ -475,8 +438,8 @@ int tr_refine_exact(tr_refine_state *st) {
       continue;
     }
     /* Children nearest last on the stack, so that they are taken first. */
-    uint32_t cs = tr->level_side[level - 1];
-    const float *child = tr->tree + 6 * tr->level_offset[level - 1];
+    uint32_t cs = tr->layout.side[level - 1];
+    const float *child = tr->tree + 6 * tr->layout.offset[level - 1];
     int first = top;
     for (uint32_t cy = 2 * y; cy < 2 * y + 2 && cy < cs; cy++)
       for (uint32_t cx = 2 * x; cx < 2 * x + 2 && cx < cs; cx++) {

@@ -173,7 +173,10 @@ bool lookupChord(int obj, Kernel a, Kernel b, vec3 o, vec3 d, out Surf s, out fl
 // bounded by the walks' hit, which need not be the first (a grazing ray's
 // exit, the crossing behind a fold vertex of the cut), or, when the walks
 // find nothing although the ray's nearest chord hits, unbounded
-// (trace_refine.c: tr_refine_walk, tr_refine_exact).
+// (trace_refine.c: tr_refine_walk, tr_refine_exact). The quadtree and the
+// mates are libgf's own (gf_tracer_tree_layout/boxes, gf_gimage_border_mates),
+// uploaded in the layout gf/trace.h states: a node is two RGB texels, lo then
+// hi, at objTree + objLevel[level] + y objSide[level] + x.
 
 #if LOOKUP == LOOKUP_REFINE
 #define MAX_WALKS 4
