@@ -139,19 +139,26 @@ static int64_t stream_write(exr_const_context_t ctx, void *ud, const void *buffe
   return (int64_t)sz;
 }
 
-exr_result_t gf_exr_start_read(exr_context_t *ctx, const char *name, gf_exr_stream *s,
-                               int max_image, int max_tile) {
+/* What reading and writing contexts share: the stream, the message
+ * capture and the bound on the image's sides (0: OpenEXR's default). */
+static exr_context_initializer_t initializer(gf_exr_stream *s, int max_image) {
   exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
   init.user_data = s;
-  init.read_fn = stream_read;
-  init.size_fn = stream_size;
   init.error_handler_fn = on_exr_error;
   init.max_image_width = max_image;
   init.max_image_height = max_image;
+  s->msg[0] = 0;
+  return init;
+}
+
+exr_result_t gf_exr_start_read(exr_context_t *ctx, const char *name, gf_exr_stream *s,
+                               int max_image, int max_tile) {
+  exr_context_initializer_t init = initializer(s, max_image);
+  init.read_fn = stream_read;
+  init.size_fn = stream_size;
   init.max_tile_width = max_tile;
   init.max_tile_height = max_tile;
   init.flags = EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION;
-  s->msg[0] = 0;
   *ctx = NULL;
   exr_result_t rv = exr_start_read(ctx, name, &init);
   if (rv == EXR_ERR_SUCCESS && s->msg[0]) {
@@ -164,13 +171,8 @@ exr_result_t gf_exr_start_read(exr_context_t *ctx, const char *name, gf_exr_stre
 
 exr_result_t gf_exr_start_write(exr_context_t *ctx, const char *name, gf_exr_stream *s,
                                 int max_image) {
-  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-  init.user_data = s;
+  exr_context_initializer_t init = initializer(s, max_image);
   init.write_fn = stream_write;
-  init.error_handler_fn = on_exr_error;
-  init.max_image_width = max_image;
-  init.max_image_height = max_image;
-  s->msg[0] = 0;
   *ctx = NULL;
   return exr_start_write(ctx, name, EXR_WRITE_FILE_DIRECTLY, &init);
 }

@@ -7,6 +7,8 @@
 #ifndef GF_FIELD_INTERNAL_H
 #define GF_FIELD_INTERNAL_H
 
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdint.h>
 
 #include "common/exr_io.h"
@@ -55,6 +57,18 @@ gf_status field_reader_rows(field_reader *r, reader_pipe *p, uint32_t y0, uint32
 /* Every entry is a miss (-1, -1) or a uv in [0,1]^2; same-face ones miss. */
 gf_status field_check_rows(const char *path, const gf_field_info *h, uint32_t y0, uint32_t count,
                            const float *uv, gf_error *err);
+/* The first failure among workers: the one reported; the others stop
+ * early once `failed` is set. */
+typedef struct field_first_error {
+  atomic_int failed;
+  pthread_mutex_t lock;
+  gf_error err;
+} field_first_error;
+
+void field_first_error_init(field_first_error *f);
+void field_first_error_record(field_first_error *f, const gf_error *e);
+void field_first_error_destroy(field_first_error *f);
+
 /* Threads for `requested` (0: all cores), at most FIELD_MAX_THREADS. */
 unsigned field_threads(int requested);
 

@@ -42,118 +42,132 @@ static int cmp_band(const void *a, const void *b) {
   return x < y ? -1 : x > y; /* the operands' order: the messages are deterministic */
 }
 
+/* Every band must come from the same build: one line naming the first
+ * property that differs. */
+static gf_status check_same_build(const field_reader *bands, size_t count, gf_error *err) {
+  const gf_field_info *a = &bands[0].info;
+  for (size_t b = 1; b < count; b++) {
+    const gf_field_info *c = &bands[b].info;
+    const char *what = NULL;
+    if (c->n != a->n)
+      return gf_error_set(err, GF_ERR_INVALID,
+                          "%s: not a band of the same field as %s: n = %u, not %u", bands[b].path,
+                          bands[0].path, c->n, a->n);
+    if (c->gimage_size != a->gimage_size || c->gimage_hash != a->gimage_hash)
+      what = "built from another geometry image";
+    else if (memcmp(c->box_min, a->box_min, sizeof a->box_min) ||
+             memcmp(c->box_max, a->box_max, sizeof a->box_max))
+      what = "another box";
+    else if (memcmp(c->origin, a->origin, sizeof a->origin))
+      what = "another origin";
+    if (what)
+      return gf_error_set(err, GF_ERR_INVALID, "%s: not a band of the same field as %s: %s",
+                          bands[b].path, bands[0].path, what);
+  }
+  return GF_OK;
+}
+
+/* In row order, each band must start where the one before it ended: a gap
+ * is a missing band, the same rows twice a duplicate (the same band given
+ * twice, or two runs of one task), any other overlap bands of different
+ * splits. */
+static gf_status check_cover(field_reader **sorted, size_t count, uint32_t samples, gf_error *err) {
+  uint32_t at = 0;
+  const field_reader *prev = NULL;
+  for (size_t b = 0; b < count; b++) {
+    const gf_field_info *c = &sorted[b]->info;
+    if (c->row_begin > at)
+      return gf_error_set(err, GF_ERR_INVALID, "rows %u:%u are in no band (a band is missing)", at,
+                          c->row_begin);
+    if (prev && c->row_begin == prev->info.row_begin && c->row_end == prev->info.row_end)
+      return gf_error_set(err, GF_ERR_INVALID, "%s: rows %u:%u again, as in %s (a duplicate band)",
+                          sorted[b]->path, c->row_begin, c->row_end, prev->path);
+    if (c->row_begin < at)
+      return gf_error_set(err, GF_ERR_INVALID, "%s: rows %u:%u overlap %s (rows %u:%u)",
+                          sorted[b]->path, c->row_begin, c->row_end, prev->path,
+                          prev->info.row_begin, prev->info.row_end);
+    if (c->row_end > at) {
+      at = c->row_end;
+      prev = sorted[b];
+    }
+  }
+  if (at != samples)
+    return gf_error_set(err, GF_ERR_INVALID, "rows %u:%u are in no band (a band is missing)", at,
+                        samples);
+  return GF_OK;
+}
+
+/* Writes the whole table, each worker decoding its rows from the bands
+ * with pipelines of its own. */
+static gf_status write_merged(field_reader **sorted, size_t count, const char *path,
+                              const gf_field_write_options *options, gf_error *err) {
+  gf_field_write_options o = {0};
+  if (options)
+    o = *options;
+  const unsigned threads = field_threads(o.threads);
+  o.threads = (int)threads;
+  const uint32_t S = sorted[0]->info.samples;
+  gf_status s = GF_OK;
+  merge_ctx m;
+  m.bands = sorted;
+  m.count = count;
+  m.pipes = calloc((size_t)threads * count, sizeof *m.pipes);
+  m.scratch = calloc((size_t)threads, sizeof *m.scratch);
+  int lines = 1;
+  for (size_t b = 0; b < count; b++)
+    if (sorted[b]->lines > lines)
+      lines = sorted[b]->lines;
+  if (!m.pipes || !m.scratch)
+    goto nomem;
+  for (unsigned k = 0; k < threads; k++)
+    if (!(m.scratch[k] = malloc((size_t)lines * S * 2 * sizeof(float))))
+      goto nomem;
+  gf_field_info h = sorted[0]->info;
+  h.row_begin = 0;
+  h.row_end = h.samples;
+  h.version = GF_FIELD_FORMAT_VERSION;
+  s = field_write_exr(path, &h, merge_rows, &m, &o, err);
+  goto done;
+nomem:
+  s = gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+done:
+  for (unsigned k = 0; m.pipes && k < threads; k++)
+    for (size_t b = 0; b < count; b++)
+      field_reader_pipe_free(sorted[b], &m.pipes[(size_t)k * count + b]);
+  for (unsigned k = 0; m.scratch && k < threads; k++)
+    free(m.scratch[k]);
+  free(m.pipes);
+  free(m.scratch);
+  return s;
+}
+
 gf_status gf_field_merge(const char *const *paths, size_t count, const char *path,
                          const gf_field_write_options *options, gf_error *err) {
   if (count == 0)
     return gf_error_set(err, GF_ERR_ARGUMENT, "no band files to merge");
   if (count > 65536)
     return gf_error_set(err, GF_ERR_LIMIT, "more than 65536 bands");
+  gf_status s = GF_OK;
+  size_t opened = 0;
   field_reader *bands = calloc(count, sizeof *bands);
   field_reader **sorted = calloc(count, sizeof *sorted);
   if (!bands || !sorted) {
-    free(bands);
-    free(sorted);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    s = gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    goto done;
   }
-  gf_status s = GF_OK;
-  size_t opened = 0;
-  for (; opened < count; opened++) {
-    s = field_reader_open(paths[opened], &bands[opened], err);
-    if (s != GF_OK)
-      break;
-  }
-  if (s == GF_OK) {
-    /* Every band must come from the same build: one line naming the first
-     * property that differs. */
-    const gf_field_info *a = &bands[0].info;
-    for (size_t b = 1; b < count && s == GF_OK; b++) {
-      const gf_field_info *c = &bands[b].info;
-      const char *what = NULL;
-      if (c->n != a->n)
-        s = gf_error_set(err, GF_ERR_INVALID,
-                         "%s: not a band of the same field as %s: n = %u, not %u", paths[b],
-                         paths[0], c->n, a->n);
-      else if (c->gimage_size != a->gimage_size || c->gimage_hash != a->gimage_hash)
-        what = "built from another geometry image";
-      else if (memcmp(c->box_min, a->box_min, sizeof a->box_min) ||
-               memcmp(c->box_max, a->box_max, sizeof a->box_max))
-        what = "another box";
-      else if (memcmp(c->origin, a->origin, sizeof a->origin))
-        what = "another origin";
-      if (what)
-        s = gf_error_set(err, GF_ERR_INVALID, "%s: not a band of the same field as %s: %s",
-                         paths[b], paths[0], what);
-    }
-  }
-  if (s == GF_OK) {
-    for (size_t b = 0; b < count; b++)
-      sorted[b] = &bands[b];
-    qsort(sorted, count, sizeof *sorted, cmp_band);
-    /* In row order, each band must start where the one before it ended: a
-     * gap is a missing band, the same rows twice a duplicate (the same band
-     * given twice, or two runs of one task), any other overlap bands of
-     * different splits. */
-    uint32_t at = 0;
-    const field_reader *prev = NULL;
-    for (size_t b = 0; b < count && s == GF_OK; b++) {
-      const gf_field_info *c = &sorted[b]->info;
-      if (c->row_begin > at)
-        s = gf_error_set(err, GF_ERR_INVALID, "rows %u:%u are in no band (a band is missing)", at,
-                         c->row_begin);
-      else if (prev && c->row_begin == prev->info.row_begin && c->row_end == prev->info.row_end)
-        s = gf_error_set(err, GF_ERR_INVALID, "%s: rows %u:%u again, as in %s (a duplicate band)",
-                         sorted[b]->path, c->row_begin, c->row_end, prev->path);
-      else if (c->row_begin < at)
-        s = gf_error_set(err, GF_ERR_INVALID, "%s: rows %u:%u overlap %s (rows %u:%u)",
-                         sorted[b]->path, c->row_begin, c->row_end, prev->path,
-                         prev->info.row_begin, prev->info.row_end);
-      if (c->row_end > at) {
-        at = c->row_end;
-        prev = sorted[b];
-      }
-    }
-    if (s == GF_OK && at != bands[0].info.samples)
-      s = gf_error_set(err, GF_ERR_INVALID, "rows %u:%u are in no band (a band is missing)", at,
-                       bands[0].info.samples);
-  }
-  if (s == GF_OK) {
-    gf_field_write_options o = {0};
-    if (options)
-      o = *options;
-    const unsigned threads = field_threads(o.threads);
-    o.threads = (int)threads;
-    merge_ctx m;
-    m.bands = sorted;
-    m.count = count;
-    m.pipes = calloc((size_t)threads * count, sizeof *m.pipes);
-    m.scratch = calloc((size_t)threads, sizeof *m.scratch);
-    int lines = 1;
-    for (size_t b = 0; b < count; b++)
-      if (bands[b].lines > lines)
-        lines = bands[b].lines;
-    int ok = m.pipes && m.scratch;
-    for (unsigned k = 0; ok && k < threads; k++) {
-      m.scratch[k] = malloc((size_t)lines * bands[0].info.samples * 2 * sizeof(float));
-      ok = m.scratch[k] != NULL;
-    }
-    if (!ok) {
-      s = gf_error_set(err, GF_ERR_NOMEM, "out of memory");
-    } else {
-      gf_field_info h = bands[0].info;
-      h.row_begin = 0;
-      h.row_end = h.samples;
-      h.version = GF_FIELD_FORMAT_VERSION;
-      s = field_write_exr(path, &h, merge_rows, &m, &o, err);
-    }
-    for (unsigned k = 0; m.pipes && k < threads; k++)
-      for (size_t b = 0; b < count; b++)
-        field_reader_pipe_free(sorted[b], &m.pipes[(size_t)k * count + b]);
-    for (unsigned k = 0; m.scratch && k < threads; k++)
-      free(m.scratch[k]);
-    free(m.pipes);
-    free(m.scratch);
-  }
-  for (size_t b = 0; b < opened && b < count; b++)
+  for (; opened < count; opened++)
+    if ((s = field_reader_open(paths[opened], &bands[opened], err)) != GF_OK)
+      goto done;
+  if ((s = check_same_build(bands, count, err)) != GF_OK)
+    goto done;
+  for (size_t b = 0; b < count; b++)
+    sorted[b] = &bands[b];
+  qsort(sorted, count, sizeof *sorted, cmp_band);
+  if ((s = check_cover(sorted, count, bands[0].info.samples, err)) != GF_OK)
+    goto done;
+  s = write_merged(sorted, count, path, options, err);
+done:
+  for (size_t b = 0; b < opened; b++)
     field_reader_close(&bands[b]);
   free(bands);
   free(sorted);

@@ -4,6 +4,7 @@
 #ifndef _POSIX_C_SOURCE
 #define _POSIX_C_SOURCE 200809L
 #endif
+#include <assert.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
@@ -15,6 +16,24 @@
 
 #include "field_internal.h"
 #include "gf/parallel.h"
+
+void field_first_error_init(field_first_error *f) {
+  atomic_init(&f->failed, 0);
+  pthread_mutex_init(&f->lock, NULL);
+  memset(&f->err, 0, sizeof f->err);
+}
+
+void field_first_error_record(field_first_error *f, const gf_error *e) {
+  pthread_mutex_lock(&f->lock);
+  if (!atomic_load(&f->failed))
+    f->err = *e;
+  atomic_store(&f->failed, 1);
+  pthread_mutex_unlock(&f->lock);
+}
+
+void field_first_error_destroy(field_first_error *f) {
+  pthread_mutex_destroy(&f->lock);
+}
 
 unsigned field_threads(int requested) {
   unsigned t = gf_parallel_workers(requested);
@@ -162,9 +181,7 @@ typedef struct read_job {
   uint32_t chunk_rows;
   uint32_t chunks;
   atomic_uint next;
-  atomic_int failed;
-  pthread_mutex_t lock;
-  gf_error err;
+  field_first_error first;
 } read_job;
 
 /* One worker of the fan-out: chunks of rows until none is left. */
@@ -176,7 +193,7 @@ static void read_worker(void *ctx, unsigned worker) {
   float *scratch = malloc((size_t)j->r->lines * S * 2 * sizeof(float));
   gf_error e = {0};
   gf_status s = scratch ? GF_OK : gf_error_set(&e, GF_ERR_NOMEM, "out of memory");
-  while (s == GF_OK && !atomic_load(&j->failed)) {
+  while (s == GF_OK && !atomic_load(&j->first.failed)) {
     uint32_t k = atomic_fetch_add(&j->next, 1u);
     if (k >= j->chunks)
       break;
@@ -187,13 +204,8 @@ static void read_worker(void *ctx, unsigned worker) {
     if (s == GF_OK)
       s = field_check_rows(j->r->path, &j->r->info, y, cnt, dst, &e);
   }
-  if (s != GF_OK) {
-    pthread_mutex_lock(&j->lock);
-    if (!atomic_load(&j->failed))
-      j->err = e;
-    atomic_store(&j->failed, 1);
-    pthread_mutex_unlock(&j->lock);
-  }
+  if (s != GF_OK)
+    field_first_error_record(&j->first, &e);
   field_reader_pipe_free(j->r, &p);
   free(scratch);
 }
@@ -208,12 +220,13 @@ gf_status gf_field_read(const char *path, const gf_field_read_options *opt, gf_f
   gf_status s = field_reader_open(path, &r, err);
   if (s != GF_OK)
     return s;
+  gf_field *f = NULL;
   uint32_t rb = r.info.row_begin, re = r.info.row_end;
   if (o.row_begin || o.row_end) {
     if (o.row_begin >= o.row_end || o.row_begin < rb || o.row_end > re) {
-      field_reader_close(&r);
-      return gf_error_set(err, GF_ERR_ARGUMENT, "%s: rows %u:%u are not within its rows %u:%u",
-                          path, o.row_begin, o.row_end, rb, re);
+      s = gf_error_set(err, GF_ERR_ARGUMENT, "%s: rows %u:%u are not within its rows %u:%u", path,
+                       o.row_begin, o.row_end, rb, re);
+      goto fail;
     }
     rb = o.row_begin;
     re = o.row_end;
@@ -221,19 +234,18 @@ gf_status gf_field_read(const char *path, const gf_field_read_options *opt, gf_f
   size_t max_bytes = o.max_bytes ? o.max_bytes : FIELD_DEFAULT_MAX_BYTES;
   size_t bytes = gf_field_table_bytes(r.info.n, re - rb);
   if (bytes > max_bytes) {
-    field_reader_close(&r);
-    return gf_error_set(err, GF_ERR_LIMIT,
-                        "%s: rows %u:%u of the field (n = %u) need %.1f MB, above the limit of "
-                        "%.1f MB: read fewer rows",
-                        path, rb, re, r.info.n, bytes / 1e6, max_bytes / 1e6);
+    s = gf_error_set(err, GF_ERR_LIMIT,
+                     "%s: rows %u:%u of the field (n = %u) need %.1f MB, above the limit of "
+                     "%.1f MB: read fewer rows",
+                     path, rb, re, r.info.n, bytes / 1e6, max_bytes / 1e6);
+    goto fail;
   }
-  gf_field *f = calloc(1, sizeof *f);
+  f = calloc(1, sizeof *f);
   if (f)
     f->uv = malloc(bytes);
   if (!f || !f->uv) {
-    gf_field_free(f);
-    field_reader_close(&r);
-    return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory for %.1f MB", path, bytes / 1e6);
+    s = gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory for %.1f MB", path, bytes / 1e6);
+    goto fail;
   }
   f->n = r.info.n;
   f->samples = r.info.samples;
@@ -253,21 +265,25 @@ gf_status gf_field_read(const char *path, const gf_field_read_options *opt, gf_f
    * the chunks its rows lie in. */
   j.chunk_rows = (uint32_t)r.lines * 4;
   j.chunks = (re - rb + j.chunk_rows - 1) / j.chunk_rows;
+  assert(j.chunks >= 1);
   atomic_init(&j.next, 0u);
-  atomic_init(&j.failed, 0);
-  pthread_mutex_init(&j.lock, NULL);
+  field_first_error_init(&j.first);
   unsigned threads = field_threads(o.threads);
   if (threads > j.chunks)
     threads = j.chunks;
   gf_parallel_run(threads, read_worker, &j);
-  pthread_mutex_destroy(&j.lock);
-  field_reader_close(&r);
-  if (atomic_load(&j.failed)) {
-    gf_field_free(f);
+  field_first_error_destroy(&j.first);
+  if (atomic_load(&j.first.failed)) {
     if (err)
-      *err = j.err;
-    return j.err.status ? j.err.status : GF_ERR_FORMAT;
+      *err = j.first.err;
+    s = j.first.err.status ? j.first.err.status : GF_ERR_FORMAT;
+    goto fail;
   }
+  field_reader_close(&r);
   *out = f;
   return GF_OK;
+fail:
+  gf_field_free(f);
+  field_reader_close(&r);
+  return s;
 }

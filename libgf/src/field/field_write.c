@@ -30,9 +30,7 @@ typedef struct write_job {
   uint32_t batch_begin, batch_end;
   chunk_slot *slots; /* batch_end - batch_begin */
   atomic_uint next;
-  atomic_int failed;
-  pthread_mutex_t lock;
-  gf_error err;
+  field_first_error first;
 } write_job;
 
 typedef struct write_worker {
@@ -78,7 +76,7 @@ static void encode_batch(void *ctx, unsigned worker) {
   const uint32_t S = j->h->samples;
   gf_error e = {0};
   gf_status s = GF_OK;
-  while (!atomic_load(&j->failed)) {
+  while (!atomic_load(&j->first.failed)) {
     uint32_t k = atomic_fetch_add(&j->next, 1u);
     if (k >= j->batch_end)
       break;
@@ -126,13 +124,8 @@ static void encode_batch(void *ctx, unsigned worker) {
       break;
     }
   }
-  if (s != GF_OK) {
-    pthread_mutex_lock(&j->lock);
-    if (!atomic_load(&j->failed))
-      j->err = e;
-    atomic_store(&j->failed, 1);
-    pthread_mutex_unlock(&j->lock);
-  }
+  if (s != GF_OK)
+    field_first_error_record(&j->first, &e);
 }
 
 typedef struct writer {
@@ -161,10 +154,10 @@ static gf_status write_chunks(writer *wr, gf_error *err) {
     memset(j->slots, 0, batch * sizeof *j->slots);
     atomic_store(&j->next, b);
     gf_parallel_run(wr->threads, encode_batch, wr->w);
-    if (atomic_load(&j->failed)) {
-      s = j->err.status ? j->err.status : GF_ERR_INTERNAL;
+    if (atomic_load(&j->first.failed)) {
+      s = j->first.err.status ? j->first.err.status : GF_ERR_INTERNAL;
       if (err) {
-        *err = j->err;
+        *err = j->first.err;
         gf_error_prefix(err, wr->path);
       }
     }
@@ -221,8 +214,7 @@ gf_status field_write_exr(const char *path, const gf_field_info *h, field_row_fn
   j->lines = (uint32_t)lines;
   j->comp = comp;
   j->chunks = (h->row_end - h->row_begin + j->lines - 1) / j->lines;
-  atomic_init(&j->failed, 0);
-  pthread_mutex_init(&j->lock, NULL);
+  field_first_error_init(&j->first);
   wr->threads = field_threads(o.threads);
   if (wr->threads > j->chunks)
     wr->threads = j->chunks;
@@ -244,7 +236,7 @@ gf_status field_write_exr(const char *path, const gf_field_info *h, field_row_fn
     free(wr->w[k].buf);
   }
   free(j->slots);
-  pthread_mutex_destroy(&j->lock);
+  field_first_error_destroy(&j->first);
   if (s != GF_OK)
     goto fail;
   rv = exr_finish(&wr->ctx);

@@ -19,6 +19,20 @@
 
 /* ---- Header ----------------------------------------------------------------- */
 
+/* Starts reading OpenEXR data in memory, its sides (and tiles) at most
+ * max_dim. */
+static gf_status open_memory(const void *data, size_t size, const char *name, int max_dim,
+                             exr_context_t *ctx, gf_exr_stream *in, gf_error *err) {
+  static const unsigned char magic[4] = {0x76, 0x2f, 0x31, 0x01};
+  if (!data || size < 8 || memcmp(data, magic, 4) != 0)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: not an OpenEXR file", name);
+  gf_exr_stream_memory_in(in, data, size);
+  exr_result_t rv = gf_exr_start_read(ctx, name, in, max_dim, max_dim);
+  if (rv != EXR_ERR_SUCCESS)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name, gf_exr_why(in, rv));
+  return GF_OK;
+}
+
 static int find_channel(const gf_exr_info *info, const char *name) {
   int n = info->channel_count < GF_EXR_MAX_CHANNELS ? info->channel_count : GF_EXR_MAX_CHANNELS;
   for (int i = 0; i < n; i++)
@@ -100,17 +114,12 @@ gf_status gf_exr_read_info(const void *data, size_t size, const char *name, gf_e
   memset(info, 0, sizeof *info);
   if (!name)
     name = "OpenEXR data";
-  static const unsigned char magic[4] = {0x76, 0x2f, 0x31, 0x01};
-  if (!data || size < 8 || memcmp(data, magic, 4) != 0)
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: not an OpenEXR file", name);
   exr_context_t ctx = NULL;
   gf_exr_stream in;
-  gf_exr_stream_memory_in(&in, data, size);
-  exr_result_t rv = gf_exr_start_read(&ctx, name, &in, 1 << 24, 1 << 24);
-  if (rv != EXR_ERR_SUCCESS)
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name,
-                        gf_exr_why(&in, rv));
-  gf_status s = parse_header(ctx, name, info, err);
+  gf_status s = open_memory(data, size, name, 1 << 24, &ctx, &in, err);
+  if (s != GF_OK)
+    return s;
+  s = parse_header(ctx, name, info, err);
   exr_finish(&ctx);
   return s;
 }
@@ -136,18 +145,14 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
   *out = NULL;
   if (!name)
     name = "geometry image";
-  static const unsigned char magic[4] = {0x76, 0x2f, 0x31, 0x01};
-  if (!data || size < 8 || memcmp(data, magic, 4) != 0)
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: not an OpenEXR file", name);
   exr_context_t ctx = NULL;
   gf_exr_stream in;
-  gf_exr_stream_memory_in(&in, data, size);
-  exr_result_t rv = gf_exr_start_read(&ctx, name, &in, GF_GIMAGE_MAX_SIZE, GF_GIMAGE_MAX_SIZE);
-  if (rv != EXR_ERR_SUCCESS)
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: bad OpenEXR header: %s", name,
-                        gf_exr_why(&in, rv));
+  gf_status s = open_memory(data, size, name, GF_GIMAGE_MAX_SIZE, &ctx, &in, err);
+  if (s != GF_OK)
+    return s;
+  exr_result_t rv = EXR_ERR_SUCCESS;
   gf_exr_info info;
-  gf_status s = parse_header(ctx, name, &info, err);
+  s = parse_header(ctx, name, &info, err);
   gf_gimage *g = NULL;
   exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
   int dec_inited = 0;
