@@ -17,6 +17,7 @@ enum {
   OPT_CORNERS,
   OPT_CORNER_VERTICES,
   OPT_LARGEST,
+  OPT_SEAM_STEP,
   OPT_SEAM_GRID,
   OPT_ITERATIONS,
   OPT_AUGMENT,
@@ -41,8 +42,9 @@ static const tool_option options[] = {
     {OPT_CORNER_VERTICES, 0, "corner-vertices", "A,B,C,D",
      "put the corners of a disk on these input vertices, counter-clockwise"},
     {OPT_LARGEST, 0, "largest", NULL, "keep the largest connected component instead of failing"},
-    {OPT_SEAM_GRID, 0, "seam-grid", "L",
-     "seam endpoints on multiples of 1/L (power of two, 4..1024; default 32)"},
+    {OPT_SEAM_STEP, 0, "seam-step", "L",
+     "the seam step: seam endpoints on multiples of 1/L (power of two, 4..1024; default 32)"},
+    {OPT_SEAM_GRID, 0, "seam-grid", "L", "the same as --seam-step (its former name)"},
     {OPT_ITERATIONS, 0, "iterations", "N",
      "at most N iterations of an iterative method (default 12 for stretch)"},
     {OPT_AUGMENT, 0, "augment", "N",
@@ -65,7 +67,7 @@ static const tool_info info = {
     "any genus are cut open first. OUT gets per-vertex uv in [0,1]^2; seam vertices are\n"
     "duplicated with bitwise equal positions, and the two sides of every cut land on the\n"
     "square's border mirrored exactly (formats/mesh-uv.md), so that a geometry image of size\n"
-    "N with N-1 a multiple of the seam grid is watertight. The default method minimizes\n"
+    "N with N-1 a multiple of the seam step is watertight. The default method minimizes\n"
     "stretch (area balancing); conformal and the other CGAL maps are available. A map that\n"
     "flips a triangle is replaced by a bijective one, and the report says so.",
     options};
@@ -171,10 +173,12 @@ int main(int argc, char **argv) {
       po.fixed_corners = 1;
       break;
     case OPT_LARGEST: po.keep_largest = 1; break;
+    case OPT_SEAM_STEP:
     case OPT_SEAM_GRID: {
-      long l = tool_parse_long("--seam-grid", value, 4, 1024);
+      const char *name = id == OPT_SEAM_STEP ? "--seam-step" : "--seam-grid";
+      long l = tool_parse_long(name, value, 4, 1024);
       if (l & (l - 1))
-        tool_usage_error("--seam-grid: %ld is not a power of two", l);
+        tool_usage_error("%s: %ld is not a power of two", name, l);
       po.seam_step = (unsigned)l;
       break;
     }

@@ -19,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/util.h"
 #include "gimage_internal.h"
 
 #define BORDER_TOLERANCE 1e-9
@@ -329,30 +330,11 @@ void gimage_seam_free(gimage_seam *seam) {
   memset(seam, 0, sizeof *seam);
 }
 
+/* Offset in the image of border pixel k (the cycle of gimage_border_pixel). */
 static size_t perimeter_pixel(long k, long n) {
-  long M = n - 1;
-  long x, y;
-  if (k < M)
-    x = k, y = 0;
-  else if (k < 2 * M)
-    x = M, y = k - M;
-  else if (k < 3 * M)
-    x = 3 * M - k, y = M;
-  else
-    x = 0, y = 4 * M - k;
+  uint32_t x, y;
+  gimage_border_pixel((uint32_t)n, (uint32_t)k, &x, &y);
   return (size_t)y * (size_t)n + (size_t)x;
-}
-
-static long find_root(long *parent, long k) {
-  long r = k;
-  while (parent[r] != r)
-    r = parent[r];
-  while (parent[k] != r) {
-    long next = parent[k];
-    parent[k] = r;
-    k = next;
-  }
-  return r;
 }
 
 static int near_integer(double x, long *out) {
@@ -371,11 +353,11 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
   if (!seam->segment_count)
     return GF_OK;
   long n = img->size, M = n - 1, P = 4 * M;
-  long *parent = malloc((size_t)P * sizeof *parent);
+  uint32_t *parent = malloc((size_t)P * sizeof *parent);
   if (!parent)
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   for (long k = 0; k < P; k++)
-    parent[k] = k;
+    parent[k] = (uint32_t)k;
   int aligned = 1;
   for (size_t i = 0; i < seam->segment_count; i++) {
     const gimage_seam_segment *sg = &seam->segments[i];
@@ -418,17 +400,11 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
     if (gap > rep->seam_max_gap)
       rep->seam_max_gap = gap;
     rep->seam_segments_copied++;
-    for (long k = k0; k <= k1; k++) {
-      long a = find_root(parent, ((k % P) + P) % P);
-      long b = find_root(parent, (((C - k) % P) + P) % P);
-      if (a < b)
-        parent[b] = a;
-      else if (b < a)
-        parent[a] = b;
-    }
+    for (long k = k0; k <= k1; k++)
+      gf_uf_union_low(parent, (uint32_t)(((k % P) + P) % P), (uint32_t)((((C - k) % P) + P) % P));
   }
   for (long k = 0; k < P; k++) {
-    long r = find_root(parent, k);
+    long r = gf_uf_find(parent, (uint32_t)k);
     if (r == k)
       continue;
     size_t dst = perimeter_pixel(k, n), src = perimeter_pixel(r, n);
