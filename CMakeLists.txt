@@ -70,12 +70,7 @@ find_package(PNG REQUIRED)
 
 # One list of commands drives the build, the man pages and the tests that
 # check every command has its page and its --help/--version.
-set(GF_TOOLS gf-inspect)
-foreach(t IN ITEMS gf-param gf-gimage gf-field gf-pack gf-view)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/${t}/main.c)
-    list(APPEND GF_TOOLS ${t})
-  endif()
-endforeach()
+set(GF_TOOLS gf-param gf-gimage gf-field gf-pack gf-view gf-inspect)
 
 add_subdirectory(libgf)
 add_subdirectory(tools)

@@ -1,6 +1,6 @@
 # A Makefile-driven gf asset build, to copy next to your meshes.
 #
-#   make                 build every stage that this gf has, for every mesh
+#   make                 build every stage, up to the .gfp, for every mesh
 #   make -j4             the same, in parallel
 #   make inspect         validate and summarize the meshes
 #   make scenes          the gf-view example scenes (scenes/Makefile): their
@@ -22,29 +22,12 @@ FIELD_N      ?= 24
 PACK_FLAGS   ?=
 
 gf = $(if $(GF_BIN),$(GF_BIN)/$(1),$(1))
-have = $(shell command -v $(call gf,$(1)) >/dev/null 2>&1 && echo yes)
-
-# The furthest stage this installation has, with every stage before it,
-# decides what `make` builds.
-FINAL := inspect.json
-ifeq ($(call have,gf-param),yes)
-  FINAL := uv.obj
-  ifeq ($(call have,gf-gimage),yes)
-    FINAL := gimage.exr
-    ifeq ($(call have,gf-field),yes)
-      FINAL := field.exr
-      ifeq ($(call have,gf-pack),yes)
-        FINAL := gfp
-      endif
-    endif
-  endif
-endif
 
 .PHONY: all inspect scenes clean
 .DELETE_ON_ERROR:
 .SECONDARY:
 
-all: $(MESHES:%=$(OUT)/%.$(FINAL))
+all: $(MESHES:%=$(OUT)/%.gfp)
 
 inspect: $(MESHES:%=$(OUT)/%.inspect.json)
 

@@ -20,10 +20,6 @@ void (*tool_exit)(int status) = exit;
  * that an early `return` from main is not a leak (LeakSanitizer, valgrind). */
 char **volatile tool_operand_storage; /* written only: see above */
 
-const char *tool_name(void) {
-  return program;
-}
-
 static void on_signal(int sig) {
   gf_atomic_abort_all_signal_safe();
   signal(sig, SIG_DFL);
@@ -87,6 +83,17 @@ void tool_usage_error(const char *fmt, ...) {
   va_end(ap);
   tool_exit(TOOL_EXIT_USAGE);
   abort(); /* tool_exit must not return */
+}
+
+void tool_check_output(const tool_args *args, const char *forms) {
+  if (!args->output)
+    tool_usage_error("no output file (-o %s, or -o - for standard output)", forms);
+  if (args->json && strcmp(args->output, "-") == 0)
+    tool_usage_error("--json and -o - both want standard output");
+}
+
+const char *tool_input_name(const char *path) {
+  return strcmp(path, "-") == 0 ? "standard input" : path;
 }
 
 static const tool_option *find_long(const tool_info *info, const char *name, size_t len) {

@@ -105,9 +105,15 @@ void tool_usage_error(const char *fmt, ...)
 long tool_parse_long(const char *option, const char *value, long lo, long hi);
 double tool_parse_double(const char *option, const char *value, double lo, double hi);
 
+/* For a command that writes one output with -o: exits 2 when -o is missing
+ * ("no output file (-o FORMS, or -o - for standard output)") or when --json
+ * and -o - would both write standard output. */
+void tool_check_output(const tool_args *args, const char *forms);
+
 /* ---- Messages --------------------------------------------------------- */
 
-const char *tool_name(void);
+/* How messages name an input path: "standard input" for "-". */
+const char *tool_input_name(const char *path);
 
 /* "gf-x: message\n" on stderr. */
 void tool_error(const char *fmt, ...)

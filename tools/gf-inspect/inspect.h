@@ -1,6 +1,6 @@
 /* gf-inspect's per-kind summaries. main.c identifies each file by its
  * content and calls the function for its kind; each kind lives in its own
- * inspect_KIND.c, added by the stage that creates the format. */
+ * inspect_KIND.c. */
 #ifndef GF_INSPECT_H
 #define GF_INSPECT_H
 
@@ -26,18 +26,16 @@ typedef struct inspect_options {
 int inspect_mesh(const char *path, const void *data, size_t size, const inspect_options *o);
 
 /* OpenEXR files: geometry images and geometry fields (inspect_exr.c tells
- * them apart by their channels and attributes). Weak so that the build works
- * before those stages exist; main.c reports "unsupported" when absent. */
-int inspect_exr(const char *path, const void *data, size_t size, const inspect_options *o)
-    __attribute__((weak));
+ * them apart by their channels and attributes). `data` NULL: read the file. */
+int inspect_exr(const char *path, const void *data, size_t size, const inspect_options *o);
 
-/* Called by inspect_exr() once it has told the kind apart (inspect_gimage.c,
- * inspect_field.c). */
-int inspect_gimage_exr(const char *path, const inspect_options *o) __attribute__((weak));
-int inspect_field_exr(const char *path, const inspect_options *o) __attribute__((weak));
+/* Called by inspect_exr() once it has told the kind apart: a geometry image
+ * from the bytes already read (inspect_gimage.c), a field from its path
+ * (inspect_field.c reads it in bands). */
+int inspect_gimage_exr(const char *path, const void *data, size_t size, const inspect_options *o);
+int inspect_field_exr(const char *path, const inspect_options *o);
 
-/* .gfp runtime assets. */
-int inspect_gfp(const char *path, const void *data, size_t size, const inspect_options *o)
-    __attribute__((weak));
+/* .gfp runtime assets. `data` NULL: read the file. */
+int inspect_gfp(const char *path, const void *data, size_t size, const inspect_options *o);
 
 #endif

@@ -8,11 +8,6 @@
 #include "gf/io.h"
 #include "inspect.h"
 
-/* The file inspect_exr() read, for inspect_gimage_exr() to reuse instead of
- * reading it again (the inspectors' signatures take only a path). */
-const void *inspect_exr_data;
-size_t inspect_exr_size;
-
 int inspect_exr(const char *path, const void *data, size_t size, const inspect_options *o) {
   void *owned = NULL;
   gf_error err = {0};
@@ -26,26 +21,12 @@ int inspect_exr(const char *path, const void *data, size_t size, const inspect_o
   if (gf_exr_read_info(data, size, path, &info, &err)) {
     rc = tool_fail(&err);
   } else if (info.is_gimage) {
-    if (inspect_gimage_exr) {
-      inspect_exr_data = data;
-      inspect_exr_size = size;
-      rc = inspect_gimage_exr(path, o);
-      inspect_exr_data = NULL;
-      inspect_exr_size = 0;
-    } else {
-      tool_error("%s: geometry images are not supported by this build", path);
-      rc = TOOL_EXIT_FAILURE;
-    }
+    rc = inspect_gimage_exr(path, data, size, o);
   } else if (info.field_n >= 0 || (info.channel_count == 2 && strcmp(info.channels[0], "U") == 0 &&
                                    strcmp(info.channels[1], "V") == 0)) {
-    if (inspect_field_exr) {
-      gf_free(owned);
-      owned = NULL;
-      rc = inspect_field_exr(path, o);
-    } else {
-      tool_error("%s: geometry fields are not supported by this build", path);
-      rc = TOOL_EXIT_FAILURE;
-    }
+    gf_free(owned); /* gf_field_read() reads the file itself, by rows */
+    owned = NULL;
+    rc = inspect_field_exr(path, o);
   } else {
     char list[256] = "";
     size_t used = 0;

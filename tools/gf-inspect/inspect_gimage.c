@@ -13,10 +13,6 @@
 #include "inspect.h"
 #include "png_write.h"
 
-/* Set by inspect_exr() to the file it already read. */
-extern const void *inspect_exr_data;
-extern size_t inspect_exr_size;
-
 #define MAX_PROBLEMS 16
 
 typedef struct findings {
@@ -161,24 +157,14 @@ static int write_png(const char *path, const gf_gimage *g, const char *channel, 
   return s ? tool_fail(&err) : TOOL_EXIT_OK;
 }
 
-int inspect_gimage_exr(const char *path, const inspect_options *o) {
+int inspect_gimage_exr(const char *path, const void *data, size_t size, const inspect_options *o) {
   gf_error err = {0};
-  void *owned = NULL;
-  const void *data = inspect_exr_data;
-  size_t size = inspect_exr_size;
-  if (!data) {
-    if (gf_read_file(path, 0, &owned, &size, &err))
-      return tool_fail(&err);
-    data = owned;
-  }
   gf_exr_info info;
   gf_gimage *g = NULL;
   if (gf_exr_read_info(data, size, path, &info, &err) ||
       gf_gimage_read_memory(data, size, path, &g, &err)) {
-    gf_free(owned);
     return tool_fail(&err);
   }
-  gf_free(owned);
   findings f;
   check(&info, g, &f);
   gf_gimage_topology topo;

@@ -62,20 +62,10 @@ static int inspect_one(const char *path, const inspect_options *o, gf_mesh_forma
   if (!is_stdin && format == GF_MESH_FORMAT_AUTO) {
     unsigned char head[8];
     size_t n = read_head(path, head, sizeof head);
-    if (has_prefix(head, n, exr_magic, 4)) {
-      if (!inspect_exr) {
-        tool_error("%s: OpenEXR files are not supported by this build", path);
-        return TOOL_EXIT_FAILURE;
-      }
+    if (has_prefix(head, n, exr_magic, 4))
       return inspect_exr(path, NULL, 0, o);
-    }
-    if (has_prefix(head, n, "GFPK", 4)) {
-      if (!inspect_gfp) {
-        tool_error("%s: .gfp files are not supported by this build", path);
-        return TOOL_EXIT_FAILURE;
-      }
+    if (has_prefix(head, n, "GFPK", 4))
       return inspect_gfp(path, NULL, 0, o);
-    }
   }
   void *data = NULL;
   size_t size = 0;

@@ -1,16 +1,15 @@
 /* The gf_gimage container (gf/gimage.h): allocation, bounds, the source
  * hash, the image's own mesh and its welded topology; and the small helpers
- * the other gimage_*.c files share (threads, welding). */
+ * the other gimage_*.c files share (welding). */
 /* madvise() and MADV_HUGEPAGE are not POSIX. */
 #define _DEFAULT_SOURCE
+#include <assert.h>
 #include <float.h>
-#include <pthread.h>
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
-#include <unistd.h>
 
+#include "common/util.h"
 #include "gf/gimage.h"
 #include "gimage_internal.h"
 
@@ -83,102 +82,38 @@ void gf_gimage_update_bounds(gf_gimage *g) {
     }
 }
 
-/* FNV-1a 64, fed byte by byte in a fixed (little-endian) order so that the
- * hash is the same on every host. */
-static uint64_t fnv_bytes(uint64_t h, uint64_t v, int n) {
-  for (int i = 0; i < n; i++) {
-    h ^= (v >> (8 * i)) & 0xff;
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
 uint64_t gf_gimage_source_hash(const gf_mesh *m) {
-  uint64_t h = 0xcbf29ce484222325ull;
+  uint64_t h = GF_FNV64_BASIS;
   if (!m)
     return h;
   for (size_t i = 0; i < 3 * m->vertex_count; i++) {
     uint64_t bits;
     memcpy(&bits, &m->positions[i], 8);
-    h = fnv_bytes(h, bits, 8);
+    h = gf_fnv64(h, bits, 8);
   }
   for (size_t i = 0; i < 3 * m->face_count; i++)
-    h = fnv_bytes(h, m->faces[i], 4);
+    h = gf_fnv64(h, m->faces[i], 4);
   return h;
-}
-
-/* ---- Threads ------------------------------------------------------------ */
-
-int gimage_thread_count(int requested) {
-  long n = requested;
-  if (n <= 0)
-    n = sysconf(_SC_NPROCESSORS_ONLN);
-  if (n < 1)
-    n = 1;
-  if (n > 256)
-    n = 256;
-  return (int)n;
-}
-
-typedef struct parallel_job {
-  void (*fn)(void *, size_t);
-  void *ctx;
-  size_t count;
-  atomic_size_t next;
-} parallel_job;
-
-static void *parallel_worker(void *arg) {
-  parallel_job *job = arg;
-  for (;;) {
-    size_t i = atomic_fetch_add(&job->next, 1);
-    if (i >= job->count)
-      break;
-    job->fn(job->ctx, i);
-  }
-  return NULL;
-}
-
-int gimage_parallel_for(int threads, size_t count, void (*fn)(void *ctx, size_t item), void *ctx) {
-  parallel_job job;
-  job.fn = fn;
-  job.ctx = ctx;
-  job.count = count;
-  atomic_init(&job.next, 0);
-  if (threads > 1 && (size_t)threads > count)
-    threads = count > 0 ? (int)count : 1;
-  pthread_t tid[256];
-  int started = 0, rc = 0;
-  for (int t = 1; t < threads && t < 256; t++) {
-    if (pthread_create(&tid[started], NULL, parallel_worker, &job) != 0) {
-      rc = -1;
-      break;
-    }
-    started++;
-  }
-  parallel_worker(&job);
-  for (int t = 0; t < started; t++)
-    pthread_join(tid[t], NULL);
-  return rc;
 }
 
 /* ---- Welding -------------------------------------------------------------- */
 
+/* FNV-1a of the bytes, its high bits folded down: the table is indexed by
+ * the low ones. */
 static uint64_t hash_bytes(const unsigned char *p, size_t n) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (size_t i = 0; i < n; i++) {
-    h ^= p[i];
-    h *= 0x100000001b3ull;
-  }
+  uint64_t h = GF_FNV64_BASIS;
+  for (size_t i = 0; i < n; i++)
+    h = gf_fnv64(h, p[i], 1);
   return h ^ (h >> 29);
 }
 
-int gimage_weld(const void *data, size_t count, size_t stride, size_t elem, uint32_t *ids) {
+gf_status gimage_weld(const void *data, size_t count, size_t stride, size_t elem, uint32_t *ids) {
   size_t cap = 16;
   while (cap < 2 * count)
     cap <<= 1;
   uint32_t *table = malloc(cap * sizeof *table);
   if (!table)
-    return -1;
+    return GF_ERR_NOMEM;
   memset(table, 0xff, cap * sizeof *table);
   const unsigned char *base = data;
   for (size_t i = 0; i < count; i++) {
@@ -199,7 +134,7 @@ int gimage_weld(const void *data, size_t count, size_t stride, size_t elem, uint
     }
   }
   free(table);
-  return 0;
+  return GF_OK;
 }
 
 /* ---- The image as a mesh ---------------------------------------------------- */

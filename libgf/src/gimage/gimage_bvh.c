@@ -6,6 +6,7 @@
  *
  * The point-triangle distance follows the Voronoi-region case analysis of
  * Ericson, Real-Time Collision Detection (2005), section 5.1.5. */
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,64 +17,45 @@
 
 double gimage_closest_on_triangle(const double p[3], const double a[3], const double b[3],
                                   const double c[3], double out[3], double bary[3]) {
-  double ab[3], ac[3], ap[3];
+  double ab[3], ac[3], ap[3], bp[3], cp[3];
   for (int k = 0; k < 3; k++) {
     ab[k] = b[k] - a[k];
     ac[k] = c[k] - a[k];
     ap[k] = p[k] - a[k];
+    bp[k] = p[k] - b[k];
+    cp[k] = p[k] - c[k];
   }
 #define DOT(u, v) ((u)[0] * (v)[0] + (u)[1] * (v)[1] + (u)[2] * (v)[2])
-  double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
+  double d1 = DOT(ab, ap), d2 = DOT(ac, ap), d3 = DOT(ab, bp), d4 = DOT(ac, bp);
+  double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
+  double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
   double wa, wb, wc;
+  /* The regions in Ericson's order: vertex a, vertex b, edge ab, vertex c,
+   * edge ac, edge bc, the face. */
   if (d1 <= 0 && d2 <= 0) {
     wa = 1, wb = 0, wc = 0;
-    goto done;
-  }
-  double bp[3];
-  for (int k = 0; k < 3; k++)
-    bp[k] = p[k] - b[k];
-  double d3 = DOT(ab, bp), d4 = DOT(ac, bp);
-  if (d3 >= 0 && d4 <= d3) {
+  } else if (d3 >= 0 && d4 <= d3) {
     wa = 0, wb = 1, wc = 0;
-    goto done;
-  }
-  double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+  } else if (vc <= 0 && d1 >= 0 && d3 <= 0) {
     double v = d1 / (d1 - d3);
     wa = 1 - v, wb = v, wc = 0;
-    goto done;
-  }
-  double cp[3];
-  for (int k = 0; k < 3; k++)
-    cp[k] = p[k] - c[k];
-  double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
-  if (d6 >= 0 && d5 <= d6) {
+  } else if (d6 >= 0 && d5 <= d6) {
     wa = 0, wb = 0, wc = 1;
-    goto done;
-  }
-  double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+  } else if (vb <= 0 && d2 >= 0 && d6 <= 0) {
     double w = d2 / (d2 - d6);
     wa = 1 - w, wb = 0, wc = w;
-    goto done;
-  }
-  double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+  } else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
     double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
     wa = 0, wb = 1 - w, wc = w;
-    goto done;
-  }
-  {
+  } else if (!(va + vb + vc > 0)) { /* degenerate triangle: fall back to its vertices */
+    double da = DOT(ap, ap), db = DOT(bp, bp), dc = DOT(cp, cp);
+    wa = da <= db && da <= dc, wb = !wa && db <= dc, wc = !wa && !wb;
+  } else {
     double denom = va + vb + vc;
-    if (!(denom > 0)) { /* degenerate triangle: fall back to its vertices */
-      double da = DOT(ap, ap), db = DOT(bp, bp), dc = DOT(cp, cp);
-      wa = da <= db && da <= dc, wb = !wa && db <= dc, wc = !wa && !wb;
-      goto done;
-    }
     double v = vb / denom, w = vc / denom;
     wa = 1 - v - w, wb = v, wc = w;
   }
-done:
+#undef DOT
   bary[0] = wa, bary[1] = wb, bary[2] = wc;
   double d = 0;
   for (int k = 0; k < 3; k++) {
@@ -82,7 +64,6 @@ done:
     d += e * e;
   }
   return d;
-#undef DOT
 }
 
 typedef struct build_ctx {
@@ -139,7 +120,7 @@ static void select_median(const build_ctx *c, uint32_t *o, size_t lo, size_t hi,
   }
 }
 
-static int build_node(build_ctx *c, size_t lo, size_t hi) {
+static void build_node(build_ctx *c, size_t lo, size_t hi) {
   gimage_bvh *b = c->bvh;
   size_t self = b->node_count++;
   gimage_bvh_node *nd = &b->nodes[self];
@@ -171,7 +152,7 @@ static int build_node(build_ctx *c, size_t lo, size_t hi) {
   if (hi - lo <= LEAF_SIZE) {
     nd->index = (uint32_t)lo;
     nd->count = (uint32_t)(hi - lo);
-    return 0;
+    return;
   }
   int axis = 0;
   for (int k = 1; k < 3; k++)
@@ -183,17 +164,16 @@ static int build_node(build_ctx *c, size_t lo, size_t hi) {
   build_node(c, lo, mid);
   b->nodes[self].index = (uint32_t)b->node_count;
   build_node(c, mid, hi);
-  return 0;
 }
 
-int gimage_bvh_build(gimage_bvh *b, const double *positions, const uint32_t *faces,
-                     size_t tri_count) {
+gf_status gimage_bvh_build(gimage_bvh *b, const double *positions, const uint32_t *faces,
+                           size_t tri_count) {
   memset(b, 0, sizeof *b);
   b->positions = positions;
   b->faces = faces;
   b->tri_count = tri_count;
   if (tri_count == 0)
-    return 0;
+    return GF_OK;
   /* A median split of n > LEAF_SIZE items never makes more than 2n nodes. */
   b->nodes = malloc(2 * tri_count * sizeof *b->nodes + sizeof *b->nodes);
   b->order = malloc(tri_count * sizeof *b->order);
@@ -201,7 +181,7 @@ int gimage_bvh_build(gimage_bvh *b, const double *positions, const uint32_t *fac
   if (!b->nodes || !b->order || !c.centroid) {
     free(c.centroid);
     gimage_bvh_free(b);
-    return -1;
+    return GF_ERR_NOMEM;
   }
   for (size_t t = 0; t < tri_count; t++) {
     b->order[t] = (uint32_t)t;
@@ -214,7 +194,7 @@ int gimage_bvh_build(gimage_bvh *b, const double *positions, const uint32_t *fac
   }
   build_node(&c, 0, tri_count);
   free(c.centroid);
-  return 0;
+  return GF_OK;
 }
 
 void gimage_bvh_free(gimage_bvh *b) {
@@ -238,6 +218,21 @@ static double box_d2(const gimage_bvh_node *n, const double p[3]) {
   return d;
 }
 
+/* Takes triangle t as the answer when it is strictly nearer than the best so far. */
+static void try_triangle(const gimage_bvh *b, const double p[3], uint32_t t, gimage_hit *hit) {
+  const uint32_t *f = b->faces + 3 * (size_t)t;
+  double q[3], w[3];
+  double d = gimage_closest_on_triangle(p, b->positions + 3 * (size_t)f[0],
+                                        b->positions + 3 * (size_t)f[1],
+                                        b->positions + 3 * (size_t)f[2], q, w);
+  if (d < hit->d2) {
+    hit->d2 = d;
+    hit->tri = t;
+    memcpy(hit->point, q, sizeof q);
+    memcpy(hit->bary, w, sizeof w);
+  }
+}
+
 void gimage_bvh_closest(const gimage_bvh *b, const double p[3], double max_d2, gimage_hit *hit) {
   uint32_t seed = hit->tri;
   hit->d2 = max_d2;
@@ -246,19 +241,8 @@ void gimage_bvh_closest(const gimage_bvh *b, const double p[3], double max_d2, g
     return;
   /* Neighbouring queries land on neighbouring triangles: the last answer
    * bounds this one, and prunes most of the tree at once. */
-  if (seed < b->tri_count) {
-    const uint32_t *f = b->faces + 3 * (size_t)seed;
-    double q[3], w[3];
-    double d = gimage_closest_on_triangle(p, b->positions + 3 * (size_t)f[0],
-                                          b->positions + 3 * (size_t)f[1],
-                                          b->positions + 3 * (size_t)f[2], q, w);
-    if (d < hit->d2) {
-      hit->d2 = d;
-      hit->tri = seed;
-      memcpy(hit->point, q, sizeof q);
-      memcpy(hit->bary, w, sizeof w);
-    }
-  }
+  if (seed < b->tri_count)
+    try_triangle(b, p, seed, hit);
   uint32_t stack[128];
   double stack_d[128];
   int sp = 0;
@@ -273,20 +257,8 @@ void gimage_bvh_closest(const gimage_bvh *b, const double p[3], double max_d2, g
       continue;
     const gimage_bvh_node *n = &b->nodes[stack[sp]];
     if (n->count) {
-      for (uint32_t i = 0; i < n->count; i++) {
-        uint32_t t = b->order[n->index + i];
-        const uint32_t *f = b->faces + 3 * (size_t)t;
-        double q[3], w[3];
-        double d = gimage_closest_on_triangle(p, b->positions + 3 * (size_t)f[0],
-                                              b->positions + 3 * (size_t)f[1],
-                                              b->positions + 3 * (size_t)f[2], q, w);
-        if (d < hit->d2) {
-          hit->d2 = d;
-          hit->tri = t;
-          memcpy(hit->point, q, sizeof q);
-          memcpy(hit->bary, w, sizeof w);
-        }
-      }
+      for (uint32_t i = 0; i < n->count; i++)
+        try_triangle(b, p, b->order[n->index + i], hit);
       continue;
     }
     uint32_t l = stack[sp] + 1, r = n->index;
@@ -369,21 +341,23 @@ static void grid_node(grid_ctx *g, size_t x0, size_t y0, size_t x1, size_t y1) {
   nd->count = 0;
 }
 
-int gimage_bvh_build_grid(gimage_bvh *b, const double *positions, const uint32_t *faces, size_t n) {
+gf_status gimage_bvh_build_grid(gimage_bvh *b, const double *positions, const uint32_t *faces,
+                                size_t n) {
   memset(b, 0, sizeof *b);
   b->positions = positions;
   b->faces = faces;
   if (n < 2)
-    return 0;
+    return GF_OK;
   size_t quads = (n - 1) * (n - 1);
   b->tri_count = 2 * quads;
   b->nodes = malloc((2 * quads + 1) * sizeof *b->nodes);
   b->order = malloc(2 * quads * sizeof *b->order);
   if (!b->nodes || !b->order) {
     gimage_bvh_free(b);
-    return -1;
+    return GF_ERR_NOMEM;
   }
   grid_ctx g = {b, n, 0};
   grid_node(&g, 0, 0, n - 1, n - 1);
-  return 0;
+  assert(g.filled == b->tri_count && b->node_count <= 2 * quads + 1);
+  return GF_OK;
 }

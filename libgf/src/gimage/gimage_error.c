@@ -15,12 +15,13 @@
  * Work is cut into fixed items whose partial sums are added in item order,
  * so the result does not depend on the thread count. */
 #include <math.h>
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/util.h"
 #include "gf/gimage.h"
+#include "gf/parallel.h"
 #include "gimage_internal.h"
 
 #ifndef M_PI
@@ -48,8 +49,7 @@ typedef struct error_ctx {
   double spacing; /* mean pixel spacing on the surface */
   size_t face_items, vertex_items;
   partial *img_part, *mesh_part;
-  /* progress, reported from the calling thread */
-  pthread_t caller;
+  /* progress, reported by worker 0 (the calling thread) */
   atomic_size_t done;
   size_t total;
   gf_progress_fn progress;
@@ -60,22 +60,14 @@ static void sub3(const double *a, const double *b, double *o) {
   o[0] = a[0] - b[0], o[1] = a[1] - b[1], o[2] = a[2] - b[2];
 }
 
-static void cross3(const double *a, const double *b, double *o) {
-  o[0] = a[1] * b[2] - a[2] * b[1];
-  o[1] = a[2] * b[0] - a[0] * b[2];
-  o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 static double norm3(const double *a) {
   return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
 }
 
-/* Area and unit normal of triangle (a, b, c); the normal is 0 when degenerate. */
+/* Area and unit normal of triangle (a, b, c); the normal is 0 when
+ * degenerate. The area is gf_tri_area()'s, bit for bit. */
 static double tri_area(const double *a, const double *b, const double *c, double nrm[3]) {
-  double e1[3], e2[3];
-  sub3(b, a, e1);
-  sub3(c, a, e2);
-  cross3(e1, e2, nrm);
+  gf_tri_cross(a, b, c, nrm);
   double l = norm3(nrm);
   if (l > 0)
     for (int k = 0; k < 3; k++)
@@ -85,9 +77,9 @@ static double tri_area(const double *a, const double *b, const double *c, double
   return 0.5 * l;
 }
 
-static void note_progress(error_ctx *c) {
+static void note_progress(error_ctx *c, unsigned worker) {
   size_t d = atomic_fetch_add(&c->done, 1) + 1;
-  if (c->progress && pthread_equal(pthread_self(), c->caller))
+  if (c->progress && worker == 0)
     c->progress(c->progress_user, (double)d / (double)c->total);
 }
 
@@ -106,7 +98,7 @@ static void add_sample(partial *acc, double w, double d2) {
 /* Row y of the image: its horizontal edges and, for y < n-1, the vertical
  * edges going down from it and the diagonals of its quads. Each edge
  * midpoint carries a third of the area of the triangles beside it. */
-static void image_row(void *ctx, size_t y) {
+static void image_row(void *ctx, size_t y, unsigned worker) {
   error_ctx *c = ctx;
   size_t n = c->n;
   const double *P = c->ipos;
@@ -177,10 +169,10 @@ static void image_row(void *ctx, size_t y) {
   }
 #undef PIX
   c->img_part[y] = acc;
-  note_progress(c);
+  note_progress(c, worker);
 }
 
-static void mesh_item(void *ctx, size_t item) {
+static void mesh_item(void *ctx, size_t item, unsigned worker) {
   error_ctx *c = ctx;
   const gf_mesh *m = c->mesh;
   partial acc = {0};
@@ -194,7 +186,7 @@ static void mesh_item(void *ctx, size_t item) {
     for (size_t v = v0; v < v1; v++)
       add_sample(&acc, 0, query(&c->img_bvh, m->positions + 3 * v, &hit));
     c->mesh_part[item] = acc;
-    note_progress(c);
+    note_progress(c, worker);
     return;
   }
   size_t f0 = item * FACES_PER_ITEM, f1 = f0 + FACES_PER_ITEM;
@@ -234,23 +226,25 @@ static void mesh_item(void *ctx, size_t item) {
     acc.sum_w += area;
   }
   c->mesh_part[item] = acc;
-  note_progress(c);
+  note_progress(c, worker);
 }
 
-typedef struct bvh_job {
-  gimage_bvh *bvh;
-  const double *pos;
-  const uint32_t *faces;
-  size_t count; /* triangles, or pixels per side for the image's grid tree */
-  int grid;
-  int rc;
-} bvh_job;
+/* The two closest-point trees: worker 0 builds the mesh's, worker 1 the
+ * image's (quick, along its grid). */
+typedef struct trees_job {
+  error_ctx *c;
+  const uint32_t *image_faces;
+  gf_status status[2];
+} trees_job;
 
-static void *build_job(void *arg) {
-  bvh_job *j = arg;
-  j->rc = j->grid ? gimage_bvh_build_grid(j->bvh, j->pos, j->faces, j->count)
-                  : gimage_bvh_build(j->bvh, j->pos, j->faces, j->count);
-  return NULL;
+static void build_tree(void *ctx, unsigned worker) {
+  trees_job *j = ctx;
+  error_ctx *c = j->c;
+  if (worker == 0)
+    j->status[0] =
+        gimage_bvh_build(&c->mesh_bvh, c->mesh->positions, c->mesh->faces, c->mesh->face_count);
+  else
+    j->status[1] = gimage_bvh_build_grid(&c->img_bvh, c->ipos, j->image_faces, c->n);
 }
 
 gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
@@ -294,9 +288,10 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
   c.vertex_items = (mesh->vertex_count + VERTICES_PER_ITEM - 1) / VERTICES_PER_ITEM;
   c.img_part = calloc(n, sizeof *c.img_part);
   c.mesh_part = calloc(c.face_items + c.vertex_items + 1, sizeof *c.mesh_part);
+  gf_status s = GF_OK;
   if (!ipos || !ifaces || !fnormal || !c.img_part || !c.mesh_part) {
-    free(ipos), free(ifaces), free(fnormal), free(c.img_part), free(c.mesh_part);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory measuring a %zux%zu image", n, n);
+    s = gf_error_set(err, GF_ERR_NOMEM, "out of memory measuring a %zux%zu image", n, n);
+    goto done;
   }
   /* The mesh is in object coordinates, the image's floats relative to its
    * origin. */
@@ -320,30 +315,22 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
   c.fnormal = fnormal;
   c.spacing = sqrt(mesh_area) / (double)(n - 1);
 
-  /* The two trees are independent: build them side by side (the image's
-   * is quick, along its grid). */
-  int threads = gimage_thread_count(opt.threads);
-  bvh_job jm = {&c.mesh_bvh, mesh->positions, mesh->faces, mesh->face_count, 0, 0};
-  bvh_job ji = {&c.img_bvh, ipos, ifaces, n, 1, 0};
-  pthread_t tid;
-  int spawned = threads > 1 && pthread_create(&tid, NULL, build_job, &ji) == 0;
-  build_job(&jm);
-  if (spawned)
-    pthread_join(tid, NULL);
-  else
-    build_job(&ji);
-  gf_status s = GF_OK;
-  if (jm.rc || ji.rc) {
+  /* The two trees are independent: build them side by side. */
+  unsigned workers = gf_parallel_workers(opt.threads);
+  trees_job trees = {&c, ifaces, {GF_OK, GF_OK}};
+  gf_parallel_run(workers > 1 ? 2 : 1, build_tree, &trees);
+  if (workers == 1)
+    build_tree(&trees, 1);
+  if (trees.status[0] || trees.status[1]) {
     s = gf_error_set(err, GF_ERR_NOMEM, "out of memory building the closest-point trees");
     goto done;
   }
-  c.caller = pthread_self();
   atomic_init(&c.done, 0);
   c.total = n + c.face_items + c.vertex_items;
   c.progress = opt.progress;
   c.progress_user = opt.progress_user;
-  gimage_parallel_for(threads, n, image_row, &c);
-  gimage_parallel_for(threads, c.face_items + c.vertex_items, mesh_item, &c);
+  gf_parallel_for(workers, n, image_row, &c);
+  gf_parallel_for(workers, c.face_items + c.vertex_items, mesh_item, &c);
 
   partial a = {0}, b = {0};
   for (size_t y = 0; y < n; y++) {

@@ -1,12 +1,12 @@
-/* Internal helpers shared by the gimage_*.c files: a deterministic parallel
- * loop, position welding, the closest-point BVH and the seam analysis. Not
- * part of the public API. */
+/* Internal helpers shared by the gimage_*.c files: position welding, the
+ * closest-point BVH and the seam analysis. Not part of the public API. */
 #ifndef GF_GIMAGE_INTERNAL_H
 #define GF_GIMAGE_INTERNAL_H
 
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/border.h"
 #include "gf/gimage.h"
 
 /* ---- The border ------------------------------------------------------------- */
@@ -15,33 +15,15 @@
  * row, the right column, the top row backwards, the left column upwards (the
  * order of gf_gimage_border_mates()). */
 static inline void gimage_border_pixel(uint32_t N, uint32_t k, uint32_t *x, uint32_t *y) {
-  uint32_t m = N - 1, side = k / m, s = k % m;
-  switch (side) {
-  case 0: *x = s, *y = 0; break;
-  case 1: *x = m, *y = s; break;
-  case 2: *x = m - s, *y = m; break;
-  default: *x = 0, *y = m - s; break;
-  }
+  gf_border_pixel(N, k, x, y); /* common/border.h: the tracer walks the same cycle */
 }
-
-/* ---- Threads -------------------------------------------------------------- */
-
-/* 0 means every online core; the result is clamped to [1, 256]. */
-int gimage_thread_count(int requested);
-
-/* Calls fn(ctx, i) once for every i in [0, count), spread over `threads`
- * threads (the caller's included). Items are handed out in order from a
- * shared counter, so each fn must write only what belongs to item i; any
- * reduction is then done by the caller in item order, which keeps results
- * independent of the thread count. Returns 0, or -1 when a thread could not
- * be started (the work is then done on the calling thread). */
-int gimage_parallel_for(int threads, size_t count, void (*fn)(void *ctx, size_t item), void *ctx);
 
 /* ---- Welding -------------------------------------------------------------- */
 
 /* ids[i] = the lowest index j with bytes [j*stride, j*stride+elem) equal to
- * those of i (bitwise). elem <= 32. Returns 0, or -1 when out of memory. */
-int gimage_weld(const void *data, size_t count, size_t stride, size_t elem, uint32_t *ids);
+ * those of i (bitwise). elem <= 32. Returns GF_OK or GF_ERR_NOMEM (no
+ * message: the caller says what was being welded). */
+gf_status gimage_weld(const void *data, size_t count, size_t stride, size_t elem, uint32_t *ids);
 
 /* ---- Closest-point BVH over triangles ------------------------------------- */
 
@@ -68,16 +50,17 @@ typedef struct gimage_hit {
 } gimage_hit;
 
 /* Builds a median-split BVH (leaves of at most 4 triangles) over the given
- * triangles; positions and faces must outlive it. Returns 0 or -1 (memory). */
-int gimage_bvh_build(gimage_bvh *bvh, const double *positions, const uint32_t *faces,
-                     size_t tri_count);
+ * triangles; positions and faces must outlive it. Returns GF_OK or
+ * GF_ERR_NOMEM (no message: the caller names the tree). */
+gf_status gimage_bvh_build(gimage_bvh *bvh, const double *positions, const uint32_t *faces,
+                           size_t tri_count);
 void gimage_bvh_free(gimage_bvh *bvh);
 
 /* The same for the mesh of an n x n geometry image (positions: the n*n
  * pixels; faces: its 2 (n-1)^2 triangles in gf/gimage.h's order), built
  * along the pixel grid in linear time. */
-int gimage_bvh_build_grid(gimage_bvh *bvh, const double *positions, const uint32_t *faces,
-                          size_t n);
+gf_status gimage_bvh_build_grid(gimage_bvh *bvh, const double *positions, const uint32_t *faces,
+                                size_t n);
 
 /* The closest point of the triangles to p, if nearer than sqrt(max_d2)
  * (pass INFINITY for no bound). hit->tri on entry is a seed: a triangle

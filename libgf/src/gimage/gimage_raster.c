@@ -15,7 +15,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/util.h"
 #include "gf/gimage.h"
+#include "gf/parallel.h"
 #include "gimage_internal.h"
 
 #define BAND_ROWS 8
@@ -177,7 +179,7 @@ static void interpolate(const raster_ctx *c, uint32_t f, double px, double py, s
   }
 }
 
-static void raster_band(void *ctx, size_t band) {
+static void raster_band(void *ctx, size_t band, unsigned worker) {
   raster_ctx *c = ctx;
   uint32_t n = c->n;
   int y0 = (int)(band * BAND_ROWS), y1 = y0 + BAND_ROWS - 1;
@@ -265,10 +267,8 @@ static float *vertex_normals(const gf_mesh *m) {
     const uint32_t *v = m->faces + 3 * f;
     const double *a = m->positions + 3 * (size_t)v[0], *b = m->positions + 3 * (size_t)v[1],
                  *c = m->positions + 3 * (size_t)v[2];
-    double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    double nrm[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                     e1[0] * e2[1] - e1[1] * e2[0]};
+    double nrm[3]; /* twice the area times the unit normal: area-weighted */
+    gf_tri_cross(a, b, c, nrm);
     for (int i = 0; i < 3; i++)
       for (int k = 0; k < 3; k++)
         acc[3 * (size_t)ids[v[i]] + k] += nrm[k];
@@ -393,25 +393,26 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
   if (mesh->face_count >= UINT32_MAX)
     return gf_error_set(err, GF_ERR_LIMIT, "too many faces (%zu)", mesh->face_count);
 
+  gf_status s = GF_OK;
+  gf_gimage *img = NULL;
+  float *normals = NULL;
+  uint32_t *band_start = NULL, *band_faces = NULL, *first_uncovered = NULL;
+  size_t *outside = NULL, *uncovered = NULL;
+  unsigned char *snapped = NULL, *used = NULL;
   int32_t *fs = malloc(2 * mesh->face_count * sizeof *fs);
-  if (!fs)
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for %zu faces", mesh->face_count);
-  gf_status s = check_mesh(mesh, n, fs, rep, err);
-  if (s) {
-    free(fs);
-    return s;
+  if (!fs) {
+    s = gf_error_set(err, GF_ERR_NOMEM, "out of memory for %zu faces", mesh->face_count);
+    goto fail;
   }
+  if ((s = check_mesh(mesh, n, fs, rep, err)))
+    goto fail;
   unsigned attr = 0;
   if (!(opt.omit & GF_MESH_NORMAL))
     attr |= GF_MESH_NORMAL;
   if (!(opt.omit & GF_MESH_COLOR) && mesh->colors)
     attr |= GF_MESH_COLOR;
-  gf_gimage *img = NULL;
-  s = gf_gimage_create(n, attr, &img, err);
-  if (s) {
-    free(fs);
-    return s;
-  }
+  if ((s = gf_gimage_create(n, attr, &img, err)))
+    goto fail;
   /* The local frame: the centre of the bounding box, (min + max) / 2 in
    * double, which scales exactly with the mesh by any power of two. */
   {
@@ -420,21 +421,18 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
     for (int k = 0; k < 3; k++)
       img->origin[k] = lo[k] <= hi[k] ? 0.5 * lo[k] + 0.5 * hi[k] : 0;
   }
-  float *normals = NULL;
   if (img->normals && !(normals = vertex_normals(mesh))) {
-    free(fs);
-    gf_gimage_free(img);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for vertex normals");
+    s = gf_error_set(err, GF_ERR_NOMEM, "out of memory for vertex normals");
+    goto fail;
   }
 
   /* Bin the faces into bands of rows (counting pass, then filling pass, both
    * in face order so each band's list is sorted). */
   size_t bands = (n + BAND_ROWS - 1) / BAND_ROWS;
-  uint32_t *band_start = calloc(bands + 2, sizeof *band_start);
-  size_t *outside = calloc(bands, sizeof *outside), *uncovered = calloc(bands, sizeof *uncovered);
-  uint32_t *first_uncovered = calloc(bands, sizeof *first_uncovered);
-  uint32_t *band_faces = NULL;
-  size_t total = 0;
+  band_start = calloc(bands + 2, sizeof *band_start);
+  outside = calloc(bands, sizeof *outside);
+  uncovered = calloc(bands, sizeof *uncovered);
+  first_uncovered = calloc(bands, sizeof *first_uncovered);
   if (band_start && outside && uncovered && first_uncovered) {
     for (size_t f = 0; f < mesh->face_count; f++)
       if (fs[2 * f] <= fs[2 * f + 1])
@@ -442,22 +440,17 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
           band_start[b + 1]++;
     for (size_t b = 0; b < bands; b++)
       band_start[b + 1] += band_start[b];
-    total = band_start[bands];
-    band_faces = malloc((total + 1) * sizeof *band_faces);
+    band_faces = malloc((band_start[bands] + 1) * sizeof *band_faces);
   }
   if (!band_faces) {
-    free(fs), free(normals), free(band_start), free(outside), free(uncovered);
-    free(first_uncovered);
-    gf_gimage_free(img);
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory binning %zu faces", mesh->face_count);
+    s = gf_error_set(err, GF_ERR_NOMEM, "out of memory binning %zu faces", mesh->face_count);
+    goto fail;
   }
   {
     uint32_t *fill = malloc((bands + 1) * sizeof *fill);
     if (!fill) {
-      free(fs), free(normals), free(band_start), free(outside), free(uncovered);
-      free(first_uncovered), free(band_faces);
-      gf_gimage_free(img);
-      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+      s = gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+      goto fail;
     }
     memcpy(fill, band_start, (bands + 1) * sizeof *fill);
     for (size_t f = 0; f < mesh->face_count; f++)
@@ -477,7 +470,7 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
   c.outside = outside;
   c.uncovered = uncovered;
   c.first_uncovered = first_uncovered;
-  gimage_parallel_for(gimage_thread_count(opt.threads), bands, raster_band, &c);
+  gf_parallel_for(gf_parallel_workers(opt.threads), bands, raster_band, &c);
   if (opt.progress)
     opt.progress(opt.progress_user, 0.8);
 
@@ -494,30 +487,28 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
     if (first == UINT32_MAX && first_uncovered[b] != UINT32_MAX)
       first = first_uncovered[b];
   }
-  free(band_start), free(band_faces), free(outside), free(uncovered), free(first_uncovered);
-  free(fs);
-  if (nomem || miss) {
-    free(normals);
-    gf_gimage_free(img);
-    if (nomem)
-      return gf_error_set(err, GF_ERR_NOMEM, "out of memory rasterizing");
+  if (nomem) {
+    s = gf_error_set(err, GF_ERR_NOMEM, "out of memory rasterizing");
+    goto fail;
+  }
+  if (miss) {
     uint32_t fx = first % n, fy = first / n;
-    return gf_error_set(err, GF_ERR_INVALID,
-                        "the uv triangles do not cover the unit square: %zu of %u x %u pixels "
-                        "are in no triangle (first: pixel (%u, %u), uv (%.9g, %.9g))",
-                        miss, n, n, fx, fy, fx / (double)(n - 1), fy / (double)(n - 1));
+    s = gf_error_set(err, GF_ERR_INVALID,
+                     "the uv triangles do not cover the unit square: %zu of %u x %u pixels "
+                     "are in no triangle (first: pixel (%u, %u), uv (%.9g, %.9g))",
+                     miss, n, n, fx, fy, fx / (double)(n - 1), fy / (double)(n - 1));
+    goto fail;
   }
 
   /* Pixels on a vertex's uv get the vertex itself: the resampling then
    * reproduces the input exactly (to float) wherever the grids meet. The
    * lowest vertex index wins, like the faces. */
   {
-    unsigned char *snapped = calloc((size_t)n * n, 1);
-    unsigned char *used = calloc(mesh->vertex_count + 1, 1);
+    snapped = calloc((size_t)n * n, 1);
+    used = calloc(mesh->vertex_count + 1, 1);
     if (!snapped || !used) {
-      free(snapped), free(used), free(normals);
-      gf_gimage_free(img);
-      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+      s = gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+      goto fail;
     }
     for (size_t i = 0; i < 3 * mesh->face_count; i++)
       used[mesh->faces[i]] = 1;
@@ -543,10 +534,7 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
         for (int k = 0; k < 3; k++)
           img->colors[3 * pixel + k] = mesh->colors[3 * v + k];
     }
-    free(snapped);
-    free(used);
   }
-  free(normals);
   if (img->normals && mesh->normals) {
     /* The mesh's own normals need not be unit length. */
     for (size_t i = 0; i < (size_t)n * n; i++) {
@@ -565,14 +553,17 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
   if (!s)
     s = gimage_seam_apply(&seam, img, rep, err);
   gimage_seam_free(&seam);
-  if (s) {
-    gf_gimage_free(img);
-    return s;
-  }
+  if (s)
+    goto fail;
   gf_gimage_update_bounds(img);
   img->source_hash = gf_gimage_source_hash(mesh);
   if (opt.progress)
     opt.progress(opt.progress_user, 1.0);
   *out = img;
-  return GF_OK;
+  img = NULL;
+fail:
+  free(fs), free(normals), free(band_start), free(band_faces), free(outside), free(uncovered);
+  free(first_uncovered), free(snapped), free(used);
+  gf_gimage_free(img);
+  return s;
 }

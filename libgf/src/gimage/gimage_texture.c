@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "gf/gimage.h"
+#include "gf/parallel.h"
 #include "gimage_internal.h"
 
 typedef struct texture_ctx {
@@ -41,7 +42,7 @@ static void sample(const gf_gimage_texture *t, double u, double v, float out[3])
     }
 }
 
-static void texture_row(void *ctx, size_t y) {
+static void texture_row(void *ctx, size_t y, unsigned worker) {
   texture_ctx *c = ctx;
   size_t n = c->img->size;
   /* Each query seeds the next from its answer; a row starts unseeded, so the
@@ -96,7 +97,7 @@ gf_status gf_gimage_apply_texture(gf_gimage *img, const gf_mesh *mesh, const gf_
   texture_ctx c = {img, mesh, tex, {0}};
   if (gimage_bvh_build(&c.bvh, mesh->positions, mesh->faces, mesh->face_count))
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the textured mesh's tree");
-  gimage_parallel_for(gimage_thread_count(threads), img->size, texture_row, &c);
+  gf_parallel_for(gf_parallel_workers(threads), img->size, texture_row, &c);
   gimage_bvh_free(&c.bvh);
   return GF_OK;
 }
