@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""The shape rules of libgf (docs/ARCHITECTURE.md): no source file in
+libgf/src over 900 lines, no function over 200 lines, and no name starting
+with `gf__` (reserved in C++) anywhere in libgf/ or tools/.
+
+A function is a definition in clang-format's layout: a line at column 0
+ending in ") {" (or "{" after a parameter list continued over lines) up to
+the next line that is exactly "}".
+
+Usage: check_code_shape.py REPO_ROOT   (prints each breach; exit 1 if any)
+"""
+import os
+import re
+import sys
+
+MAX_FILE = 900
+MAX_FUNCTION = 200
+START = re.compile(r"^[A-Za-z_][^;#]*\)\s*(const\s*)?\{\s*$")
+RESERVED = re.compile(r"\bgf__\w*")
+
+
+def functions(lines):
+    """(name, first line, length) of every function definition."""
+    out, i = [], 0
+    while i < len(lines):
+        line = lines[i]
+        if START.match(line) and not line.startswith(("struct ", "enum ", "union ", "typedef ")):
+            m = re.search(r"(\w+)\s*\(", line)
+            name = m.group(1) if m else "?"
+            j = i + 1
+            while j < len(lines) and lines[j].rstrip() != "}":
+                j += 1
+            out.append((name, i + 1, j - i + 1))
+            i = j + 1
+        else:
+            i += 1
+    return out
+
+
+def main():
+    root = sys.argv[1] if len(sys.argv) > 1 else "."
+    bad = []
+    for top in ("libgf", "tools"):
+        for d, _, names in os.walk(os.path.join(root, top)):
+            for n in sorted(names):
+                if not n.endswith((".c", ".h", ".cpp")):
+                    continue
+                p = os.path.join(d, n)
+                rel = os.path.relpath(p, root)
+                with open(p, encoding="utf-8", errors="replace") as f:
+                    lines = f.read().split("\n")
+                for k, line in enumerate(lines, 1):
+                    if RESERVED.search(line):
+                        bad.append("%s:%d: a gf__ name (reserved in C++)" % (rel, k))
+                if not rel.startswith(os.path.join("libgf", "src")):
+                    continue
+                if len(lines) - 1 > MAX_FILE:
+                    bad.append("%s: %d lines (at most %d)" % (rel, len(lines) - 1, MAX_FILE))
+                for name, first, length in functions(lines):
+                    if length > MAX_FUNCTION:
+                        bad.append("%s:%d: %s() is %d lines (at most %d)" % (rel, first, name, length, MAX_FUNCTION))
+    for b in bad:
+        print(b)
+    print("code shape: %d breach%s" % (len(bad), "" if len(bad) == 1 else "es"))
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
