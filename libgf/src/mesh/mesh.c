@@ -72,6 +72,19 @@ gf_status gf_mesh_clone(const gf_mesh *src, gf_mesh **out, gf_error *err) {
   return GF_OK;
 }
 
+/* Grows min/max by p when it is finite; returns whether it was. */
+static int grow_finite(const double *p, double min[3], double max[3]) {
+  if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
+    return 0;
+  for (int k = 0; k < 3; k++) {
+    if (p[k] < min[k])
+      min[k] = p[k];
+    if (p[k] > max[k])
+      max[k] = p[k];
+  }
+  return 1;
+}
+
 int gf_mesh_bounds(const gf_mesh *m, double min[3], double max[3]) {
   for (int k = 0; k < 3; k++) {
     min[k] = DBL_MAX;
@@ -81,32 +94,12 @@ int gf_mesh_bounds(const gf_mesh *m, double min[3], double max[3]) {
   if (m->face_count) {
     for (size_t f = 0; f < 3 * m->face_count; f++) {
       uint32_t v = m->faces[f];
-      if (v >= m->vertex_count)
-        continue;
-      const double *p = m->positions + 3 * (size_t)v;
-      if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
-        continue;
-      for (int k = 0; k < 3; k++) {
-        if (p[k] < min[k])
-          min[k] = p[k];
-        if (p[k] > max[k])
-          max[k] = p[k];
-      }
-      any = 1;
+      if (v < m->vertex_count)
+        any |= grow_finite(m->positions + 3 * (size_t)v, min, max);
     }
   } else {
-    for (size_t v = 0; v < m->vertex_count; v++) {
-      const double *p = m->positions + 3 * v;
-      if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2]))
-        continue;
-      for (int k = 0; k < 3; k++) {
-        if (p[k] < min[k])
-          min[k] = p[k];
-        if (p[k] > max[k])
-          max[k] = p[k];
-      }
-      any = 1;
-    }
+    for (size_t v = 0; v < m->vertex_count; v++)
+      any |= grow_finite(m->positions + 3 * v, min, max);
   }
   if (!any)
     for (int k = 0; k < 3; k++)

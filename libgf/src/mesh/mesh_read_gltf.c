@@ -38,7 +38,7 @@
 
 /* ---- Sniffing --------------------------------------------------------- */
 
-int gf__gltf_sniff(const void *data, size_t size) {
+int mesh_gltf_sniff(const void *data, size_t size) {
   const unsigned char *d = data;
   if (size >= 12 && memcmp(d, "glTF", 4) == 0)
     return 1;
@@ -334,7 +334,7 @@ void gltf_reader_free(reader *r) {
     for (size_t i = 0; i < r->doc->view_count; i++)
       free(r->decoded[i]);
   free(r->decoded);
-  gf__gltf_doc_free(r->doc);
+  mesh_gltf_doc_free(r->doc);
   free(r->pos);
   free(r->uv);
   free(r->nrm);
@@ -343,7 +343,27 @@ void gltf_reader_free(reader *r) {
   free(r->hash);
 }
 
-gf_status gf__gltf_read(const void *data, size_t size, const char *name, const char *dir,
+gf_status gltf_parse(reader *r, const void *data, size_t size, int load) {
+  const char *json = data;
+  size_t json_size = size;
+  gf_status st = GF_OK;
+  if (size >= 4 && memcmp(data, "glTF", 4) == 0) {
+    r->is_glb = 1;
+    st = gltf_glb_split(r, data, size, &json, &json_size);
+  }
+  char *text = NULL;
+  size_t text_size = 0;
+  if (!st)
+    st = gltf_json_buffers(r, json, json_size, &text, &text_size);
+  if (!st && load)
+    st = gltf_load_buffers(r);
+  if (!st)
+    st = mesh_tinygltf_parse(text, text_size, r->name, &r->doc, r->err);
+  free(text);
+  return st;
+}
+
+gf_status mesh_gltf_read(const void *data, size_t size, const char *name, const char *dir,
                         const gf_mesh_read_options *options, size_t max_elements, gf_mesh **out,
                         gf_error *err) {
   *out = NULL;
@@ -355,22 +375,7 @@ gf_status gf__gltf_read(const void *data, size_t size, const char *name, const c
   r.max_bytes = options && options->max_bytes ? options->max_bytes : (size_t)4 << 30;
   r.input_size = size;
   r.keep_vertices = options && options->gltf_keep_vertices;
-  const char *json = data;
-  size_t json_size = size;
-  gf_status st = GF_OK;
-  if (size >= 4 && memcmp(data, "glTF", 4) == 0) {
-    r.is_glb = 1;
-    st = gltf_glb_split(&r, data, size, &json, &json_size);
-  }
-  char *text = NULL;
-  size_t text_size = 0;
-  if (!st)
-    st = gltf_json_buffers(&r, json, json_size, &text, &text_size);
-  if (!st)
-    st = gltf_load_buffers(&r);
-  if (!st)
-    st = gf__tinygltf_parse(text, text_size, name, &r.doc, err);
-  free(text);
+  gf_status st = gltf_parse(&r, data, size, 1);
   if (!st)
     st = read_doc(&r, options, out);
   gltf_reader_free(&r);

@@ -101,6 +101,9 @@ int gltf_grow(void **p, size_t *cap, size_t need, size_t elem);
 /* The value of a hexadecimal digit, or -1. */
 int gltf_hexval(int c);
 
+/* Steps 1 to 3 and tinygltf's parse into r->doc; `load`: whether buffers
+ * are loaded (not for the summary, which reads no data). */
+gf_status gltf_parse(reader *r, const void *data, size_t size, int load);
 /* 1. The GLB container: its JSON and BIN chunks (r->bin). */
 gf_status gltf_glb_split(reader *r, const unsigned char *d, size_t size, const char **json,
                          size_t *json_size);

@@ -78,6 +78,44 @@ static void json_ws(json *j) {
     j->at++;
 }
 
+/* Consumes c when it comes next. */
+static int json_eat(json *j, char c) {
+  if (j->at < j->n && j->s[j->at] == c) {
+    j->at++;
+    return 1;
+  }
+  return 0;
+}
+
+/* After a member or element: 1 for ',' (another follows), 0 for `close`
+ * (the object or array ends), -1 for anything else. */
+static int json_next(json *j, char close) {
+  json_ws(j);
+  if (json_eat(j, ','))
+    return 1;
+  return json_eat(j, close) ? 0 : -1;
+}
+
+static gf_status json_value(json *j, int depth);
+
+/* Counts the elements of the array at j->at ('['), leaving j->at on what
+ * follows the last one (']' when well formed). */
+static gf_status json_count(json *j, int depth, size_t *count) {
+  j->at++;
+  json_ws(j);
+  if (j->at < j->n && j->s[j->at] != ']')
+    for (;;) {
+      gf_status st = json_value(j, depth + 1);
+      if (st)
+        return st;
+      ++*count;
+      json_ws(j);
+      if (!json_eat(j, ','))
+        break;
+    }
+  return GF_OK;
+}
+
 int gltf_hexval(int c) {
   if (c >= '0' && c <= '9')
     return c - '0';
@@ -169,8 +207,6 @@ static gf_status json_string(json *j, char **out) {
   return GF_OK;
 }
 
-static gf_status json_value(json *j, int depth);
-
 static gf_status json_number(json *j) {
   size_t s = j->at;
   if (j->at < j->n && j->s[j->at] == '-')
@@ -231,15 +267,11 @@ static gf_status json_object(json *j, int depth, member_fn member, void *user) {
     st = member ? member(j, j->s + k0, klen, esc, user, depth) : json_value(j, depth + 1);
     if (st)
       return st;
-    json_ws(j);
-    if (j->at < j->n && j->s[j->at] == ',') {
-      j->at++;
+    int more = json_next(j, '}');
+    if (more > 0)
       continue;
-    }
-    if (j->at < j->n && j->s[j->at] == '}') {
-      j->at++;
+    if (more == 0)
       return GF_OK;
-    }
     return json_fail(j, "',' or '}' expected");
   }
 }
@@ -264,15 +296,11 @@ static gf_status json_value(json *j, int depth) {
       gf_status st = json_value(j, depth + 1);
       if (st)
         return st;
-      json_ws(j);
-      if (j->at < j->n && j->s[j->at] == ',') {
-        j->at++;
+      int more = json_next(j, ']');
+      if (more > 0)
         continue;
-      }
-      if (j->at < j->n && j->s[j->at] == ']') {
-        j->at++;
+      if (more == 0)
         return GF_OK;
-      }
       return json_fail(j, "',' or ']' expected");
     }
   }
@@ -368,15 +396,11 @@ static gf_status json_objects(json *j, int depth, const char *what, begin_fn beg
       st = json_object(j, depth + 1, member, user);
     if (st)
       return st;
-    json_ws(j);
-    if (j->at < j->n && j->s[j->at] == ',') {
-      j->at++;
+    int more = json_next(j, ']');
+    if (more > 0)
       continue;
-    }
-    if (j->at < j->n && j->s[j->at] == ']') {
-      j->at++;
+    if (more == 0)
       return GF_OK;
-    }
     return json_fail(j, "',' or ']' expected");
   }
 }
@@ -459,21 +483,9 @@ static gf_status top_member(json *j, const char *key, size_t klen, int esc, void
     r->images_key_at = (size_t)(key - j->s) - 1;
     if (j->at < j->n && j->s[j->at] == '[') { /* count the elements */
       size_t save = j->at;
-      j->at++;
-      json_ws(j);
-      if (j->at < j->n && j->s[j->at] != ']')
-        for (;;) {
-          gf_status st = json_value(j, depth + 1);
-          if (st)
-            return st;
-          r->image_count++;
-          json_ws(j);
-          if (j->at < j->n && j->s[j->at] == ',') {
-            j->at++;
-            continue;
-          }
-          break;
-        }
+      gf_status st = json_count(j, depth, &r->image_count);
+      if (st)
+        return st;
       j->at = save;
     }
     return json_value(j, depth + 1);
@@ -494,22 +506,10 @@ static gf_status top_member(json *j, const char *key, size_t klen, int esc, void
     return gltf_fail(r, GF_ERR_FORMAT, "buffers: not an array");
   /* Count first (a bound for the allocation), then scan each. */
   size_t start = j->at;
-  j->at++;
-  json_ws(j);
   size_t count = 0;
-  if (j->at < j->n && j->s[j->at] != ']')
-    for (;;) {
-      gf_status st = json_value(j, depth + 1);
-      if (st)
-        return st;
-      count++;
-      json_ws(j);
-      if (j->at < j->n && j->s[j->at] == ',') {
-        j->at++;
-        continue;
-      }
-      break;
-    }
+  gf_status counted = json_count(j, depth, &count);
+  if (counted)
+    return counted;
   if (j->at >= j->n || j->s[j->at] != ']')
     return json_fail(j, "',' or ']' expected");
   size_t end = j->at + 1;

@@ -36,22 +36,9 @@ gf_status gf_mesh_gltf_summary(const void *data, size_t size, const char *name,
   r.max_elements = GF_MESH_MAX_ELEMENTS;
   r.max_bytes = (size_t)4 << 30;
   r.input_size = size;
-  const char *json = data;
-  size_t json_size = size;
-  gf_status st = GF_OK;
   if (!data)
     return gf_error_set(err, GF_ERR_ARGUMENT, "%s: no data", r.name);
-  if (size >= 4 && memcmp(data, "glTF", 4) == 0) {
-    r.is_glb = 1;
-    st = gltf_glb_split(&r, data, size, &json, &json_size);
-  }
-  char *text = NULL;
-  size_t text_size = 0;
-  if (!st)
-    st = gltf_json_buffers(&r, json, json_size, &text, &text_size);
-  if (!st)
-    st = gf__tinygltf_parse(text, text_size, r.name, &r.doc, err);
-  free(text);
+  gf_status st = gltf_parse(&r, data, size, 0);
   instance *in = NULL;
   size_t ni = 0;
   if (!st)

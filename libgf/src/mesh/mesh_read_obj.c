@@ -99,13 +99,9 @@ gf_status scan_obj(scan *s) {
   const char *p = s->data, *end = s->data + s->size;
   size_t line = 0;
   while (p < end) {
-    line++;
-    const char *eol = memchr(p, '\n', (size_t)(end - p));
-    if (!eol)
-      eol = end;
-    lexer lx = {s->data, p, eol, line, 0};
+    lexer lx = scan_line(s, &p, ++line);
+    const char *eol = lx.end;
     token tok[8], kw;
-    p = eol < end ? eol + 1 : end;
     if (!scan_lex(&lx, &kw) || kw.p[0] == '#')
       continue;
     /* A token starting with '#' ends the statement: blank the rest of the

@@ -76,7 +76,7 @@ gf_status scan_off(scan *s) {
   char head[96];
   int hn = snprintf(head, sizeof head, "OFF\n%llu %llu 0\n", nv, nf);
   if (!put(&out, head, (size_t)hn))
-    goto oom;
+    SCAN_NOMEM();
   for (unsigned long long i = 0; i < nv; i++) {
     double xyz[3];
     for (int k = 0; k < 3; k++) {
@@ -92,12 +92,12 @@ gf_status scan_off(scan *s) {
         if ((st = scan_add_patch(s, (size_t)i, k, f)))
           goto done;
         if (!put(&out, "0", 1))
-          goto oom;
+          SCAN_NOMEM();
       } else if (!put(&out, t.p, t.n)) {
-        goto oom;
+        SCAN_NOMEM();
       }
       if (!put(&out, k < 2 ? " " : "\n", 1))
-        goto oom;
+        SCAN_NOMEM();
     }
     if ((st = scan_add_pos(s, xyz)))
       goto done;
@@ -123,7 +123,7 @@ gf_status scan_off(scan *s) {
       SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu faces", s->name, t.line,
                 s->max_elements);
     if (!put(&out, t.p, t.n))
-      goto oom;
+      SCAN_NOMEM();
     for (long long c = 0; c < n; c++) {
       if (!scan_lex(&lx, &t))
         SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: the file ends in face %llu", s->name, lx.line, i);
@@ -135,19 +135,16 @@ gf_status scan_off(scan *s) {
         SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face %llu names vertex %lld of %llu", s->name,
                   t.line, i, v, nv);
       if (!put(&out, " ", 1) || !put(&out, t.p, t.n))
-        goto oom;
+        SCAN_NOMEM();
     }
     if (!put(&out, "\n", 1))
-      goto oom;
+      SCAN_NOMEM();
     s->triangles += (size_t)(n - 2);
     scan_skip_line(&lx); /* face colours */
   }
   s->vertices = (size_t)nv;
-  s->input = (char *)out.p;
-  s->input_size = out.n;
-  return GF_OK;
-oom:
-  st = scan_nomem(s);
+  scan_take(s, &out);
+  st = GF_OK;
 done:
   free(out.p);
   return st;

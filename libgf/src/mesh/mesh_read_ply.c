@@ -214,39 +214,26 @@ static double ply_get(const unsigned char *b, enum ply_type t, int big) {
   size_t n = ply_size(t);
   for (size_t i = 0; i < n; i++)
     c[i] = big ? b[n - 1 - i] : b[i];
+  /* The bytes, in host order now, read as the type (C11 allows reading a
+   * union member other than the one last stored). */
+  union {
+    int16_t i16;
+    uint16_t u16;
+    int32_t i32;
+    uint32_t u32;
+    float f32;
+    double f64;
+  } u;
+  memcpy(&u, c, n);
   switch (t) {
   case PT_I8: return (int8_t)c[0];
   case PT_U8: return c[0];
-  case PT_I16: {
-    int16_t v;
-    memcpy(&v, c, 2);
-    return v;
-  }
-  case PT_U16: {
-    uint16_t v;
-    memcpy(&v, c, 2);
-    return v;
-  }
-  case PT_I32: {
-    int32_t v;
-    memcpy(&v, c, 4);
-    return v;
-  }
-  case PT_U32: {
-    uint32_t v;
-    memcpy(&v, c, 4);
-    return v;
-  }
-  case PT_F32: {
-    float v;
-    memcpy(&v, c, 4);
-    return v;
-  }
-  case PT_F64: {
-    double v;
-    memcpy(&v, c, 8);
-    return v;
-  }
+  case PT_I16: return u.i16;
+  case PT_U16: return u.u16;
+  case PT_I32: return u.i32;
+  case PT_U32: return u.u32;
+  case PT_F32: return u.f32;
+  case PT_F64: return u.f64;
   case PT_NONE: break;
   }
   return 0;
@@ -643,9 +630,7 @@ gf_status scan_ply(scan *s) {
     }
   }
   s->vertices = (size_t)lay.ve->count;
-  s->input = (char *)out.p;
-  s->input_size = out.n;
-  out.p = NULL;
+  scan_take(s, &out);
 done:
   free(out.p);
   free(corners);

@@ -34,12 +34,7 @@ static gf_status scan_stl_ascii(scan *s) {
   int state = 0, k = 0;
   float tri[12];
   while (p < end) {
-    line++;
-    const char *eol = memchr(p, '\n', (size_t)(end - p));
-    if (!eol)
-      eol = end;
-    lexer lx = {s->data, p, eol, line, 0};
-    p = eol < end ? eol + 1 : end;
+    lexer lx = scan_line(s, &p, ++line);
     token w, t[4];
     if (!scan_lex(&lx, &w))
       continue;
@@ -101,9 +96,9 @@ static gf_status scan_stl_ascii(scan *s) {
         SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: expected 'endfacet'", s->name, line);
       for (int c = 0; c < 12; c++)
         if (!put_f32(&out, tri[c]))
-          goto oom;
+          SCAN_NOMEM();
       if (!put(&out, zero, 2))
-        goto oom;
+        SCAN_NOMEM();
       facets++;
       state = 1;
     }
@@ -116,11 +111,8 @@ static gf_status scan_stl_ascii(scan *s) {
   out.p[80] = (unsigned char)facets, out.p[81] = (unsigned char)(facets >> 8);
   out.p[82] = (unsigned char)(facets >> 16), out.p[83] = (unsigned char)(facets >> 24);
   s->triangles = facets;
-  s->input = (char *)out.p;
-  s->input_size = out.n;
-  return GF_OK;
-oom:
-  st = scan_nomem(s);
+  scan_take(s, &out);
+  st = GF_OK;
 done:
   free(out.p);
   return st;

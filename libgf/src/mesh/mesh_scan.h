@@ -136,6 +136,18 @@ const char *scan_quote(const token *t, char buf[40]);
 /* GF_ERR_FORMAT naming the first NUL byte of a text `label` file. */
 gf_status scan_no_nul(scan *s, const char *label);
 
+/* Line `line` of the scanned text, from *p to its '\n' (or the end), as a
+ * lexer over it; *p moves to the start of the next line. */
+static inline lexer scan_line(const scan *s, const char **p, size_t line) {
+  const char *end = s->data + s->size;
+  const char *eol = memchr(*p, '\n', (size_t)(end - *p));
+  if (!eol)
+    eol = end;
+  lexer lx = {s->data, *p, eol, line, 0};
+  *p = eol < end ? eol + 1 : end;
+  return lx;
+}
+
 /* ---- The canonical inputs ------------------------------------------------ */
 
 /* A growable byte buffer for the canonical inputs. */
@@ -164,6 +176,20 @@ static inline int put_f32(bytes *b, float f) {
   memcpy(&u, &f, 4);
   return put_u32(b, u);
 }
+
+/* Hands the canonical input to the scan (out no longer owns it). */
+static inline void scan_take(scan *s, bytes *out) {
+  s->input = (char *)out->p;
+  s->input_size = out->n;
+  out->p = NULL;
+}
+
+/* Sets st to out of memory and jumps to the scanner's `done:` cleanup. */
+#define SCAN_NOMEM()                                                                               \
+  do {                                                                                             \
+    st = scan_nomem(s);                                                                            \
+    goto done;                                                                                     \
+  } while (0)
 
 /* ---- The scanners: each checks the whole file and fills s ---------------- */
 
