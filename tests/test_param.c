@@ -615,6 +615,35 @@ static void measure(void) {
   CHECK(!ok);
 }
 
+/* The one reader of the seam layout (gf/param.h), shared with gf-gimage:
+ * the perimeter coordinate of each side, corners, the tolerance, and the
+ * seam step of a coordinate. */
+static void seam_reader(void) {
+  double s = -1;
+  CHECK(gf_param_border_sigma(0.25, 0, 0, &s) && s == 0.25);
+  CHECK(gf_param_border_sigma(1, 0.5, 0, &s) && s == 1.5);
+  CHECK(gf_param_border_sigma(0.75, 1, 0, &s) && s == 2.25);
+  CHECK(gf_param_border_sigma(0, 0.125, 0, &s) && s == 3.875);
+  CHECK(gf_param_border_sigma(0, 0, 0, &s) && s == 0);
+  CHECK(gf_param_border_sigma(1, 0, 0, &s) && s == 1);
+  CHECK(gf_param_border_sigma(1, 1, 0, &s) && s == 2);
+  CHECK(gf_param_border_sigma(0, 1, 0, &s) && s == 3);
+  s = -1;
+  CHECK(!gf_param_border_sigma(0.5, 0.5, 0, &s) && s == -1); /* interior */
+  CHECK(!gf_param_border_sigma(1.5, 0, 0, &s));              /* outside the square */
+  CHECK(!gf_param_border_sigma(NAN, 0, 0, &s));
+  CHECK(!gf_param_border_sigma(0.5, 1e-12, 0, &s));          /* exact: off the border */
+  CHECK(gf_param_border_sigma(0.5, 1e-12, 1e-9, &s) && s == 0.5);
+  CHECK(gf_param_border_sigma(-1e-12, 0.5, 1e-9, &s) && s == 3.5);
+  CHECK_INT(gf_param_seam_step_of(0, 0, 24), 1);
+  CHECK_INT(gf_param_seam_step_of(4, 0, 24), 1);
+  CHECK_INT(gf_param_seam_step_of(2.5, 0, 24), 2);
+  CHECK_INT(gf_param_seam_step_of(3.0 / 32, 0, 24), 32);
+  CHECK_INT(gf_param_seam_step_of(1.0 / 3, 0, 24), 0);
+  CHECK_INT(gf_param_seam_step_of(1.0 / 64, 0, 5), 0); /* beyond 2^5 */
+  CHECK_INT(gf_param_seam_step_of(0.25 + 1e-12, 1e-9, 16), 4);
+}
+
 int main(void) {
   measure();
   synthetic_classes();
@@ -624,6 +653,7 @@ int main(void) {
   conformal_bounds();
   genus0_reflection();
   seam_step_option();
+  seam_reader();
   determinism();
   real_meshes();
   genus4();

@@ -209,6 +209,22 @@ typedef struct gf_param_border {
                            sigma (always, for gf_param_run output) */
 } gf_param_border;
 
+/* The perimeter coordinate of a uv on the square's border (formats/mesh-uv.md
+ * section 3): (u,0) -> u, (1,v) -> 1+v, (u,1) -> 3-u, (0,v) -> 4-v, in [0,4).
+ * A coordinate within `tolerance` of a side counts as on it: 0 reads the
+ * contract exactly (gf_param_border_find), gf-gimage allows 1e-9 for uv that
+ * went through decimal text. Returns 0 (and leaves *sigma) when uv is off the
+ * border or outside the square by more than the tolerance. The one reader of
+ * the layout, shared by param and gimage. */
+GF_API int gf_param_border_sigma(double u, double v, double tolerance, double *sigma);
+
+/* The seam step of one perimeter coordinate x (taken modulo 4): the smallest
+ * power of two L <= 2^max_log2 such that x * L is within tolerance * L of a
+ * whole number; 0 when there is none. The seam step of a border is the
+ * largest over its seams' ends (gf_param_border.seam_step,
+ * gf_gimage_report.seam_step). */
+GF_API unsigned gf_param_seam_step_of(double x, double tolerance, int max_log2);
+
 /* Finds the border loop of a mesh with uv on the unit square and the mated
  * runs of its seams: a border edge p->q is mated with the border edge q'->p'
  * whose vertices carry bitwise the same positions as q and p. Fails with

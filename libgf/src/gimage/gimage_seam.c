@@ -20,6 +20,7 @@
 #include <string.h>
 
 #include "common/util.h"
+#include "gf/param.h"
 #include "gimage_internal.h"
 
 #define BORDER_TOLERANCE 1e-9
@@ -33,20 +34,10 @@ typedef struct bedge {
   uint32_t pa, pb; /* position ids */
 } bedge;
 
+/* formats/mesh-uv.md's perimeter coordinate, read as gf-param reads it
+ * (gf/param.h) but with a tolerance for uv that went through decimal text. */
 static int border_sigma(double u, double v, double *sigma) {
-  if (fabs(v) <= BORDER_TOLERANCE)
-    *sigma = u;
-  else if (fabs(u - 1) <= BORDER_TOLERANCE)
-    *sigma = 1 + v;
-  else if (fabs(v - 1) <= BORDER_TOLERANCE)
-    *sigma = 3 - u;
-  else if (fabs(u) <= BORDER_TOLERANCE)
-    *sigma = 4 - v;
-  else
-    return 0;
-  if (*sigma >= 4)
-    *sigma -= 4;
-  return 1;
+  return gf_param_border_sigma(u, v, BORDER_TOLERANCE, sigma);
 }
 
 static uint64_t mix(uint64_t k) {
@@ -111,13 +102,7 @@ static int cmp_bedge(const void *x, const void *y) {
 
 /* The smallest power of two L with sigma a multiple of 1/L, or 0. */
 static uint32_t step_of(double sigma) {
-  sigma = fmod(sigma, 4.0);
-  for (int j = 0; j <= MAX_STEP_LOG2; j++) {
-    double L = (double)(1u << j), k = sigma * L;
-    if (fabs(k - floor(k + 0.5)) <= STEP_TOLERANCE * L)
-      return 1u << j;
-  }
-  return 0;
+  return gf_param_seam_step_of(sigma, STEP_TOLERANCE, MAX_STEP_LOG2);
 }
 
 static double dist3(const double *p, const double *q) {

@@ -47,22 +47,38 @@ static int u64_cmp(const void *pa, const void *pb) {
   return (a > b) - (a < b);
 }
 
-static int sigma_of(const double *t, double *s) {
-  double u = t[0], v = t[1];
-  if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1))
-    return 0;
-  if (v == 0 && u < 1)
-    *s = u;
-  else if (u == 1 && v < 1)
-    *s = 1 + v;
-  else if (v == 1 && u > 0)
-    *s = 3 - u;
-  else if (u == 0 && v > 0)
-    *s = 4 - v;
+int gf_param_border_sigma(double u, double v, double tolerance, double *sigma) {
+  double lo = -tolerance, hi = 1 + tolerance;
+  if (!(u >= lo && u <= hi && v >= lo && v <= hi))
+    return 0; /* NaN too */
+  double s;
+  if (fabs(v) <= tolerance)
+    s = u;
+  else if (fabs(u - 1) <= tolerance)
+    s = 1 + v;
+  else if (fabs(v - 1) <= tolerance)
+    s = 3 - u;
+  else if (fabs(u) <= tolerance)
+    s = 4 - v;
   else
     return 0;
+  if (s >= 4)
+    s -= 4;
+  *sigma = s;
   return 1;
 }
+
+unsigned gf_param_seam_step_of(double x, double tolerance, int max_log2) {
+  x = fmod(x, 4.0);
+  for (int j = 0; j <= max_log2 && j < 31; j++) {
+    double L = (double)(1u << j), k = x * L;
+    if (fabs(k - floor(k + 0.5)) <= tolerance * L)
+      return 1u << j;
+  }
+  return 0;
+}
+
+static int sigma_of(const double *t, double *s) { return gf_param_border_sigma(t[0], t[1], 0, s); }
 
 static double mod4(double x) {
   while (x < 0)
@@ -295,9 +311,13 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   b->seam_step = 1;
   for (size_t k = 0; k < b->seam_count; k++) {
     const double xs[3] = {b->seams[k].a0, b->seams[k].b0, b->seams[k].length};
-    for (int j = 0; j < 3; j++)
-      while (b->seam_step < PM_UV_ONE && floor(xs[j] * b->seam_step) != xs[j] * b->seam_step)
-        b->seam_step *= 2;
+    for (int j = 0; j < 3; j++) {
+      unsigned L = gf_param_seam_step_of(xs[j], 0, GF_PARAM_UV_BITS);
+      if (!L)
+        L = (unsigned)PM_UV_ONE;
+      if (L > b->seam_step)
+        b->seam_step = L;
+    }
   }
   *out = b;
   b = NULL;
