@@ -87,13 +87,18 @@ static int json_eat(json *j, char c) {
   return 0;
 }
 
-/* After a member or element: 1 for ',' (another follows), 0 for `close`
- * (the object or array ends), -1 for anything else. */
-static int json_next(json *j, char close) {
+/* After a member or element: *more = 1 for ',' (another follows), 0 for
+ * `close` (the object or array ends); anything else is an error. */
+static gf_status json_next(json *j, char close, int *more) {
   json_ws(j);
-  if (json_eat(j, ','))
-    return 1;
-  return json_eat(j, close) ? 0 : -1;
+  if (json_eat(j, ',')) {
+    *more = 1;
+    return GF_OK;
+  }
+  *more = 0;
+  if (json_eat(j, close))
+    return GF_OK;
+  return json_fail(j, close == '}' ? "',' or '}' expected" : "',' or ']' expected");
 }
 
 static gf_status json_value(json *j, int depth);
@@ -265,14 +270,9 @@ static gf_status json_object(json *j, int depth, member_fn member, void *user) {
     j->at++;
     json_ws(j);
     st = member ? member(j, j->s + k0, klen, esc, user, depth) : json_value(j, depth + 1);
-    if (st)
+    int more;
+    if (st || (st = json_next(j, '}', &more)) || !more)
       return st;
-    int more = json_next(j, '}');
-    if (more > 0)
-      continue;
-    if (more == 0)
-      return GF_OK;
-    return json_fail(j, "',' or '}' expected");
   }
 }
 
@@ -294,14 +294,9 @@ static gf_status json_value(json *j, int depth) {
     }
     for (;;) {
       gf_status st = json_value(j, depth + 1);
-      if (st)
+      int more;
+      if (st || (st = json_next(j, ']', &more)) || !more)
         return st;
-      int more = json_next(j, ']');
-      if (more > 0)
-        continue;
-      if (more == 0)
-        return GF_OK;
-      return json_fail(j, "',' or ']' expected");
     }
   }
   if (c == '"')
@@ -394,14 +389,9 @@ static gf_status json_objects(json *j, int depth, const char *what, begin_fn beg
     gf_status st = begin ? begin(j, user, index) : GF_OK;
     if (!st)
       st = json_object(j, depth + 1, member, user);
-    if (st)
+    int more;
+    if (st || (st = json_next(j, ']', &more)) || !more)
       return st;
-    int more = json_next(j, ']');
-    if (more > 0)
-      continue;
-    if (more == 0)
-      return GF_OK;
-    return json_fail(j, "',' or ']' expected");
   }
 }
 
