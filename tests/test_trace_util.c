@@ -226,7 +226,11 @@ int tu_mesh_hit_exact(const gf_gimage *g, const double o[3], const double d[3], 
   return found;
 }
 
-void tu_field_brute(gf_field *f, const gf_gimage *g) {
+/* Fills every entry of f: the chord from sample i to sample j (the segment,
+ * t in (0, 1]) through chord_uv, a miss on a face's own chords. */
+static void fill_chords(gf_field *f, int (*chord_uv)(void *ctx, const double a[3],
+                                                     const double d[3], double uv[2]),
+                        void *ctx) {
   uint32_t S = f->samples, nn = f->n * f->n;
   for (uint32_t i = 0; i < S; i++)
     for (uint32_t j = 0; j < S; j++) {
@@ -234,16 +238,25 @@ void tu_field_brute(gf_field *f, const gf_gimage *g) {
       e[0] = e[1] = -1.0f;
       if (i / nn == j / nn)
         continue;
-      double a[3], b[3], d[3], t, uv[2];
+      double a[3], b[3], d[3], uv[2];
       tu_sample(f, i, a);
       tu_sample(f, j, b);
       for (int k = 0; k < 3; k++)
         d[k] = b[k] - a[k];
-      if (tu_mesh_hit(g, a, d, 0, &t, uv) && t <= 1) {
+      if (chord_uv(ctx, a, d, uv)) {
         e[0] = (float)uv[0];
         e[1] = (float)uv[1];
       }
     }
+}
+
+static int mesh_chord(void *ctx, const double a[3], const double d[3], double uv[2]) {
+  double t;
+  return tu_mesh_hit(ctx, a, d, 0, &t, uv) && t <= 1;
+}
+
+void tu_field_brute(gf_field *f, const gf_gimage *g) {
+  fill_chords(f, mesh_chord, (void *)g);
 }
 
 int tu_sphere_hit(const double o[3], const double d[3], double tmin, double *t) {
@@ -323,31 +336,30 @@ void tu_torus_uv(double R, const double p[3], double uv[2]) {
     uv[1] = 0;
 }
 
+typedef struct analytic {
+  int torus;
+  double R, r;
+} analytic;
+
+static int analytic_chord(void *ctx, const double a[3], const double d[3], double uv[2]) {
+  const analytic *an = ctx;
+  double t, p[3];
+  int hit = an->torus ? tu_torus_hit(an->R, an->r, a, d, 0, 1, &t)
+                      : tu_sphere_hit(a, d, 0, &t) && t <= 1;
+  if (!hit)
+    return 0;
+  for (int k = 0; k < 3; k++)
+    p[k] = a[k] + t * d[k];
+  if (an->torus)
+    tu_torus_uv(an->R, p, uv);
+  else
+    tu_sphere_uv(p, uv);
+  return 1;
+}
+
 static void analytic_field(gf_field *f, int torus, double R, double r) {
-  uint32_t S = f->samples, nn = f->n * f->n;
-  for (uint32_t i = 0; i < S; i++)
-    for (uint32_t j = 0; j < S; j++) {
-      float *e = &f->uv[2 * ((size_t)i * S + j)];
-      e[0] = e[1] = -1.0f;
-      if (i / nn == j / nn)
-        continue;
-      double a[3], b[3], d[3], t, uv[2], p[3];
-      tu_sample(f, i, a);
-      tu_sample(f, j, b);
-      for (int k = 0; k < 3; k++)
-        d[k] = b[k] - a[k];
-      int hit = torus ? tu_torus_hit(R, r, a, d, 0, 1, &t) : tu_sphere_hit(a, d, 0, &t) && t <= 1;
-      if (!hit)
-        continue;
-      for (int k = 0; k < 3; k++)
-        p[k] = a[k] + t * d[k];
-      if (torus)
-        tu_torus_uv(R, p, uv);
-      else
-        tu_sphere_uv(p, uv);
-      e[0] = (float)uv[0];
-      e[1] = (float)uv[1];
-    }
+  analytic an = {torus, R, r};
+  fill_chords(f, analytic_chord, &an);
 }
 
 void tu_field_sphere(gf_field *f) {

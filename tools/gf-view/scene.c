@@ -318,13 +318,18 @@ static gf_status parse_camera(parser *p, scene *s, int *have_camera) {
   return GF_OK;
 }
 
+/* A material before its clauses, and the "default" one: plain grey diffuse. */
+static void material_defaults(scene_material *m) {
+  memset(m, 0, sizeof *m);
+  m->diffuse[0] = m->diffuse[1] = m->diffuse[2] = 0.8f;
+  m->tint[0] = m->tint[1] = m->tint[2] = 1.0f;
+}
+
 static gf_status parse_material(parser *p, scene *s) {
   if (s->material_count == SCENE_MAX_MATERIALS)
     return fail(p, "more than 32 materials", NULL, NULL);
   scene_material m;
-  memset(&m, 0, sizeof m);
-  m.diffuse[0] = m.diffuse[1] = m.diffuse[2] = 0.8f;
-  m.tint[0] = m.tint[1] = m.tint[2] = 1.0f;
+  material_defaults(&m);
   const char *n;
   gf_status st = word(p, "material", &n);
   if (!st)
@@ -454,10 +459,8 @@ static gf_status parse_instance(parser *p, scene *s) {
       if (s->material_count == SCENE_MAX_MATERIALS)
         return fail(p, "more than 32 materials", NULL, NULL);
       scene_material *m = &s->materials[d = s->material_count++];
-      memset(m, 0, sizeof *m);
+      material_defaults(m);
       strcpy(m->name, "default");
-      m->diffuse[0] = m->diffuse[1] = m->diffuse[2] = 0.8f;
-      m->tint[0] = m->tint[1] = m->tint[2] = 1.0f;
     }
     in.material = d;
   }

@@ -123,23 +123,31 @@ typedef struct win_state {
   int quiet;
 } win_state;
 
+/* The orbit's frame: up (the camera's, unit) and two unit axes a, b across
+ * it, a built on whichever of x or y is farther from up. */
+static void orbit_frame(const double cup[3], double up[3], double a[3], double b[3]) {
+  double l = sqrt(cup[0] * cup[0] + cup[1] * cup[1] + cup[2] * cup[2]);
+  for (int i = 0; i < 3; i++)
+    up[i] = cup[i] / l;
+  double ref[3] = {fabs(up[0]) < 0.9 ? 1.0 : 0.0, fabs(up[0]) < 0.9 ? 0.0 : 1.0, 0.0};
+  a[0] = up[1] * ref[2] - up[2] * ref[1];
+  a[1] = up[2] * ref[0] - up[0] * ref[2];
+  a[2] = up[0] * ref[1] - up[1] * ref[0];
+  l = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  for (int i = 0; i < 3; i++)
+    a[i] /= l;
+  b[0] = up[1] * a[2] - up[2] * a[1];
+  b[1] = up[2] * a[0] - up[0] * a[2];
+  b[2] = up[0] * a[1] - up[1] * a[0];
+}
+
 static void camera_from_orbit(win_state *w) {
   scene_camera *c = &w->s->camera;
   double cp = cos(w->pitch), sp = sin(w->pitch);
   /* Orbit about the world's y axis when up is +y, else about the camera's up:
    * express the offset in a frame built on c->up. */
-  double up[3] = {c->up[0], c->up[1], c->up[2]};
-  double l = sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
-  for (int i = 0; i < 3; i++)
-    up[i] /= l;
-  double ref[3] = {fabs(up[0]) < 0.9 ? 1.0 : 0.0, fabs(up[0]) < 0.9 ? 0.0 : 1.0, 0.0};
-  double a[3] = {up[1] * ref[2] - up[2] * ref[1], up[2] * ref[0] - up[0] * ref[2],
-                 up[0] * ref[1] - up[1] * ref[0]};
-  l = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-  for (int i = 0; i < 3; i++)
-    a[i] /= l;
-  double b[3] = {up[1] * a[2] - up[2] * a[1], up[2] * a[0] - up[0] * a[2],
-                 up[0] * a[1] - up[1] * a[0]};
+  double up[3], a[3], b[3];
+  orbit_frame(c->up, up, a, b);
   for (int i = 0; i < 3; i++)
     c->eye[i] =
         c->target[i] + w->distance * (cp * (cos(w->yaw) * a[i] + sin(w->yaw) * b[i]) + sp * up[i]);
@@ -148,19 +156,11 @@ static void camera_from_orbit(win_state *w) {
 
 static void orbit_from_camera(win_state *w) {
   scene_camera *c = &w->s->camera;
-  double d[3], up[3] = {c->up[0], c->up[1], c->up[2]};
-  double l = sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
+  double d[3], up[3], a[3], b[3];
+  orbit_frame(c->up, up, a, b);
   for (int i = 0; i < 3; i++)
-    up[i] /= l, d[i] = c->eye[i] - c->target[i];
+    d[i] = c->eye[i] - c->target[i];
   w->distance = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  double ref[3] = {fabs(up[0]) < 0.9 ? 1.0 : 0.0, fabs(up[0]) < 0.9 ? 0.0 : 1.0, 0.0};
-  double a[3] = {up[1] * ref[2] - up[2] * ref[1], up[2] * ref[0] - up[0] * ref[2],
-                 up[0] * ref[1] - up[1] * ref[0]};
-  l = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-  for (int i = 0; i < 3; i++)
-    a[i] /= l;
-  double b[3] = {up[1] * a[2] - up[2] * a[1], up[2] * a[0] - up[0] * a[2],
-                 up[0] * a[1] - up[1] * a[0]};
   double x = 0, y = 0, z = 0;
   for (int i = 0; i < 3; i++)
     x += d[i] * a[i], y += d[i] * b[i], z += d[i] * up[i];

@@ -54,6 +54,17 @@ static inline int rt_major_axis(float x, float y, float z) {
   return kz;
 }
 
+/* The same rule on a double direction (the tracer's refine shears in double). */
+static inline int rt_major_axis_d(double x, double y, double z) {
+  const double ax = fabs(x), ay = fabs(y), az = fabs(z);
+  int kz = 0;
+  if (ay > ax)
+    kz = 1;
+  if (az > (kz == 0 ? ax : ay))
+    kz = 2;
+  return kz;
+}
+
 /* The next two axes after kz, cyclically (keeps the frame right-handed). */
 static inline void rt_minor_axes(int kz, int *kx, int *ky) {
   *kx = kz == 2 ? 0 : kz + 1;

@@ -170,6 +170,19 @@ static gf_status build_structures(gf_tracer *tr, gf_error *err) {
   return st;
 }
 
+/* Builds refine's structures once the entries are in (st: how filling them
+ * went) and hands the tracer out, or frees it: the one cleanup. */
+static gf_status finish(gf_tracer *tr, gf_status st, gf_tracer **out, gf_error *err) {
+  if (st == GF_OK)
+    st = build_structures(tr, err);
+  if (st != GF_OK) {
+    gf_tracer_free(tr);
+    return st;
+  }
+  *out = tr;
+  return GF_OK;
+}
+
 gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **out, gf_error *err) {
   *out = NULL;
   gf_status st = gf_pack_check(g, f, err);
@@ -180,21 +193,14 @@ gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **ou
   gf_tracer *tr;
   if ((st = tracer_alloc(f->n, lo, hi, f->origin, g, &tr, err)))
     return st;
-  if ((st = alloc_entries(tr, 0, err)))
-    goto fail;
+  st = alloc_entries(tr, 0, err);
   /* Hits within gf_pack_check()'s 1e-5 of [0,1]^2 are clamped onto it. */
   size_t entries = (size_t)tr->S * tr->S;
-  for (size_t e = 0; e < 2 * entries; e++) {
+  for (size_t e = 0; st == GF_OK && e < 2 * entries; e++) {
     float u = f->uv[e];
     tr->uvf[e] = u == -1.0f ? u : u < 0 ? 0 : u > 1 ? 1 : u;
   }
-  if ((st = build_structures(tr, err)))
-    goto fail;
-  *out = tr;
-  return GF_OK;
-fail:
-  gf_tracer_free(tr);
-  return st;
+  return finish(tr, st, out, err);
 }
 
 gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *err) {
@@ -212,9 +218,8 @@ gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *er
   if (st)
     return st;
   int quantized = fs->encoding == GF_PACK_UV16;
-  if ((st = alloc_entries(tr, quantized, err)))
-    goto fail;
-  size_t entries = (size_t)tr->S * tr->S;
+  st = alloc_entries(tr, quantized, err);
+  size_t entries = st == GF_OK ? (size_t)tr->S * tr->S : 0;
   const unsigned char *d = fs->data;
   if (quantized)
     for (size_t e = 0; e < 2 * entries; e++)
@@ -224,13 +229,7 @@ gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *er
       uint32_t u = gf_le_get32(d + 4 * e);
       memcpy(&tr->uvf[e], &u, 4);
     }
-  if ((st = build_structures(tr, err)))
-    goto fail;
-  *out = tr;
-  return GF_OK;
-fail:
-  gf_tracer_free(tr);
-  return st;
+  return finish(tr, st, out, err);
 }
 
 void gf_tracer_get_info(const gf_tracer *tr, gf_tracer_info *info) {

@@ -41,18 +41,16 @@
 #include <string.h>
 
 #include "common/border.h"
+#include "common/ray_triangle.h"
 #include "common/surface.h"
 #include "trace_internal.h"
 
 static void wray_setup(tr_wray *r, const double o[3], const double d[3], double tmin, double tmax) {
-  int kz = 0;
-  if (fabs(d[1]) > fabs(d[kz]))
-    kz = 1;
-  if (fabs(d[2]) > fabs(d[kz]))
-    kz = 2;
+  /* The axes of common/ray_triangle.h's test; the shear itself stays in
+   * double, on the float positions (shear below). */
+  int kz = rt_major_axis_d(d[0], d[1], d[2]);
   r->kz = kz;
-  r->kx = kz == 2 ? 0 : kz + 1;
-  r->ky = r->kx == 2 ? 0 : r->kx + 1;
+  rt_minor_axes(kz, &r->kx, &r->ky);
   r->sx = d[r->kx] / d[kz];
   r->sy = d[r->ky] / d[kz];
   r->sz = 1.0 / d[kz];
