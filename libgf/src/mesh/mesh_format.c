@@ -134,7 +134,7 @@ gf_mesh_format gf_mesh_format_sniff(const void *data, size_t size) {
     return GF_MESH_FORMAT_AUTO;
   if (starts_with(c, end, "DRACO"))
     return GF_MESH_FORMAT_DRACO;
-  if (gf__gltf_sniff(data, size)) /* the GLB magic, or JSON with "asset" */
+  if (mesh_gltf_sniff(data, size)) /* the GLB magic, or JSON with "asset" */
     return GF_MESH_FORMAT_GLTF;
   if (starts_with(c, end, "ply\n") || starts_with(c, end, "ply\r\n"))
     return GF_MESH_FORMAT_PLY;

@@ -13,12 +13,12 @@ extern "C" {
 /* OBJ, PLY, OFF, STL through OpenMesh's readers, with an importer that
  * records vertices and faces exactly as stored (no welding, no dropped faces).
  * `name` is for messages; counts above max_elements fail with GF_ERR_LIMIT. */
-gf_status gf__openmesh_read(const void *data, size_t size, gf_mesh_format format,
+gf_status mesh_openmesh_read(const void *data, size_t size, gf_mesh_format format,
                             const char *name, size_t max_elements, gf_mesh **out,
                             gf_error *err);
 
 /* Draco .drc through Draco's decoder. */
-gf_status gf__draco_read(const void *data, size_t size, const char *name, size_t max_elements,
+gf_status mesh_draco_read(const void *data, size_t size, const char *name, size_t max_elements,
                          gf_mesh **out, gf_error *err);
 
 #ifdef __cplusplus

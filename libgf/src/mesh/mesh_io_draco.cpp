@@ -53,7 +53,7 @@ size_t gather(const draco::Mesh &mesh, const draco::PointAttribute &pos,
 
 } // namespace
 
-extern "C" gf_status gf__draco_read(const void *data, size_t size, const char *name,
+extern "C" gf_status mesh_draco_read(const void *data, size_t size, const char *name,
                                     size_t max_elements, gf_mesh **out, gf_error *err) {
   *out = nullptr;
   try {

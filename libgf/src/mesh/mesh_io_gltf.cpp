@@ -308,7 +308,7 @@ std::string first_line(const std::string &s) {
 
 } // namespace
 
-extern "C" void gf__gltf_doc_free(gf_gltf_doc *d) {
+extern "C" void mesh_gltf_doc_free(gf_gltf_doc *d) {
   if (!d)
     return;
   for (size_t i = 0; d->meshes && i < d->mesh_count; i++)
@@ -333,7 +333,7 @@ extern "C" void gf__gltf_doc_free(gf_gltf_doc *d) {
   std::free(d);
 }
 
-extern "C" gf_status gf__tinygltf_parse(const char *json, size_t size, const char *name,
+extern "C" gf_status mesh_tinygltf_parse(const char *json, size_t size, const char *name,
                                         gf_gltf_doc **out, gf_error *err) {
   *out = nullptr;
   gf_gltf_doc *d = nullptr;
@@ -354,15 +354,15 @@ extern "C" gf_status gf__tinygltf_parse(const char *json, size_t size, const cha
     *out = d;
     return GF_OK;
   } catch (const std::bad_alloc &) {
-    gf__gltf_doc_free(d);
+    mesh_gltf_doc_free(d);
     return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory parsing the glTF JSON", name);
   } catch (...) {
-    gf__gltf_doc_free(d);
+    mesh_gltf_doc_free(d);
     return gf_error_set(err, GF_ERR_FORMAT, "%s: the glTF parser failed", name);
   }
 }
 
-extern "C" void gf__gltf_draco_free(gf_gltf_draco *d) {
+extern "C" void mesh_gltf_draco_free(gf_gltf_draco *d) {
   if (!d)
     return;
   std::free(d->position);
@@ -373,7 +373,7 @@ extern "C" void gf__gltf_draco_free(gf_gltf_draco *d) {
   std::memset(d, 0, sizeof *d);
 }
 
-extern "C" gf_status gf__gltf_draco_decode(const void *data, size_t size, const char *name,
+extern "C" gf_status mesh_gltf_draco_decode(const void *data, size_t size, const char *name,
                                            const char *where, const long long ids[4],
                                            size_t max_elements, gf_gltf_draco *out,
                                            gf_error *err) {
@@ -403,7 +403,7 @@ extern "C" gf_status gf__gltf_draco_decode(const void *data, size_t size, const 
       const draco::PointAttribute *att =
           ids[a] <= 0x7fffffff ? mesh->GetAttributeByUniqueId(uint32_t(ids[a])) : nullptr;
       if (!att || att->num_components() < 1 || att->num_components() > 4) {
-        gf__gltf_draco_free(out);
+        mesh_gltf_draco_free(out);
         return gf_error_set(err, GF_ERR_FORMAT, "%s: %s: no Draco attribute with id %lld for %s",
                             name, where, ids[a], what[a]);
       }
@@ -412,7 +412,7 @@ extern "C" gf_status gf__gltf_draco_decode(const void *data, size_t size, const 
       for (draco::PointIndex p(0); p < mesh->num_points(); ++p) {
         float value[4] = {0, 0, 0, 1};
         if (!att->ConvertValue<float>(att->mapped_index(p), int8_t(att->num_components()), value)) {
-          gf__gltf_draco_free(out);
+          mesh_gltf_draco_free(out);
           return gf_error_set(err, GF_ERR_FORMAT, "%s: %s: Draco %s of point %u cannot be read",
                               name, where, what[a], p.value());
         }
@@ -429,10 +429,10 @@ extern "C" gf_status gf__gltf_draco_decode(const void *data, size_t size, const 
     out->face_count = nf;
     return GF_OK;
   } catch (const std::bad_alloc &) {
-    gf__gltf_draco_free(out);
+    mesh_gltf_draco_free(out);
     return gf_error_set(err, GF_ERR_NOMEM, "%s: %s: out of memory decoding Draco data", name, where);
   } catch (...) {
-    gf__gltf_draco_free(out);
+    mesh_gltf_draco_free(out);
     return gf_error_set(err, GF_ERR_FORMAT, "%s: %s: the Draco decoder failed", name, where);
   }
 }

@@ -111,9 +111,9 @@ typedef struct gf_gltf_doc {
 
 /* Parses rewritten glTF JSON (`json`, `size` bytes) with tinygltf. Messages
  * name `name`. GF_ERR_FORMAT with tinygltf's first error line. */
-gf_status gf__tinygltf_parse(const char *json, size_t size, const char *name, gf_gltf_doc **out,
+gf_status mesh_tinygltf_parse(const char *json, size_t size, const char *name, gf_gltf_doc **out,
                              gf_error *err);
-void gf__gltf_doc_free(gf_gltf_doc *doc);
+void mesh_gltf_doc_free(gf_gltf_doc *doc);
 
 /* A decoded KHR_draco_mesh_compression primitive: point_count points, each
  * attribute as float32 (position 3, normal 3, texcoord 2, color 4 with alpha
@@ -126,20 +126,20 @@ typedef struct gf_gltf_draco {
 
 /* Decodes `size` bytes of Draco mesh data; `where` (e.g. "meshes[0].primitives[1]")
  * goes into messages. Counts above max_elements fail with GF_ERR_LIMIT. */
-gf_status gf__gltf_draco_decode(const void *data, size_t size, const char *name,
+gf_status mesh_gltf_draco_decode(const void *data, size_t size, const char *name,
                                 const char *where, const long long ids[4], size_t max_elements,
                                 gf_gltf_draco *out, gf_error *err);
-void gf__gltf_draco_free(gf_gltf_draco *d);
+void mesh_gltf_draco_free(gf_gltf_draco *d);
 
 /* The whole glTF reader (mesh_read_gltf.c): `data` is a .gltf or .glb file;
  * `dir` the folder its relative URIs resolve in, or NULL to refuse every
  * URI but data: (reading from memory or standard input). */
-gf_status gf__gltf_read(const void *data, size_t size, const char *name, const char *dir,
+gf_status mesh_gltf_read(const void *data, size_t size, const char *name, const char *dir,
                         const gf_mesh_read_options *options, size_t max_elements, gf_mesh **out,
                         gf_error *err);
 
 /* glTF sniffing: 1 for the GLB magic or a JSON object with an "asset" key. */
-int gf__gltf_sniff(const void *data, size_t size);
+int mesh_gltf_sniff(const void *data, size_t size);
 
 #ifdef __cplusplus
 }

@@ -320,7 +320,7 @@ gf_status build_mesh(RecordingImporter &imp, gf_mesh **out, gf_error *err) {
 
 } // namespace
 
-extern "C" gf_status gf__openmesh_read(const void *data, size_t size, gf_mesh_format format,
+extern "C" gf_status mesh_openmesh_read(const void *data, size_t size, gf_mesh_format format,
                                        const char *name, size_t max_elements, gf_mesh **out,
                                        gf_error *err) {
   *out = nullptr;

@@ -71,10 +71,10 @@ static gf_status read_memory(const void *data, size_t size, const char *name,
     if (size < 5 || memcmp(data, "DRACO", 5) != 0)
       return gf_error_set(err, GF_ERR_FORMAT, "%s: byte 0: not a Draco file (no 'DRACO' magic)",
                           name);
-    return gf__draco_read(data, size, name, max_elements, out, err);
+    return mesh_draco_read(data, size, name, max_elements, out, err);
   }
   if (format == GF_MESH_FORMAT_GLTF)
-    return gf__gltf_read(data, size, name, dir, &o, max_elements, out, err);
+    return mesh_gltf_read(data, size, name, dir, &o, max_elements, out, err);
   if (format < GF_MESH_FORMAT_OBJ || format > GF_MESH_FORMAT_DRACO)
     return gf_error_set(err, GF_ERR_ARGUMENT, "%s: unknown mesh format %d", name, (int)format);
 
@@ -96,7 +96,7 @@ static gf_status read_memory(const void *data, size_t size, const char *name,
     return st;
   }
   gf_mesh *m = NULL;
-  st = gf__openmesh_read(s.input ? s.input : s.data, s.input ? s.input_size : s.size, format, name,
+  st = mesh_openmesh_read(s.input ? s.input : s.data, s.input ? s.input_size : s.size, format, name,
                          max_elements, &m, err);
   if (st) {
     scan_free(&s);

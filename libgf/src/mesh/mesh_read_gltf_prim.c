@@ -164,7 +164,7 @@ static gf_status draco_data(reader *r, const char *where, const gf_gltf_primitiv
                       pr->texcoord >= 0 ? pr->draco_texcoord : -1,
                       pr->color >= 0 ? pr->draco_color : -1};
   gf_gltf_draco dd;
-  st = gf__gltf_draco_decode(bytes, len, r->name, path, ids, r->max_elements, &dd, r->err);
+  st = mesh_gltf_draco_decode(bytes, len, r->name, path, ids, r->max_elements, &dd, r->err);
   if (st)
     return st;
   p->n = dd.point_count;
@@ -200,7 +200,7 @@ static gf_status draco_data(reader *r, const char *where, const gf_gltf_primitiv
       r->doc->accessors[pr->position].count != p->n)
     st = gltf_fail(r, GF_ERR_FORMAT, "%s: %zu decoded points, accessors[%lld].count says %zu", path,
                    p->n, pr->position, r->doc->accessors[pr->position].count);
-  gf__gltf_draco_free(&dd);
+  mesh_gltf_draco_free(&dd);
   return st;
 }
 
