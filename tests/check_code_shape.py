@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The shape rules of libgf (docs/ARCHITECTURE.md): no source file in
 libgf/src over 900 lines, no function over 200 lines, and no name starting
-with `mesh_` (reserved in C++) anywhere in libgf/ or tools/.
+with `gf__` (reserved in C++) anywhere in libgf/ or tools/.
 
 A function is a definition in clang-format's layout: a line at column 0
 ending in ") {" (or "{" after a parameter list continued over lines) up to
@@ -51,7 +51,7 @@ def main():
                     lines = f.read().split("\n")
                 for k, line in enumerate(lines, 1):
                     if RESERVED.search(line):
-                        bad.append("%s:%d: a mesh_ name (reserved in C++)" % (rel, k))
+                        bad.append("%s:%d: a gf__ name (reserved in C++)" % (rel, k))
                 if not rel.startswith(os.path.join("libgf", "src")):
                     continue
                 if len(lines) - 1 > MAX_FILE:

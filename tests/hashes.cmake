@@ -10,7 +10,7 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME test_include_rule
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_include_rule.py ${PROJECT_SOURCE_DIR})
 endif()
-# Files of at most 900 lines, functions of at most 200, no mesh_ names.
+# Files of at most 900 lines, functions of at most 200, no gf__ names.
 if(Python3_Interpreter_FOUND)
   add_test(NAME test_code_shape
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_code_shape.py ${PROJECT_SOURCE_DIR})
