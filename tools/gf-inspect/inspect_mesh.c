@@ -214,7 +214,7 @@ int inspect_mesh(const char *path, const void *data, size_t size, const inspect_
   gf_mesh_read_options ro = {0};
   ro.format = (gf_mesh_format)o->mesh_format;
   ro.mesh = o->mesh;
-  const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
+  const char *name = tool_input_name(path);
   if (ro.format == GF_MESH_FORMAT_AUTO) ro.format = gf_mesh_format_sniff(data, size);
   gf_mesh *m = NULL;
   /* A .gltf's external buffers resolve in its own folder: read it by path. */

@@ -80,7 +80,7 @@ static int inspect_one(const char *path, const inspect_options *o, gf_mesh_forma
     rc = inspect_mesh(path, data, size, o);
   } else {
     tool_error("%s: not a file gf knows (a mesh, geometry image, geometry field or .gfp)",
-               is_stdin ? "standard input" : path);
+               tool_input_name(path));
     rc = TOOL_EXIT_FAILURE;
   }
   gf_free(data);

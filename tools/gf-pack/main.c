@@ -175,10 +175,7 @@ int main(int argc, char **argv) {
   }
   if (args.operand_count < 2)
     tool_usage_error("expected a geometry image and its field (GIMAGE.exr FIELD.exr)");
-  if (!args.output)
-    tool_usage_error("no output file (-o OBJECT.gfp, or -o - for standard output)");
-  if (args.json && strcmp(args.output, "-") == 0)
-    tool_usage_error("--json and -o - both want standard output");
+  tool_check_output(&args, "OBJECT.gfp");
   for (int i = 0; i < args.operand_count; i++)
     if (strcmp(args.operands[i], "-") == 0)
       tool_usage_error("the inputs are OpenEXR files and must be named ('-' is not supported)");

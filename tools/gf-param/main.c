@@ -208,11 +208,8 @@ int main(int argc, char **argv) {
   }
   if (args.operand_count != 1)
     tool_usage_error("expected one input mesh, got %d", args.operand_count);
-  if (!args.output)
-    tool_usage_error("no output file (-o OUT.obj or OUT.ply, or -o - for standard output)");
+  tool_check_output(&args, "OUT.obj or OUT.ply");
   int to_stdout = strcmp(args.output, "-") == 0;
-  if (args.json && to_stdout)
-    tool_usage_error("--json and -o - both want standard output");
   if (!wo.format) {
     gf_mesh_format f = to_stdout ? GF_MESH_FORMAT_OBJ : gf_mesh_format_from_path(args.output);
     if (f != GF_MESH_FORMAT_OBJ && f != GF_MESH_FORMAT_PLY && f != GF_MESH_FORMAT_GLTF)
@@ -223,7 +220,7 @@ int main(int argc, char **argv) {
   if (wo.binary && wo.format != GF_MESH_FORMAT_PLY)
     tool_usage_error("--binary applies to PLY only");
   const char *in = args.operands[0];
-  const char *name = strcmp(in, "-") == 0 ? "standard input" : in;
+  const char *name = tool_input_name(in);
 
   gf_error err = {0};
   gf_mesh *mesh = NULL, *out = NULL;
