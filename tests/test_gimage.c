@@ -148,6 +148,18 @@ static void test_watertight(void) {
   gf_mesh_free(m);
 }
 
+typedef struct progress_log {
+  int calls, monotonic;
+  double last;
+} progress_log;
+
+static void note_progress(void *user, double fraction) {
+  progress_log *log = user;
+  log->monotonic = log->calls == 0 ? fraction > 0 : log->monotonic && fraction >= log->last;
+  log->last = fraction;
+  log->calls++;
+}
+
 static void test_deterministic(void) {
   gf_mesh *m = gimage_synth_sphere(24);
   gf_gimage *a = make(m, 65, 1, NULL), *b = make(m, 65, 2, NULL), *c = make(m, 65, 7, NULL);
@@ -164,7 +176,22 @@ static void test_deterministic(void) {
   eo.threads = 3;
   CHECK_OK(gf_gimage_measure_error(a, m, &eo, &s2, &err), &err);
   CHECK(memcmp(&s1, &s2, sizeof s1) == 0);
-  gf_gimage_free(a), gf_gimage_free(b), gf_gimage_free(c);
+  /* threads = 0: every core (gf_parallel_workers), the same bytes */
+  gf_gimage *d = make(m, 65, 0, NULL);
+  CHECK(memcmp(a->positions, d->positions, bytes) == 0);
+  CHECK(memcmp(a->normals, d->normals, bytes) == 0);
+  eo.threads = 0;
+  CHECK_OK(gf_gimage_measure_error(a, m, &eo, &s2, &err), &err);
+  CHECK(memcmp(&s1, &s2, sizeof s1) == 0);
+  /* One worker reports every item's progress, ending at exactly 1. */
+  progress_log log = {0};
+  eo.threads = 1;
+  eo.progress = note_progress;
+  eo.progress_user = &log;
+  CHECK_OK(gf_gimage_measure_error(a, m, &eo, &s2, &err), &err);
+  CHECK(memcmp(&s1, &s2, sizeof s1) == 0);
+  CHECK(log.calls > 65 && log.monotonic && log.last == 1.0);
+  gf_gimage_free(a), gf_gimage_free(b), gf_gimage_free(c), gf_gimage_free(d);
   gf_mesh_free(m);
 }
 
@@ -290,6 +317,11 @@ static void test_colors(void) {
   CHECK_NEAR(g->colors[3 * (2 * 9 + 4)], 0.5, 1e-6);
   CHECK_NEAR(g->colors[3 * (2 * 9 + 6)], 1.0, 1e-6);
   CHECK_NEAR(g->colors[3 * (2 * 9 + 6) + 1], 0.5, 1e-6);
+  gf_gimage *h = NULL;
+  CHECK_OK(gf_gimage_from_mesh(m, &o, &h, NULL, &err), &err);
+  CHECK_OK(gf_gimage_apply_texture(h, m, &tex, 0, &err), &err);
+  CHECK(memcmp(g->colors, h->colors, 3 * 9 * 9 * sizeof(float)) == 0);
+  gf_gimage_free(h);
   gf_gimage_free(g);
   gf_mesh_free(m);
 }
