@@ -140,116 +140,88 @@ static double max_ratio(int compression) {
 static const char *const channel_names[9] = {"P.X", "P.Y", "P.Z", "N.X", "N.Y",
                                              "N.Z", "R",   "G",   "B"};
 
-gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name, gf_gimage **out,
-                                gf_error *err) {
-  *out = NULL;
-  if (!name)
-    name = "geometry image";
-  exr_context_t ctx = NULL;
-  gf_exr_stream in;
-  gf_status s = open_memory(data, size, name, GF_GIMAGE_MAX_SIZE, &ctx, &in, err);
-  if (s != GF_OK)
-    return s;
-  exr_result_t rv = EXR_ERR_SUCCESS;
-  gf_exr_info info;
-  s = parse_header(ctx, name, &info, err);
-  gf_gimage *g = NULL;
-  exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
-  int dec_inited = 0;
-  if (s)
-    goto fail;
-  if (!info.is_gimage) {
-    s = gf_error_set(err, GF_ERR_FORMAT, "%s: not a geometry image: no P.X, P.Y, P.Z channels%s",
-                     name, info.field_n >= 0 ? " (it is a geometry field)" : "");
-    goto fail;
-  }
-  if (info.tiled) {
-    s = gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: a tiled EXR; geometry images are scanline files",
-                     name);
-    goto fail;
-  }
-  if (info.gimage_version >= 0 && info.gimage_version / 100 != GF_GIMAGE_FORMAT_VERSION / 100) {
-    s = gf_error_set(
-        err, GF_ERR_UNSUPPORTED, "%s: geometry image format version %d.%d; this libgf reads %d.x",
-        name, info.gimage_version / 100, info.gimage_version % 100, GF_GIMAGE_FORMAT_VERSION / 100);
-    goto fail;
-  }
-  if (info.has_origin < 0 ||
-      (info.has_origin &&
-       !(isfinite(info.origin[0]) && isfinite(info.origin[1]) && isfinite(info.origin[2])))) {
-    s = gf_error_set(err, GF_ERR_FORMAT,
-                     "%s: the gfOrigin attribute must be a v3d of finite values", name);
-    goto fail;
-  }
-  if (info.width != info.height || info.width < GF_GIMAGE_MIN_SIZE ||
-      info.width > GF_GIMAGE_MAX_SIZE) {
-    s = gf_error_set(err, info.width != info.height ? GF_ERR_FORMAT : GF_ERR_LIMIT,
-                     "%s: data window %d x %d: a geometry image is N x N with N in [%d, %d]", name,
-                     info.width, info.height, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
-    goto fail;
-  }
-  if (info.gimage_size != -1 && info.gimage_size != info.width) {
-    s = gf_error_set(err, GF_ERR_FORMAT, "%s: gfSize %d differs from the data window's side %d",
-                     name, info.gimage_size, info.width);
-    goto fail;
-  }
-  if (!gf_exr_lossless((exr_compression_t)info.compression)) {
-    s = gf_error_set(err, GF_ERR_UNSUPPORTED,
-                     "%s: %s compression is lossy; geometry images must be lossless (none, rle, "
-                     "zips, zip or piz)",
-                     name, info.compression_name);
-    goto fail;
-  }
-  int want_n = find_channel(&info, "N.X") >= 0 || find_channel(&info, "N.Y") >= 0 ||
-               find_channel(&info, "N.Z") >= 0;
-  int want_c = find_channel(&info, "R") >= 0 || find_channel(&info, "G") >= 0 ||
-               find_channel(&info, "B") >= 0;
-  if ((want_n && !info.has_normals) || (want_c && !info.has_colors)) {
-    s = gf_error_set(err, GF_ERR_FORMAT, "%s: incomplete %s channels", name,
-                     want_n && !info.has_normals ? "N.X N.Y N.Z" : "R G B");
-    goto fail;
-  }
-  uint32_t n = (uint32_t)info.width;
+/* What a geometry image's header must hold beyond OpenEXR's own checks,
+ * and a bound on its pixels from the file's size. */
+static gf_status check_header(exr_context_t ctx, const char *name, size_t size,
+                              const gf_exr_info *info, gf_error *err) {
+  if (!info->is_gimage)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: not a geometry image: no P.X, P.Y, P.Z channels%s",
+                        name, info->field_n >= 0 ? " (it is a geometry field)" : "");
+  if (info->tiled)
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "%s: a tiled EXR; geometry images are scanline files", name);
+  if (info->gimage_version >= 0 && info->gimage_version / 100 != GF_GIMAGE_FORMAT_VERSION / 100)
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "%s: geometry image format version %d.%d; this libgf reads %d.x", name,
+                        info->gimage_version / 100, info->gimage_version % 100,
+                        GF_GIMAGE_FORMAT_VERSION / 100);
+  if (info->has_origin < 0 ||
+      (info->has_origin &&
+       !(isfinite(info->origin[0]) && isfinite(info->origin[1]) && isfinite(info->origin[2]))))
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: the gfOrigin attribute must be a v3d of finite values", name);
+  if (info->width != info->height || info->width < GF_GIMAGE_MIN_SIZE ||
+      info->width > GF_GIMAGE_MAX_SIZE)
+    return gf_error_set(err, info->width != info->height ? GF_ERR_FORMAT : GF_ERR_LIMIT,
+                        "%s: data window %d x %d: a geometry image is N x N with N in [%d, %d]",
+                        name, info->width, info->height, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+  if (info->gimage_size != -1 && info->gimage_size != info->width)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: gfSize %d differs from the data window's side %d",
+                        name, info->gimage_size, info->width);
+  if (!gf_exr_lossless((exr_compression_t)info->compression))
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "%s: %s compression is lossy; geometry images must be lossless (none, rle, "
+                        "zips, zip or piz)",
+                        name, info->compression_name);
+  int want_n = find_channel(info, "N.X") >= 0 || find_channel(info, "N.Y") >= 0 ||
+               find_channel(info, "N.Z") >= 0;
+  int want_c =
+      find_channel(info, "R") >= 0 || find_channel(info, "G") >= 0 || find_channel(info, "B") >= 0;
+  if ((want_n && !info->has_normals) || (want_c && !info->has_colors))
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: incomplete %s channels", name,
+                        want_n && !info->has_normals ? "N.X N.Y N.Z" : "R G B");
+  const uint32_t n = (uint32_t)info->width;
   /* Every channel the file holds is decoded: bound them all. */
   double raw = 0;
   {
     const exr_attr_chlist_t *ch = NULL;
     exr_get_channels(ctx, 0, &ch);
     for (int i = 0; i < ch->num_channels; i++) {
-      if (ch->entries[i].x_sampling != 1 || ch->entries[i].y_sampling != 1) {
-        s = gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: channel %s is subsampled", name,
-                         ch->entries[i].name.str);
-        goto fail;
-      }
+      if (ch->entries[i].x_sampling != 1 || ch->entries[i].y_sampling != 1)
+        return gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: channel %s is subsampled", name,
+                            ch->entries[i].name.str);
+
       raw += (double)n * n * (ch->entries[i].pixel_type == EXR_PIXEL_HALF ? 2 : 4);
       for (int k = 0; k < 9; k++)
         if (ch->entries[i].name.str && strcmp(ch->entries[i].name.str, channel_names[k]) == 0 &&
             ch->entries[i].pixel_type != EXR_PIXEL_FLOAT &&
-            ch->entries[i].pixel_type != EXR_PIXEL_HALF) {
-          s = gf_error_set(err, GF_ERR_FORMAT, "%s: channel %s is not FLOAT or HALF", name,
-                           channel_names[k]);
-          goto fail;
-        }
+            ch->entries[i].pixel_type != EXR_PIXEL_HALF)
+          return gf_error_set(err, GF_ERR_FORMAT, "%s: channel %s is not FLOAT or HALF", name,
+                              channel_names[k]);
     }
   }
-  if (raw > (double)size * max_ratio(info.compression)) {
-    s = gf_error_set(err, GF_ERR_FORMAT,
-                     "%s: %u x %u pixels of %d channels cannot fit in %zu bytes of %s data "
-                     "(truncated or corrupt)",
-                     name, n, n, info.channel_count, size, info.compression_name);
-    goto fail;
-  }
-  s = gf_gimage_create(
-      n, (info.has_normals ? GF_MESH_NORMAL : 0) | (info.has_colors ? GF_MESH_COLOR : 0), &g, err);
-  if (s)
-    goto fail;
+  if (raw > (double)size * max_ratio(info->compression))
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: %u x %u pixels of %d channels cannot fit in %zu bytes of %s data "
+                        "(truncated or corrupt)",
+                        name, n, n, info->channel_count, size, info->compression_name);
+
+  return GF_OK;
+}
+
+/* Decodes every chunk into g's arrays (channels it lacks are skipped). */
+static gf_status decode_pixels(exr_context_t ctx, const char *name, const gf_exr_stream *in,
+                               gf_gimage *g, gf_error *err) {
+  const uint32_t n = g->size;
+  gf_status s = GF_OK;
+  exr_result_t rv = EXR_ERR_SUCCESS;
+  exr_decode_pipeline_t dec = EXR_DECODE_PIPELINE_INITIALIZER;
+  int dec_inited = 0;
   exr_attr_box2i_t dw;
   exr_get_data_window(ctx, 0, &dw);
   int32_t lines = 0;
-  if (exr_get_scanlines_per_chunk(ctx, 0, &lines) != EXR_ERR_SUCCESS || lines < 1) {
-    s = gf_error_set(err, GF_ERR_FORMAT, "%s: bad scanlines per chunk", name);
-    goto fail;
-  }
+  if (exr_get_scanlines_per_chunk(ctx, 0, &lines) != EXR_ERR_SUCCESS || lines < 1)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: bad scanlines per chunk", name);
   for (int64_t y = dw.min.y; y <= dw.max.y; y += lines) {
     exr_chunk_info_t ci;
     rv = exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci);
@@ -258,8 +230,8 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
                       : exr_decoding_initialize(ctx, 0, &ci, &dec);
     if (rv != EXR_ERR_SUCCESS) {
       s = gf_error_set(err, GF_ERR_FORMAT, "%s: corrupt or truncated chunk at line %" PRId64 ": %s",
-                       name, y - dw.min.y, gf_exr_why(&in, rv));
-      goto fail;
+                       name, y - dw.min.y, gf_exr_why(in, rv));
+      break;
     }
     int first = !dec_inited;
     dec_inited = 1;
@@ -279,23 +251,28 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
       rv = exr_decoding_choose_default_routines(ctx, 0, &dec);
       if (rv != EXR_ERR_SUCCESS) {
         s = gf_error_set(err, GF_ERR_UNSUPPORTED, "%s: cannot decode: %s", name,
-                         gf_exr_why(&in, rv));
-        goto fail;
+                         gf_exr_why(in, rv));
+        break;
       }
     }
     rv = exr_decoding_run(ctx, 0, &dec);
     if (rv != EXR_ERR_SUCCESS) {
       s = gf_error_set(err, GF_ERR_FORMAT, "%s: corrupt or truncated chunk at line %" PRId64 ": %s",
-                       name, y - dw.min.y, gf_exr_why(&in, rv));
-      goto fail;
+                       name, y - dw.min.y, gf_exr_why(in, rv));
+      break;
     }
   }
-  exr_decoding_destroy(ctx, &dec);
-  dec_inited = 0;
-  exr_finish(&ctx);
+  if (dec_inited)
+    exr_decoding_destroy(ctx, &dec);
+  return s;
+}
+
+/* Positions, normals and colours must be finite: the first pixel that is not. */
+static gf_status check_finite(const gf_gimage *g, const char *name, gf_error *err) {
+  const uint32_t n = g->size;
   {
     size_t np = (size_t)n * n;
-    float *arrays[3] = {g->positions, g->normals, g->colors};
+    const float *arrays[3] = {g->positions, g->normals, g->colors};
     static const char *what[3] = {"position", "normal", "color"};
     for (int a = 0; a < 3; a++) {
       if (!arrays[a])
@@ -303,13 +280,37 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
       for (size_t i = 0; i < 3 * np; i++)
         if (!isfinite(arrays[a][i])) {
           size_t p = i / 3;
-          s = gf_error_set(err, GF_ERR_INVALID, "%s: pixel (%zu, %zu) has a NaN or infinite %s",
-                           name, p % n, p / n, what[a]);
-          gf_gimage_free(g);
-          return s;
+          return gf_error_set(err, GF_ERR_INVALID, "%s: pixel (%zu, %zu) has a NaN or infinite %s",
+                              name, p % n, p / n, what[a]);
         }
     }
   }
+  return GF_OK;
+}
+
+gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name, gf_gimage **out,
+                                gf_error *err) {
+  *out = NULL;
+  if (!name)
+    name = "geometry image";
+  exr_context_t ctx = NULL;
+  gf_exr_stream in;
+  gf_status s = open_memory(data, size, name, GF_GIMAGE_MAX_SIZE, &ctx, &in, err);
+  if (s != GF_OK)
+    return s;
+  gf_exr_info info;
+  gf_gimage *g = NULL;
+  if ((s = parse_header(ctx, name, &info, err)) != GF_OK ||
+      (s = check_header(ctx, name, size, &info, err)) != GF_OK)
+    goto fail;
+  s = gf_gimage_create(
+      (uint32_t)info.width,
+      (info.has_normals ? GF_MESH_NORMAL : 0) | (info.has_colors ? GF_MESH_COLOR : 0), &g, err);
+  if (s != GF_OK || (s = decode_pixels(ctx, name, &in, g, err)) != GF_OK)
+    goto fail;
+  exr_finish(&ctx);
+  if ((s = check_finite(g, name, err)) != GF_OK)
+    goto fail;
   gf_gimage_update_bounds(g);
   g->source_hash = info.has_source_hash ? info.source_hash : 0;
   for (int k = 0; k < 3; k++)
@@ -317,8 +318,6 @@ gf_status gf_gimage_read_memory(const void *data, size_t size, const char *name,
   *out = g;
   return GF_OK;
 fail:
-  if (dec_inited)
-    exr_decoding_destroy(ctx, &dec);
   exr_finish(&ctx);
   gf_gimage_free(g);
   return s;
