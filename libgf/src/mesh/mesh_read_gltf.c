@@ -153,7 +153,7 @@ gf_status gltf_collect(reader *r, instance **out, size_t *count) {
     gltf_node_matrix(node, local);
     gltf_mat_mul(mats + 16 * sp, local, m);
     if (node->mesh >= 0) {
-      if (!gltf_grow((void **)&in, &icap, ni + 1, sizeof *in)) {
+      if (gf_array_grow((void **)&in, &icap, ni + 1, sizeof *in)) {
         st = gltf_nomem(r);
         goto out;
       }
@@ -364,8 +364,8 @@ gf_status gltf_parse(reader *r, const void *data, size_t size, int load) {
 }
 
 gf_status mesh_gltf_read(const void *data, size_t size, const char *name, const char *dir,
-                        const gf_mesh_read_options *options, size_t max_elements, gf_mesh **out,
-                        gf_error *err) {
+                         const gf_mesh_read_options *options, size_t max_elements, gf_mesh **out,
+                         gf_error *err) {
   *out = NULL;
   reader r = {0};
   r.name = name;

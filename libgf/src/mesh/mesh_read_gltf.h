@@ -30,6 +30,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "common/array.h"
 #include "gf/mesh.h"
 #include "mesh_io_gltf.h"
 
@@ -95,9 +96,6 @@ static inline uint32_t rd32(const unsigned char *p) {
   return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-/* Grows *p to hold at least `need` elements of `elem` bytes; 0 when out of
- * memory (then *p is unchanged). */
-int gltf_grow(void **p, size_t *cap, size_t need, size_t elem);
 /* The value of a hexadecimal digit, or -1. */
 int gltf_hexval(int c);
 

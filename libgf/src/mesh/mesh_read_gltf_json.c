@@ -404,7 +404,7 @@ static gf_status prim_begin(json *j, void *user, size_t index) {
   reader *r = j->r;
   mesh_scan *ms = user;
   ms->prim = index;
-  if (!gltf_grow((void **)&r->prims, &r->prim_cap, r->prim_count + 1, sizeof *r->prims))
+  if (gf_array_grow((void **)&r->prims, &r->prim_cap, r->prim_count + 1, sizeof *r->prims))
     return gltf_nomem(r);
   struct scanned_prim *p = &r->prims[r->prim_count++];
   p->mesh = ms->mesh;

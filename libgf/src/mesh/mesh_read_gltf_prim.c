@@ -54,51 +54,21 @@ void gltf_node_matrix(const gf_gltf_node *n, double m[16]) {
   m[15] = 1;
 }
 
-int gltf_grow(void **p, size_t *cap, size_t need, size_t elem) {
-  if (need <= *cap)
-    return 1;
-  size_t c = *cap ? *cap : 256;
-  while (c < need)
-    c *= 2;
-  void *q = realloc(*p, c * elem);
-  if (!q)
-    return 0;
-  *p = q;
-  *cap = c;
-  return 1;
-}
-
 /* Grows positions and every kept attribute together to one capacity. */
-static int grow_vertices(reader *r, size_t need) {
-  if (need <= r->cap_v)
-    return 1;
-  size_t c = r->cap_v ? r->cap_v : 256;
-  while (c < need)
-    c *= 2;
-  double *p = realloc(r->pos, c * 3 * sizeof(double));
-  if (!p)
-    return 0;
-  r->pos = p;
-  if (r->want_uv) {
-    double *q = realloc(r->uv, c * 2 * sizeof(double));
-    if (!q)
-      return 0;
-    r->uv = q;
-  }
-  if (r->want_nrm) {
-    float *q = realloc(r->nrm, c * 3 * sizeof(float));
-    if (!q)
-      return 0;
-    r->nrm = q;
-  }
-  if (r->want_col) {
-    float *q = realloc(r->col, c * 3 * sizeof(float));
-    if (!q)
-      return 0;
-    r->col = q;
-  }
-  r->cap_v = c;
-  return 1;
+static gf_status grow_vertices(reader *r, size_t need) {
+  /* Each array keeps its own capacity; they stay equal because they grow
+   * together (a failed step leaves the grown ones merely larger). */
+  size_t cap = r->cap_v, cap_uv = r->cap_v, cap_nrm = r->cap_v, cap_col = r->cap_v;
+  gf_status st = gf_array_grow((void **)&r->pos, &cap, need, 3 * sizeof(double));
+  if (!st && r->want_uv)
+    st = gf_array_grow((void **)&r->uv, &cap_uv, need, 2 * sizeof(double));
+  if (!st && r->want_nrm)
+    st = gf_array_grow((void **)&r->nrm, &cap_nrm, need, 3 * sizeof(float));
+  if (!st && r->want_col)
+    st = gf_array_grow((void **)&r->col, &cap_col, need, 3 * sizeof(float));
+  if (!st)
+    r->cap_v = cap;
+  return st;
 }
 
 static uint64_t hash_pos(const double *p) {
@@ -453,8 +423,8 @@ static gf_status add_primitive(reader *r, size_t pi, const char *where, const do
     goto done;
   prim_xform_of(r, pr, m, &x);
   map = malloc((p.n ? p.n : 1) * sizeof *map);
-  if (!map || !grow_vertices(r, r->nv + p.n) ||
-      !gltf_grow((void **)&r->faces, &r->cap_f, r->nf + tris, 3 * sizeof(uint32_t))) {
+  if (!map || grow_vertices(r, r->nv + p.n) ||
+      gf_array_grow((void **)&r->faces, &r->cap_f, r->nf + tris, 3 * sizeof(uint32_t))) {
     st = gltf_nomem(r);
     goto done;
   }

@@ -4,8 +4,10 @@
 
 #include "mesh_scan.h"
 
-/* One corner of an OBJ face: "v", "v/vt", "v//vn" or "v/vt/vn". Returns 1,
- * 0 when malformed, -1 for an index 0 (OBJ counts from 1). */
+/* What obj_corner found. */
+enum { CORNER_OK, CORNER_MALFORMED, CORNER_ZERO /* index 0: OBJ counts from 1 */ };
+
+/* One corner of an OBJ face: "v", "v/vt", "v//vn" or "v/vt/vn". */
 static int obj_corner(const token *t, long long idx[3], int has[3]) {
   const char *p = t->p, *end = t->p + t->n;
   for (int k = 0; k < 3; k++) {
@@ -20,20 +22,20 @@ static int obj_corner(const token *t, long long idx[3], int has[3]) {
       int ok;
       idx[k] = scan_parse_int(p, (size_t)(q - p), &ok);
       if (!ok)
-        return 0;
+        return CORNER_MALFORMED;
       if (idx[k] == 0)
-        return -1;
+        return CORNER_ZERO;
       has[k] = 1;
     } else if (k == 0) {
-      return 0;
+      return CORNER_MALFORMED;
     }
     if (q == end)
-      return 1;
+      return CORNER_OK;
     p = q + 1;
     if (k == 2)
-      return 0; /* a fourth component */
+      return CORNER_MALFORMED; /* a fourth component */
   }
-  return 1;
+  return CORNER_OK;
 }
 
 /* Resolves an OBJ index (1-based, or negative from the last element so far). */
@@ -43,9 +45,10 @@ static long long obj_resolve(long long i, size_t so_far) {
 
 static gf_status obj_add_repeat(scan *s, const uint32_t *corners, size_t n) {
   size_t t = n - 2;
-  if (!scan_grow((void **)&s->repeats, &s->repeat_cap, s->repeat_count + 1, sizeof *s->repeats) ||
-      !scan_grow((void **)&s->repeat_tris, &s->repeat_tri_cap, 3 * (s->repeat_tri_count + t),
-                 sizeof *s->repeat_tris))
+  if (gf_array_grow((void **)&s->repeats, &s->repeat_cap, s->repeat_count + 1,
+                    sizeof *s->repeats) ||
+      gf_array_grow((void **)&s->repeat_tris, &s->repeat_tri_cap, 3 * (s->repeat_tri_count + t),
+                    sizeof *s->repeat_tris))
     return scan_nomem(s);
   s->repeats[s->repeat_count++] = (repeat){s->triangles, t};
   for (size_t k = 1; k + 1 < n; k++) {
@@ -185,10 +188,10 @@ gf_status scan_obj(scan *s) {
         long long idx[3];
         int has[3];
         int corner = obj_corner(&t, idx, has);
-        if (corner < 0)
+        if (corner == CORNER_ZERO)
           SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face corner %s holds index 0 (OBJ counts from 1)",
                     s->name, line, scan_quote(&t, q));
-        if (!corner)
+        if (corner == CORNER_MALFORMED)
           SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face corner %s is not v, v/vt, v//vn or v/vt/vn",
                     s->name, line, scan_quote(&t, q));
         long long v = obj_resolve(idx[0], nv);
@@ -215,7 +218,7 @@ gf_status scan_obj(scan *s) {
         if (v >= (long long)s->max_elements)
           SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld is beyond any vertex", s->name,
                     line, idx[0]);
-        if (!scan_grow((void **)&corners, &corner_cap, n + 1, sizeof *corners)) {
+        if (gf_array_grow((void **)&corners, &corner_cap, n + 1, sizeof *corners)) {
           st = scan_nomem(s);
           goto done;
         }
@@ -227,7 +230,7 @@ gf_status scan_obj(scan *s) {
       if (s->triangles + s->repeat_tri_count + (n - 2) > s->max_elements)
         SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu faces", s->name, line,
                   s->max_elements);
-      if (!scan_grow((void **)&tmp, &tmp_cap, n, sizeof *tmp)) {
+      if (gf_array_grow((void **)&tmp, &tmp_cap, n, sizeof *tmp)) {
         st = scan_nomem(s);
         goto done;
       }

@@ -485,7 +485,7 @@ static gf_status ply_start_output(scan *s, const ply_layout *lay, bytes *out) {
   uint64_t cap = 4 * (uint64_t)s->size + 4096;
   if (want > cap)
     want = cap;
-  if (!scan_grow((void **)&out->p, &out->cap, (size_t)want, 1) || !put(out, head, (size_t)hn))
+  if (gf_array_grow((void **)&out->p, &out->cap, (size_t)want, 1) || !put(out, head, (size_t)hn))
     return scan_nomem(s);
   return GF_OK;
 }
@@ -571,7 +571,7 @@ static gf_status ply_read_face(ply_reader *r, const ply_layout *lay, bytes *out,
     if (s->triangles + (n - 2) > s->max_elements)
       SCAN_FAIL(GF_ERR_LIMIT, "%s: %s %zu: more than %zu faces", s->name, PLY_AT(r), at,
                 s->max_elements);
-    if (!scan_grow((void **)corners, corner_cap, (size_t)n, sizeof **corners))
+    if (gf_array_grow((void **)corners, corner_cap, (size_t)n, sizeof **corners))
       return scan_nomem(s);
     for (uint64_t c = 0; c < n; c++) {
       if ((st = ply_value(r, pr->type, &v, &fv)))

@@ -15,36 +15,19 @@ void scan_free(scan *s) {
   free(s->repeat_tris);
 }
 
-/* Grows *p to hold at least `need` elements of `elem` bytes. */
-int scan_grow(void **p, size_t *cap, size_t need, size_t elem) {
-  if (need <= *cap)
-    return 1;
-  size_t n = *cap ? *cap : 16;
-  while (n < need)
-    n *= 2;
-  if (n > SIZE_MAX / elem)
-    return 0;
-  void *q = realloc(*p, n * elem);
-  if (!q)
-    return 0;
-  *p = q;
-  *cap = n;
-  return 1;
-}
-
 gf_status scan_nomem(scan *s) {
   return gf_error_set(s->err, GF_ERR_NOMEM, "%s: out of memory", s->name);
 }
 
 gf_status scan_add_pos(scan *s, const double p[3]) {
-  if (!scan_grow((void **)&s->pos, &s->pos_cap, s->pos_count + 1, 3 * sizeof(double)))
+  if (gf_array_grow((void **)&s->pos, &s->pos_cap, s->pos_count + 1, 3 * sizeof(double)))
     return scan_nomem(s);
   memcpy(s->pos + 3 * s->pos_count++, p, 3 * sizeof(double));
   return GF_OK;
 }
 
 gf_status scan_add_patch(scan *s, size_t vertex, int component, double value) {
-  if (!scan_grow((void **)&s->patches, &s->patch_cap, s->patch_count + 1, sizeof(patch)))
+  if (gf_array_grow((void **)&s->patches, &s->patch_cap, s->patch_count + 1, sizeof(patch)))
     return scan_nomem(s);
   s->patches[s->patch_count++] = (patch){vertex, component, value};
   return GF_OK;

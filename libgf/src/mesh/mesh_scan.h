@@ -10,6 +10,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "common/array.h"
 #include "gf/mesh.h"
 
 /* ---- Characters and keywords (mesh_format.c) ---------------------------- */
@@ -80,9 +81,6 @@ typedef struct scan {
 } scan;
 
 void scan_free(scan *s);
-/* Grows *p to hold at least `need` elements of `elem` bytes; 0 when out of
- * memory (then *p is unchanged). */
-int scan_grow(void **p, size_t *cap, size_t need, size_t elem);
 gf_status scan_nomem(scan *s);
 gf_status scan_add_pos(scan *s, const double p[3]);
 gf_status scan_add_patch(scan *s, size_t vertex, int component, double value);
@@ -157,7 +155,7 @@ typedef struct bytes {
 } bytes;
 
 static inline int put(bytes *b, const void *src, size_t n) {
-  if (b->n + n + 1 > b->cap && !scan_grow((void **)&b->p, &b->cap, b->n + n + 1, 1))
+  if (b->n + n + 1 > b->cap && gf_array_grow((void **)&b->p, &b->cap, b->n + n + 1, 1))
     return 0;
   memcpy(b->p + b->n, src, n);
   b->n += n;
