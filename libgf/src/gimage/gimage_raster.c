@@ -11,6 +11,7 @@
  * image does not depend on the order triangles are visited in, nor on the
  * thread count: the image is cut into bands of rows, handed out to the
  * threads, each band with the triangles that overlap it. */
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,10 +49,16 @@ static int iceil(double x) {
   return i + (x > i);
 }
 
-/* Fills s for face f. Returns 0 for a face that may cover pixels, 1 for one
- * of positive area that covers none, -1 for zero uv area, -2 for a
- * negatively oriented (flipped) face. */
-static int setup_face(const gf_mesh *m, size_t f, uint32_t n, face_setup *s) {
+/* What setup_face() found a face to be. */
+typedef enum face_kind {
+  FACE_COVERS,    /* may cover pixels */
+  FACE_NO_PIXELS, /* positive area, but between pixel centres */
+  FACE_ZERO_AREA, /* zero uv area */
+  FACE_FLIPPED    /* negatively oriented */
+} face_kind;
+
+/* Fills s for face f. */
+static face_kind setup_face(const gf_mesh *m, size_t f, uint32_t n, face_setup *s) {
   const uint32_t *v = m->faces + 3 * f;
   double scale = (double)(n - 1), lmax = 0;
   for (int k = 0; k < 3; k++) {
@@ -69,9 +76,9 @@ static int setup_face(const gf_mesh *m, size_t f, uint32_t n, face_setup *s) {
   /* Relative to the longest edge: collinear uv rounds to a tiny area of
    * either sign, and is zero, not flipped. */
   if (!(fabs(s->area2) > 1e-12 * lmax))
-    return -1;
+    return FACE_ZERO_AREA;
   if (s->area2 < 0)
-    return -2;
+    return FACE_FLIPPED;
   for (int k = 0; k < 3; k++)
     s->inv_len[k] = 1 / sqrt(s->inv_len[k]);
   double xmin = s->x[0], xmax = s->x[0], ymin = s->y[0], ymax = s->y[0];
@@ -93,7 +100,7 @@ static int setup_face(const gf_mesh *m, size_t f, uint32_t n, face_setup *s) {
     s->x1 = (int)n - 1;
   if (s->y1 > (int)n - 1)
     s->y1 = (int)n - 1;
-  return s->x0 <= s->x1 && s->y0 <= s->y1 ? 0 : 1;
+  return s->x0 <= s->x1 && s->y0 <= s->y1 ? FACE_COVERS : FACE_NO_PIXELS;
 }
 
 typedef struct raster_ctx {
@@ -199,7 +206,9 @@ static void raster_band(void *ctx, size_t band, unsigned worker) {
   for (uint32_t j = c->band_start[band]; j < c->band_start[band + 1]; j++) {
     uint32_t f = c->band_faces[j];
     face_setup setup, *fs = &setup;
-    setup_face(c->mesh, f, n, fs);
+    face_kind kind = setup_face(c->mesh, f, n, fs);
+    assert(kind == FACE_COVERS); /* check_mesh() binned only those */
+    (void)kind;
     int ya = fs->y0 > y0 ? fs->y0 : y0, yb = fs->y1 < y1 ? fs->y1 : y1;
     for (int y = ya; y <= yb; y++) {
       double *srow = score + (size_t)(y - y0) * n;
@@ -343,16 +352,16 @@ static gf_status check_mesh(const gf_mesh *m, uint32_t n, int32_t *rows, gf_gima
   double scale = (double)(n - 1), area = 0;
   for (size_t f = 0; f < m->face_count; f++) {
     face_setup fs;
-    int r = setup_face(m, f, n, &fs);
+    face_kind kind = setup_face(m, f, n, &fs);
     rows[2 * f] = 1, rows[2 * f + 1] = 0; /* covers no row */
-    if (r == -2) {
+    if (kind == FACE_FLIPPED) {
       if (!flipped++)
         first_flip = f;
-    } else if (r == -1) {
+    } else if (kind == FACE_ZERO_AREA) {
       rep->zero_area_faces++;
     } else {
       area += fs.area2 / (2 * scale * scale);
-      if (r == 0)
+      if (kind == FACE_COVERS)
         rows[2 * f] = fs.y0, rows[2 * f + 1] = fs.y1;
     }
   }
