@@ -75,7 +75,7 @@ gf_status scan_off(scan *s) {
 
   char head[96];
   int hn = snprintf(head, sizeof head, "OFF\n%llu %llu 0\n", nv, nf);
-  if (!put(&out, head, (size_t)hn))
+  if (put(&out, head, (size_t)hn))
     SCAN_NOMEM();
   for (unsigned long long i = 0; i < nv; i++) {
     double xyz[3];
@@ -91,12 +91,12 @@ gf_status scan_off(scan *s) {
       if (kind == NUM_NONFINITE) {
         if ((st = scan_add_patch(s, (size_t)i, k, f)))
           goto done;
-        if (!put(&out, "0", 1))
+        if (put(&out, "0", 1))
           SCAN_NOMEM();
-      } else if (!put(&out, t.p, t.n)) {
+      } else if (put(&out, t.p, t.n)) {
         SCAN_NOMEM();
       }
-      if (!put(&out, k < 2 ? " " : "\n", 1))
+      if (put(&out, k < 2 ? " " : "\n", 1))
         SCAN_NOMEM();
     }
     if ((st = scan_add_pos(s, xyz)))
@@ -122,7 +122,7 @@ gf_status scan_off(scan *s) {
     if (s->triangles + (size_t)(n - 2) > s->max_elements)
       SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu faces", s->name, t.line,
                 s->max_elements);
-    if (!put(&out, t.p, t.n))
+    if (put(&out, t.p, t.n))
       SCAN_NOMEM();
     for (long long c = 0; c < n; c++) {
       if (!scan_lex(&lx, &t))
@@ -134,10 +134,10 @@ gf_status scan_off(scan *s) {
       if (v < 0 || (unsigned long long)v >= nv)
         SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face %llu names vertex %lld of %llu", s->name,
                   t.line, i, v, nv);
-      if (!put(&out, " ", 1) || !put(&out, t.p, t.n))
+      if (put(&out, " ", 1) || put(&out, t.p, t.n))
         SCAN_NOMEM();
     }
-    if (!put(&out, "\n", 1))
+    if (put(&out, "\n", 1))
       SCAN_NOMEM();
     s->triangles += (size_t)(n - 2);
     scan_skip_line(&lx); /* face colours */

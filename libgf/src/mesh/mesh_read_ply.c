@@ -485,7 +485,7 @@ static gf_status ply_start_output(scan *s, const ply_layout *lay, bytes *out) {
   uint64_t cap = 4 * (uint64_t)s->size + 4096;
   if (want > cap)
     want = cap;
-  if (gf_array_grow((void **)&out->p, &out->cap, (size_t)want, 1) || !put(out, head, (size_t)hn))
+  if (gf_array_grow((void **)&out->p, &out->cap, (size_t)want, 1) || put(out, head, (size_t)hn))
     return scan_nomem(s);
   return GF_OK;
 }
@@ -524,14 +524,14 @@ static gf_status ply_read_vertex(ply_reader *r, const ply_layout *lay, bytes *ou
   /* x y z, then nx ny nz and u v where present: the canonical header's order. */
   for (int k = 0; k < ROLE_RED; k++) {
     int kept = k < ROLE_NX || (k < ROLE_U ? lay->has_n : lay->has_uv);
-    if (kept && !put_f32(out, f[k]))
+    if (kept && put_f32(out, f[k]))
       return scan_nomem(s);
   }
   if (lay->has_c) {
     unsigned char c[3];
     for (int k = 0; k < 3; k++)
       c[k] = ply_color(d[ROLE_RED + k], types[ROLE_RED + k]);
-    if (!put(out, c, 3))
+    if (put(out, c, 3))
       return scan_nomem(s);
   }
   return GF_OK;
@@ -581,10 +581,10 @@ static gf_status ply_read_face(ply_reader *r, const ply_layout *lay, bytes *out,
                   PLY_AT(r), ply_where(r), i, v, (unsigned long long)lay->ve->count);
       (*corners)[c] = (uint32_t)v;
     }
-    if (!put_u32(out, (uint32_t)n))
+    if (put_u32(out, (uint32_t)n))
       return scan_nomem(s);
     for (uint64_t c = 0; c < n; c++)
-      if (!put_u32(out, (*corners)[c]))
+      if (put_u32(out, (*corners)[c]))
         return scan_nomem(s);
     s->triangles += (size_t)n - 2;
   }

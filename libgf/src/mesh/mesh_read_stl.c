@@ -25,7 +25,7 @@ static gf_status scan_stl_ascii(scan *s) {
   bytes out = {0};
   char q[40];
   unsigned char zero[84] = {0};
-  if (!put(&out, zero, 84))
+  if (put(&out, zero, 84))
     return scan_nomem(s);
   const char *p = s->data, *end = s->data + s->size;
   size_t line = 0, facets = 0;
@@ -95,9 +95,9 @@ static gf_status scan_stl_ascii(scan *s) {
       if (!stl_word(&w, "endfacet"))
         SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: expected 'endfacet'", s->name, line);
       for (int c = 0; c < 12; c++)
-        if (!put_f32(&out, tri[c]))
+        if (put_f32(&out, tri[c]))
           SCAN_NOMEM();
-      if (!put(&out, zero, 2))
+      if (put(&out, zero, 2))
         SCAN_NOMEM();
       facets++;
       state = 1;

@@ -154,22 +154,24 @@ typedef struct bytes {
   size_t n, cap;
 } bytes;
 
-static inline int put(bytes *b, const void *src, size_t n) {
+/* Appends n bytes, keeping a NUL after them; GF_ERR_NOMEM (no message)
+ * when the buffer cannot grow. */
+static inline gf_status put(bytes *b, const void *src, size_t n) {
   if (b->n + n + 1 > b->cap && gf_array_grow((void **)&b->p, &b->cap, b->n + n + 1, 1))
-    return 0;
+    return GF_ERR_NOMEM;
   memcpy(b->p + b->n, src, n);
   b->n += n;
   b->p[b->n] = 0;
-  return 1;
+  return GF_OK;
 }
 
-static inline int put_u32(bytes *b, uint32_t v) {
+static inline gf_status put_u32(bytes *b, uint32_t v) {
   unsigned char c[4] = {(unsigned char)v, (unsigned char)(v >> 8), (unsigned char)(v >> 16),
                         (unsigned char)(v >> 24)};
   return put(b, c, 4);
 }
 
-static inline int put_f32(bytes *b, float f) {
+static inline gf_status put_f32(bytes *b, float f) {
   uint32_t u;
   memcpy(&u, &f, 4);
   return put_u32(b, u);
