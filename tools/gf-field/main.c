@@ -76,34 +76,36 @@ static gf_field_compression parse_compression(const char *v) {
   tool_usage_error("--compression: unknown compression '%s' (rle, zips, zip, piz or none)", v);
 }
 
-/* "A:B" with 0 <= A < B; the bound 6n^2 is checked once n is known. */
-static void parse_rows(const char *v, long *a, long *b) {
-  const char *colon = strchr(v, ':');
-  if (!colon || colon == v || !colon[1])
-    tool_usage_error("--rows: '%s' is not A:B (rows A to B-1)", v);
-  char first[32];
-  size_t len = (size_t)(colon - v);
-  if (len >= sizeof first)
-    tool_usage_error("--rows: '%s' is not A:B", v);
+/* Splits "X<sep>Y": X into first (NUL-terminated), Y returned. `form`
+ * names the shape in the messages, `hint` follows it where a part is
+ * missing. */
+static const char *split_pair(const char *opt, const char *v, char sep, const char *form,
+                              const char *hint, char first[32]) {
+  const char *at = strchr(v, sep);
+  if (!at || at == v || !at[1])
+    tool_usage_error("%s: '%s' is not %s%s", opt, v, form, hint);
+  size_t len = (size_t)(at - v);
+  if (len >= 32)
+    tool_usage_error("%s: '%s' is not %s", opt, v, form);
   memcpy(first, v, len);
   first[len] = 0;
+  return at + 1;
+}
+
+/* "A:B" with 0 <= A < B; the bound 6n^2 is checked once n is known. */
+static void parse_rows(const char *v, long *a, long *b) {
+  char first[32];
+  const char *second = split_pair("--rows", v, ':', "A:B", " (rows A to B-1)", first);
   *a = tool_parse_long("--rows", first, 0, 6L * GF_FIELD_MAX_N * GF_FIELD_MAX_N - 1);
-  *b = tool_parse_long("--rows", colon + 1, 1, 6L * GF_FIELD_MAX_N * GF_FIELD_MAX_N);
+  *b = tool_parse_long("--rows", second, 1, 6L * GF_FIELD_MAX_N * GF_FIELD_MAX_N);
   if (*a >= *b)
     tool_usage_error("--rows: %s is empty (A must be below B)", v);
 }
 
 static void parse_tile(const char *v, long *k, long *count) {
-  const char *slash = strchr(v, '/');
-  if (!slash || slash == v || !slash[1])
-    tool_usage_error("--tile: '%s' is not K/N", v);
   char first[32];
-  size_t len = (size_t)(slash - v);
-  if (len >= sizeof first)
-    tool_usage_error("--tile: '%s' is not K/N", v);
-  memcpy(first, v, len);
-  first[len] = 0;
-  *count = tool_parse_long("--tile", slash + 1, 1, 6L * GF_FIELD_MAX_N * GF_FIELD_MAX_N);
+  const char *second = split_pair("--tile", v, '/', "K/N", "", first);
+  *count = tool_parse_long("--tile", second, 1, 6L * GF_FIELD_MAX_N * GF_FIELD_MAX_N);
   *k = tool_parse_long("--tile", first, 1, *count);
 }
 
