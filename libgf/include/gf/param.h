@@ -235,6 +235,14 @@ GF_API gf_status gf_param_border_find(const gf_mesh *mesh, gf_param_border **out
 
 GF_API void gf_param_border_free(gf_param_border *border);
 
+/* Pixel mates under the seam contract, on a border of per = 4 (size - 1)
+ * pixels: a pixel k on one copy of a seam and its mate on the other always
+ * sum to c = a + b + length modulo per (a, b: the copies' first pixels,
+ * length in pixels), since the copies are mirrored. Returns (c - k) mod per
+ * in [0, per). gf_param_border_mate_pixel and gf-gimage's seam copy both
+ * pair pixels through it. */
+GF_API long gf_param_mirror_pixel(long c, long k, long per);
+
 /* The mate of border pixel k (0 <= k < 4 * (size - 1), perimeter coordinate
  * k / (size - 1)) of a size x size geometry image, or -1 when that pixel lies
  * on no seam (an original boundary) or on a seam whose endpoints are not on

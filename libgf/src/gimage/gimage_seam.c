@@ -365,7 +365,7 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
     double gap = 0;
     for (long k = k0; k <= k1; k++) {
       size_t p = perimeter_pixel(((k % P) + P) % P, n);
-      size_t q = perimeter_pixel((((C - k) % P) + P) % P, n);
+      size_t q = perimeter_pixel(gf_param_mirror_pixel(C, k, P), n);
       double d = 0;
       for (int c = 0; c < 3; c++) {
         double e = (double)img->positions[3 * p + c] - img->positions[3 * q + c];
@@ -386,7 +386,7 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
       rep->seam_max_gap = gap;
     rep->seam_segments_copied++;
     for (long k = k0; k <= k1; k++)
-      gf_uf_union_low(parent, (uint32_t)(((k % P) + P) % P), (uint32_t)((((C - k) % P) + P) % P));
+      gf_uf_union_low(parent, (uint32_t)(((k % P) + P) % P), (uint32_t)gf_param_mirror_pixel(C, k, P));
   }
   for (long k = 0; k < P; k++) {
     long r = gf_uf_find(parent, (uint32_t)k);

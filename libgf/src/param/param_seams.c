@@ -335,6 +335,8 @@ done:
   return s;
 }
 
+long gf_param_mirror_pixel(long c, long k, long per) { return ((c - k) % per + per) % per; }
+
 long gf_param_border_mate_pixel(const gf_param_border *b, uint32_t size, long k) {
   if (!b || size < 2)
     return -1;
@@ -347,12 +349,8 @@ long gf_param_border_mate_pixel(const gf_param_border *b, uint32_t size, long k)
     if (A != floor(A) || B != floor(B) || Ln != floor(Ln))
       continue;
     long a = (long)A, bb = (long)B, len = (long)Ln;
-    long x = ((k - a) % per + per) % per;
-    if (x <= len)
-      return ((bb + len - x) % per + per) % per;
-    x = ((k - bb) % per + per) % per;
-    if (x <= len)
-      return ((a + len - x) % per + per) % per;
+    if (((k - a) % per + per) % per <= len || ((k - bb) % per + per) % per <= len)
+      return gf_param_mirror_pixel(a + bb + len, k, per);
   }
   return -1;
 }
