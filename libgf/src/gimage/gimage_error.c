@@ -247,13 +247,10 @@ static void build_tree(void *ctx, unsigned worker) {
     j->status[1] = gimage_bvh_build_grid(&c->img_bvh, c->ipos, j->image_faces, c->n);
 }
 
-gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
-                                  const gf_gimage_error_options *options, gf_gimage_error_stats *st,
-                                  gf_error *err) {
-  memset(st, 0, sizeof *st);
-  gf_gimage_error_options opt = {0};
-  if (options)
-    opt = *options;
+/* What the measurement relies on; *diag receives the mesh's bounding-box
+ * diagonal (the unit of every distance). */
+static gf_status check_inputs(const gf_gimage *img, const gf_mesh *mesh, double *diag,
+                              gf_error *err) {
   if (!img || !mesh || img->size < GF_GIMAGE_MIN_SIZE)
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_measure_error: no image or mesh");
   if (img->size > GF_GIMAGE_MAX_MEASURED_SIZE)
@@ -271,9 +268,23 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
   double lo[3], hi[3];
   gf_mesh_bounds(mesh, lo, hi);
   double dv[3] = {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]};
-  double diag = norm3(dv);
-  if (!(diag > 0))
+  *diag = norm3(dv);
+  if (!(*diag > 0))
     return gf_error_set(err, GF_ERR_INVALID, "the mesh's bounding box is a point");
+  return GF_OK;
+}
+
+gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
+                                  const gf_gimage_error_options *options, gf_gimage_error_stats *st,
+                                  gf_error *err) {
+  memset(st, 0, sizeof *st);
+  gf_gimage_error_options opt = {0};
+  if (options)
+    opt = *options;
+  double diag = 0;
+  gf_status s = check_inputs(img, mesh, &diag, err);
+  if (s)
+    return s;
 
   size_t n = img->size, np = n * n, nt = 2 * (n - 1) * (n - 1);
   error_ctx c;
@@ -288,7 +299,6 @@ gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
   c.vertex_items = (mesh->vertex_count + VERTICES_PER_ITEM - 1) / VERTICES_PER_ITEM;
   c.img_part = calloc(n, sizeof *c.img_part);
   c.mesh_part = calloc(c.face_items + c.vertex_items + 1, sizeof *c.mesh_part);
-  gf_status s = GF_OK;
   if (!ipos || !ifaces || !fnormal || !c.img_part || !c.mesh_part) {
     s = gf_error_set(err, GF_ERR_NOMEM, "out of memory measuring a %zux%zu image", n, n);
     goto done;
