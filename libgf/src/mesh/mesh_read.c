@@ -31,6 +31,7 @@
  * This file is the driver: it checks the caller's contract, picks the
  * reader and hands over; each format's scanner is mesh_read_<format>.c, their
  * shared tools mesh_scan.c (mesh_scan.h), glTF mesh_read_gltf*.c. */
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,6 +42,88 @@
 #include "mesh_io_gltf.h"
 #include "mesh_scan.h"
 
+/* After OpenMesh's read: its counts against the scan's, the scan's
+ * binary64 positions (and non-finite patches) in place of its float32 ones,
+ * and OBJ's colours and kept-back faces. */
+static gf_status restore_scanned(scan *s, gf_mesh_format format, gf_mesh *m) {
+  const char *name = s->name;
+  /* The scan saw every vertex and face; OpenMesh must agree (STL welds
+   * vertices and drops triangles whose corners weld together). */
+  int agree = format == GF_MESH_FORMAT_STL
+                  ? m->face_count <= s->triangles
+                  : m->vertex_count == s->vertices && m->face_count == s->triangles;
+  if (!agree)
+    return gf_error_set(s->err, GF_ERR_INTERNAL,
+                        "%s: OpenMesh read %zu vertices and %zu faces where %zu and %zu were "
+                        "expected",
+                        name, m->vertex_count, m->face_count, s->vertices, s->triangles);
+  for (size_t i = 0; i < s->patch_count; i++)
+    m->positions[3 * s->patches[i].vertex + (size_t)s->patches[i].component] = s->patches[i].value;
+  if (s->pos && s->pos_count == m->vertex_count) {
+    /* The scan's binary64 positions replace OpenMesh's float32 ones (and
+     * the patches). Both list the vertices in file order: every finite
+     * coordinate OpenMesh read must be the float32 rounding of the scan's
+     * (one float step apart at most, where rounding the decimal to double
+     * first rounds the other way), or the orders differ. */
+    for (size_t i = 0; i < 3 * s->pos_count; i++) {
+      double d = s->pos[i], f = m->positions[i];
+      float r = (float)d;
+      if (isfinite(d) && isfinite(f) && isfinite(r) && f != r && f != nextafterf(r, INFINITY) &&
+          f != nextafterf(r, -INFINITY))
+        return gf_error_set(s->err, GF_ERR_INTERNAL,
+                            "%s: vertex %zu: OpenMesh read coordinate %.9g where the file holds "
+                            "%.17g: the vertex orders differ",
+                            name, i / 3, f, d);
+    }
+    memcpy(m->positions, s->pos, 3 * s->pos_count * sizeof(double));
+  }
+  if (format != GF_MESH_FORMAT_OBJ)
+    return GF_OK;
+  /* OpenMesh indexes OBJ colours by vertex only when every v line has one. */
+  if (m->colors && s->obj_colored_lines != s->vertices) {
+    free(m->colors);
+    m->colors = NULL;
+  }
+  return scan_obj_merge(s, m);
+}
+
+/* OBJ, PLY, OFF and STL: the strict scan, OpenMesh's read of what it
+ * hands over, and the restoration of what OpenMesh cannot read. */
+static gf_status read_scanned(const void *data, size_t size, const char *name,
+                              gf_mesh_format format, size_t max_elements, gf_mesh **out,
+                              gf_error *err) {
+  scan s = {0};
+  s.name = name;
+  s.data = size ? data : "";
+  s.size = size;
+  s.max_elements = max_elements;
+  s.err = err;
+  gf_mesh *m = NULL;
+  gf_status st;
+  switch (format) {
+  case GF_MESH_FORMAT_OBJ: st = scan_obj(&s); break;
+  case GF_MESH_FORMAT_PLY: st = scan_ply(&s); break;
+  case GF_MESH_FORMAT_OFF: st = scan_off(&s); break;
+  default:
+    assert(format == GF_MESH_FORMAT_STL);
+    st = scan_stl(&s);
+    break;
+  }
+  if (st ||
+      (st = mesh_openmesh_read(s.input ? s.input : s.data, s.input ? s.input_size : s.size, format,
+                               name, max_elements, &m, err)) ||
+      (st = restore_scanned(&s, format, m)))
+    goto fail;
+  *out = m;
+  m = NULL;
+fail:
+  gf_mesh_free(m);
+  scan_free(&s);
+  return st;
+}
+
+/* Checks the caller's contract and hands the bytes to their format's reader.
+ * `dir`: the folder a .gltf's relative URIs resolve in, or NULL for none. */
 static gf_status read_memory(const void *data, size_t size, const char *name,
                              const gf_mesh_read_options *options, const char *dir, gf_mesh **out,
                              gf_error *err) {
@@ -78,83 +161,7 @@ static gf_status read_memory(const void *data, size_t size, const char *name,
   if (format < GF_MESH_FORMAT_OBJ || format > GF_MESH_FORMAT_DRACO)
     return gf_error_set(err, GF_ERR_ARGUMENT, "%s: unknown mesh format %d", name, (int)format);
 
-  scan s = {0};
-  s.name = name;
-  s.data = size ? data : "";
-  s.size = size;
-  s.max_elements = max_elements;
-  s.err = err;
-  gf_status st;
-  switch (format) {
-  case GF_MESH_FORMAT_OBJ: st = scan_obj(&s); break;
-  case GF_MESH_FORMAT_PLY: st = scan_ply(&s); break;
-  case GF_MESH_FORMAT_OFF: st = scan_off(&s); break;
-  default: st = scan_stl(&s); break;
-  }
-  if (st) {
-    scan_free(&s);
-    return st;
-  }
-  gf_mesh *m = NULL;
-  st = mesh_openmesh_read(s.input ? s.input : s.data, s.input ? s.input_size : s.size, format, name,
-                         max_elements, &m, err);
-  if (st) {
-    scan_free(&s);
-    return st;
-  }
-  /* The scan saw every vertex and face; OpenMesh must agree (STL welds
-   * vertices and drops triangles whose corners weld together). */
-  int agree = format == GF_MESH_FORMAT_STL
-                  ? m->face_count <= s.triangles
-                  : m->vertex_count == s.vertices && m->face_count == s.triangles;
-  if (!agree) {
-    st = gf_error_set(err, GF_ERR_INTERNAL,
-                      "%s: OpenMesh read %zu vertices and %zu faces where %zu and %zu were "
-                      "expected",
-                      name, m->vertex_count, m->face_count, s.vertices, s.triangles);
-    gf_mesh_free(m);
-    scan_free(&s);
-    return st;
-  }
-  for (size_t i = 0; i < s.patch_count; i++)
-    m->positions[3 * s.patches[i].vertex + (size_t)s.patches[i].component] = s.patches[i].value;
-  if (s.pos && s.pos_count == m->vertex_count) {
-    /* The scan's binary64 positions replace OpenMesh's float32 ones (and
-     * the patches). Both list the vertices in file order: every finite
-     * coordinate OpenMesh read must be the float32 rounding of the scan's
-     * (one float step apart at most, where rounding the decimal to double
-     * first rounds the other way), or the orders differ. */
-    for (size_t i = 0; i < 3 * s.pos_count; i++) {
-      double d = s.pos[i], f = m->positions[i];
-      float r = (float)d;
-      if (isfinite(d) && isfinite(f) && isfinite(r) && f != r && f != nextafterf(r, INFINITY) &&
-          f != nextafterf(r, -INFINITY)) {
-        st = gf_error_set(err, GF_ERR_INTERNAL,
-                          "%s: vertex %zu: OpenMesh read coordinate %.9g where the file holds "
-                          "%.17g: the vertex orders differ",
-                          name, i / 3, f, d);
-        gf_mesh_free(m);
-        scan_free(&s);
-        return st;
-      }
-    }
-    memcpy(m->positions, s.pos, 3 * s.pos_count * sizeof(double));
-  }
-  if (format == GF_MESH_FORMAT_OBJ) {
-    /* OpenMesh indexes OBJ colours by vertex only when every v line has one. */
-    if (m->colors && s.obj_colored_lines != s.vertices) {
-      free(m->colors);
-      m->colors = NULL;
-    }
-    st = scan_obj_merge(&s, m);
-  }
-  scan_free(&s);
-  if (st) {
-    gf_mesh_free(m);
-    return st;
-  }
-  *out = m;
-  return GF_OK;
+  return read_scanned(data, size, name, format, max_elements, out, err);
 }
 
 gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
