@@ -88,6 +88,89 @@ static double mod4(double x) {
   return x;
 }
 
+/* The mated runs of the border: b->seams and b->mirrored from mate[] (per
+ * border edge, PM_NONE: none). GF_ERR_NOMEM comes without a message (the
+ * caller says what was being read). */
+static gf_status find_runs(gf_param_border *b, const uint32_t *mate, gf_error *err) {
+  size_t nb = b->count;
+  gf_status s = GF_OK;
+  /* Runs: break at vertex i (between edges i - 1 and i) unless both edges
+   * are mated, their mates are consecutive in reverse, and the run does not
+   * fold back onto itself there. */
+  size_t first_break = PM_NONE, mated = 0;
+  uint8_t *brk = malloc(nb);
+  if (!brk)
+    return GF_ERR_NOMEM;
+  for (size_t i = 0; i < nb; i++) {
+    size_t p = (i + nb - 1) % nb;
+    int cont = mate[p] != PM_NONE && mate[i] != PM_NONE && mate[i] == (mate[p] + nb - 1) % nb &&
+               mate[p] != i;
+    brk[i] = !cont;
+    if (brk[i] && first_break == PM_NONE)
+      first_break = i;
+    if (mate[i] != PM_NONE)
+      mated++;
+  }
+  if (mated && first_break == PM_NONE) {
+    s = gf_error_set(err, GF_ERR_INVALID, "the seam has no endpoint");
+    goto done;
+  }
+  b->mirrored = 1;
+  size_t cap = 0;
+  for (size_t k = 0; mated && k < nb; k++) {
+    size_t i = (first_break + k) % nb;
+    if (!brk[i] || mate[i] == PM_NONE)
+      continue;
+    size_t len = 1;
+    while (!brk[(i + len) % nb])
+      len++;
+    size_t last = (i + len - 1) % nb, bstart = mate[last];
+    if (!brk[bstart] || (size_t)((mate[i] + 1) % nb) != (bstart + len) % nb) {
+      b->mirrored = 0; /* mates of one run straddle a break: not a clean pair */
+      continue;
+    }
+    if (bstart < i)
+      continue; /* recorded from the other side */
+    double a0 = b->sigma[i], b0 = b->sigma[bstart];
+    double la = mod4(b->sigma[(i + len) % nb] - a0), lb = mod4(b->sigma[(bstart + len) % nb] - b0);
+    if (la == 0)
+      la = 4;
+    if (lb == 0)
+      lb = 4;
+    if (la != lb)
+      b->mirrored = 0;
+    for (size_t j = 0; j <= len && b->mirrored; j++) {
+      double xa = mod4(b->sigma[(i + j) % nb] - a0);
+      double xb = mod4(b->sigma[(bstart + len - j) % nb] - b0);
+      if (j == len)
+        xa = la;
+      if (j == 0)
+        xb = lb;
+      if (xa + xb != la)
+        b->mirrored = 0;
+    }
+    if (b->seam_count == cap) {
+      cap = cap ? 2 * cap : 16;
+      gf_param_seam *ns = realloc(b->seams, cap * sizeof *ns);
+      if (!ns) {
+        s = GF_ERR_NOMEM;
+        goto done;
+      }
+      b->seams = ns;
+    }
+    gf_param_seam *sm = &b->seams[b->seam_count++];
+    sm->a0 = a0;
+    sm->b0 = b0;
+    sm->length = la;
+    sm->a_first = i;
+    sm->b_first = bstart;
+    sm->edges = len;
+  }
+done:
+  free(brk);
+  return s;
+}
+
 gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error *err) {
   *out = NULL;
   if (!m->uv)
@@ -233,80 +316,11 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
       s = gf_error_set(err, GF_ERR_INVALID, "border edges pair up inconsistently");
       goto fail;
     }
-  /* Runs: break at vertex i (between edges i - 1 and i) unless both edges
-   * are mated, their mates are consecutive in reverse, and the run does not
-   * fold back onto itself there. */
-  size_t first_break = PM_NONE, mated = 0;
-  uint8_t *brk = malloc(nb);
-  if (!brk)
+  s = find_runs(b, mate, err);
+  if (s == GF_ERR_NOMEM)
     goto nomem;
-  for (size_t i = 0; i < nb; i++) {
-    size_t p = (i + nb - 1) % nb;
-    int cont = mate[p] != PM_NONE && mate[i] != PM_NONE && mate[i] == (mate[p] + nb - 1) % nb &&
-               mate[p] != i;
-    brk[i] = !cont;
-    if (brk[i] && first_break == PM_NONE)
-      first_break = i;
-    if (mate[i] != PM_NONE)
-      mated++;
-  }
-  if (mated && first_break == PM_NONE) {
-    free(brk);
-    s = gf_error_set(err, GF_ERR_INVALID, "the seam has no endpoint");
+  if (s)
     goto fail;
-  }
-  b->mirrored = 1;
-  size_t cap = 0;
-  for (size_t k = 0; mated && k < nb; k++) {
-    size_t i = (first_break + k) % nb;
-    if (!brk[i] || mate[i] == PM_NONE)
-      continue;
-    size_t len = 1;
-    while (!brk[(i + len) % nb])
-      len++;
-    size_t last = (i + len - 1) % nb, bstart = mate[last];
-    if (!brk[bstart] || (size_t)((mate[i] + 1) % nb) != (bstart + len) % nb) {
-      b->mirrored = 0; /* mates of one run straddle a break: not a clean pair */
-      continue;
-    }
-    if (bstart < i)
-      continue; /* recorded from the other side */
-    double a0 = b->sigma[i], b0 = b->sigma[bstart];
-    double la = mod4(b->sigma[(i + len) % nb] - a0), lb = mod4(b->sigma[(bstart + len) % nb] - b0);
-    if (la == 0)
-      la = 4;
-    if (lb == 0)
-      lb = 4;
-    if (la != lb)
-      b->mirrored = 0;
-    for (size_t j = 0; j <= len && b->mirrored; j++) {
-      double xa = mod4(b->sigma[(i + j) % nb] - a0);
-      double xb = mod4(b->sigma[(bstart + len - j) % nb] - b0);
-      if (j == len)
-        xa = la;
-      if (j == 0)
-        xb = lb;
-      if (xa + xb != la)
-        b->mirrored = 0;
-    }
-    if (b->seam_count == cap) {
-      cap = cap ? 2 * cap : 16;
-      gf_param_seam *ns = realloc(b->seams, cap * sizeof *ns);
-      if (!ns) {
-        free(brk);
-        goto nomem;
-      }
-      b->seams = ns;
-    }
-    gf_param_seam *sm = &b->seams[b->seam_count++];
-    sm->a0 = a0;
-    sm->b0 = b0;
-    sm->length = la;
-    sm->a_first = i;
-    sm->b_first = bstart;
-    sm->edges = len;
-  }
-  free(brk);
   /* The seam step: the coarsest 1/L holding every seam endpoint. */
   b->seam_step = 1;
   for (size_t k = 0; k < b->seam_count; k++) {
