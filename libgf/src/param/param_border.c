@@ -355,6 +355,39 @@ static gf_status disk_corners(ctx *c, const pm_layout_options *o, uint32_t corne
   return GF_OK;
 }
 
+/* Places every class on its representative and mirrors it onto the mate:
+ * lay->sigma of every border position. t: scratch of n + 1 offsets. */
+static gf_status place_classes(const ctx *c, const pin *best_pins, int best_count, int64_t best_o,
+                               int64_t *t, pm_layout *lay, gf_error *err) {
+  uint32_t n = c->n;
+  for (uint32_t p = 0; p < c->np; p++) {
+    const piece *pc = &c->pc[p];
+    if (pc->cls != p)
+      continue;
+    int first = 0;
+    while (first < best_count && best_pins[first].cls != p)
+      first++;
+    int last = first;
+    while (last < best_count && best_pins[last].cls == p)
+      last++;
+    if (!place_piece(c, pc, best_pins + first, last - first, t))
+      return gf_error_set(err, GF_ERR_LIMIT,
+                          "a border piece of %u edges does not fit its %lld/%lld of the perimeter",
+                          pc->edges, (long long)pc->units, (long long)c->L);
+    int64_t N = pc->units * (U / c->L);
+    int64_t S = ((best_o + pc->x) % (4 * c->L)) * (U / c->L);
+    for (uint32_t j = 0; j < pc->edges; j++)
+      lay->sigma[(pc->start + j) % n] = (S + t[j]) % (4 * U);
+    if (pc->mate != PM_NONE) {
+      const piece *q = &c->pc[pc->mate];
+      int64_t Sq = ((best_o + q->x) % (4 * c->L)) * (U / c->L);
+      for (uint32_t j = 0; j < q->edges; j++)
+        lay->sigma[(q->start + j) % n] = (Sq + N - t[q->edges - j]) % (4 * U);
+    }
+  }
+  return GF_OK;
+}
+
 gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layout_options *o,
                            pm_layout *lay, gf_error *err) {
   memset(lay, 0, sizeof *lay);
@@ -539,35 +572,9 @@ gf_status pm_layout_border(const pm_mesh *work, const pm_disk *d, const pm_layou
   }
   lay->seam_step = (unsigned)c.L;
 
-  /* Place every class on its representative, mirror onto the mate. */
-  for (uint32_t p = 0; p < nb; p++) {
-    const piece *pc = &c.pc[p];
-    if (pc->cls != p)
-      continue;
-    int first = 0;
-    while (first < best_count && best_pins[first].cls != p)
-      first++;
-    int last = first;
-    while (last < best_count && best_pins[last].cls == p)
-      last++;
-    if (!place_piece(&c, pc, best_pins + first, last - first, t)) {
-      s = gf_error_set(err, GF_ERR_LIMIT,
-                       "a border piece of %u edges does not fit its %lld/%lld "
-                       "of the perimeter",
-                       pc->edges, (long long)pc->units, (long long)c.L);
-      goto fail;
-    }
-    int64_t N = pc->units * (U / c.L);
-    int64_t S = ((best_o + pc->x) % (4 * c.L)) * (U / c.L);
-    for (uint32_t j = 0; j < pc->edges; j++)
-      lay->sigma[(pc->start + j) % n] = (S + t[j]) % (4 * U);
-    if (pc->mate != PM_NONE) {
-      const piece *q = &c.pc[pc->mate];
-      int64_t Sq = ((best_o + q->x) % (4 * c.L)) * (U / c.L);
-      for (uint32_t j = 0; j < q->edges; j++)
-        lay->sigma[(q->start + j) % n] = (Sq + N - t[q->edges - j]) % (4 * U);
-    }
-  }
+  s = place_classes(&c, best_pins, best_count, best_o, t, lay, err);
+  if (s)
+    goto fail;
   goto done;
 nomem:
   s = gf_error_set(err, GF_ERR_NOMEM, "out of memory laying out %u border vertices", n);
