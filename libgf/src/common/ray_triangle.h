@@ -42,19 +42,7 @@ typedef struct rt_ray {
 } rt_ray;
 
 /* The test's axis kz for a direction (x, y, z): that of the largest
- * magnitude, the lowest on ties. Packet tracers that set up their lanes
- * themselves call this and rt_minor_axes, so that they agree bit for bit. */
-static inline int rt_major_axis(float x, float y, float z) {
-  const float ax = fabsf(x), ay = fabsf(y), az = fabsf(z);
-  int kz = 0;
-  if (ay > ax)
-    kz = 1;
-  if (az > (kz == 0 ? ax : ay))
-    kz = 2;
-  return kz;
-}
-
-/* The same rule on a double direction (the tracer's refine shears in double). */
+ * magnitude, the lowest on ties (the tracer's refine shears in double). */
 static inline int rt_major_axis_d(double x, double y, double z) {
   const double ax = fabs(x), ay = fabs(y), az = fabs(z);
   int kz = 0;
@@ -63,6 +51,14 @@ static inline int rt_major_axis_d(double x, double y, double z) {
   if (az > (kz == 0 ? ax : ay))
     kz = 2;
   return kz;
+}
+
+/* The same for a float direction: floats convert to double exactly, so the
+ * comparisons, and kz, are those of float. Packet tracers that set up their
+ * lanes themselves call this and rt_minor_axes, so that they agree bit for
+ * bit with rt_ray_setup. */
+static inline int rt_major_axis(float x, float y, float z) {
+  return rt_major_axis_d(x, y, z);
 }
 
 /* The next two axes after kz, cyclically (keeps the frame right-handed). */
