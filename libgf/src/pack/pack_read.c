@@ -91,34 +91,21 @@ const gf_pack_section *gf_pack_find(const gf_pack *pack, gf_pack_kind kind) {
 /* The one encoding list of formats/gfp.md: components and bytes per
  * component of each (kind, encoding) a 1.x file may use; 0 if not allowed. */
 static int layout_of(uint32_t kind, uint32_t encoding, uint32_t *components, uint32_t *bytes) {
-  switch (kind) {
-  case GF_PACK_FIELD_UV:
-    *components = 2;
-    if (encoding == GF_PACK_FLOAT32)
-      return *bytes = 4, 1;
-    if (encoding == GF_PACK_UV16)
-      return *bytes = 2, 1;
-    return 0;
-  case GF_PACK_POSITIONS:
-  case GF_PACK_COLORS:
-    *components = 3;
-    if (encoding == GF_PACK_FLOAT32)
-      return *bytes = 4, 1;
-    if (encoding == GF_PACK_UNORM16)
-      return *bytes = 2, 1;
-    return 0;
-  case GF_PACK_NORMALS:
-    if (encoding == GF_PACK_FLOAT32)
-      return *components = 3, *bytes = 4, 1;
-    if (encoding == GF_PACK_OCT16)
-      return *components = 2, *bytes = 2, 1;
-    return 0;
-  case GF_PACK_ORIGIN:
-    if (encoding == GF_PACK_FLOAT64)
-      return *components = 3, *bytes = 8, 1;
-    return 0;
-  default: return 0;
-  }
+  static const struct {
+    uint32_t kind, encoding, components, bytes;
+  } allowed[] = {
+      {GF_PACK_FIELD_UV, GF_PACK_FLOAT32, 2, 4}, {GF_PACK_FIELD_UV, GF_PACK_UV16, 2, 2},
+      {GF_PACK_POSITIONS, GF_PACK_FLOAT32, 3, 4}, {GF_PACK_POSITIONS, GF_PACK_UNORM16, 3, 2},
+      {GF_PACK_COLORS, GF_PACK_FLOAT32, 3, 4},    {GF_PACK_COLORS, GF_PACK_UNORM16, 3, 2},
+      {GF_PACK_NORMALS, GF_PACK_FLOAT32, 3, 4},   {GF_PACK_NORMALS, GF_PACK_OCT16, 2, 2},
+      {GF_PACK_ORIGIN, GF_PACK_FLOAT64, 3, 8}};
+  for (size_t i = 0; i < sizeof allowed / sizeof allowed[0]; i++)
+    if (allowed[i].kind == kind && allowed[i].encoding == encoding) {
+      *components = allowed[i].components;
+      *bytes = allowed[i].bytes;
+      return 1;
+    }
+  return 0;
 }
 
 static float get_f32(const unsigned char *p) {
