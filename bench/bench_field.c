@@ -45,7 +45,7 @@ static void run(const char *name, const gf_gimage *g, uint32_t n, int repeat, in
   o.max_bytes = (size_t)16 << 30;
   double bvh[64], trace[64], rate[64], cpu[64];
   gf_field *f = NULL;
-  gf_field_stats st = {0};
+  gf_field_report st = {0};
   if (repeat > 64)
     repeat = 64;
   for (int r = 0; r < repeat; r++) {
@@ -106,7 +106,7 @@ static void reference(int threads) {
   o.n = n;
   o.threads = threads;
   gf_field *a = NULL, *b = NULL;
-  gf_field_stats sa, sb;
+  gf_field_report sa, sb;
   gf_error err = {0};
   if (gf_field_build(g, &o, &a, &sa, &err) != GF_OK)
     return;
@@ -114,7 +114,7 @@ static void reference(int threads) {
   if (gf_field_build(g, &o, &b, &sb, &err) != GF_OK)
     return;
   int equal = memcmp(a->uv, b->uv, gf_field_table_bytes(n, 0)) == 0;
-  const gf_field_stats *s[2] = {&sa, &sb};
+  const gf_field_report *s[2] = {&sa, &sb};
   for (int k = 0; k < 2; k++)
     printf("sphere-33 (reference),%zu,%u,%d,%s,%llu,%llu,%llu,%.4f,%.4f,%.4f,%.4f,0,0,0,0,%s,"
            "%.4f\n",

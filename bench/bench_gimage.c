@@ -38,7 +38,7 @@ static void run(const char *name, const gf_mesh *m, const unsigned *sizes, int n
     double t_median = bench_median(t, repeat);
     gf_gimage_error_options eo = {0};
     eo.threads = threads;
-    gf_gimage_error_stats st;
+    gf_gimage_error_report st;
     double t0 = bench_wall();
     if (gf_gimage_measure_error(g, m, &eo, &st, &err)) {
       fprintf(stderr, "bench_gimage: %s: %s\n", name, err.message);

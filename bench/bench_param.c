@@ -65,7 +65,7 @@ static void run(const char *name, const gf_mesh *m, gf_param_method method, int 
     go.size = N;
     gf_gimage *g = NULL;
     gf_gimage_report gr;
-    gf_gimage_error_stats st;
+    gf_gimage_error_report st;
     gf_gimage_error_options eo;
     memset(&eo, 0, sizeof eo);
     if (!gf_gimage_from_mesh(out, &go, &g, &gr, &err) &&

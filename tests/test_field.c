@@ -12,7 +12,7 @@
 #include "test_support.h"
 
 static gf_field *build(const gf_gimage *g, uint32_t n, int threads, gf_field_method method,
-                       uint32_t rb, uint32_t re, gf_field_stats *st) {
+                       uint32_t rb, uint32_t re, gf_field_report *st) {
   gf_field_options o = {0};
   o.n = n;
   o.threads = threads;
@@ -68,7 +68,7 @@ static void test_box_and_samples(void) {
 /* The BVH build equals the brute-force reference bit for bit, with the
  * widest kernel this processor runs and with the portable 4-lane one. */
 static void test_brute_force(const char *name, gf_gimage *g, uint32_t n) {
-  gf_field_stats sb, sr;
+  gf_field_report sb, sr;
   gf_field *a = build(g, n, 2, GF_FIELD_BVH, 0, 0, &sb);
   gf_field *b = build(g, n, 2, GF_FIELD_BRUTE_FORCE, 0, 0, &sr);
   bvh_stream_set_width(4);

@@ -419,7 +419,7 @@ static void test_mesh(const expect *e) {
   fo.n = FIELD_N;
   fo.threads = 2;
   gf_field *f = NULL;
-  gf_field_stats st;
+  gf_field_report st;
   gf_error err = {0};
   CHECK_OK(gf_field_build(g, &fo, &f, &st, &err), &err);
   if (!f) {

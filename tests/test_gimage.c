@@ -169,7 +169,7 @@ static void test_deterministic(void) {
   CHECK(memcmp(a->normals, c->normals, bytes) == 0);
   CHECK(a->source_hash == gf_gimage_source_hash(m) && a->source_hash != 0);
   gf_gimage_error_options eo = {0};
-  gf_gimage_error_stats s1, s2;
+  gf_gimage_error_report s1, s2;
   gf_error err = {0};
   eo.threads = 1;
   CHECK_OK(gf_gimage_measure_error(a, m, &eo, &s1, &err), &err);
@@ -201,7 +201,7 @@ static void test_error_falls(void) {
   uint32_t sizes[] = {7, 13, 25, 49};
   for (int i = 0; i < 4; i++) {
     gf_gimage *g = make(m, sizes[i], 0, NULL);
-    gf_gimage_error_stats st;
+    gf_gimage_error_report st;
     gf_error err = {0};
     CHECK_OK(gf_gimage_measure_error(g, m, NULL, &st, &err), &err);
     printf("torus48 N=%u: hausdorff %.3g rms %.3g psnr %.1f normal %.2f deg\n", sizes[i],
@@ -224,7 +224,7 @@ static void test_error_falls(void) {
   for (int k = 0; k < (int)m->vertex_count; k++)
     m->positions[3 * k + 2] = 0;
   gf_gimage *g = make(m, 21, 0, NULL);
-  gf_gimage_error_stats st;
+  gf_gimage_error_report st;
   gf_error err = {0};
   CHECK_OK(gf_gimage_measure_error(g, m, NULL, &st, &err), &err);
   CHECK(st.hausdorff < 1e-7);

@@ -65,7 +65,7 @@ static void test_round_trip(void) {
   CHECK(g && fabs(g->origin[0]) < 1e-12 && fabs(g->origin[2]) < 1e-12);
   g->origin[0] = 1e7 + 0.1;
   g->origin[1] = -3.3e-3;
-  for (int c = GF_GIMAGE_ZIP; c <= GF_GIMAGE_RLE; c++) {
+  for (int c = GF_GIMAGE_COMPRESSION_DEFAULT; c <= GF_GIMAGE_COMPRESSION_PIZ; c++) {
     gf_gimage_write_options wo = {0};
     wo.compression = (gf_gimage_compression)c;
     wo.software = "test 1";
@@ -143,7 +143,7 @@ static void test_truncated_and_corrupt(void) {
   gf_gimage *g = sample_image(21, 0);
   gf_error err = {0};
   gf_gimage_write_options wo = {0};
-  wo.compression = GF_GIMAGE_ZIP;
+  wo.compression = GF_GIMAGE_COMPRESSION_ZIP;
   CHECK_OK(gf_gimage_write(scratch("t.exr"), g, &wo, &err), &err);
   size_t size;
   unsigned char *d = slurp(scratch("t.exr"), &size);
@@ -321,7 +321,7 @@ static void test_absurd_sizes(void) {
   gf_gimage *g = sample_image(9, 0);
   gf_error err = {0};
   gf_gimage_write_options wo = {0};
-  wo.compression = GF_GIMAGE_NONE;
+  wo.compression = GF_GIMAGE_COMPRESSION_NONE;
   CHECK_OK(gf_gimage_write(scratch("s.exr"), g, &wo, &err), &err);
   gf_gimage_free(g);
   size_t size;

@@ -172,7 +172,7 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
 static void test_omit_and_store(const gf_gimage *g, const gf_field *f) {
   gf_error err = {0};
   gf_pack_options opt = {0};
-  opt.omit = GF_PACK_OMIT_NORMALS | GF_PACK_OMIT_COLORS;
+  opt.omit = GF_MESH_NORMAL | GF_MESH_COLOR;
   opt.level = -1; /* stored */
   void *data;
   size_t size;

@@ -456,7 +456,7 @@ static void run_case(const char *name, const gf_mesh *m, const chain *ref, doubl
      * the origin. */
     gf_gimage_error_options eo = {0};
     eo.threads = 1;
-    gf_gimage_error_stats ea, eb;
+    gf_gimage_error_report ea, eb;
     gf_error e2 = {0};
     CHECK_OK(gf_gimage_measure_error(ref->g, ref->uv, &eo, &ea, &e2), &e2);
     CHECK_OK(gf_gimage_measure_error(c.g, c.uv, &eo, &eb, &e2), &e2);

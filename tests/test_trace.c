@@ -153,7 +153,7 @@ static void test_refine_vs_brute(void) {
   gf_field *f = tu_field_alloc(g, 4);
   tu_field_brute(f, g);
   for (int quantized = 0; quantized <= 1; quantized++) {
-    gf_tracer *tr = tracer_of(g, f, quantized, quantized ? GF_PACK_OMIT_NORMALS : 0);
+    gf_tracer *tr = tracer_of(g, f, quantized, quantized ? GF_MESH_NORMAL : 0);
     if (!tr)
       continue;
     gf_tracer_info info;

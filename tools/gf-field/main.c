@@ -263,7 +263,7 @@ static int run(tool_args *argsp) {
   fo.progress = tool_progress_callback;
   fo.progress_user = &prog;
   gf_field *field = NULL;
-  gf_field_stats st;
+  gf_field_report st;
   gf_status s = gf_field_build(img, &fo, &field, &st, &err);
   tool_progress_end(&prog);
   if (s != GF_OK) {

@@ -62,10 +62,15 @@ static const tool_info info = {
     options};
 
 static int parse_compression(const char *v) {
-  static const char *names[] = {"zip", "none", "zips", "piz", "rle"};
-  for (int i = 0; i < 5; i++)
-    if (strcmp(v, names[i]) == 0)
-      return i;
+  static const struct {
+    const char *name;
+    gf_gimage_compression value;
+  } codes[] = {{"zip", GF_GIMAGE_COMPRESSION_ZIP},   {"none", GF_GIMAGE_COMPRESSION_NONE},
+               {"zips", GF_GIMAGE_COMPRESSION_ZIPS}, {"piz", GF_GIMAGE_COMPRESSION_PIZ},
+               {"rle", GF_GIMAGE_COMPRESSION_RLE}};
+  for (size_t i = 0; i < sizeof codes / sizeof *codes; i++)
+    if (strcmp(v, codes[i].name) == 0)
+      return (int)codes[i].value;
   tool_usage_error("--compression: unknown compression '%s' (zip, zips, piz, rle or none)", v);
 }
 
@@ -123,7 +128,7 @@ typedef struct settings {
 typedef struct trial {
   uint32_t size;
   double seconds;
-  gf_gimage_error_stats err;
+  gf_gimage_error_report err;
 } trial;
 
 #define MAX_TRIED 64
@@ -438,7 +443,7 @@ static void report_search(tool_json *j, const run_state *st) {
 
 /* --json: one object on stdout. */
 static void report_json(const run_state *st, int measured) {
-  const gf_gimage_error_stats *e = &st->final.err;
+  const gf_gimage_error_report *e = &st->final.err;
   const gf_gimage_report *rep = &st->rep;
   const report_field head[] = {
       REPORT_U("vertices", st->mesh->vertex_count),

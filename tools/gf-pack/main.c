@@ -168,8 +168,8 @@ int main(int argc, char **argv) {
     switch (id) {
     case OPT_LOSSLESS: po.lossless = 1; break;
     case OPT_LEVEL: level = (int)tool_parse_long("--level", value, 0, 19); break;
-    case OPT_NO_NORMALS: po.omit |= GF_PACK_OMIT_NORMALS; break;
-    case OPT_NO_COLORS: po.omit |= GF_PACK_OMIT_COLORS; break;
+    case OPT_NO_NORMALS: po.omit |= GF_MESH_NORMAL; break;
+    case OPT_NO_COLORS: po.omit |= GF_MESH_COLOR; break;
     default: break;
     }
   }

@@ -51,7 +51,7 @@ typedef struct gf_bvh gf_bvh;
 
 typedef struct gf_bvh_options {
   unsigned max_leaf_size; /* 0: 8; leaves are chosen by SAH up to this many triangles */
-  int threads;            /* 0: 2 (the build splits the top of the tree); 1: single-threaded */
+  int threads;            /* 0: all cores (the build splits the top of the tree); 1: one */
 } gf_bvh_options;
 
 /* A ray o + t d. d need not be normalized; t is measured in units of |d|. */

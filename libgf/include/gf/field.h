@@ -88,7 +88,7 @@ typedef struct gf_field_options {
 } gf_field_options;
 
 /* What a build did. Pair counts are over the band's entries. */
-typedef struct gf_field_stats {
+typedef struct gf_field_report {
   uint64_t entries;   /* rows * S */
   uint64_t same_face; /* not traced: both samples on one face */
   uint64_t culled;    /* not traced: the segment misses the surface's (padded) bounds */
@@ -102,7 +102,7 @@ typedef struct gf_field_stats {
   double trace_cpu_seconds; /* processor time of all tracing threads together: on a busy
                                machine, cpu / threads is what idle cores would take */
   int threads;
-} gf_field_stats;
+} gf_field_report;
 
 /* Bytes the uv table of `rows` rows of a field of size n takes
  * (rows * 6n^2 * 8); rows 0 means all. SIZE_MAX when that overflows. */
@@ -136,7 +136,7 @@ GF_API uint64_t gf_field_gimage_hash(const gf_gimage *image);
  * numbers and pointing to bands). stats may be NULL. Free with
  * gf_field_free(). */
 GF_API gf_status gf_field_build(const gf_gimage *image, const gf_field_options *options,
-                                gf_field **out, gf_field_stats *stats, gf_error *err);
+                                gf_field **out, gf_field_report *stats, gf_error *err);
 
 GF_API void gf_field_free(gf_field *field);
 

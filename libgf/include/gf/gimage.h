@@ -209,7 +209,7 @@ typedef struct gf_gimage_error_options {
  * (RMS by the edge-midpoint rule, exact for a quadratic). Mesh side: the
  * vertices, and each face split into k^2 sub-triangles of about the image's
  * mean pixel spacing (k <= 32) at their centroids. */
-typedef struct gf_gimage_error_stats {
+typedef struct gf_gimage_error_report {
   double hausdorff; /* max of the two one-sided Hausdorff distances */
   double rms;       /* max of the two one-sided RMS distances */
   double psnr;      /* Gu 2002: 20 log10(peak / rms), peak = the bbox diagonal, in dB */
@@ -221,7 +221,7 @@ typedef struct gf_gimage_error_stats {
   double normal_error_max_deg; /* the largest such angle */
   double diagonal;             /* the mesh's bbox diagonal, in its units */
   size_t image_samples, mesh_samples;
-} gf_gimage_error_stats;
+} gf_gimage_error_report;
 
 /* The largest N gf_gimage_measure_error() takes: it needs about 90 bytes a
  * pixel (1.5 GB at this size). */
@@ -229,16 +229,19 @@ typedef struct gf_gimage_error_stats {
 
 GF_API gf_status gf_gimage_measure_error(const gf_gimage *image, const gf_mesh *mesh,
                                          const gf_gimage_error_options *options,
-                                         gf_gimage_error_stats *stats, gf_error *err);
+                                         gf_gimage_error_report *stats, gf_error *err);
 
 /* ---- OpenEXR files (formats/gimage.md) ------------------------------------ */
 
+/* As gf_field_compression: 0 is the format's default, then the same
+ * lossless codes in the same order. */
 typedef enum gf_gimage_compression {
-  GF_GIMAGE_ZIP = 0, /* zlib, 16 lines a chunk (the default) */
-  GF_GIMAGE_NONE,
-  GF_GIMAGE_ZIPS, /* zlib, 1 line a chunk */
-  GF_GIMAGE_PIZ,  /* wavelet + Huffman */
-  GF_GIMAGE_RLE
+  GF_GIMAGE_COMPRESSION_DEFAULT = 0, /* ZIP: positions compress well by 16-line blocks */
+  GF_GIMAGE_COMPRESSION_NONE,
+  GF_GIMAGE_COMPRESSION_RLE,
+  GF_GIMAGE_COMPRESSION_ZIPS, /* zlib, 1 line a chunk */
+  GF_GIMAGE_COMPRESSION_ZIP,  /* zlib, 16 lines a chunk */
+  GF_GIMAGE_COMPRESSION_PIZ   /* wavelet + Huffman */
 } gf_gimage_compression;
 
 typedef struct gf_gimage_write_options {

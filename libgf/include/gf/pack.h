@@ -70,14 +70,12 @@ typedef enum gf_pack_compression {
   GF_PACK_ZSTD = 1    /* one zstd frame */
 } gf_pack_compression;
 
-/* What to leave out of a file (gf_pack_options.omit). */
-enum { GF_PACK_OMIT_NORMALS = 1u << 0, GF_PACK_OMIT_COLORS = 1u << 1 };
-
 typedef struct gf_pack_options {
   int lossless;            /* 1: float32 for every section (exact round trip) */
   int level;               /* zstd level 1..19; 0: 3; negative: store uncompressed */
-  int threads;             /* compression threads; 0: 2. The bytes written never depend on it */
-  unsigned omit;           /* mask of GF_PACK_OMIT_* */
+  int threads;             /* compression threads; 0: all cores. The bytes never depend on it */
+  unsigned omit;           /* mask of GF_MESH_NORMAL, GF_MESH_COLOR: sections to leave out (as
+                              gf_gimage_options.omit) */
   gf_progress_fn progress; /* may be NULL */
   void *progress_user;
 } gf_pack_options;

@@ -338,7 +338,7 @@ gf_status gf_bvh_build(const float *positions, size_t vertex_count, const uint32
   unsigned max_leaf = options && options->max_leaf_size ? options->max_leaf_size : 8;
   if (max_leaf > 255)
     max_leaf = 255;
-  int threads = options && options->threads ? options->threads : 2;
+  int threads = (int)gf_parallel_workers(options ? options->threads : 0);
 
   gf_bvh *b = calloc(1, sizeof *b);
   build_ref *refs = triangle_count ? malloc(triangle_count * sizeof *refs) : NULL;

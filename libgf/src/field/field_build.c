@@ -461,7 +461,7 @@ static void worker_run(void *arg, unsigned index) {
 }
 
 gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_field **out,
-                         gf_field_stats *stats, gf_error *err) {
+                         gf_field_report *stats, gf_error *err) {
   *out = NULL;
   gf_field_options o = {0};
   if (opt)
@@ -561,7 +561,7 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
   /* A worker that could not get its buffers takes no rows; the others do. */
   int ok = atomic_load(&ctx.rows_done) == re - rb;
   double t2 = gf_clock_seconds();
-  gf_field_stats s = {0};
+  gf_field_report s = {0};
   s.entries = (uint64_t)(re - rb) * S;
   s.same_face = (uint64_t)(re - rb) * n * n; /* every row has n^2 columns on its face */
   for (unsigned k = 0; k < threads; k++) {

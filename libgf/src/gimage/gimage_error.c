@@ -275,7 +275,7 @@ static gf_status check_inputs(const gf_gimage *img, const gf_mesh *mesh, double 
 }
 
 gf_status gf_gimage_measure_error(const gf_gimage *img, const gf_mesh *mesh,
-                                  const gf_gimage_error_options *options, gf_gimage_error_stats *st,
+                                  const gf_gimage_error_options *options, gf_gimage_error_report *st,
                                   gf_error *err) {
   memset(st, 0, sizeof *st);
   gf_gimage_error_options opt = {0};

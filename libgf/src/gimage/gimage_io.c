@@ -347,9 +347,9 @@ gf_status gf_gimage_write(const char *path, const gf_gimage *g,
     opt = *options;
   if (!g || g->size < GF_GIMAGE_MIN_SIZE || g->size > GF_GIMAGE_MAX_SIZE || !g->positions)
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_write: no image");
-  static const exr_compression_t comp_of[] = {EXR_COMPRESSION_ZIP, EXR_COMPRESSION_NONE,
-                                              EXR_COMPRESSION_ZIPS, EXR_COMPRESSION_PIZ,
-                                              EXR_COMPRESSION_RLE};
+  static const exr_compression_t comp_of[] = {EXR_COMPRESSION_ZIP,  EXR_COMPRESSION_NONE,
+                                              EXR_COMPRESSION_RLE,  EXR_COMPRESSION_ZIPS,
+                                              EXR_COMPRESSION_ZIP,  EXR_COMPRESSION_PIZ};
   if ((unsigned)opt.compression >= sizeof comp_of / sizeof *comp_of)
     return gf_error_set(err, GF_ERR_ARGUMENT, "unknown geometry image compression %d",
                         (int)opt.compression);

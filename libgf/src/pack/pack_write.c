@@ -17,6 +17,7 @@
 
 #include "gf/io.h"
 #include "gf/pack.h"
+#include "gf/parallel.h"
 #include "pack_internal.h"
 
 typedef struct section_out {
@@ -330,7 +331,7 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
   int level = opt.level == 0 ? 3 : opt.level;
   if (level > 19)
     level = 19;
-  int threads = opt.threads > 0 ? opt.threads : 2;
+  int threads = (int)gf_parallel_workers(opt.threads);
   if (threads > 64)
     threads = 64;
 
@@ -348,9 +349,9 @@ gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
   st = encode_field(gimage, field, opt.lossless, &sec[count++], &rep, err);
   if (!st)
     st = encode_positions(gimage, box_lo, box_hi, opt.lossless, &sec[count++], &rep, err);
-  if (!st && gimage->normals && !(opt.omit & GF_PACK_OMIT_NORMALS))
+  if (!st && gimage->normals && !(opt.omit & GF_MESH_NORMAL))
     st = encode_normals(gimage, opt.lossless, &sec[count++], &rep, err);
-  if (!st && gimage->colors && !(opt.omit & GF_PACK_OMIT_COLORS))
+  if (!st && gimage->colors && !(opt.omit & GF_MESH_COLOR))
     st = encode_colors(gimage, opt.lossless, &sec[count++], &rep, err);
   if (!st && (gimage->origin[0] != 0 || gimage->origin[1] != 0 || gimage->origin[2] != 0)) {
     /* The origin (1.1): 24 bytes, stored as they are. Without one the
