@@ -29,7 +29,7 @@ static void run(const char *name, const gf_mesh *m, const unsigned *sizes, int n
       gf_gimage_free(g);
       g = NULL;
       double t0 = bench_wall();
-      if (gf_gimage_from_mesh(m, &o, &g, &rep, &err)) {
+      if (gf_gimage_build(m, &o, &g, &rep, &err)) {
         fprintf(stderr, "bench_gimage: %s: %s\n", name, err.message);
         return;
       }

@@ -1,6 +1,6 @@
 /* The runtime lookup, run time against error: for each mesh, the whole
- * pipeline in process (gf_param_run, gf_gimage_from_mesh at N, gf_field_build
- * for each n, gf_pack_encode quantized, read back, gf_tracer_from_pack: what
+ * pipeline in process (gf_param_build, gf_gimage_build at N, gf_field_build
+ * for each n, gf_pack_build quantized, read back, gf_tracer_from_pack: what
  * the renderer loads), then every lookup mode on two ray sets against exact
  * ray casting (gf_bvh) on the original mesh and on the geometry image's mesh:
  *   chords   - uniformly random chords of the field's box (two points
@@ -241,14 +241,14 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
   po.keep_largest = 1;
   gf_mesh *uv = NULL;
   double t0 = bench_thread_cpu();
-  if (gf_param_run(mesh, &po, &uv, NULL, NULL, &err)) {
+  if (gf_param_build(mesh, &po, &uv, NULL, NULL, &err)) {
     fprintf(stderr, "bench_pack: %s: param: %s\n", name, err.message);
     return 1;
   }
   gf_gimage_options go = {0};
   go.size = N;
   gf_gimage *g = NULL;
-  if (gf_gimage_from_mesh(uv, &go, &g, NULL, &err)) {
+  if (gf_gimage_build(uv, &go, &g, NULL, &err)) {
     fprintf(stderr, "bench_pack: %s: gimage: %s\n", name, err.message);
     gf_mesh_free(uv);
     return 1;
@@ -307,7 +307,7 @@ static int run_mesh(const char *name, gf_mesh *mesh, uint32_t N, const int *ns, 
     size_t size = 0;
     gf_pack *pack = NULL;
     gf_tracer *tr = NULL;
-    if (gf_pack_encode(g, f, NULL, &data, &size, NULL, &err) ||
+    if (gf_pack_build(g, f, NULL, &data, &size, NULL, &err) ||
         gf_pack_read_memory(data, size, name, NULL, &pack, &err) ||
         gf_tracer_from_pack(pack, &tr, &err)) {
       fprintf(stderr, "bench_pack: %s: n = %d: %s\n", name, ns[ni], err.message);

@@ -7,7 +7,7 @@
  * the median CPU time (of this process: the work is single-threaded, so it is
  * the better figure on a loaded machine) are reported, with the median of each
  * step. The output is then resampled into an N x N geometry image by libgf's
- * gf_gimage_from_mesh() and measured against the mesh by
+ * gf_gimage_build() and measured against the mesh by
  * gf_gimage_measure_error(): two-sided Hausdorff and RMS distances as
  * fractions of the bounding-box diagonal. CSV on stdout. */
 #include <math.h>
@@ -38,7 +38,7 @@ static void run(const char *name, const gf_mesh *m, gf_param_method method, int 
     gf_mesh_free(out);
     out = NULL;
     double w0 = bench_wall(), c0 = bench_cpu();
-    if (gf_param_run(m, &o, &out, NULL, &r, &err)) {
+    if (gf_param_build(m, &o, &out, NULL, &r, &err)) {
       printf("%s,%zu,%s,%d,FAILED: %s\n", name, m->face_count, gf_param_method_name(method),
              augment, err.message);
       fflush(stdout);
@@ -68,7 +68,7 @@ static void run(const char *name, const gf_mesh *m, gf_param_method method, int 
     gf_gimage_error_report st;
     gf_gimage_error_options eo;
     memset(&eo, 0, sizeof eo);
-    if (!gf_gimage_from_mesh(out, &go, &g, &gr, &err) &&
+    if (!gf_gimage_build(out, &go, &g, &gr, &err) &&
         !gf_gimage_measure_error(g, m, &eo, &st, &err)) {
       haus = st.hausdorff, rms = st.rms, psnr = st.psnr, nerr = st.normal_error_deg;
       aligned = gr.seam_aligned;

@@ -5,7 +5,7 @@
 # (default 3) and the median wall and CPU seconds are reported (the work is
 # single-threaded; on a shared machine the CPU time is the steadier figure).
 # The result is then resampled into a 257^2 geometry image by libgf's
-# gf_gimage_from_mesh() (issue 4's resampler) and measured against the mesh
+# gf_gimage_build() (issue 4's resampler) and measured against the mesh
 # with gf_gimage_measure_error(): two-sided Hausdorff and RMS distances, as
 # fractions of the bounding-box diagonal. Meshes: the repository's test
 # meshes (tests/data; GF_BENCH_MESHES=DIR reads another folder), and subdivided synthetic spheres and tori of 1.3K to 150K

@@ -149,7 +149,7 @@ static void test_gimage_golden(void) {
   o.threads = 1;
   gf_gimage *g = NULL;
   gf_gimage_report rep;
-  CHECK_OK(gf_gimage_from_mesh(m, &o, &g, &rep, &err), &err);
+  CHECK_OK(gf_gimage_build(m, &o, &g, &rep, &err), &err);
   if (!g) {
     gf_mesh_free(m);
     return;
@@ -302,7 +302,7 @@ static void test_gimage_golden(void) {
    * write, from another thread count, is byte-identical. */
   gf_gimage *g2 = NULL;
   o.threads = 2;
-  CHECK_OK(gf_gimage_from_mesh(m, &o, &g2, NULL, &err), &err);
+  CHECK_OK(gf_gimage_build(m, &o, &g2, NULL, &err), &err);
   if (g2) {
     const char *p2 = tmp("golden2.exr");
     CHECK_OK(gf_gimage_write(p2, g2, &wo, &err), &err);

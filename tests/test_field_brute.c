@@ -1,6 +1,6 @@
 /* gf_field_build against two brute forces written here from formats/field.md
- * alone, on real meshes (tests/data through gf_param_run and
- * gf_gimage_from_mesh in memory), n = 8, every entry of the table:
+ * alone, on real meshes (tests/data through gf_param_build and
+ * gf_gimage_build in memory), n = 8, every entry of the table:
  *
  *  A. The definition, step by step (§3.1 box, §3.2 samples, §3.3 triangles,
  *     §3.4 the binary32 watertight test, first hit, uv): none of libgf's
@@ -390,12 +390,12 @@ static gf_gimage *gimage_of(const char *file, uint32_t N) {
   gf_param_options po = {0};
   po.threads = 2;
   gf_param_report rep;
-  CHECK_OK(gf_param_run(m, &po, &uv, NULL, &rep, &err), &err);
+  CHECK_OK(gf_param_build(m, &po, &uv, NULL, &rep, &err), &err);
   if (uv) {
     gf_gimage_options go = {0};
     go.size = N;
     go.threads = 2;
-    CHECK_OK(gf_gimage_from_mesh(uv, &go, &g, NULL, &err), &err);
+    CHECK_OK(gf_gimage_build(uv, &go, &g, NULL, &err), &err);
   }
   gf_mesh_free(uv);
   gf_mesh_free(m);

@@ -5,7 +5,7 @@
  * colors, the origin section, kind 5), and checks
  *  (a) that gf_pack reads them, decodes them and traces them to the values
  *      the spec gives;
- *  (b) that gf_pack_encode() of the same inputs writes exactly those bytes
+ *  (b) that gf_pack_build() of the same inputs writes exactly those bytes
  *      (stored), or sections that decode to those bytes (zstd);
  *  (c) that every "must" of the spec is enforced: each mutation of a golden
  *      file (resealed with a valid checksum where that is the point) is
@@ -540,7 +540,7 @@ static void check_write(const golden *G, int lossless) {
   opt.level = -1; /* stored: the bytes are canonical */
   void *data = NULL;
   size_t size = 0;
-  CHECK_OK(gf_pack_encode(G->g, G->f, &opt, &data, &size, NULL, &err), &err);
+  CHECK_OK(gf_pack_build(G->g, G->f, &opt, &data, &size, NULL, &err), &err);
   CHECK_INT(size, gsize);
   size_t first = size;
   for (size_t i = 0; data && i < size && i < gsize; i++)
@@ -558,7 +558,7 @@ static void check_write(const golden *G, int lossless) {
    * each section's frame declares its raw size and decodes to the golden
    * section bytes. */
   opt.level = 3;
-  CHECK_OK(gf_pack_encode(G->g, G->f, &opt, &data, &size, NULL, &err), &err);
+  CHECK_OK(gf_pack_build(G->g, G->f, &opt, &data, &size, NULL, &err), &err);
   unsigned char *b = data;
   if (b && size >= 160 + 5 * 64) {
     CHECK(memcmp(b, gold, 136) == 0);
@@ -633,7 +633,7 @@ static void test_writer_rules(golden *G) {
   gf_pack *p = NULL;
   float keep = G->g->colors[4];
   G->g->colors[4] = 1.25f;
-  CHECK_OK(gf_pack_encode(G->g, G->f, NULL, &data, &size, NULL, &err), &err);
+  CHECK_OK(gf_pack_build(G->g, G->f, NULL, &data, &size, NULL, &err), &err);
   CHECK_OK(gf_pack_read_memory(data, size, "c.gfp", NULL, &p, &err), &err);
   if (p) {
     const gf_pack_section *c = gf_pack_find(p, GF_PACK_COLORS);
@@ -645,7 +645,7 @@ static void test_writer_rules(golden *G) {
   }
   gf_free(data);
   G->g->colors[4] = -0.001f;
-  CHECK_OK(gf_pack_encode(G->g, G->f, NULL, &data, &size, NULL, &err), &err);
+  CHECK_OK(gf_pack_build(G->g, G->f, NULL, &data, &size, NULL, &err), &err);
   CHECK_OK(gf_pack_read_memory(data, size, "c.gfp", NULL, &p, &err), &err);
   CHECK(p && gf_pack_find(p, GF_PACK_COLORS)->encoding == GF_PACK_FLOAT32);
   gf_pack_free(p);
@@ -660,7 +660,7 @@ static void test_writer_rules(golden *G) {
       v[axis] = -0.5; /* one axis not 0 is enough */
     memcpy(G->g->origin, v, sizeof v);
     memcpy(G->f->origin, v, sizeof v);
-    CHECK_OK(gf_pack_encode(G->g, G->f, NULL, &data, &size, NULL, &err), &err);
+    CHECK_OK(gf_pack_build(G->g, G->f, NULL, &data, &size, NULL, &err), &err);
     CHECK_OK(gf_pack_read_memory(data, size, "o.gfp", NULL, &p, &err), &err);
     if (p) {
       const gf_pack_section *s = gf_pack_find(p, GF_PACK_ORIGIN);
@@ -1232,7 +1232,7 @@ static void test_oct_writer(golden *G) {
     gf_error err = {0};
     void *data = NULL;
     size_t size;
-    CHECK_OK(gf_pack_encode(G->g, G->f, &opt, &data, &size, NULL, &err), &err);
+    CHECK_OK(gf_pack_build(G->g, G->f, &opt, &data, &size, NULL, &err), &err);
     if (!data)
       break;
     const unsigned char *d = (unsigned char *)data + rd64((unsigned char *)data + 160 + 2 * 64 + 32);

@@ -16,7 +16,7 @@ static gf_gimage *make(const gf_mesh *m, uint32_t n, int threads, gf_gimage_repo
   o.threads = threads;
   gf_gimage *g = NULL;
   gf_error err = {0};
-  CHECK_OK(gf_gimage_from_mesh(m, &o, &g, rep, &err), &err);
+  CHECK_OK(gf_gimage_build(m, &o, &g, rep, &err), &err);
   return g;
 }
 
@@ -237,7 +237,7 @@ static void expect_error(const gf_mesh *m, uint32_t n, gf_status want, const cha
   o.size = n;
   gf_gimage *g = (gf_gimage *)1;
   gf_error err = {0};
-  gf_status s = gf_gimage_from_mesh(m, &o, &g, NULL, &err);
+  gf_status s = gf_gimage_build(m, &o, &g, NULL, &err);
   CHECK_INT(s, want);
   CHECK(g == NULL);
   if (!strstr(err.message, needle))
@@ -310,7 +310,7 @@ static void test_colors(void) {
   o.size = 9;
   o.omit = GF_MESH_COLOR;
   gf_error err = {0};
-  CHECK_OK(gf_gimage_from_mesh(m, &o, &g, NULL, &err), &err);
+  CHECK_OK(gf_gimage_build(m, &o, &g, NULL, &err), &err);
   CHECK(g->colors == NULL);
   CHECK_OK(gf_gimage_apply_texture(g, m, &tex, 2, &err), &err);
   /* texel centres at u = 0.25 and 0.75, wrapping: u = 0.5 is halfway */
@@ -318,7 +318,7 @@ static void test_colors(void) {
   CHECK_NEAR(g->colors[3 * (2 * 9 + 6)], 1.0, 1e-6);
   CHECK_NEAR(g->colors[3 * (2 * 9 + 6) + 1], 0.5, 1e-6);
   gf_gimage *h = NULL;
-  CHECK_OK(gf_gimage_from_mesh(m, &o, &h, NULL, &err), &err);
+  CHECK_OK(gf_gimage_build(m, &o, &h, NULL, &err), &err);
   CHECK_OK(gf_gimage_apply_texture(h, m, &tex, 0, &err), &err);
   CHECK(memcmp(g->colors, h->colors, 3 * 9 * 9 * sizeof(float)) == 0);
   gf_gimage_free(h);

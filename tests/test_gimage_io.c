@@ -39,7 +39,7 @@ static gf_gimage *sample_image(uint32_t n, int colors) {
   o.size = n;
   gf_gimage *g = NULL;
   gf_error err = {0};
-  CHECK_OK(gf_gimage_from_mesh(m, &o, &g, NULL, &err), &err);
+  CHECK_OK(gf_gimage_build(m, &o, &g, NULL, &err), &err);
   gf_mesh_free(m);
   return g;
 }

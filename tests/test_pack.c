@@ -59,7 +59,7 @@ static void test_lossless(const gf_gimage *g, const gf_field *f) {
   void *data = NULL;
   size_t size = 0;
   gf_pack_report rep;
-  CHECK_OK(gf_pack_encode(g, f, &opt, &data, &size, &rep, &err), &err);
+  CHECK_OK(gf_pack_build(g, f, &opt, &data, &size, &rep, &err), &err);
   CHECK_INT(rep.bytes, size);
   CHECK_INT(rep.section_count, 4);
   gf_pack *p = NULL;
@@ -92,7 +92,7 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
   void *data = NULL;
   size_t size = 0;
   gf_pack_report rep;
-  CHECK_OK(gf_pack_encode(g, f, NULL, &data, &size, &rep, &err), &err);
+  CHECK_OK(gf_pack_build(g, f, NULL, &data, &size, &rep, &err), &err);
   gf_pack *p = NULL;
   CHECK_OK(gf_pack_read_memory(data, size, "q.gfp", NULL, &p, &err), &err);
   if (!p)
@@ -160,7 +160,7 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
   size_t lsize;
   gf_pack_options opt = {0};
   opt.lossless = 1;
-  CHECK_OK(gf_pack_encode(g, f, &opt, &lossless, &lsize, NULL, &err), &err);
+  CHECK_OK(gf_pack_build(g, f, &opt, &lossless, &lsize, NULL, &err), &err);
   CHECK(size < lsize);
   gf_free(lossless);
   gf_gimage_free(d);
@@ -176,7 +176,7 @@ static void test_omit_and_store(const gf_gimage *g, const gf_field *f) {
   opt.level = -1; /* stored */
   void *data;
   size_t size;
-  CHECK_OK(gf_pack_encode(g, f, &opt, &data, &size, NULL, &err), &err);
+  CHECK_OK(gf_pack_build(g, f, &opt, &data, &size, NULL, &err), &err);
   gf_pack *p = NULL;
   CHECK_OK(gf_pack_read_memory(data, size, "omit.gfp", NULL, &p, &err), &err);
   if (p) {
@@ -222,7 +222,7 @@ static void test_threads(void) {
       opt.lossless = lossless;
       void *data;
       size_t size;
-      CHECK_OK(gf_pack_encode(g, f, &opt, &data, &size, NULL, &err), &err);
+      CHECK_OK(gf_pack_build(g, f, &opt, &data, &size, NULL, &err), &err);
       if (threads == 1) {
         gf_free(ref);
         ref = data;
@@ -244,7 +244,7 @@ static void test_corruption(const gf_gimage *g, const gf_field *f) {
     opt.lossless = lossless;
     unsigned char *data;
     size_t size;
-    CHECK_OK(gf_pack_encode(g, f, &opt, (void **)&data, &size, NULL, &err), &err);
+    CHECK_OK(gf_pack_build(g, f, &opt, (void **)&data, &size, NULL, &err), &err);
     gf_pack *p = NULL;
     /* Every truncation: a clear format error. */
     size_t bad_trunc = 0;
@@ -336,24 +336,24 @@ static void test_bad_inputs(const gf_gimage *g, gf_field *f) {
   size_t size;
   float keep = f->uv[100];
   f->uv[100] = 1.5f;
-  CHECK_STATUS(gf_pack_encode(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_pack_build(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
   f->uv[100] = NAN;
-  CHECK_STATUS(gf_pack_encode(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_pack_build(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
   f->uv[100] = keep;
   f->row_end--;
-  CHECK_STATUS(gf_pack_encode(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_pack_build(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
   CHECK(strstr(err.message, "whole field") != NULL);
   f->row_end++;
   float b = f->box_max[0];
   f->box_max[0] = 0;
-  CHECK_STATUS(gf_pack_encode(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_pack_build(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
   f->box_max[0] = b;
   f->gimage_hash = 12345;
-  CHECK_STATUS(gf_pack_encode(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_pack_build(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
   CHECK(strstr(err.message, "another geometry image") != NULL);
   f->gimage_hash = 0;
   g->positions[5] = INFINITY;
-  CHECK_STATUS(gf_pack_encode(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_pack_build(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
   g->positions[5] = 0;
 }
 
@@ -368,7 +368,7 @@ static void test_origin(gf_gimage *g, gf_field *f) {
   /* The image and the field must agree on the frame. */
   void *data = NULL;
   size_t size = 0;
-  CHECK_STATUS(gf_pack_encode(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_pack_build(g, f, NULL, &data, &size, NULL, &err), GF_ERR_INVALID);
   CHECK(strstr(err.message, "different frames") != NULL);
   gf_tracer *tr = NULL;
   CHECK_STATUS(gf_tracer_create(g, f, &tr, &err), GF_ERR_INVALID);
@@ -376,7 +376,7 @@ static void test_origin(gf_gimage *g, gf_field *f) {
   gf_pack_options opt = {0};
   opt.lossless = 1;
   gf_pack_report rep;
-  CHECK_OK(gf_pack_encode(g, f, &opt, &data, &size, &rep, &err), &err);
+  CHECK_OK(gf_pack_build(g, f, &opt, &data, &size, &rep, &err), &err);
   CHECK_INT(rep.section_count, 5);
   CHECK_INT(rep.sections[4].kind, GF_PACK_ORIGIN);
   gf_pack *p = NULL;

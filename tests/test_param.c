@@ -47,7 +47,7 @@ typedef struct expect {
   int cut; /* 1: the input must be cut */
 } expect;
 
-/* Runs gf_param_run and checks the whole output contract. Returns the report. */
+/* Runs gf_param_build and checks the whole output contract. Returns the report. */
 static gf_param_report check_run(const char *name, const gf_mesh *in, const gf_param_options *o,
                                  expect ex, gf_mesh **keep) {
   gf_param_report r;
@@ -55,7 +55,7 @@ static gf_param_report check_run(const char *name, const gf_mesh *in, const gf_p
   gf_error err = {0};
   gf_mesh *out = NULL;
   uint32_t *src = NULL;
-  gf_status s = gf_param_run(in, o, &out, &src, &r, &err);
+  gf_status s = gf_param_build(in, o, &out, &src, &r, &err);
   CHECK_OK(s, &err);
   if (s) {
     fprintf(stderr, "  (%s)\n", name);
@@ -335,7 +335,7 @@ static void seam_step_option(void) {
   o.seam_step = 12; /* not a power of two */
   gf_mesh *out = NULL;
   gf_error err = {0};
-  CHECK_STATUS(gf_param_run(m, &o, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
+  CHECK_STATUS(gf_param_build(m, &o, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
   CHECK(out == NULL);
   gf_mesh_free(m);
 }
@@ -347,9 +347,9 @@ static void determinism(void) {
   gf_mesh *a = NULL, *b = NULL;
   gf_error err = {0};
   o.threads = 1;
-  CHECK_OK(gf_param_run(m, &o, &a, NULL, NULL, &err), &err);
+  CHECK_OK(gf_param_build(m, &o, &a, NULL, NULL, &err), &err);
   o.threads = 2;
-  CHECK_OK(gf_param_run(m, &o, &b, NULL, NULL, &err), &err);
+  CHECK_OK(gf_param_build(m, &o, &b, NULL, NULL, &err), &err);
   if (a && b) {
     CHECK_INT(a->vertex_count, b->vertex_count);
     CHECK_INT(a->face_count, b->face_count);
@@ -438,7 +438,7 @@ static void expect_invalid(const gf_mesh *m, const gf_param_options *o, const ch
   gf_mesh *out = NULL;
   gf_error err = {0};
   uint32_t *src = NULL;
-  CHECK_STATUS(gf_param_run(m, o, &out, &src, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_param_build(m, o, &out, &src, NULL, &err), GF_ERR_INVALID);
   CHECK(out == NULL && src == NULL);
   CHECK(strstr(err.message, needle) != NULL);
   if (!strstr(err.message, needle))
@@ -540,15 +540,15 @@ static void bad_input(void) {
   gf_mesh *sp = gf_synth_sphere(1), *out = NULL;
   gf_param_options f = quick(GF_PARAM_STRETCH);
   f.fixed_corners = 1;
-  CHECK_STATUS(gf_param_run(sp, &f, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
+  CHECK_STATUS(gf_param_build(sp, &f, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
   gf_mesh_free(sp);
   gf_mesh *gr = gf_synth_grid(4, 4);
   f.corner_vertices[0] = 0, f.corner_vertices[1] = 4, f.corner_vertices[2] = 6,
   f.corner_vertices[3] = 20; /* 6 is inside */
-  CHECK_STATUS(gf_param_run(gr, &f, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
+  CHECK_STATUS(gf_param_build(gr, &f, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
   f.corner_vertices[2] = 24; /* clockwise order */
   f.corner_vertices[1] = 20, f.corner_vertices[3] = 4;
-  CHECK_STATUS(gf_param_run(gr, &f, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
+  CHECK_STATUS(gf_param_build(gr, &f, &out, NULL, NULL, &err), GF_ERR_ARGUMENT);
   CHECK(out == NULL);
   gf_mesh_free(gr);
 }

@@ -1,4 +1,4 @@
-/* Degenerate input for gf_param_run (issue 8): zero-area faces (rejected,
+/* Degenerate input for gf_param_build (issue 8): zero-area faces (rejected,
  * named), slivers and needles, near-duplicate vertices, a vertex of valence
  * 1000, nearly flat regions, sharp creases and folds, one huge triangle among
  * many tiny ones. Each accepted case asserts, beside the report: zero flipped
@@ -43,7 +43,7 @@ static outcome check_param(const char *name, const gf_mesh *m, gf_param_method m
   gf_mesh *out = NULL;
   uint32_t *src = NULL;
   gf_error err = {0};
-  gf_status st = gf_param_run(m, &opt, &out, &src, &o.rep, &err);
+  gf_status st = gf_param_build(m, &opt, &out, &src, &o.rep, &err);
   CHECK_OK(st, &err);
   if (st != GF_OK) {
     printf("%-22s FAILED: %s\n", name, err.message);
@@ -91,7 +91,7 @@ static outcome check_param(const char *name, const gf_mesh *m, gf_param_method m
     CHECK(o.rep.method_used == GF_PARAM_MEAN_VALUE || o.rep.method_used == GF_PARAM_TUTTE);
     opt.no_fallback = 1;
     gf_mesh *again = NULL;
-    CHECK_STATUS(gf_param_run(m, &opt, &again, NULL, NULL, &err), GF_ERR_NUMERIC);
+    CHECK_STATUS(gf_param_build(m, &opt, &again, NULL, NULL, &err), GF_ERR_NUMERIC);
     CHECK(again == NULL);
     gf_mesh_free(again);
   } else {
@@ -155,7 +155,7 @@ static void test_zero_area(void) {
   CHECK(d.zero_area_faces >= 1);
   gf_mesh *out = NULL;
   gf_param_options opt = {0};
-  CHECK_STATUS(gf_param_run(m, &opt, &out, NULL, NULL, &err), GF_ERR_INVALID);
+  CHECK_STATUS(gf_param_build(m, &opt, &out, NULL, NULL, &err), GF_ERR_INVALID);
   CHECK(out == NULL);
   CHECK(strstr(err.message, "zero-area") != NULL || strstr(err.message, "zero area") != NULL);
   printf("zero-area: rejected: %s\n", err.message);

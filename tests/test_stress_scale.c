@@ -1,6 +1,6 @@
 /* Numerical stability under scale and offset (issue 8): the same mesh scaled
  * by s and translated by an offset goes through the whole chain in memory
- * (gf_param_run -> gf_gimage_from_mesh -> gf_field_build -> gf_tracer_trace)
+ * (gf_param_build -> gf_gimage_build -> gf_field_build -> gf_tracer_trace)
  * and is compared with the chain of the untouched mesh, in object
  * coordinates (the images and fields store floats relative to a double
  * origin, the centre of the mesh's box). Where gf-param picks another map
@@ -42,7 +42,7 @@
 
 typedef struct chain {
   gf_mesh *uv;
-  uint32_t *src; /* gf_param_run's source_vertex of uv (NULL for a chain from given uv) */
+  uint32_t *src; /* gf_param_build's source_vertex of uv (NULL for a chain from given uv) */
   gf_gimage *g;
   gf_field *f;
   gf_tracer *tr;
@@ -82,7 +82,7 @@ static int chain_rest(chain *c, gf_error *err) {
   gf_gimage_options go = {0};
   go.size = GIMAGE_N;
   go.threads = 1;
-  if (gf_gimage_from_mesh(c->uv, &go, &c->g, NULL, err) != GF_OK)
+  if (gf_gimage_build(c->uv, &go, &c->g, NULL, err) != GF_OK)
     return 0;
   gf_field_options fo = {0};
   fo.n = FIELD_N;
@@ -94,7 +94,7 @@ static int chain_rest(chain *c, gf_error *err) {
   void *data = NULL;
   size_t size = 0;
   gf_pack *p = NULL;
-  gf_status st = gf_pack_encode(c->g, c->f, NULL, &data, &size, NULL, err);
+  gf_status st = gf_pack_build(c->g, c->f, NULL, &data, &size, NULL, err);
   if (!st)
     st = gf_pack_read_memory(data, size, "stress.gfp", NULL, &p, err);
   if (!st)
@@ -109,7 +109,7 @@ static int chain_run(const gf_mesh *m, chain *c, gf_error *err) {
   c->diag = mesh_diag(m);
   gf_param_options po = {0};
   po.threads = 1;
-  if (gf_param_run(m, &po, &c->uv, &c->src, &c->rep, err) != GF_OK)
+  if (gf_param_build(m, &po, &c->uv, &c->src, &c->rep, err) != GF_OK)
     return 0;
   return chain_rest(c, err);
 }

@@ -29,7 +29,7 @@ static gf_tracer *tracer_of(const gf_gimage *g, const gf_field *f, int quantized
   void *data;
   size_t size;
   gf_pack *p = NULL;
-  CHECK_OK(gf_pack_encode(g, f, &opt, &data, &size, NULL, &err), &err);
+  CHECK_OK(gf_pack_build(g, f, &opt, &data, &size, NULL, &err), &err);
   CHECK_OK(gf_pack_read_memory(data, size, "t.gfp", NULL, &p, &err), &err);
   if (p)
     CHECK_OK(gf_tracer_from_pack(p, &tr, &err), &err);

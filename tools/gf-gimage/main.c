@@ -237,7 +237,7 @@ static gf_status build(run_state *st, uint32_t n, int measure, gf_gimage **out, 
                        gf_error *err) {
   st->gopt.size = n;
   double t0 = tool_seconds();
-  gf_status s = gf_gimage_from_mesh(st->mesh, &st->gopt, out, &st->rep, err);
+  gf_status s = gf_gimage_build(st->mesh, &st->gopt, out, &st->rep, err);
   t->size = n;
   t->seconds = tool_seconds() - t0;
   memset(&t->err, 0, sizeof t->err);

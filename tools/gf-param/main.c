@@ -1,6 +1,6 @@
 /* gf-param: cut a manifold mesh into one disk and map it onto the unit
  * square, the first stage of a geometry image (Gu, Gortler and Hoppe 2002).
- * The work is gf_param_run() (gf/param.h); this file reads, writes and
+ * The work is gf_param_build() (gf/param.h); this file reads, writes and
  * reports. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -237,7 +237,7 @@ int main(int argc, char **argv) {
   po.progress = tool_progress_callback;
   po.progress_user = &prog;
   gf_param_report rep;
-  gf_status s = gf_param_run(mesh, &po, &out, NULL, &rep, &err);
+  gf_status s = gf_param_build(mesh, &po, &out, NULL, &rep, &err);
   tool_progress_end(&prog);
   if (s) {
     gf_error_prefix(&err, name);

@@ -20,7 +20,7 @@
  * are mirrored and have equal sigma length, their end points multiples of
  * 1/L (L a power of two, formats/mesh-uv.md). When L divides N-1 every
  * border pixel of one copy has a mate pixel on the other, and
- * gf_gimage_from_mesh() copies positions, normals and colors from the copy
+ * gf_gimage_build() copies positions, normals and colors from the copy
  * that comes first in sigma to its mate, bitwise: the image's mesh is then
  * watertight wherever the input was closed (formats/gimage.md, section 4.3,
  * also says what happens when L does not divide N-1).
@@ -47,7 +47,7 @@ extern "C" {
 
 /* Frames. positions (and bbox_min/bbox_max) are in the image's LOCAL frame:
  * the surface point in the source mesh's own (object) coordinates is
- * origin + position, the sum taken in double. gf_gimage_from_mesh() puts the
+ * origin + position, the sum taken in double. gf_gimage_build() puts the
  * origin at the centre of the source mesh's bounding box, so that the floats
  * hold positions of the object's own size, not of its distance from the
  * mesh's zero: float32 storage then costs 2^-24 of the object's size however
@@ -77,7 +77,7 @@ GF_API void gf_gimage_update_bounds(gf_gimage *image);
 
 /* FNV-1a 64 over the mesh's positions (each coordinate as the 8 bytes of its
  * IEEE binary64 value, little-endian) followed by its faces (each index as 4
- * bytes little-endian): the source_hash gf_gimage_from_mesh() records. */
+ * bytes little-endian): the source_hash gf_gimage_build() records. */
 GF_API uint64_t gf_gimage_source_hash(const gf_mesh *mesh);
 
 /* ---- Resampling a parameterized mesh ------------------------------------ */
@@ -91,7 +91,7 @@ typedef struct gf_gimage_options {
   void *progress_user;
 } gf_gimage_options;
 
-/* What gf_gimage_from_mesh() found and did. */
+/* What gf_gimage_build() found and did. */
 typedef struct gf_gimage_report {
   size_t zero_area_faces;      /* uv triangles of zero area (they cover no pixel) */
   double uv_area;              /* sum of the uv triangles' areas (1 for a cover of the square) */
@@ -132,8 +132,8 @@ typedef struct gf_gimage_report {
  * whose areas do not sum to 1 (overlap or gaps), pixels that no triangle
  * covers; N outside [GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE] is
  * GF_ERR_LIMIT. report may be NULL. Free *out with gf_gimage_free(). */
-GF_API gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *options,
-                                     gf_gimage **out, gf_gimage_report *report, gf_error *err);
+GF_API gf_status gf_gimage_build(const gf_mesh *mesh, const gf_gimage_options *options,
+                                 gf_gimage **out, gf_gimage_report *report, gf_error *err);
 
 /* The seam step L of a parameterized mesh (see gf_gimage_report.seam_step)
  * without resampling it: sizes N with (N-1) % L == 0 are watertight. 0 when

@@ -112,11 +112,11 @@ typedef struct gf_pack_report {
  * origin in an origin section. The bytes
  * depend only on the inputs and the options other than threads. *data is
  * malloc'd: free it with gf_free(). options and report may be NULL. */
-GF_API gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
-                                const gf_pack_options *options, void **data, size_t *size,
-                                gf_pack_report *report, gf_error *err);
+GF_API gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
+                               const gf_pack_options *options, void **data, size_t *size,
+                               gf_pack_report *report, gf_error *err);
 
-/* The checks gf_pack_encode() and gf_tracer_create() make of their inputs
+/* The checks gf_pack_build() and gf_tracer_create() make of their inputs
  * (the contract stated above, in that order: both pointers and their
  * arrays, the sizes, the whole field, the same image, the same frame, finite
  * values, the box, the entries): GF_OK, or the first failure's status and

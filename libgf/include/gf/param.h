@@ -1,7 +1,7 @@
 /* gf/param.h - cut a manifold mesh into one disk and map it onto the unit
  * square: the first stage of a geometry image (Gu, Gortler and Hoppe 2002).
  *
- * gf_param_run() takes any single-component, manifold, consistently oriented
+ * gf_param_build() takes any single-component, manifold, consistently oriented
  * triangle mesh (a disk, a closed surface of any genus, a surface with any
  * number of boundary loops), cuts it into one topological disk, lays the
  * disk's border out on the square's border and solves for the interior with
@@ -126,13 +126,13 @@ typedef struct gf_param_quality {
 } gf_param_quality;
 
 /* Measures flips, degenerate triangles and distortion of any mesh with uv
- * (the uv need not come from gf_param_run). A mesh without uv gives has_uv = 0
+ * (the uv need not come from gf_param_build). A mesh without uv gives has_uv = 0
  * and zero counts; faces with out-of-range indices are skipped. The flip test
  * is exact (an exact orientation predicate on the double uv). Never fails on
  * a well-formed struct; err is for NULL arguments. */
 GF_API gf_status gf_param_measure(const gf_mesh *mesh, gf_param_quality *quality, gf_error *err);
 
-/* What gf_param_run did. Counts refer to the component that was used. */
+/* What gf_param_build did. Counts refer to the component that was used. */
 typedef struct gf_param_report {
   size_t input_vertices, input_faces; /* as given */
   size_t input_components;            /* connected through shared vertices */
@@ -161,7 +161,7 @@ typedef struct gf_param_report {
   double seconds_layout;       /* border layout */
   double seconds_solve;        /* linear solves (and reweighting) */
   double seconds_check;        /* rounding, exact checks, measurements */
-  double seconds;              /* all of gf_param_run */
+  double seconds;              /* all of gf_param_build */
 } gf_param_report;
 
 /* Parameterizes `in` onto the unit square (see the top of this file).
@@ -179,8 +179,8 @@ typedef struct gf_param_report {
  * UINT32_MAX for a vertex inserted at an edge midpoint. report may be NULL.
  * Deterministic: the same input and options give the same output on any
  * machine with IEEE doubles, whatever options->threads is. */
-GF_API gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_mesh **out,
-                              uint32_t **source_vertex, gf_param_report *report, gf_error *err);
+GF_API gf_status gf_param_build(const gf_mesh *in, const gf_param_options *options, gf_mesh **out,
+                                uint32_t **source_vertex, gf_param_report *report, gf_error *err);
 
 /* ---- The seam contract, read back (formats/mesh-uv.md) ------------------ */
 
@@ -206,7 +206,7 @@ typedef struct gf_param_border {
                            that every a0, b0 and length is a multiple of 1/L; 1 when
                            no seams */
   int mirrored;         /* 1 when every seam vertex sits exactly at its mirrored
-                           sigma (always, for gf_param_run output) */
+                           sigma (always, for gf_param_build output) */
 } gf_param_border;
 
 /* The perimeter coordinate of a uv on the square's border (formats/mesh-uv.md

@@ -91,7 +91,7 @@ typedef struct gf_tracer gf_tracer;
 
 /* Makes a tracer from a geometry image and a field in memory (copied: the
  * caller keeps and frees both). The field's uv stay float32. The inputs are
- * checked by gf_pack_check(), as gf_pack_encode() checks them. Free with
+ * checked by gf_pack_check(), as gf_pack_build() checks them. Free with
  * gf_tracer_free(). */
 GF_API gf_status gf_tracer_create(const gf_gimage *gimage, const gf_field *field, gf_tracer **out,
                                   gf_error *err);

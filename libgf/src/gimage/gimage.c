@@ -16,7 +16,7 @@
 /* A zeroed array of n floats. Arrays from 256 KiB up are aligned to 2 MiB
  * and offered to the kernel as huge pages: first touching a fresh image 4
  * KiB at a time costs more (in page faults) than computing it; at 513^2 this
- * halves the time of gf_gimage_from_mesh(). */
+ * halves the time of gf_gimage_build(). */
 static float *pixel_array(size_t n) {
   size_t bytes = n * sizeof(float);
   const size_t huge = (size_t)2 << 20;

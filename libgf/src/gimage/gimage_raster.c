@@ -378,8 +378,8 @@ static gf_status check_mesh(const gf_mesh *m, uint32_t n, int32_t *rows, gf_gima
   return GF_OK;
 }
 
-gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *options,
-                              gf_gimage **out, gf_gimage_report *report, gf_error *err) {
+gf_status gf_gimage_build(const gf_mesh *mesh, const gf_gimage_options *options,
+                          gf_gimage **out, gf_gimage_report *report, gf_error *err) {
   gf_gimage_options opt = {0};
   if (options)
     opt = *options;
@@ -392,7 +392,7 @@ gf_status gf_gimage_from_mesh(const gf_mesh *mesh, const gf_gimage_options *opti
     return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]", n,
                         GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
   if (!mesh)
-    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_from_mesh: no mesh");
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_gimage_build: no mesh");
   if (!mesh->uv)
     return gf_error_set(err, GF_ERR_INVALID,
                         "the mesh has no uv: a geometry image needs a parameterization onto the "

@@ -1,5 +1,5 @@
 /* The one validation of a geometry image and its field before they become a
- * .gfp (gf_pack_encode) or a tracer (gf_tracer_create, which looks them up
+ * .gfp (gf_pack_build) or a tracer (gf_tracer_create, which looks them up
  * as the shader samples the .gfp): a list of named steps, each a check of
  * one part of the contract of gf/pack.h, kept apart from the encoding (as
  * OpenEXRCore's validation.c is from its parsing). The first failing step

@@ -310,9 +310,9 @@ static size_t align_up(size_t x) {
   return (x + GFP_ALIGN - 1) / GFP_ALIGN * GFP_ALIGN;
 }
 
-gf_status gf_pack_encode(const gf_gimage *gimage, const gf_field *field,
-                         const gf_pack_options *options, void **data, size_t *size,
-                         gf_pack_report *report, gf_error *err) {
+gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
+                        const gf_pack_options *options, void **data, size_t *size,
+                        gf_pack_report *report, gf_error *err) {
   *data = NULL;
   *size = 0;
   gf_pack_options opt = {0};
@@ -483,7 +483,7 @@ gf_status gf_pack_write(const char *path, const gf_gimage *gimage, const gf_fiel
                         const gf_pack_options *options, gf_pack_report *report, gf_error *err) {
   void *data;
   size_t size;
-  gf_status st = gf_pack_encode(gimage, field, options, &data, &size, report, err);
+  gf_status st = gf_pack_build(gimage, field, options, &data, &size, report, err);
   if (st)
     return st;
   gf_atomic_file *f;

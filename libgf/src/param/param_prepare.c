@@ -1,4 +1,4 @@
-/* The first step of gf_param_run: check the input mesh, pick the connected
+/* The first step of gf_param_build: check the input mesh, pick the connected
  * component to map, copy it into the work mesh and link its halfedges, then
  * read its topology (Euler characteristic, genus, boundary loops). Every
  * defect an untrusted mesh can have ends here as a GF_ERR_INVALID naming the

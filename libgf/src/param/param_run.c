@@ -1,4 +1,4 @@
-/* gf_param_run: the whole of gf-param, from a validated mesh to a disk on
+/* gf_param_build: the whole of gf-param, from a validated mesh to a disk on
  * the unit square (gf/param.h).
  *
  * Steps: validate, pick the component, link halfedges; choose the cut
@@ -10,7 +10,7 @@
  * construction when the method flips; finally read the seam contract back
  * from the output (param_seams.c) as a self-check.
  *
- * gf_param_run checks the options, then hands a `param_run` (everything the
+ * gf_param_build checks the options, then hands a `param_run` (everything the
  * steps share, freed in one place) to the steps in turn: prepare
  * (param_prepare.c), cut, augment, solve with fall back, and check. */
 #include <math.h>
@@ -182,7 +182,7 @@ static void final_stretch(final_job *j) {
 }
 
 
-/* Everything the steps of one gf_param_run share; param_run_free releases
+/* Everything the steps of one gf_param_build share; param_run_free releases
  * it all, whichever step failed. */
 typedef struct param_run {
   const gf_mesh *in;
@@ -554,8 +554,8 @@ static void report_cut(param_run *r) {
   rep->split_edges += r->st.splits;
 }
 
-gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_mesh **out,
-                       uint32_t **source_vertex, gf_param_report *report, gf_error *err) {
+gf_status gf_param_build(const gf_mesh *in, const gf_param_options *options, gf_mesh **out,
+                         uint32_t **source_vertex, gf_param_report *report, gf_error *err) {
   param_run r;
   memset(&r, 0, sizeof r);
   r.t_start = gf_clock_seconds();
@@ -567,7 +567,7 @@ gf_status gf_param_run(const gf_mesh *in, const gf_param_options *options, gf_me
   if (source_vertex)
     *source_vertex = NULL;
   if (!in || !out)
-    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_param_run: NULL argument");
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_param_build: NULL argument");
   gf_status s = check_options(&r.o, err);
   if (s)
     return s;
