@@ -12,6 +12,7 @@
 #include "gf/pack.h"
 #include "png_write.h"
 #include "reference.h"
+#include "render_bvh.h"
 #include "render_gl.h"
 #include "report.h"
 #include "scene.h"
@@ -57,7 +58,8 @@ static const tool_option options[] = {
     {OPT_SAVE_DIFF, 0, "save-diff", "FILE", "with --compare: write 4 x |GL - reference| as PNG"},
     {OPT_ASSETS, 0, "assets", "DIR", "look for the scene's relative .gfp paths in DIR"},
     {OPT_LOOKUP, 0, "lookup", "MODE",
-     "field lookup: nearest, linear or refine (default: the scene's)"},
+     "field lookup: nearest, linear or refine, or bvh: exact BVH traversal of the meshes "
+     "(default: the scene's)"},
     {OPT_DEPTH, 0, "depth", "N",
      "bounces of reflection and refraction, 0 to 8 (default: the scene's)"},
     {OPT_FRAMES, 0, "frames", "N", "headless: draw N frames and report the median frame time"},
@@ -313,7 +315,7 @@ static int run(tool_args *args, const run_options *o, scene *s) {
   uint8_t *gl_img = NULL, *ref_img = NULL;
   int rc = TOOL_EXIT_OK;
   double gl_seconds = NAN, ref_seconds = NAN, median = NAN;
-  size_t gpu_bytes = 0, gpu_gimages = 0, gpu_fields = 0;
+  size_t gpu_bytes = 0, gpu_gimages = 0, gpu_fields = 0, gpu_bvh = 0;
   gl_info gi;
   memset(&gi, 0, sizeof gi);
   comparison cmp;
@@ -330,6 +332,7 @@ static int run(tool_args *args, const run_options *o, scene *s) {
     gf_status st = load_objects(s, &l, &err);
     if (!st && (st = gl_headless_create(&ctx, &err)) != GF_OK)
       gf_error_prefix(&err, s->path);
+    render_bvh_trace_gimage(o->reference_gimage); /* lookup bvh traces what the reference does */
     if (!st)
       st = gl_renderer_create(s, l.view, &r, &err);
     loaded_free(&l); /* the GL has its copy */
@@ -345,6 +348,7 @@ static int run(tool_args *args, const run_options *o, scene *s) {
       gpu_bytes = gl_renderer_memory(r);
       gpu_gimages = gl_renderer_memory_gimages(r);
       gpu_fields = gl_renderer_memory_fields(r);
+      gpu_bvh = gl_renderer_memory_bvh(r);
       gi = *gl_renderer_info(r);
       gl_seconds = frame_times[0];
       /* The first frame also compiles the shaders: with more, leave it out. */
@@ -433,6 +437,8 @@ static int run(tool_args *args, const run_options *o, scene *s) {
       json_uint(&j, gpu_gimages);
       json_key(&j, "gpu_bytes_fields");
       json_uint(&j, gpu_fields);
+      json_key(&j, "gpu_bytes_bvh");
+      json_uint(&j, gpu_bvh);
       json_key(&j, "max_texture_size");
       json_int(&j, gi.max_texture_size);
     }
@@ -501,7 +507,7 @@ int main(int argc, char **argv) {
     case OPT_LOOKUP: {
       scene_lookup m;
       if (scene_lookup_parse(value, &m))
-        tool_usage_error("--lookup: '%s' is not nearest, linear or refine", value);
+        tool_usage_error("--lookup: '%s' is not nearest, linear, refine or bvh", value);
       lookup = value;
       break;
     }

@@ -7,6 +7,7 @@
 
 #include "gf/gimage.h"
 #include "gf/trace.h"
+#include "render_bvh.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -26,6 +27,9 @@ extern const char gfv_glsl_raster_vert[];
 extern const char gfv_glsl_raster_frag[];
 extern const char gfv_glsl_depth_frag[];
 extern const char gfv_glsl_trace[];
+extern const char gfv_glsl_bvh[];
+extern const char gfv_glsl_bvh_vert[];
+extern const char gfv_glsl_bvh_frag[];
 
 #define STACK_SIZE (SCENE_MAX_DEPTH + 2)
 
@@ -233,7 +237,9 @@ typedef struct index_buffer {
 
 struct gl_renderer {
   gl_info info;
-  GLuint prog_shade[3], prog_depth; /* shading: one program per lookup mode, made on first use */
+  GLuint prog_shade[4], prog_depth; /* shading: one program per lookup mode, made on first use */
+  GLuint prog_depth_bvh;             /* lookup bvh: its triangles' depth pre-pass */
+  gfv_bvh *bvh;                      /* lookup bvh: render_bvh.h */
   uint16_t miss16;
   int has_glass, has_self, has_colormap;
   GLuint vao, ubo;
@@ -305,6 +311,7 @@ static void bind_program_slots(GLuint p, int has_field) {
   GLuint block = glGetUniformBlockIndex(p, "SceneBlock");
   if (block != GL_INVALID_INDEX)
     glUniformBlockBinding(p, block, 0);
+  render_bvh_bind_slots(p);
   glUniform1i(glGetUniformLocation(p, "uPos"), 0);
   glUniform1i(glGetUniformLocation(p, "uNrm"), 1);
   glUniform1i(glGetUniformLocation(p, "uCol"), 2);
@@ -330,14 +337,17 @@ static gf_status build_program(gl_renderer *r, int lookup, int depth_only, GLuin
                                gf_error *err) {
   char defines[768];
   make_defines(r, lookup, defines, sizeof defines);
-  const char *vparts[] = {defines, gfv_glsl_common, gfv_glsl_raster_vert};
-  const char *fparts[] = {defines, gfv_glsl_common, gfv_glsl_trace, gfv_glsl_raster_frag};
+  int bvh = lookup == SCENE_LOOKUP_BVH; /* render_bvh.h: rasterizes and traces its triangles */
+  const char *vparts[] = {defines, gfv_glsl_common, bvh ? gfv_glsl_bvh : "",
+                          bvh ? gfv_glsl_bvh_vert : gfv_glsl_raster_vert};
+  const char *fparts[] = {defines, gfv_glsl_common, bvh ? gfv_glsl_bvh : "", gfv_glsl_trace,
+                          bvh ? gfv_glsl_bvh_frag : gfv_glsl_raster_frag};
   const char *dparts[] = {defines, gfv_glsl_common, gfv_glsl_depth_frag};
   GLuint vs = 0, fs = 0;
-  gf_status st = compile(GL_VERTEX_SHADER, vparts, 3, &vs, err);
+  gf_status st = compile(GL_VERTEX_SHADER, vparts, 4, &vs, err);
   if (!st)
     st = depth_only ? compile(GL_FRAGMENT_SHADER, dparts, 3, &fs, err)
-                    : compile(GL_FRAGMENT_SHADER, fparts, 4, &fs, err);
+                    : compile(GL_FRAGMENT_SHADER, fparts, 5, &fs, err);
   if (!st)
     st = link_program(vs, fs, out, err);
   if (vs)
@@ -703,6 +713,12 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
   gf_status st = upload_objects(r, s, objects, err);
   if (!st)
     st = build_index_buffers(r, s, err);
+  if (!st && s->lookup == SCENE_LOOKUP_BVH) {
+    st = render_bvh_create(s, objects, r->info.max_texture_size, &r->bvh, err);
+    if (!st)
+      st = build_program(r, SCENE_LOOKUP_BVH, 1, &r->prog_depth_bvh, err);
+    r->memory += render_bvh_memory(r->bvh);
+  }
   if (st) {
     gl_renderer_free(r);
     return st;
@@ -714,9 +730,12 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
 void gl_renderer_free(gl_renderer *r) {
   if (!r)
     return;
-  for (int i = 0; i < 3; i++)
+  for (int i = 0; i < 4; i++)
     if (r->prog_shade[i])
       glDeleteProgram(r->prog_shade[i]);
+  if (r->prog_depth_bvh)
+    glDeleteProgram(r->prog_depth_bvh);
+  render_bvh_free(r->bvh);
   if (r->prog_depth)
     glDeleteProgram(r->prog_depth);
   GLuint tex[6] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field, r->tex_tree, r->tex_mate};
@@ -741,6 +760,9 @@ size_t gl_renderer_memory(const gl_renderer *r) {
 }
 size_t gl_renderer_memory_gimages(const gl_renderer *r) {
   return r->memory_gimage;
+}
+size_t gl_renderer_memory_bvh(const gl_renderer *r) {
+  return render_bvh_memory(r->bvh);
 }
 size_t gl_renderer_memory_fields(const gl_renderer *r) {
   return r->memory_field;
@@ -844,6 +866,14 @@ static void draw_instances(const gl_renderer *r, const scene *s, GLuint prog, co
   if (eye >= 0)
     glUniform3f(eye, (float)s->camera.eye[0], (float)s->camera.eye[1], (float)s->camera.eye[2]);
   GLint inst = glGetUniformLocation(prog, "uInst");
+  if (s->lookup == SCENE_LOOKUP_BVH && r->bvh) { /* its own triangles (render_bvh.h) */
+    render_bvh_bind(r->bvh, prog);
+    for (int k = 0; k < s->instance_count; k++) {
+      glUniform1i(inst, k);
+      render_bvh_draw_instance(r->bvh, s, k);
+    }
+    return;
+  }
   for (int k = 0; k < s->instance_count; k++) {
     const index_buffer *b = &r->ib[r->object_ib[s->instances[k].object]];
     glUniform1i(inst, k);
@@ -887,7 +917,7 @@ void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, i
   /* Depth first, so that the expensive fragment shader runs once per pixel. */
   glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
   glDepthFunc(GL_LESS);
-  draw_instances(r, s, r->prog_depth, vp);
+  draw_instances(r, s, s->lookup == SCENE_LOOKUP_BVH ? r->prog_depth_bvh : r->prog_depth, vp);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthMask(GL_FALSE);
   glDepthFunc(GL_EQUAL);

@@ -88,6 +88,8 @@ void gl_limit_texture_size(int max_size);
 size_t gl_renderer_memory(const gl_renderer *r);
 size_t gl_renderer_memory_gimages(const gl_renderer *r);
 size_t gl_renderer_memory_fields(const gl_renderer *r);
+/* Of which `lookup bvh`'s BVHs and triangles (render_bvh.h); 0 in the other modes. */
+size_t gl_renderer_memory_bvh(const gl_renderer *r);
 const gl_info *gl_renderer_info(const gl_renderer *r);
 
 /* Draws the scene as it now stands (instances, camera, depth, lookup) into

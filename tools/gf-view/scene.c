@@ -19,12 +19,13 @@ const char *scene_lookup_name(scene_lookup mode) {
   case SCENE_LOOKUP_NEAREST: return "nearest";
   case SCENE_LOOKUP_LINEAR: return "linear";
   case SCENE_LOOKUP_REFINE: return "refine";
+  case SCENE_LOOKUP_BVH: return "bvh";
   }
   return "?";
 }
 
 int scene_lookup_parse(const char *name, scene_lookup *mode) {
-  for (int m = 0; m <= 2; m++)
+  for (int m = 0; m <= 3; m++)
     if (strcmp(name, scene_lookup_name((scene_lookup)m)) == 0) {
       *mode = (scene_lookup)m;
       return 0;
@@ -538,7 +539,7 @@ static gf_status statement(parser *p, scene *s, int *have_camera) {
     const char *m;
     st = word(p, k, &m);
     if (!st && scene_lookup_parse(m, &s->lookup))
-      return fail(p, "lookup: '%s' is not nearest, linear or refine", m, NULL);
+      return fail(p, "lookup: '%s' is not nearest, linear, refine or bvh", m, NULL);
   } else if (strcmp(k, "background") == 0) {
     st = vec3f(p, k, 0, 1e6, s->background);
   } else if (strcmp(k, "ambient") == 0) {

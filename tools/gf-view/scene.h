@@ -24,10 +24,11 @@
 typedef enum scene_lookup {
   SCENE_LOOKUP_NEAREST = 0,
   SCENE_LOOKUP_LINEAR = 1,
-  SCENE_LOOKUP_REFINE = 2
+  SCENE_LOOKUP_REFINE = 2,
+  SCENE_LOOKUP_BVH = 3 /* no field: exact BVH traversal of the meshes (render_bvh.h) */
 } scene_lookup;
 
-/* "nearest", "linear", "refine". */
+/* "nearest", "linear", "refine", "bvh". */
 const char *scene_lookup_name(scene_lookup mode);
 /* Returns 0 and sets *mode for a known name, -1 otherwise. */
 int scene_lookup_parse(const char *name, scene_lookup *mode);

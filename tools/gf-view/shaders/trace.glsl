@@ -13,6 +13,7 @@
 #define LOOKUP_NEAREST 0
 #define LOOKUP_LINEAR 1
 #define LOOKUP_REFINE 2
+#define LOOKUP_BVH 3 // bvh.glsl: exact BVH traversal of the traced meshes instead
 #define INF 1e30
 
 #if FIELD_UNORM
@@ -71,6 +72,9 @@ vec3 gimagePos(int obj, vec2 uv) {
 }
 
 vec3 gimageColor(int obj, vec2 uv) {
+#if LOOKUP == LOOKUP_BVH
+  return bvhColor(obj, bvhHitTri, uv); // the traced mesh's colors; uv: barycentrics
+#endif
   int i0, i1, i2;
   vec3 w;
   gimageTri(obj, uv, i0, i1, i2, w);
@@ -532,6 +536,11 @@ struct Hit {
 // the exit side, which gives the line's last hit: exact whenever at most
 // one hit lies ahead. Hits need tmin < t <= best.t.
 void traceInstance(int k, vec3 ow, vec3 dw, bool self, inout Hit best) {
+#if LOOKUP == LOOKUP_BVH
+  // The exact hit instead of the lookup (bvh.glsl).
+  if (bvhInstance(k, ow, dw, background.w, best.t, best.p, best.n, best.uv)) best.inst = k;
+  return;
+#endif
   int obj = instInfo[k].x;
   int n = objInfo[obj].z;
   vec3 o = toLocalP(k, ow), d = toLocalV(k, dw);
@@ -620,6 +629,9 @@ float boxEntry(int k, vec3 ow, vec3 dw) {
   int obj = instInfo[k].x;
   vec3 o = toLocalP(k, ow), d = toLocalV(k, dw);
   vec3 lo = objMin[obj].xyz, hi = objMax[obj].xyz;
+#if LOOKUP == LOOKUP_BVH
+  bvhRootBox(obj, lo, hi); // the traced mesh's own box
+#endif
   vec3 dd = vec3(abs(d.x) < 1e-30 ? 1e-30 : d.x, abs(d.y) < 1e-30 ? 1e-30 : d.y,
                  abs(d.z) < 1e-30 ? 1e-30 : d.z);
   vec3 ta = (lo - o) / dd, tb = (hi - o) / dd;
