@@ -12,7 +12,7 @@ D="$GF_TEST_DATA"
 expect 0 "$P" "$D/holes-face-mask.off" -o step.obj --json --seam-step 64 --augment 0 --iterations 2
 cp out.txt step.json
 # measured: seam_grid 64 on this mesh (nothing forces a larger one)
-check step.json "d['seam_grid'] == 64 and d['seam_pairs'] >= 1"
+check step.json "d['seam_step'] == d['seam_grid'] == 64 and d['seam_pairs'] >= 1"
 expect 0 "$P" "$D/holes-face-mask.off" -o grid.obj --json --seam-grid 64 --augment 0 --iterations 2
 cp out.txt grid.json
 check grid.json "d['seam_grid'] == 64"

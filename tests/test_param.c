@@ -109,7 +109,7 @@ static gf_param_report check_run(const char *name, const gf_mesh *in, const gf_p
   if (b) {
     CHECK(b->mirrored);
     CHECK_INT(b->seam_count, r.seam_pairs);
-    CHECK(r.seam_step % b->seam_step == 0);
+    CHECK(b->seam_step > 0 && r.seam_step % b->seam_step == 0);
     CHECK(ex.cut ? b->seam_count > 0 : b->seam_count == 0);
     double tol = 1e-9 * diag_of(out), worst = 0;
     long mated = 0;

@@ -101,7 +101,8 @@ static void json_report(const char *in, const char *out, const gf_param_report *
       REPORT_D("cut_length_relative", r->cut_length_relative),
       REPORT_I("augmentations", r->augmentations),
       REPORT_U("seam_pairs", r->seam_pairs),
-      REPORT_U("seam_grid", r->seam_step),
+      REPORT_U("seam_step", r->seam_step),
+      REPORT_U("seam_grid", r->seam_step), /* its former name, kept for scripts */
       REPORT_U("split_edges", r->split_edges),
       REPORT_U("output_vertices", r->output_vertices),
       REPORT_U("output_faces", r->output_faces),

@@ -192,6 +192,9 @@ typedef struct gf_param_seam {
   double a0, b0, length;
   size_t a_first, b_first; /* index in gf_param_border.vertices of each run's first vertex */
   size_t edges;            /* border edges in each run */
+  int mirrored;            /* 1 when run B has run A's sigma-length and every vertex of B
+                              sits at the mirrored sigma of its copy on A (within the
+                              reader's tolerance: exactly, for gf_param_border_find) */
 } gf_param_seam;
 
 typedef struct gf_param_border {
@@ -202,11 +205,13 @@ typedef struct gf_param_border {
                          (1,v) -> 1+v, (u,1) -> 3-u, (0,v) -> 4-v */
   size_t seam_count;
   gf_param_seam *seams; /* seam_count pairs, ordered by a0; a0 < b0 */
-  unsigned seam_step;   /* the seam step L: the smallest power of two <= 2^24 such
-                           that every a0, b0 and length is a multiple of 1/L; 1 when
-                           no seams */
-  int mirrored;         /* 1 when every seam vertex sits exactly at its mirrored
-                           sigma (always, for gf_param_build output) */
+  size_t open_edges;    /* border edges with no mate: the input's own boundary */
+  unsigned seam_step;   /* the seam step L: the smallest power of two such that every
+                           end of every run (a0, a0 + length, b0, b0 + length) is a
+                           multiple of 1/L; 1 when no seams, 0 when some end is a
+                           multiple of no 1/L with L <= 2^max_step_log2 (of the
+                           reader's options; 2^24 for gf_param_border_find) */
+  int mirrored;         /* 1 when every seam is (always, for gf_param_build output) */
 } gf_param_border;
 
 /* The perimeter coordinate of a uv on the square's border (formats/mesh-uv.md
@@ -228,10 +233,30 @@ GF_API unsigned gf_param_seam_step_of(double x, double tolerance, int max_log2);
 /* Finds the border loop of a mesh with uv on the unit square and the mated
  * runs of its seams: a border edge p->q is mated with the border edge q'->p'
  * whose vertices carry bitwise the same positions as q and p. Fails with
- * GF_ERR_INVALID when the mesh has no uv, its border is not one loop, a border
- * vertex is off the square's border, or mates are ambiguous. Free the result
- * with gf_param_border_free(). Safe on untrusted input. */
+ * GF_ERR_INVALID when the mesh has no uv, has no border, its border is not
+ * one loop running counter-clockwise once around the square, a border vertex
+ * is off the square's border, or mates are ambiguous or not mutual. Free the
+ * result with gf_param_border_free(). Safe on untrusted input. Reads the
+ * contract exactly (gf_param_border_read with zero options). */
 GF_API gf_status gf_param_border_find(const gf_mesh *mesh, gf_param_border **out, gf_error *err);
+
+/* How gf_param_border_read() reads a border; all zero reads the contract
+ * exactly, as gf_param_border_find() does. */
+typedef struct gf_param_border_options {
+  double tolerance;  /* a uv within this of a side of the square is on it
+                        (gf_param_border_sigma), a run end within tolerance * L of a
+                        multiple of 1/L is on that grid (gf_param_seam_step_of), and
+                        mirrored sigma may differ by this much. gf-gimage uses 1e-9,
+                        for uv that went through decimal text */
+  int max_step_log2; /* the finest seam step looked for is 2^max_step_log2 (0: 2^24,
+                        GF_PARAM_UV_BITS); gf-gimage uses 16 */
+} gf_param_border_options;
+
+/* gf_param_border_find() with a tolerance: the one reader of the seam layout
+ * of formats/mesh-uv.md, for gf-param's check of its own output and for
+ * gf-gimage's seam copy. options may be NULL (exact). */
+GF_API gf_status gf_param_border_read(const gf_mesh *mesh, const gf_param_border_options *options,
+                                      gf_param_border **out, gf_error *err);
 
 GF_API void gf_param_border_free(gf_param_border *border);
 
@@ -239,16 +264,37 @@ GF_API void gf_param_border_free(gf_param_border *border);
  * pixels: a pixel k on one copy of a seam and its mate on the other always
  * sum to c = a + b + length modulo per (a, b: the copies' first pixels,
  * length in pixels), since the copies are mirrored. Returns (c - k) mod per
- * in [0, per). gf_param_border_mate_pixel and gf-gimage's seam copy both
- * pair pixels through it. */
+ * in [0, per). */
 GF_API long gf_param_mirror_pixel(long c, long k, long per);
+
+/* Where a seam falls on the border of a size x size geometry image (border
+ * pixel k at sigma k / (size - 1), per = 4 (size - 1) pixels). */
+typedef struct gf_param_seam_pixels {
+  long first, last; /* the pixels of run A: first..last (either may pass per: take
+                       them modulo per); none when last < first */
+  long c;           /* pixel k of run A mirrors to gf_param_mirror_pixel(c, k, per)
+                       on run B */
+  int on_grid;      /* 1 when both runs' ends are pixels */
+  int nodes_on_grid; /* 1 when every end at a node of the cut is a pixel (an end at a
+                        leaf, where the runs fold onto each other, need not be) */
+} gf_param_seam_pixels;
+
+/* Fills *px for one seam, with pixel coordinates read within tolerance (in
+ * pixels: 0 exactly). Returns 1 when run A's pixels mirror onto pixels of run
+ * B (c whole), which holds even where the ends are off the pixel grid, and 0
+ * when they do not (then nothing pairs). The one rule for pixel mates:
+ * gf_param_border_mate_pixel and gf-gimage's seam copy use it. */
+GF_API int gf_param_seam_pixels_of(const gf_param_seam *seam, uint32_t size, double tolerance,
+                                   gf_param_seam_pixels *px);
 
 /* The mate of border pixel k (0 <= k < 4 * (size - 1), perimeter coordinate
  * k / (size - 1)) of a size x size geometry image, or -1 when that pixel lies
  * on no seam (an original boundary) or on a seam whose endpoints are not on
- * the pixel grid (size - 1 not a multiple of border->seam_step). A pixel at a seam
- * endpoint (a cut-graph node) has several mates: this returns the one of the
- * first seam (in border->seams order) that covers it. */
+ * the pixel grid (size - 1 not a multiple of border->seam_step): exactly, by
+ * gf_param_seam_pixels_of. A pixel at a seam endpoint (a cut-graph node) has
+ * several mates: this returns the one of the first seam (in border->seams
+ * order) that covers it. The image-side table of the same mates, for readers
+ * that have only the image, is gf_gimage_border_mates() (gf/gimage.h). */
 GF_API long gf_param_border_mate_pixel(const gf_param_border *border, uint32_t size, long k);
 
 #ifdef __cplusplus

@@ -8,6 +8,7 @@
 
 #include "common/border.h"
 #include "gf/gimage.h"
+#include "gf/param.h"
 
 /* ---- The border ------------------------------------------------------------- */
 
@@ -75,23 +76,19 @@ double gimage_closest_on_triangle(const double p[3], const double a[3], const do
 
 /* ---- Seams ---------------------------------------------------------------- */
 
-typedef struct gimage_seam_segment {
-  double s0, s1;   /* sigma range of the copy that comes first (s1 > s0, may pass 4) */
-  double t0, t1;   /* sigma range of its mate, walked in the opposite direction */
-  double max_edge; /* longest 3D boundary edge in either copy */
-} gimage_seam_segment;
-
 typedef struct gimage_seam {
   size_t boundary_edges, open_edges;
-  int on_border; /* every boundary vertex lies on the square's border, in one loop */
-  uint32_t step; /* L, or 0 */
-  size_t segment_count;
-  gimage_seam_segment *segments;
+  uint32_t seam_step;      /* L, or 0 (no seam, or an end on no 1/L grid) */
+  gf_param_border *border; /* the seam layout (gf/param.h's reader), or NULL when the
+                              mesh does not follow it: then there is no seam to copy */
+  double *max_edge;        /* per seam of border: its longest 3D border edge */
 } gimage_seam;
 
-/* Finds the uv mesh's boundary, mates its edges by bitwise-equal positions
- * and groups them into mated maximal segments. The mesh must have uv and
- * valid indices. Returns GF_OK or GF_ERR_NOMEM. */
+/* Reads the uv mesh's border and seams through gf_param_border_read() (with
+ * a tolerance for uv that went through decimal text) and measures each
+ * seam's longest edge. A mesh whose border does not follow formats/mesh-uv.md
+ * gets border = NULL and its boundary edges counted as open. The mesh must
+ * have uv and valid indices. Returns GF_OK or GF_ERR_NOMEM. */
 gf_status gimage_seam_analyze(const gf_mesh *mesh, gimage_seam *seam, gf_error *err);
 void gimage_seam_free(gimage_seam *seam);
 

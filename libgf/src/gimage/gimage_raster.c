@@ -468,17 +468,16 @@ gf_status gf_gimage_build(const gf_mesh *mesh, const gf_gimage_options *options,
           band_faces[fill[b]++] = (uint32_t)f;
     free(fill);
   }
-  raster_ctx c = {0};
-  c.mesh = mesh;
-  c.img = img;
-  c.normals = normals;
-  c.band_start = band_start;
-  c.band_faces = band_faces;
-  c.band_count = bands;
-  c.n = n;
-  c.outside = outside;
-  c.uncovered = uncovered;
-  c.first_uncovered = first_uncovered;
+  raster_ctx c = {.mesh = mesh,
+                  .img = img,
+                  .normals = normals,
+                  .band_start = band_start,
+                  .band_faces = band_faces,
+                  .band_count = bands,
+                  .n = n,
+                  .outside = outside,
+                  .uncovered = uncovered,
+                  .first_uncovered = first_uncovered};
   gf_parallel_for(gf_parallel_workers(opt.threads), bands, raster_band, &c);
   if (opt.progress)
     opt.progress(opt.progress_user, 0.8);

@@ -527,7 +527,8 @@ static gf_status check_step(param_run *r, gf_error *err) {
   }
   const gf_param_border *b = r->border;
   const pm_layout *lay = &r->st.lay;
-  if (b->seam_count != lay->seam_pairs || !b->mirrored || lay->seam_step % b->seam_step)
+  if (b->seam_count != lay->seam_pairs || !b->mirrored || !b->seam_step ||
+      lay->seam_step % b->seam_step)
     return gf_error_set(err, GF_ERR_INTERNAL,
                         "seam self-check failed: %zu seams read back of %zu laid out, mirrored "
                         "%d, seam step %u of %u",

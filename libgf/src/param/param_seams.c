@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/array.h"
 #include "param_internal.h"
 
 void gf_param_border_free(gf_param_border *b) {
@@ -78,7 +79,9 @@ unsigned gf_param_seam_step_of(double x, double tolerance, int max_log2) {
   return 0;
 }
 
-static int sigma_of(const double *t, double *s) { return gf_param_border_sigma(t[0], t[1], 0, s); }
+static int sigma_of(const double *t, double tolerance, double *s) {
+  return gf_param_border_sigma(t[0], t[1], tolerance, s);
+}
 
 static double mod4(double x) {
   while (x < 0)
@@ -89,9 +92,9 @@ static double mod4(double x) {
 }
 
 /* The mated runs of the border: b->seams and b->mirrored from mate[] (per
- * border edge, PM_NONE: none). GF_ERR_NOMEM comes without a message (the
- * caller says what was being read). */
-static gf_status find_runs(gf_param_border *b, const uint32_t *mate, gf_error *err) {
+ * border edge, PM_NONE: none); mirrored sigma may differ by tol. GF_ERR_NOMEM
+ * comes without a message (the caller says what was being read). */
+static gf_status find_runs(gf_param_border *b, const uint32_t *mate, double tol, gf_error *err) {
   size_t nb = b->count;
   gf_status s = GF_OK;
   /* Runs: break at vertex i (between edges i - 1 and i) unless both edges
@@ -111,6 +114,7 @@ static gf_status find_runs(gf_param_border *b, const uint32_t *mate, gf_error *e
     if (mate[i] != PM_NONE)
       mated++;
   }
+  b->open_edges = nb - mated;
   if (mated && first_break == PM_NONE) {
     s = gf_error_set(err, GF_ERR_INVALID, "the seam has no endpoint");
     goto done;
@@ -137,42 +141,64 @@ static gf_status find_runs(gf_param_border *b, const uint32_t *mate, gf_error *e
       la = 4;
     if (lb == 0)
       lb = 4;
-    if (la != lb)
-      b->mirrored = 0;
-    for (size_t j = 0; j <= len && b->mirrored; j++) {
+    int mirrored = fabs(la - lb) <= tol;
+    for (size_t j = 0; j <= len && mirrored; j++) {
       double xa = mod4(b->sigma[(i + j) % nb] - a0);
       double xb = mod4(b->sigma[(bstart + len - j) % nb] - b0);
       if (j == len)
         xa = la;
       if (j == 0)
         xb = lb;
-      if (xa + xb != la)
-        b->mirrored = 0;
+      mirrored = fabs(xa + xb - la) <= tol;
     }
-    if (b->seam_count == cap) {
-      cap = cap ? 2 * cap : 16;
-      gf_param_seam *ns = realloc(b->seams, cap * sizeof *ns);
-      if (!ns) {
-        s = GF_ERR_NOMEM;
-        goto done;
-      }
-      b->seams = ns;
-    }
-    gf_param_seam *sm = &b->seams[b->seam_count++];
-    sm->a0 = a0;
-    sm->b0 = b0;
-    sm->length = la;
-    sm->a_first = i;
-    sm->b_first = bstart;
-    sm->edges = len;
+    if (!mirrored)
+      b->mirrored = 0;
+    s = gf_array_grow((void **)&b->seams, &cap, b->seam_count + 1, sizeof *b->seams);
+    if (s)
+      goto done;
+    b->seams[b->seam_count++] = (gf_param_seam){.a0 = a0,
+                                                .b0 = b0,
+                                                .length = la,
+                                                .a_first = i,
+                                                .b_first = bstart,
+                                                .edges = len,
+                                                .mirrored = mirrored};
   }
 done:
   free(brk);
   return s;
 }
 
+/* The seam step of the border: the coarsest 1/L holding every run's ends,
+ * 0 when some end is on no grid up to 2^max_log2. */
+static unsigned border_seam_step(const gf_param_border *b, double tol, int max_log2) {
+  unsigned step = 1;
+  for (size_t k = 0; k < b->seam_count; k++) {
+    const gf_param_seam *sm = &b->seams[k];
+    const double ends[4] = {sm->a0, sm->a0 + sm->length, sm->b0, sm->b0 + sm->length};
+    for (int j = 0; j < 4; j++) {
+      unsigned L = gf_param_seam_step_of(ends[j], tol, max_log2);
+      if (!L)
+        return 0;
+      if (L > step)
+        step = L;
+    }
+  }
+  return step;
+}
+
 gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error *err) {
+  return gf_param_border_read(m, NULL, out, err);
+}
+
+gf_status gf_param_border_read(const gf_mesh *m, const gf_param_border_options *opt,
+                               gf_param_border **out, gf_error *err) {
   *out = NULL;
+  const double tol = opt ? opt->tolerance : 0;
+  const int max_log2 = opt && opt->max_step_log2 > 0 ? opt->max_step_log2 : GF_PARAM_UV_BITS;
+  if (!m || !(tol >= 0 && tol < 0.125) || max_log2 > 30)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "border reader: need a mesh, a tolerance in "
+                                              "[0, 1/8) and a seam step of at most 2^30");
   if (!m->uv)
     return gf_error_set(err, GF_ERR_INVALID, "the mesh has no uv");
   size_t nf = m->face_count, nv = m->vertex_count, nh = 3 * nf;
@@ -246,7 +272,7 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   double smin = 5;
   for (size_t i = 0; i < nb; i++) {
     double sg;
-    if (!sigma_of(m->uv + 2 * (size_t)loop[i], &sg)) {
+    if (!sigma_of(m->uv + 2 * (size_t)loop[i], tol, &sg)) {
       s = gf_error_set(err, GF_ERR_INVALID,
                        "border vertex %u has uv (%.17g, %.17g), off the "
                        "square's border",
@@ -258,7 +284,7 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
   }
   for (size_t i = 0; i < nb; i++) {
     b->vertices[i] = loop[(start + i) % nb];
-    sigma_of(m->uv + 2 * (size_t)b->vertices[i], &b->sigma[i]);
+    sigma_of(m->uv + 2 * (size_t)b->vertices[i], tol, &b->sigma[i]);
     if (i > 0 && !(b->sigma[i] > b->sigma[i - 1])) {
       s = gf_error_set(err, GF_ERR_INVALID,
                        "the border does not run counter-clockwise once around the square "
@@ -316,23 +342,12 @@ gf_status gf_param_border_find(const gf_mesh *m, gf_param_border **out, gf_error
       s = gf_error_set(err, GF_ERR_INVALID, "border edges pair up inconsistently");
       goto fail;
     }
-  s = find_runs(b, mate, err);
+  s = find_runs(b, mate, tol, err);
   if (s == GF_ERR_NOMEM)
     goto nomem;
   if (s)
     goto fail;
-  /* The seam step: the coarsest 1/L holding every seam endpoint. */
-  b->seam_step = 1;
-  for (size_t k = 0; k < b->seam_count; k++) {
-    const double xs[3] = {b->seams[k].a0, b->seams[k].b0, b->seams[k].length};
-    for (int j = 0; j < 3; j++) {
-      unsigned L = gf_param_seam_step_of(xs[j], 0, GF_PARAM_UV_BITS);
-      if (!L)
-        L = (unsigned)PM_UV_ONE;
-      if (L > b->seam_step)
-        b->seam_step = L;
-    }
-  }
+  b->seam_step = border_seam_step(b, tol, max_log2);
   *out = b;
   b = NULL;
   goto done;
@@ -351,20 +366,47 @@ done:
 
 long gf_param_mirror_pixel(long c, long k, long per) { return ((c - k) % per + per) % per; }
 
+static int near_integer(double x, double tolerance, long *out) {
+  double r = floor(x + 0.5);
+  *out = (long)r;
+  return fabs(x - r) <= tolerance;
+}
+
+int gf_param_seam_pixels_of(const gf_param_seam *sm, uint32_t size, double tol,
+                            gf_param_seam_pixels *px) {
+  memset(px, 0, sizeof *px);
+  px->last = -1;
+  if (!sm || size < 2 || !(tol >= 0 && tol < 0.5))
+    return 0;
+  double M = (double)size - 1, K0 = sm->a0 * M, T0 = sm->b0 * M, Ln = sm->length * M;
+  double K1 = K0 + Ln, T1 = T0 + Ln;
+  long e[4];
+  if (!near_integer(K0 + T1, tol, &px->c))
+    return 0;
+  int g0 = near_integer(K0, tol, &e[0]), g1 = near_integer(K1, tol, &e[1]);
+  px->on_grid = g0 && g1 && near_integer(T0, tol, &e[2]) && near_integer(T1, tol, &e[3]);
+  /* A run that starts where its mate ends folds back there: a leaf. */
+  int leaf0 = fabs(remainder(K0 - T1, 4 * M)) <= tol;
+  int leaf1 = fabs(remainder(K1 - T0, 4 * M)) <= tol;
+  px->nodes_on_grid = (leaf0 || g0) && (leaf1 || g1);
+  px->first = (long)ceil(K0 - tol);
+  px->last = (long)floor(K1 + tol);
+  return 1;
+}
+
 long gf_param_border_mate_pixel(const gf_param_border *b, uint32_t size, long k) {
   if (!b || size < 2)
     return -1;
-  long n1 = (long)size - 1, per = 4 * n1;
+  long per = 4 * ((long)size - 1);
   if (k < 0 || k >= per)
     return -1;
   for (size_t i = 0; i < b->seam_count; i++) {
-    const gf_param_seam *sm = &b->seams[i];
-    double A = sm->a0 * n1, B = sm->b0 * n1, Ln = sm->length * n1;
-    if (A != floor(A) || B != floor(B) || Ln != floor(Ln))
+    gf_param_seam_pixels px;
+    if (!gf_param_seam_pixels_of(&b->seams[i], size, 0, &px) || !px.on_grid)
       continue;
-    long a = (long)A, bb = (long)B, len = (long)Ln;
-    if (((k - a) % per + per) % per <= len || ((k - bb) % per + per) % per <= len)
-      return gf_param_mirror_pixel(a + bb + len, k, per);
+    long len = px.last - px.first, b0 = px.c - px.last; /* run B's first pixel */
+    if (((k - px.first) % per + per) % per <= len || ((k - b0) % per + per) % per <= len)
+      return gf_param_mirror_pixel(px.c, k, per);
   }
   return -1;
 }
