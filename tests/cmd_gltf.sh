@@ -43,7 +43,17 @@ if [ -n "$gdir" ] && [ -f "$gdir/bob-noq.glb" ]; then
   if "$inspect" --mesh 0 "$gdir/bob-q.glb" >out.txt 2>err.txt && grep -q "vertices      5344" out.txt; then ok; else bad "--mesh 0: $(<err.txt)"; fi
   rc=0
   "$inspect" --mesh nosuch "$gdir/bob-q.glb" >out.txt 2>err.txt || rc=$?
-  if [ $rc = 2 ] && grep -q "mesh 'nosuch': no mesh of that name" err.txt; then ok; else bad "--mesh nosuch: rc $rc $(<err.txt)"; fi
+  if [ $rc = 1 ] && [ "$(wc -l <err.txt)" = 1 ] && grep -q "bob-q.glb: --mesh 'nosuch': no mesh of that name" err.txt; then ok; else bad "--mesh nosuch: rc $rc $(<err.txt)"; fi
+  rc=0
+  "$inspect" --mesh 9 "$gdir/bob-q.glb" >out.txt 2>err.txt || rc=$?
+  if [ $rc = 1 ] && grep -q "bob-q.glb: --mesh 9: the file has 1 meshes" err.txt; then ok; else bad "--mesh 9: rc $rc $(<err.txt)"; fi
+  # An ill-formed value is a usage error (exit 2), in gf-param too.
+  rc=0
+  "$inspect" --mesh '' "$gdir/bob-q.glb" >out.txt 2>err.txt || rc=$?
+  if [ $rc = 2 ] && grep -q -- "--mesh: '' is neither a mesh index nor a mesh name" err.txt; then ok; else bad "--mesh '': rc $rc $(<err.txt)"; fi
+  rc=0
+  "$GF_BIN/gf-param" -q --mesh 99999999999999999999 "$gdir/bob-q.glb" -o x.obj >out.txt 2>err.txt || rc=$?
+  if [ $rc = 2 ] && grep -q -- "--mesh: index 99999999999999999999 is out of range" err.txt && [ ! -e x.obj ]; then ok; else bad "gf-param --mesh huge: rc $rc $(<err.txt)"; fi
   # gf-param writes a .glb that gltfpack (a real reader) loads with every
   # vertex of the OBJ it writes (seams apart).
   param=$GF_BIN/gf-param
@@ -57,6 +67,30 @@ if [ -n "$gdir" ] && [ -f "$gdir/bob-noq.glb" ]; then
   fi
 else
   skip_part "no gltfpack/draco_transcoder output (make_gltf fixture)"
+fi
+
+# gf-param's .glb keeps its cut: gf-gimage gives it the very image (bytes,
+# source hash included) it gives the .obj of the same run. The input's
+# positions are multiples of 2^-16, so that they and the midpoints of split
+# edges are exact in the .glb's float32.
+python3 - "$GF_TEST_DATA/genus-bob.obj" >dy.obj <<'PY'
+import sys
+for line in open(sys.argv[1]):
+    t = line.split()
+    if t and t[0] == 'v':
+        print('v %r %r %r' % tuple(round(float(x) * 65536) / 65536 for x in t[1:4]))
+    elif t and t[0] == 'f':
+        print('f ' + ' '.join(x.split('/')[0] for x in t[1:]))
+PY
+P=$GF_BIN/gf-param
+G=$GF_BIN/gf-gimage
+if "$P" -q dy.obj -o dy.obj.obj 2>err.txt && "$P" -q dy.obj -o dy.glb 2>>err.txt &&
+  "$G" -q --size 65 dy.obj.obj -o from-obj.exr 2>>err.txt &&
+  "$G" -q --size 65 --json dy.glb -o from-glb.exr >glb.json 2>>err.txt; then
+  cmp -s from-obj.exr from-glb.exr && ok || bad "gf-gimage: the .glb's image differs from the .obj's"
+  check glb.json 'd["seam_aligned"] is True and d["seam_segments_copied"] == d["seam_segments"] > 0'
+else
+  bad "gf-param/gf-gimage on the .glb: $(head -c 300 err.txt)"
 fi
 
 # Malformed files: "FILE | fragment" rows in tests/bad/gltf/expected.txt.

@@ -438,11 +438,21 @@ static void test_scene(void) {
     CHECK(m->face_count == 2 && m->positions[2] == 0 && m->positions[3] == -1);
   gf_mesh_free(m);
   m = NULL;
+  /* A well-formed --mesh that names no mesh of the file is bad input
+   * (GF_ERR_INVALID: exit 1); a value that can be no index or name is the
+   * caller's mistake (GF_ERR_ARGUMENT: exit 2). */
   o.mesh = "7";
-  CHECK_STATUS(read_json(j, &quad, 54, &o, &m, &err), GF_ERR_ARGUMENT);
-  CHECK(contains(err.message, "--mesh 7"));
+  CHECK_STATUS(read_json(j, &quad, 54, &o, &m, &err), GF_ERR_INVALID);
+  CHECK(contains(err.message, "--mesh 7: the file has 2 meshes"));
   o.mesh = "zz";
-  CHECK_STATUS(read_json(j, &quad, 54, &o, &m, &err), GF_ERR_ARGUMENT);
+  CHECK_STATUS(read_json(j, &quad, 54, &o, &m, &err), GF_ERR_INVALID);
+  CHECK(contains(err.message, "--mesh 'zz': no mesh of that name"));
+  const char *bad_sel[] = {"", "a\tb", "99999999999999999999999"};
+  for (int k = 0; k < 3; k++) {
+    o.mesh = bad_sel[k];
+    CHECK_STATUS(read_json(j, &quad, 54, &o, &m, &err), GF_ERR_ARGUMENT);
+    CHECK(contains(err.message, "--mesh"));
+  }
   /* Two instances of one mesh at one place: not merged (merging by
    * position is within one instance). */
   const char *j2 = "{" ASSET "," QUAD_BODY ",\"meshes\":[{\"primitives\":[{\"attributes\":"

@@ -215,7 +215,12 @@ static int read_inputs(run_state *st) {
   const settings *set = st->set;
   gf_error err = {0};
   double t0 = tool_seconds();
-  if (gf_mesh_read(set->in, NULL, &st->mesh, &err))
+  /* A parameterized mesh's duplicated vertices are its cut, and a textured
+   * mesh's are its texture seams: glTF input keeps every vertex as stored
+   * (a .glb gf-param wrote gives the image its .obj gives). */
+  gf_mesh_read_options ro = {0};
+  ro.gltf_keep_vertices = 1;
+  if (gf_mesh_read(set->in, &ro, &st->mesh, &err))
     return tool_fail(&err);
   st->read_seconds = tool_seconds() - t0;
   if (!st->mesh->uv) {
@@ -226,7 +231,7 @@ static int read_inputs(run_state *st) {
   }
   if (!set->texture)
     return TOOL_EXIT_OK;
-  if (gf_mesh_read(set->texture_mesh, NULL, &st->texture_mesh, &err))
+  if (gf_mesh_read(set->texture_mesh, &ro, &st->texture_mesh, &err))
     return tool_fail(&err);
   return read_texture(set->texture, &st->texture, &st->texture_store);
 }

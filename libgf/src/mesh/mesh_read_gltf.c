@@ -196,14 +196,29 @@ static const char *const known_required[] = {
     "EXT_texture_webp",           "KHR_materials_unlit",   "KHR_materials_emissive_strength",
     "KHR_lights_punctual"};
 
+/* --mesh: an index (decimal digits only) or a name. A value that can be
+ * neither (empty, over 1000 bytes, control characters, an index beyond
+ * any count) is the caller's mistake, GF_ERR_ARGUMENT; a well-formed one
+ * that names no mesh of this file is the input's, GF_ERR_INVALID. */
 static gf_status pick_mesh(reader *r, const char *sel, long long *out) {
   gf_gltf_doc *d = r->doc;
-  char *end;
-  errno = 0;
-  long long v = strtoll(sel, &end, 10);
-  if (*sel && *end == 0 && errno == 0 && isdigit((unsigned char)sel[0])) {
-    if (v < 0 || (size_t)v >= d->mesh_count)
-      return gf_error_set(r->err, GF_ERR_ARGUMENT, "%s: --mesh %lld: the file has %zu meshes",
+  size_t n = strlen(sel), digits = 0;
+  int control = 0;
+  for (size_t k = 0; k < n; k++) {
+    digits += isdigit((unsigned char)sel[k]) != 0;
+    control |= (unsigned char)sel[k] < 0x20 || sel[k] == 0x7f;
+  }
+  if (n == 0 || n > 1000 || control)
+    return gf_error_set(r->err, GF_ERR_ARGUMENT,
+                        "--mesh: '%.100s' is neither a mesh index nor a mesh name", sel);
+  if (digits == n) {
+    errno = 0;
+    char *end;
+    long long v = strtoll(sel, &end, 10);
+    if (errno || *end)
+      return gf_error_set(r->err, GF_ERR_ARGUMENT, "--mesh: index %.100s is out of range", sel);
+    if ((size_t)v >= d->mesh_count)
+      return gf_error_set(r->err, GF_ERR_INVALID, "%s: --mesh %lld: the file has %zu meshes",
                           r->name, v, d->mesh_count);
     *out = v;
     return GF_OK;
@@ -213,7 +228,7 @@ static gf_status pick_mesh(reader *r, const char *sel, long long *out) {
       *out = (long long)i;
       return GF_OK;
     }
-  return gf_error_set(r->err, GF_ERR_ARGUMENT, "%s: --mesh '%s': no mesh of that name", r->name,
+  return gf_error_set(r->err, GF_ERR_INVALID, "%s: --mesh '%.100s': no mesh of that name", r->name,
                       sel);
 }
 

@@ -31,7 +31,9 @@ float bvhBox(vec3 lo, vec3 hi, vec3 o, vec3 inv, float tmin, float tmax) {
   vec3 tn = min(ta, tb), tf = max(ta, tb);
   float t0 = max(max(tn.x, tn.y), max(tn.z, tmin));
   float t1 = min(min(tf.x, tf.y), min(tf.z, tmax));
-  return t0 <= t1 ? t0 : BVH_INF;
+  // The exit a few ulps later (Ize 2013): the rounding of the slab test
+  // never cuts off a hit the triangle test finds.
+  return t0 <= t1 * 1.0000005 ? t0 : BVH_INF;
 }
 
 // The first hit of o + t d (object space) with tmin < t <= tmax: the
