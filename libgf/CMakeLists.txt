@@ -5,6 +5,9 @@
 # (EXT_meshopt_compression's decoder); Draco decodes KHR_draco_mesh_compression.
 find_package(TinyGLTF REQUIRED CONFIG)
 find_package(meshoptimizer REQUIRED CONFIG)
+# A glTF material's base-colour texture: PNG (libpng, found at the top) and
+# JPEG (libjpeg, Debian's libjpeg-dev) decoded in mesh_read_gltf_image.c.
+find_package(JPEG REQUIRED)
 
 # One folder per stage, in the order data flows (docs/ARCHITECTURE.md); a
 # stage includes only common/, its own folder and earlier stages' public
@@ -26,7 +29,7 @@ endforeach()
 # binds to whichever library is needed first.
 set(GF_DEPENDENCIES
   TinyGLTF::TinyGLTF OpenMeshCore draco::draco meshoptimizer::meshoptimizer
-  OpenEXR::OpenEXRCore PkgConfig::ZSTD
+  OpenEXR::OpenEXRCore PkgConfig::ZSTD PNG::PNG JPEG::JPEG
   CGAL::CGAL CGAL::Eigen3_support Threads::Threads m)
 add_library(gf_objects OBJECT ${GF_SOURCES})
 target_compile_definitions(gf_objects PRIVATE GF_BUILDING_LIBRARY)

@@ -69,6 +69,35 @@ else
   skip_part "no gltfpack/draco_transcoder output (make_gltf fixture)"
 fi
 
+# The base-colour texture of a glTF --texture-mesh colors the image, as
+# --texture does (test_gltf compares the values); a bad image is one line
+# naming the file and images[0], exit 1.
+if [ -n "$gdir" ] && [ -f "$gdir/tex.glb" ]; then
+  G=$GF_BIN/gf-gimage
+  if "$G" -q --size 17 "$gdir/tex.obj" -o tex.exr --texture-mesh "$gdir/tex.glb" 2>err.txt &&
+    "$inspect" --json tex.exr >tex.json 2>>err.txt; then
+    check tex.json 'd["has_colors"] is True'
+  else
+    bad "gf-gimage --texture-mesh tex.glb: $(head -c 300 err.txt)"
+  fi
+  python3 - "$gdir/tex.gltf" "$gdir/tex.png" <<'PY'
+import base64, json, sys
+j = json.load(open(sys.argv[1]))
+png = open(sys.argv[2], 'rb').read()
+j['buffers'][0]['uri'] = 'data:application/octet-stream;base64,' + base64.b64encode(open(sys.argv[1][:-5] + '.bin', 'rb').read()).decode()
+j['images'] = [{'uri': 'data:image/png;base64,' + base64.b64encode(png[:len(png) // 2]).decode()}]
+json.dump(j, open('short.gltf', 'w'))
+PY
+  rc=0
+  "$G" -q --size 17 "$gdir/tex.obj" -o bad.exr --texture-mesh short.gltf >out.txt 2>err.txt || rc=$?
+  if [ $rc = 1 ] && [ "$(wc -l <err.txt)" = 1 ] && grep -q "short.gltf: images\[0\]: bad PNG" err.txt && [ ! -e bad.exr ]; then ok; else bad "short PNG: rc $rc $(<err.txt)"; fi
+  rc=0
+  "$G" -q --size 17 "$gdir/tex.obj" -o bad.exr --texture-mesh "$gdir/tex.obj" >out.txt 2>err.txt || rc=$?
+  if [ $rc = 1 ] && grep -q "tex.obj: not a glTF file" err.txt; then ok; else bad "--texture-mesh OBJ alone: rc $rc $(<err.txt)"; fi
+else
+  skip_part "no textured glTF (make_gltf fixture)"
+fi
+
 # gf-param's .glb keeps its cut: gf-gimage gives it the very image (bytes,
 # source hash included) it gives the .obj of the same run. The input's
 # positions are multiples of 2^-16, so that they and the midpoints of split

@@ -11,6 +11,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <jpeglib.h>
+#include <png.h>
+#include <zlib.h>
+
+#include "gf/gimage.h"
 #include "gf/io.h"
 #include "gf/mesh.h"
 #include "test_support.h"
@@ -677,6 +682,333 @@ static void test_write(void) {
   gf_mesh_free(m);
 }
 
+/* ---- Base-colour textures (gf_mesh_read_base_color) ------------------- */
+
+/* An 8-bit RGB PNG (libpng) or JPEG (libjpeg, quality 95) in memory. */
+static unsigned char *png_of(uint32_t w, uint32_t h, const unsigned char *rgb, size_t *n) {
+  png_image im;
+  memset(&im, 0, sizeof im);
+  im.version = PNG_IMAGE_VERSION;
+  im.width = w, im.height = h, im.format = PNG_FORMAT_RGB;
+  png_alloc_size_t size = 0;
+  if (!png_image_write_to_memory(&im, NULL, &size, 0, rgb, 0, NULL))
+    return NULL;
+  unsigned char *p = malloc(size);
+  if (p && !png_image_write_to_memory(&im, p, &size, 0, rgb, 0, NULL))
+    free(p), p = NULL;
+  *n = size;
+  return p;
+}
+
+static unsigned char *jpeg_of(uint32_t w, uint32_t h, const unsigned char *rgb, size_t *n) {
+  struct jpeg_compress_struct c;
+  struct jpeg_error_mgr e;
+  c.err = jpeg_std_error(&e);
+  jpeg_create_compress(&c);
+  unsigned char *out = NULL;
+  unsigned long size = 0;
+  jpeg_mem_dest(&c, &out, &size);
+  c.image_width = w, c.image_height = h, c.input_components = 3, c.in_color_space = JCS_RGB;
+  jpeg_set_defaults(&c);
+  jpeg_set_quality(&c, 95, TRUE);
+  jpeg_start_compress(&c, TRUE);
+  while (c.next_scanline < h) {
+    JSAMPROW row = (JSAMPROW)(rgb + 3 * (size_t)w * c.next_scanline);
+    jpeg_write_scanlines(&c, &row, 1);
+  }
+  jpeg_finish_compress(&c);
+  jpeg_destroy_compress(&c);
+  *n = size;
+  return out;
+}
+
+/* The PNG as gf-gimage's --texture reads it: libpng's linear RGB / 65535. */
+static float *png_linear(const unsigned char *p, size_t n, uint32_t *w, uint32_t *h) {
+  png_image im;
+  memset(&im, 0, sizeof im);
+  im.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&im, p, n))
+    return NULL;
+  im.format = PNG_FORMAT_LINEAR_RGB;
+  size_t count = 3 * (size_t)im.width * im.height;
+  uint16_t *px = malloc(count * sizeof *px);
+  float *f = malloc(count * sizeof *f);
+  png_image_finish_read(&im, NULL, px, 0, NULL);
+  for (size_t i = 0; i < count; i++)
+    f[i] = px[i] / 65535.0f;
+  free(px);
+  *w = im.width, *h = im.height;
+  return f;
+}
+
+static void write_bytes(const char *path, const void *p, size_t n) {
+  FILE *fp = fopen(path, "wb");
+  if (fp) {
+    fwrite(p, 1, n, fp);
+    fclose(fp);
+  }
+}
+
+/* A quad whose one primitive uses materials[0]; `extra` are the material,
+ * texture and image members, `views` more buffer views after the quad's. */
+static char *textured_json(const char *buffer, const char *views, const char *extra) {
+  char *j = malloc(4096 + strlen(buffer) + strlen(extra));
+  sprintf(j,
+          "{" ASSET ",\"buffers\":[%s],\"bufferViews\":[{\"buffer\":0,\"byteLength\":48},"
+          "{\"buffer\":0,\"byteOffset\":48,\"byteLength\":6}%s],\"accessors\":[{\"bufferView\":0,"
+          "\"componentType\":5126,\"count\":4,\"type\":\"VEC3\"},{\"bufferView\":1,"
+          "\"componentType\":5121,\"count\":6,\"type\":\"SCALAR\"}],\"meshes\":[{\"primitives\":"
+          "[{\"attributes\":{\"POSITION\":0},\"indices\":1,\"material\":0}]}],%s}",
+          buffer, views, extra);
+  return j;
+}
+
+#define TEX_MATERIAL                                                                             \
+  "\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0},"                \
+  "\"baseColorFactor\":[0.5,1,0.25,1]}}],\"textures\":[{\"source\":0}]"
+
+/* A .glb whose images[0] is `img` in a buffer view after the quad. */
+static gf_status glb_texture(const char *path, const char *extra, const void *img, size_t n,
+                             gf_mesh_texture **t, gf_error *err) {
+  unsigned char *bin = calloc(56 + n, 1);
+  memcpy(bin, &quad, 54);
+  memcpy(bin + 56, img, n);
+  char buf[64], view[96];
+  snprintf(buf, sizeof buf, "{\"byteLength\":%zu}", 56 + n);
+  snprintf(view, sizeof view, ",{\"buffer\":0,\"byteOffset\":56,\"byteLength\":%zu}", n);
+  char *j = textured_json(buf, view, extra);
+  size_t size = 0;
+  unsigned char *g = make_glb(j, bin, 56 + n, &size);
+  write_bytes(path, g, size);
+  free(g), free(j), free(bin);
+  return gf_mesh_read_base_color(path, NULL, t, err);
+}
+
+/* A .gltf (quad from a data: URI) with the given members. */
+static gf_status gltf_texture(const char *path, const char *extra, gf_mesh_texture **t,
+                              gf_error *err) {
+  char *j = textured_json("{\"uri\":\"@\",\"byteLength\":54}", "", extra);
+  char *text = with_data(j, &quad, 54);
+  write_bytes(path, text, strlen(text));
+  free(text), free(j);
+  return gf_mesh_read_base_color(path, NULL, t, err);
+}
+
+/* The texture equals the image decoded as --texture decodes a PNG, rows
+ * bottom first, times the factor's RGB. */
+static void check_texture(const gf_mesh_texture *t, const float *lin, uint32_t w, uint32_t h,
+                          const double f[3], float tol) {
+  CHECK(t && t->width == w && t->height == h);
+  if (!t || t->width != w || t->height != h)
+    return;
+  float worst = 0;
+  for (uint32_t y = 0; y < h; y++)
+    for (uint32_t i = 0; i < 3 * w; i++) {
+      float want = (float)(lin[3 * w * (h - 1 - y) + i] * f[i % 3]);
+      float d = fabsf(t->rgb[3 * w * y + i] - want);
+      worst = d > worst ? d : worst;
+    }
+  CHECK(worst <= tol);
+  if (worst > tol)
+    fprintf(stderr, "  texture off by %g (allowed %g)\n", worst, tol);
+}
+
+static void test_base_color(void) {
+  gf_error err = {0};
+  gf_mesh_texture *t = NULL;
+  const uint32_t w = 5, h = 3;
+  unsigned char rgb[3 * 5 * 3];
+  for (size_t i = 0; i < sizeof rgb; i++)
+    rgb[i] = (unsigned char)(37 * i + 11);
+  /* JPEG gets a flat picture (its loss is in the detail). */
+  unsigned char flat[3 * 5 * 3];
+  for (size_t i = 0; i < sizeof flat; i++)
+    flat[i] = (unsigned char)(i % 3 == 0 ? 200 : i % 3 == 1 ? 100 : 50);
+  size_t pn = 0, jn = 0, fn = 0;
+  unsigned char *png = png_of(w, h, rgb, &pn), *jpg = jpeg_of(w, h, flat, &jn);
+  unsigned char *flat_png = png_of(w, h, flat, &fn);
+  CHECK(png && jpg && flat_png);
+  if (!png || !jpg || !flat_png)
+    return;
+  uint32_t lw, lh;
+  float *lin = png_linear(png, pn, &lw, &lh);
+  const double f[3] = {0.5, 1, 0.25}, one[3] = {1, 1, 1};
+  const char *dir = "test_gltf.scratch";
+  mkdir(dir, 0755);
+  /* In a buffer view of a .glb. */
+  CHECK_OK(glb_texture("test_gltf.scratch/t.glb", TEX_MATERIAL ",\"images\":[{\"bufferView\":2,"
+                       "\"mimeType\":\"image/png\"}]", png, pn, &t, &err), &err);
+  check_texture(t, lin, w, h, f, 0);
+  CHECK(t && strcmp(t->source, "images[0]") == 0);
+  gf_mesh_texture_free(t);
+  /* A file beside a .gltf, and a data: URI. */
+  write_bytes("test_gltf.scratch/t.png", png, pn);
+  CHECK_OK(gltf_texture("test_gltf.scratch/f.gltf", TEX_MATERIAL ",\"images\":[{\"uri\":"
+                        "\"t.png\"}]", &t, &err), &err);
+  check_texture(t, lin, w, h, f, 0);
+  gf_mesh_texture_free(t);
+  char *member = with_data(TEX_MATERIAL ",\"images\":[{\"uri\":\"@\"}]", png, pn);
+  CHECK_OK(gltf_texture("test_gltf.scratch/d.gltf", member, &t, &err), &err);
+  check_texture(t, lin, w, h, f, 0);
+  gf_mesh_texture_free(t);
+  free(member);
+  /* JPEG: the same curve as libpng's; a flat picture at quality 95 comes
+   * back within 0.01 in linear (measured 0.0067: YCbCr rounding, under two
+   * 8-bit steps at 200). */
+  float *flat_lin = png_linear(flat_png, fn, &lw, &lh);
+  const char *no_factor = "\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":"
+                          "{\"index\":0}}}],\"textures\":[{\"source\":0}],\"images\":"
+                          "[{\"bufferView\":2,\"mimeType\":\"image/jpeg\"}]";
+  CHECK_OK(glb_texture("test_gltf.scratch/j.glb", no_factor, jpg, jn, &t, &err), &err);
+  check_texture(t, flat_lin, w, h, one, 0.01f);
+  gf_mesh_texture_free(t);
+  t = NULL;
+
+  /* Refused, each with the file and the JSON path. */
+  struct {
+    const char *extra;
+    const void *img;
+    size_t n;
+    gf_status st;
+    const char *msg;
+  } bad[] = {
+      {no_factor, png, 40, GF_ERR_FORMAT, "t.glb: images[0]: bad PNG"},
+      {no_factor, jpg, jn / 2, GF_ERR_FORMAT, "t.glb: images[0]: bad JPEG"},
+      {no_factor, "GIF89a......", 12, GF_ERR_UNSUPPORTED, "images[0]: not a PNG or JPEG image"},
+      {"\"materials\":[{}]", png, pn, GF_ERR_INVALID, "no primitive read has a base-colour"},
+      {"\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0,"
+       "\"texCoord\":1}}}],\"textures\":[{\"source\":0}],\"images\":[{\"bufferView\":2}]",
+       png, pn, GF_ERR_UNSUPPORTED, "materials[0].pbrMetallicRoughness.baseColorTexture.texCoord: 1"},
+      {"\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0}}}],"
+       "\"textures\":[{}],\"images\":[{\"bufferView\":2}]",
+       png, pn, GF_ERR_UNSUPPORTED, "textures[0]: no source image"},
+      {"\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":0}}}],"
+       "\"textures\":[{\"source\":3}],\"images\":[{\"bufferView\":2}]",
+       png, pn, GF_ERR_FORMAT, "textures[0].source: 3 names no image (1)"},
+      {"\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":{\"index\":4}}}],"
+       "\"textures\":[{\"source\":0}],\"images\":[{\"bufferView\":2}]",
+       png, pn, GF_ERR_FORMAT, "baseColorTexture.index: 4 names no texture (1)"},
+      {TEX_MATERIAL ",\"images\":[{\"bufferView\":2,\"uri\":\"t.png\"}]", png, pn, GF_ERR_FORMAT,
+       "images[0]: needs either a uri or a bufferView"},
+      {TEX_MATERIAL ",\"images\":[{\"bufferView\":7}]", png, pn, GF_ERR_FORMAT,
+       "images[0].bufferView: 7 names no buffer view (3)"},
+  };
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    CHECK_STATUS(glb_texture("test_gltf.scratch/t.glb", bad[k].extra, bad[k].img, bad[k].n, &t,
+                             &err), bad[k].st);
+    CHECK(t == NULL);
+    CHECK(contains(err.message, bad[k].msg));
+    if (!contains(err.message, bad[k].msg))
+      fprintf(stderr, "  case %zu: %s\n", k, err.message);
+  }
+  /* Absurd dimensions: a PNG header of 20000 x 20000 pixels, an empty IDAT. */
+  unsigned char big[45] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13,
+                           'I', 'H', 'D', 'R', 0, 0, 0x4e, 0x20, 0, 0, 0x4e, 0x20, 8, 2,
+                           0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 'I', 'D', 'A', 'T'};
+  uint32_t crc = (uint32_t)crc32(0, big + 12, 17), crc2 = (uint32_t)crc32(0, big + 37, 4);
+  for (int k = 0; k < 4; k++) {
+    big[29 + k] = (unsigned char)(crc >> (24 - 8 * k));
+    big[41 + k] = (unsigned char)(crc2 >> (24 - 8 * k));
+  }
+  CHECK_STATUS(glb_texture("test_gltf.scratch/t.glb", no_factor, big, sizeof big, &t, &err),
+               GF_ERR_LIMIT);
+  CHECK(contains(err.message, "images[0]: a PNG of 20000 x 20000 pixels (at most 16384 x 16384)"));
+  if (!contains(err.message, "20000 x 20000"))
+    fprintf(stderr, "  big: %s\n", err.message);
+  /* A URI out of the folder, confined as buffers are. */
+  CHECK_STATUS(gltf_texture("test_gltf.scratch/o.gltf", TEX_MATERIAL ",\"images\":[{\"uri\":"
+                            "\"../t.png\"}]", &t, &err), GF_ERR_UNSUPPORTED);
+  CHECK(contains(err.message, "images[0].uri: '../t.png'"));
+  /* Two primitives, two textures. */
+  char *two = textured_json("{\"uri\":\"@\",\"byteLength\":54}", "",
+                            "\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorTexture\":"
+                            "{\"index\":0}}},{\"pbrMetallicRoughness\":{\"baseColorTexture\":"
+                            "{\"index\":1}}}],\"textures\":[{\"source\":0},{\"source\":0}],"
+                            "\"images\":[{\"uri\":\"t.png\"}]");
+  char *p2 = strstr(two, "\"material\":0}]");
+  CHECK(p2 != NULL);
+  if (p2) {
+    char *t2 = malloc(strlen(two) + 128);
+    size_t at = (size_t)(p2 - two) + strlen("\"material\":0}");
+    memcpy(t2, two, at);
+    strcpy(t2 + at, ",{\"attributes\":{\"POSITION\":0},\"indices\":1,\"material\":1}");
+    strcat(t2, two + at);
+    char *text = with_data(t2, &quad, 54);
+    write_bytes("test_gltf.scratch/two.gltf", text, strlen(text));
+    CHECK_STATUS(gf_mesh_read_base_color("test_gltf.scratch/two.gltf", NULL, &t, &err),
+                 GF_ERR_UNSUPPORTED);
+    CHECK(contains(err.message, "meshes[0].primitives[1]: another base-colour texture"));
+    free(text), free(t2);
+  }
+  free(two);
+  /* Not glTF at all. */
+  write_bytes("test_gltf.scratch/q.obj", "v 0 0 0\n", 8);
+  CHECK_STATUS(gf_mesh_read_base_color("test_gltf.scratch/q.obj", NULL, &t, &err),
+               GF_ERR_UNSUPPORTED);
+  CHECK(contains(err.message, "q.obj: not a glTF file"));
+  free(lin), free(flat_lin), free(png), free(jpg), free(flat_png);
+}
+
+/* gltfpack's textured disk (tests/make_gltf.sh): its base-colour texture is
+ * tex.png, and gf-gimage's colors through the .glb equal those through the
+ * OBJ with --texture tex.png. */
+static void test_base_color_gltfpack(void) {
+  const char *obj = gf_test_path(GF_GLTF_DIR, "tex.obj");
+  if (!gf_test_exists(obj)) {
+    gf_test_skip("no tex.obj (make_gltf fixture)");
+    return;
+  }
+  gf_error err = {0};
+  gf_mesh *mo = NULL, *mg = NULL;
+  gf_mesh_texture *t = NULL;
+  gf_mesh_read_options ro = {0};
+  ro.gltf_keep_vertices = 1;
+  CHECK_OK(gf_mesh_read(obj, NULL, &mo, &err), &err);
+  CHECK_OK(gf_mesh_read(gf_test_path(GF_GLTF_DIR, "tex.glb"), &ro, &mg, &err), &err);
+  CHECK_OK(gf_mesh_read_base_color(gf_test_path(GF_GLTF_DIR, "tex.glb"), NULL, &t, &err), &err);
+  void *png = NULL;
+  size_t pn = 0;
+  CHECK_OK(gf_read_file(gf_test_path(GF_GLTF_DIR, "tex.png"), 0, &png, &pn, &err), &err);
+  if (!mo || !mg || !t || !png) {
+    gf_mesh_free(mo), gf_mesh_free(mg), gf_mesh_texture_free(t), gf_free(png);
+    return;
+  }
+  uint32_t w, h;
+  float *lin = png_linear(png, pn, &w, &h);
+  const double one[3] = {1, 1, 1};
+  check_texture(t, lin, w, h, one, 0);
+  gf_mesh_texture *tg = NULL;
+  CHECK_OK(gf_mesh_read_base_color(gf_test_path(GF_GLTF_DIR, "tex.gltf"), NULL, &tg, &err), &err);
+  check_texture(tg, lin, w, h, one, 0);
+  gf_mesh_texture_free(tg);
+  /* The disk is its own parameterization: image it, color it both ways. */
+  gf_gimage_options go = {0};
+  go.size = 17;
+  go.threads = 1;
+  gf_gimage *a = NULL, *b = NULL;
+  CHECK_OK(gf_gimage_build(mo, &go, &a, NULL, &err), &err);
+  CHECK_OK(gf_gimage_build(mo, &go, &b, NULL, &err), &err);
+  gf_gimage_texture to = {w, h, lin}, tt = {t->width, t->height, t->rgb};
+  if (a && b) {
+    CHECK_OK(gf_gimage_apply_texture(a, mo, &to, 1, &err), &err);
+    CHECK_OK(gf_gimage_apply_texture(b, mg, &tt, 1, &err), &err);
+    double worst = 0;
+    for (size_t i = 0; a->colors && b->colors && i < 3 * 17 * 17; i++) {
+      double d = fabs((double)a->colors[i] - b->colors[i]);
+      worst = d > worst ? d : worst;
+    }
+    /* gltfpack writes v as 1 - v: the texel weights differ in the last
+     * bits only (measured 6e-8). */
+    CHECK(a->colors && b->colors && worst <= 1e-6);
+    if (worst > 1e-6)
+      fprintf(stderr, "  colors through the .glb off by %g\n", worst);
+  }
+  gf_gimage_free(a), gf_gimage_free(b);
+  free(lin), gf_free(png);
+  gf_mesh_texture_free(t);
+  gf_mesh_free(mo), gf_mesh_free(mg);
+}
+
 int main(void) {
   test_real_writers();
   test_quad();
@@ -685,5 +1017,7 @@ int main(void) {
   test_malformed();
   test_files();
   test_write();
+  test_base_color();
+  test_base_color_gltfpack();
   return gf_test_finish("test_gltf");
 }

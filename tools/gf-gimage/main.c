@@ -43,7 +43,9 @@ static const tool_option options[] = {
     {OPT_NO_NORMALS, 0, "no-normals", NULL, "leave out the normal channels N.X N.Y N.Z"},
     {OPT_NO_COLOR, 0, "no-color", NULL, "leave out the color channels R G B"},
     {OPT_TEXTURE, 0, "texture", "PNG", "colors from a texture, looked up through --texture-mesh"},
-    {OPT_TEXTURE_MESH, 0, "texture-mesh", "MESH", "the original mesh whose uv address --texture"},
+    {OPT_TEXTURE_MESH, 0, "texture-mesh", "MESH",
+     "the original mesh whose uv address --texture (a glTF one: its base-colour texture "
+     "without --texture)"},
     {OPT_COMPRESSION, 0, "compression", "C",
      "EXR compression: zip (default), zips, piz, rle or none"},
     {OPT_NO_ERROR, 0, "no-error", NULL, "do not measure the error against the mesh"},
@@ -202,10 +204,9 @@ static void check_args(const tool_args *args, settings *set) {
     tool_usage_error("--target-error needs the error: drop --no-error");
   if (set->texture && !set->texture_mesh)
     tool_usage_error("--texture needs --texture-mesh (the original textured mesh)");
-  if (set->texture_mesh && !set->texture)
-    tool_usage_error("--texture-mesh needs --texture");
-  if (set->texture && (set->omit & GF_MESH_COLOR))
-    tool_usage_error("--texture and --no-color exclude each other");
+  if (set->texture_mesh && (set->omit & GF_MESH_COLOR))
+    tool_usage_error("%s and --no-color exclude each other",
+                     set->texture ? "--texture" : "--texture-mesh");
   set->in = args->operands[0];
   set->name = tool_input_name(set->in);
 }
@@ -229,11 +230,21 @@ static int read_inputs(run_state *st) {
                set->name);
     return TOOL_EXIT_FAILURE;
   }
-  if (!set->texture)
+  if (!set->texture_mesh)
     return TOOL_EXIT_OK;
   if (gf_mesh_read(set->texture_mesh, &ro, &st->texture_mesh, &err))
     return tool_fail(&err);
-  return read_texture(set->texture, &st->texture, &st->texture_store);
+  if (set->texture)
+    return read_texture(set->texture, &st->texture, &st->texture_store);
+  /* No --texture: a glTF --texture-mesh's own base-colour texture. */
+  gf_mesh_texture *bc = NULL;
+  if (gf_mesh_read_base_color(set->texture_mesh, NULL, &bc, &err))
+    return tool_fail(&err);
+  st->texture = (gf_gimage_texture){bc->width, bc->height, bc->rgb};
+  st->texture_store = bc->rgb;
+  bc->rgb = NULL;
+  gf_mesh_texture_free(bc);
+  return TOOL_EXIT_OK;
 }
 
 /* Resamples at size n; measures when asked. A failure's message names the
@@ -370,7 +381,7 @@ static int resample(run_state *st, uint32_t size, int measure) {
     return tool_fail(&err);
   }
   tool_progress_end(&st->progress);
-  if (st->set->texture) {
+  if (st->set->texture_mesh) {
     double t0 = tool_seconds();
     if (gf_gimage_apply_texture(st->img, st->texture_mesh, &st->texture, st->gopt.threads, &err))
       return tool_fail(&err);

@@ -142,6 +142,32 @@ typedef struct gf_gltf_summary {
 GF_API gf_status gf_mesh_gltf_summary(const void *data, size_t size, const char *name,
                                       gf_gltf_summary *out, gf_error *err);
 
+/* A glTF material's base-colour texture, decoded: width x height linear RGB,
+ * row 0 the image's bottom row, so that gf_gimage_texture (gf/gimage.h),
+ * which puts v = 1 at row 0, samples it at glTF's TEXCOORD_0 (whose v runs
+ * down the image) as glTF does. */
+typedef struct gf_mesh_texture {
+  uint32_t width, height;
+  float *rgb;      /* 3 * width * height */
+  char source[48]; /* the JSON path it came from, e.g. "images[0]" */
+} gf_mesh_texture;
+
+/* The base-colour texture (pbrMetallicRoughness.baseColorTexture) of the
+ * primitives gf_mesh_read(path, options) reads from a .gltf or .glb: a PNG or
+ * JPEG image held in a bufferView, a data: URI or a file inside the glTF's
+ * folder (confined as buffers are), decoded from sRGB to linear (libpng,
+ * libjpeg), times the RGB of baseColorFactor. The primitives must agree on
+ * one texture and factor and read it through TEXCOORD_0. Fails with one
+ * message naming the file and the JSON path: GF_ERR_INVALID when no
+ * primitive has a base-colour texture, GF_ERR_FORMAT for a bad or short
+ * image, GF_ERR_LIMIT for one over 16384 pixels a side, GF_ERR_UNSUPPORTED
+ * for another image type, a texture set other than 0, primitives with
+ * different textures, or a file that is no glTF. Free with
+ * gf_mesh_texture_free(). */
+GF_API gf_status gf_mesh_read_base_color(const char *path, const gf_mesh_read_options *options,
+                                         gf_mesh_texture **out, gf_error *err);
+GF_API void gf_mesh_texture_free(gf_mesh_texture *texture);
+
 typedef struct gf_mesh_write_options {
   gf_mesh_format format; /* 0: from the path's extension; OBJ or PLY */
   int binary;            /* PLY: 1 for binary little-endian, 0 for ASCII */

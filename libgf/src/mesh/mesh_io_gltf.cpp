@@ -269,8 +269,13 @@ void fill(const tinygltf::Model &model, gf_gltf_doc *d) {
   for (size_t i = 0; i < d->material_count; i++) {
     const tinygltf::TextureInfo &t = model.materials[i].pbrMetallicRoughness.baseColorTexture;
     gf_gltf_material &o = d->materials[i];
+    o.base_texture = t.index >= 0 ? t.index : -1;
     o.base_texcoord = t.index >= 0 ? t.texCoord : -1;
     o.scale[0] = o.scale[1] = 1;
+    const std::vector<double> &f = model.materials[i].pbrMetallicRoughness.baseColorFactor;
+    o.bad_factor = f.size() != 4;
+    for (size_t k = 0; k < 4; k++)
+      o.base_factor[k] = f.size() == 4 ? f[k] : 1;
     auto ext = t.extensions.find("KHR_texture_transform");
     if (t.index >= 0 && ext != t.extensions.end() && ext->second.IsObject()) {
       const tinygltf::Value &e = ext->second;
@@ -295,6 +300,9 @@ void fill(const tinygltf::Model &model, gf_gltf_doc *d) {
     d->extensions_required[i] = dup(model.extensionsRequired[i]);
   d->image_count = model.images.size();
   d->texture_count = model.textures.size();
+  d->texture_sources = alloc<long long>(d->texture_count);
+  for (size_t i = 0; i < d->texture_count; i++)
+    d->texture_sources[i] = model.textures[i].source;
 }
 
 std::string first_line(const std::string &s) {
@@ -330,6 +338,7 @@ extern "C" void mesh_gltf_doc_free(gf_gltf_doc *d) {
   std::free(d->scenes);
   std::free(d->scene_nodes);
   std::free(d->materials);
+  std::free(d->texture_sources);
   std::free(d);
 }
 

@@ -76,11 +76,15 @@ typedef struct gf_gltf_scene {
   size_t first_node, node_count; /* into gf_gltf_doc.scene_nodes */
 } gf_gltf_scene;
 
-/* baseColorTexture's uv: which set, and its KHR_texture_transform. */
+/* baseColorTexture: the texture, its uv set and KHR_texture_transform, and
+ * baseColorFactor. */
 typedef struct gf_gltf_material {
+  long long base_texture;  /* textures[] index; -1: no base-colour texture */
   long long base_texcoord; /* -1: no base-colour texture */
   int has_transform;
   double offset[2], scale[2], rotation;
+  double base_factor[4]; /* (1, 1, 1, 1) when absent; as stored otherwise */
+  int bad_factor;        /* present but not 4 numbers */
 } gf_gltf_material;
 
 typedef struct gf_gltf_doc {
@@ -107,6 +111,7 @@ typedef struct gf_gltf_doc {
   char **extensions_used, **extensions_required;
   size_t extensions_used_count, extensions_required_count;
   size_t image_count, texture_count;
+  long long *texture_sources; /* per texture: its "source" image, -1 when absent */
 } gf_gltf_doc;
 
 /* Parses rewritten glTF JSON (`json`, `size` bytes) with tinygltf. Messages
@@ -137,6 +142,10 @@ void mesh_gltf_draco_free(gf_gltf_draco *d);
 gf_status mesh_gltf_read(const void *data, size_t size, const char *name, const char *dir,
                         const gf_mesh_read_options *options, size_t max_elements, gf_mesh **out,
                         gf_error *err);
+
+/* The folder a file's relative URIs resolve in ("." for a bare name), or
+ * NULL when out of memory; free() it. */
+char *mesh_path_dir(const char *path);
 
 /* glTF sniffing: 1 for the GLB magic or a JSON object with an "asset" key. */
 int mesh_gltf_sniff(const void *data, size_t size);

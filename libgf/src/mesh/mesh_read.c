@@ -182,22 +182,9 @@ gf_status gf_mesh_read(const char *path, const gf_mesh_read_options *options, gf
   const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
   /* A .gltf's external files resolve in its own folder. */
   char *dir = NULL;
-  if (strcmp(path, "-") != 0) {
-    const char *slash = strrchr(path, '/');
-    size_t n = slash ? (size_t)(slash - path) : 1;
-    dir = malloc(n + 2);
-    if (!dir) {
-      gf_free(data);
-      return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
-    }
-    if (!slash)
-      strcpy(dir, ".");
-    else if (n == 0)
-      strcpy(dir, "/");
-    else {
-      memcpy(dir, path, n);
-      dir[n] = 0;
-    }
+  if (strcmp(path, "-") != 0 && !(dir = mesh_path_dir(path))) {
+    gf_free(data);
+    return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
   }
   st = read_memory(data, size, name, options, dir, out, err);
   free(dir);

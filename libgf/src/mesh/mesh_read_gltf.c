@@ -232,7 +232,9 @@ static gf_status pick_mesh(reader *r, const char *sel, long long *out) {
                       sel);
 }
 
-static gf_status read_doc(reader *r, const gf_mesh_read_options *o, gf_mesh **out) {
+/* What every read checks first: the parser and the scan agree, the required
+ * extensions are known, every buffer view fits its buffer. */
+gf_status gltf_check_doc(reader *r) {
   gf_gltf_doc *d = r->doc;
   if (d->buffer_count != r->buffer_count)
     return gltf_fail(r, GF_ERR_FORMAT, "buffers: the parser saw %zu buffers, the scan %zu",
@@ -265,9 +267,17 @@ static gf_status read_doc(reader *r, const gf_mesh_read_options *o, gf_mesh **ou
   r->decoded = calloc(d->view_count ? d->view_count : 1, sizeof *r->decoded);
   if (!r->decoded)
     return gltf_nomem(r);
+  return GF_OK;
+}
+
+gf_status gltf_instances(reader *r, const gf_mesh_read_options *o, instance **out,
+                         size_t *count) {
+  gf_gltf_doc *d = r->doc;
+  *out = NULL;
+  *count = 0;
   instance *in = NULL;
   size_t ni = 0;
-  st = gltf_collect(r, &in, &ni);
+  gf_status st = gltf_collect(r, &in, &ni);
   if (st)
     return st;
   if (o && o->mesh) {
@@ -296,16 +306,29 @@ static gf_status read_doc(reader *r, const gf_mesh_read_options *o, gf_mesh **ou
     free(in);
     return gltf_fail(r, GF_ERR_FORMAT, "the default scene has no mesh");
   }
-  int any = 0, uv = 0, nrm = 0, col = 0;
-  for (size_t k = 0; k < ni; k++) {
+  for (size_t k = 0; k < ni; k++)
     if (in[k].mesh < 0 || (size_t)in[k].mesh >= d->mesh_count) {
       st = gltf_fail(r, GF_ERR_FORMAT, "a node names meshes[%lld], which does not exist (%zu)",
                      in[k].mesh, d->mesh_count);
       free(in);
       return st;
     }
+  *out = in;
+  *count = ni;
+  return GF_OK;
+}
+
+static gf_status read_doc(reader *r, const gf_mesh_read_options *o, gf_mesh **out) {
+  instance *in = NULL;
+  size_t ni = 0;
+  gf_status st = gltf_check_doc(r);
+  if (!st)
+    st = gltf_instances(r, o, &in, &ni);
+  if (st)
+    return st;
+  int any = 0, uv = 0, nrm = 0, col = 0;
+  for (size_t k = 0; k < ni; k++)
     gltf_attributes_of(r, in[k].mesh, &any, &uv, &nrm, &col);
-  }
   r->want_uv = uv;
   r->want_nrm = nrm;
   r->want_col = col;
@@ -345,6 +368,11 @@ void gltf_reader_free(reader *r) {
   }
   free(r->buffers);
   free(r->prims);
+  for (size_t i = 0; r->images && i < r->image_count; i++) {
+    free(r->images[i].uri);
+    free(r->images[i].mime_type);
+  }
+  free(r->images);
   if (r->decoded)
     for (size_t i = 0; i < r->doc->view_count; i++)
       free(r->decoded[i]);

@@ -66,9 +66,15 @@ typedef struct reader {
   } * prims;
   size_t prim_count, prim_cap;
   size_t mesh_count;
-  /* "images" is renamed too: gf decodes no image, and tinygltf would decode
-   * data: URIs and index the (stand-in) buffers for bufferView images. */
-  size_t images_key_at, image_count;
+  /* "images" is renamed too: tinygltf would decode data: URIs and index the
+   * (stand-in) buffers for bufferView images. The scan keeps what gf's own
+   * image reader (mesh_read_gltf_image.c) needs. */
+  size_t images_key_at, image_count, image_cap;
+  struct scanned_image {
+    char *uri;       /* JSON-unescaped, or NULL */
+    char *mime_type; /* or NULL */
+    long long view;  /* bufferView, -1 when absent, -2 when not an index */
+  } * images;
   gf_gltf_doc *doc;
   unsigned char **decoded; /* per view: meshopt output, or NULL */
   /* The output, grown as primitives are added. */
@@ -110,6 +116,11 @@ gf_status gltf_glb_split(reader *r, const unsigned char *d, size_t size, const c
 gf_status gltf_json_buffers(reader *r, const char *s, size_t n, char **out, size_t *out_size);
 /* 3. Every buffer's bytes. */
 gf_status gltf_load_buffers(reader *r);
+/* The bytes of a URI (data: or a file inside the glTF's folder, read with
+ * the buffers' rules and limit); `what`[i] names it in messages (e.g.
+ * "images", 0). *out is malloc'd. */
+gf_status gltf_uri_bytes(reader *r, const char *what, size_t i, const char *uri,
+                         unsigned char **out, size_t *len);
 /* 4. Every buffer view and meshopt source against its buffer. */
 gf_status gltf_check_views(reader *r);
 /* The bytes of view i (decoding EXT_meshopt_compression on first use);
@@ -135,6 +146,15 @@ typedef struct instance {
 
 /* The instances of the default scene, depth first (*out malloc'd). */
 gf_status gltf_collect(reader *r, instance **out, size_t *count);
+/* What every read checks first, after the parse: the parser and the scan
+ * agree, the required extensions are known, every view fits its buffer. */
+gf_status gltf_check_doc(reader *r);
+/* The instances gf_mesh_read reads with these options: the default scene's,
+ * or the one --mesh picks (*out malloc'd, *count >= 1). */
+gf_status gltf_instances(reader *r, const gf_mesh_read_options *o, instance **out, size_t *count);
+/* The base-colour texture of the given instances' primitives
+ * (mesh_read_gltf_image.c). */
+gf_status gltf_base_color(reader *r, const instance *in, size_t count, gf_mesh_texture **out);
 void gltf_reader_free(reader *r);
 
 #endif

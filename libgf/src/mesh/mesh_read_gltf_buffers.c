@@ -33,21 +33,19 @@ static int b64(int c) {
   return -1;
 }
 
-static gf_status load_data_uri(reader *r, size_t i, buffer *b) {
-  const char *u = b->uri, *comma = strchr(u, ',');
+/* The bytes of a base64 data: URI (*out malloc'd); what[i] names it. */
+static gf_status data_uri_bytes(reader *r, const char *what, size_t i, const char *u,
+                                unsigned char **out, size_t *len) {
+  const char *comma = strchr(u, ',');
   if (!comma || comma - u < 12 || memcmp(comma - 7, ";base64", 7) != 0)
-    return gltf_fail(r, GF_ERR_UNSUPPORTED, "buffers[%zu].uri: a data: URI that is not base64", i);
+    return gltf_fail(r, GF_ERR_UNSUPPORTED, "%s[%zu].uri: a data: URI that is not base64", what, i);
   const char *p = comma + 1;
   size_t n = strlen(p);
   while (n && p[n - 1] == '=')
     n--;
   size_t bytes = n / 4 * 3 + (n % 4 ? n % 4 - 1 : 0);
   if (n % 4 == 1)
-    return gltf_fail(r, GF_ERR_FORMAT, "buffers[%zu].uri: truncated base64", i);
-  if (bytes < b->byte_length)
-    return gltf_fail(r, GF_ERR_FORMAT,
-                     "buffers[%zu]: the data: URI holds %zu bytes, byteLength says %zu", i, bytes,
-                     b->byte_length);
+    return gltf_fail(r, GF_ERR_FORMAT, "%s[%zu].uri: truncated base64", what, i);
   unsigned char *d = malloc(bytes ? bytes : 1);
   if (!d)
     return gltf_nomem(r);
@@ -58,7 +56,7 @@ static gf_status load_data_uri(reader *r, size_t i, buffer *b) {
     int v = b64((unsigned char)p[k]);
     if (v < 0) {
       free(d);
-      return gltf_fail(r, GF_ERR_FORMAT, "buffers[%zu].uri: character %zu is not base64", i,
+      return gltf_fail(r, GF_ERR_FORMAT, "%s[%zu].uri: character %zu is not base64", what, i,
                        (size_t)(p + k - u));
     }
     acc = acc << 6 | (uint32_t)v;
@@ -68,7 +66,22 @@ static gf_status load_data_uri(reader *r, size_t i, buffer *b) {
       d[w++] = (unsigned char)(acc >> bits);
     }
   }
+  *out = d;
+  *len = bytes;
+  return GF_OK;
+}
+
+static gf_status load_data_uri(reader *r, size_t i, buffer *b) {
+  unsigned char *d = NULL;
+  size_t bytes = 0;
+  gf_status st = data_uri_bytes(r, "buffers", i, b->uri, &d, &bytes);
+  if (st)
+    return st;
   b->owned = d;
+  if (bytes < b->byte_length)
+    return gltf_fail(r, GF_ERR_FORMAT,
+                     "buffers[%zu]: the data: URI holds %zu bytes, byteLength says %zu", i, bytes,
+                     b->byte_length);
   b->data = d;
   return GF_OK;
 }
@@ -173,6 +186,34 @@ static gf_status resolve_uri(reader *r, size_t i, const char *what, const char *
   return GF_OK;
 }
 
+/* The bytes of the file a relative URI names (resolve_uri's rules), at
+ * most `limit` of them (*data malloc'd). */
+static gf_status file_bytes(reader *r, const char *what, size_t i, const char *uri, size_t limit,
+                            void **data, size_t *size) {
+  char *path = NULL;
+  gf_status st = resolve_uri(r, i, what, uri, &path);
+  if (st)
+    return st;
+  gf_error e2;
+  st = gf_read_file(path, limit, data, size, &e2);
+  free(path);
+  if (st)
+    return gltf_fail(r, st, "%s[%zu]: %s", what, i, e2.message);
+  return GF_OK;
+}
+
+gf_status gltf_uri_bytes(reader *r, const char *what, size_t i, const char *uri,
+                         unsigned char **out, size_t *len) {
+  *out = NULL;
+  *len = 0;
+  if (strncmp(uri, "data:", 5) == 0)
+    return data_uri_bytes(r, what, i, uri, out, len);
+  void *data = NULL;
+  gf_status st = file_bytes(r, what, i, uri, r->max_bytes, &data, len);
+  *out = data;
+  return st;
+}
+
 gf_status gltf_load_buffers(reader *r) {
   size_t external = 0;
   for (size_t i = 0; i < r->buffer_count; i++) {
@@ -194,22 +235,14 @@ gf_status gltf_load_buffers(reader *r) {
         return st;
       continue;
     }
-    char *path = NULL;
-    gf_status st = resolve_uri(r, i, "buffers", b->uri, &path);
-    if (st)
-      return st;
-    if (external >= r->max_bytes) {
-      free(path);
+    if (external >= r->max_bytes)
       return gltf_fail(r, GF_ERR_LIMIT, "buffers[%zu]: the buffers exceed the limit of %zu bytes",
                        i, r->max_bytes);
-    }
     void *data = NULL;
     size_t size = 0;
-    gf_error e2;
-    st = gf_read_file(path, r->max_bytes - external, &data, &size, &e2);
-    free(path);
+    gf_status st = file_bytes(r, "buffers", i, b->uri, r->max_bytes - external, &data, &size);
     if (st)
-      return gltf_fail(r, st, "buffers[%zu]: %s", i, e2.message);
+      return st;
     external += size;
     b->owned = data;
     if (size < b->byte_length)

@@ -462,6 +462,46 @@ static gf_status mesh_member(json *j, const char *key, size_t klen, int esc, voi
   return json_objects(j, depth + 1, what, prim_begin, prim_member, ms);
 }
 
+static gf_status image_begin(json *j, void *user, size_t index) {
+  reader *r = j->r;
+  (void)user;
+  if (gf_array_grow((void **)&r->images, &r->image_cap, index + 1, sizeof *r->images))
+    return gltf_nomem(r);
+  r->images[index] = (struct scanned_image){NULL, NULL, -1};
+  r->image_count = index + 1;
+  return GF_OK;
+}
+
+/* An image's uri, mimeType and bufferView, for mesh_read_gltf_image.c. */
+static gf_status image_member(json *j, const char *key, size_t klen, int esc, void *user,
+                              int depth) {
+  reader *r = j->r;
+  size_t i = r->image_count - 1;
+  struct scanned_image *im = &r->images[i];
+  (void)user;
+  int uri = !esc && key_is(key, klen, "uri"), mime = !esc && key_is(key, klen, "mimeType");
+  if (uri || mime) {
+    char **dst = uri ? &im->uri : &im->mime_type;
+    if (*dst)
+      return gltf_fail(r, GF_ERR_FORMAT, "images[%zu]: two \"%s\" members", i,
+                       uri ? "uri" : "mimeType");
+    return json_string(j, dst);
+  }
+  if (esc || !key_is(key, klen, "bufferView"))
+    return json_value(j, depth + 1);
+  if (im->view != -1)
+    return gltf_fail(r, GF_ERR_FORMAT, "images[%zu]: two \"bufferView\" members", i);
+  size_t at = j->at;
+  gf_status st = json_number(j);
+  if (st)
+    return st;
+  long long v = 0;
+  for (size_t k = at; k < j->at && v >= 0; k++)
+    v = isdigit((unsigned char)j->s[k]) && v <= 1000000000000LL ? v * 10 + (j->s[k] - '0') : -2;
+  im->view = v;
+  return GF_OK;
+}
+
 static gf_status top_member(json *j, const char *key, size_t klen, int esc, void *user, int depth) {
   reader *r = j->r;
   scan_state *ss = user;
@@ -471,14 +511,7 @@ static gf_status top_member(json *j, const char *key, size_t klen, int esc, void
     if (r->images_key_at)
       return json_fail(j, "two \"images\" members");
     r->images_key_at = (size_t)(key - j->s) - 1;
-    if (j->at < j->n && j->s[j->at] == '[') { /* count the elements */
-      size_t save = j->at;
-      gf_status st = json_count(j, depth, &r->image_count);
-      if (st)
-        return st;
-      j->at = save;
-    }
-    return json_value(j, depth + 1);
+    return json_objects(j, depth + 1, "images", image_begin, image_member, NULL);
   }
   if (key_is(key, klen, "meshes")) {
     if (ss->seen_meshes)
