@@ -83,10 +83,10 @@ while read -r o mesh; do
   done
 done <"$out/view-objects.txt"
 
-# Scene variants in OUT_DIR: mesh paths made absolute, the assets line left
+# Scene variants in OUT_DIR: mesh and image paths made absolute, the assets line left
 # out (--assets gives the objects); with --gpu, 8 instances.
 for s in $scenes; do
-  sed -e "s|mesh \([^/\" ][^ ]*\)|mesh $src/examples/scenes/\1|" -e '/^assets /d' \
+  sed -e "s#\(mesh\|map\|image\) \([^/\" ][^ ]*\)#\1 $src/examples/scenes/\2#g" -e '/^assets /d' \
     "$src/examples/scenes/$s.scene" | awk -v want="$instances" '
     # Instances beyond the scene own: its diffuse ones (no mirror or glass
     # material, not the floor; else any but the floor), again and again, on

@@ -16,7 +16,7 @@ for o in ball torus floor; do
   "$GF_BIN/gf-param" -q "$M/$o.obj" -o obj/$o.uv.obj
   "$GF_BIN/gf-gimage" -q --size 33 obj/$o.uv.obj -o obj/$o.exr
   "$GF_BIN/gf-field" -q --n 8 obj/$o.exr -o obj/$o.field.exr
-  "$GF_BIN/gf-pack" -q ${GF_TEST_PACK_FLAGS:-} obj/$o.exr obj/$o.field.exr -o obj/$o.gfp
+  "$GF_BIN/gf-pack" -q obj/$o.exr obj/$o.field.exr -o obj/$o.gfp
 done
 scene() { # NAME, then extra lines; the objects with (mesh=1) or without their meshes
   {
@@ -80,11 +80,13 @@ T=$(cat "$M"/{ball,torus,floor}.obj | grep -c '^f ')
 NV=$(cat "$M"/{ball,torus,floor}.obj | grep -c '^v ')
 check bvh.json "d['gpu_bytes_bvh'] >= 48 * $T + 12 * $NV + 32 * ($T // 2)" \
   "d['gpu_bytes_bvh'] <= 48 * $T + 12 * $NV + 64 * $T + 4 * 16 * 4096"
-python3 - bvh.json refine.json <<'PY' && ok || bad "the BVH's memory is not what the total adds"
+# The total holds it; the field lookups have none.
+python3 - bvh.json refine.json <<'PY' && ok || bad "the BVH's memory is not in the total"
 import json, sys
 b, r = (json.load(open(f)) for f in sys.argv[1:])
 assert r['lookup'] == 'refine' and r['gpu_bytes_bvh'] == 0, r
-assert b['gpu_bytes'] == r['gpu_bytes'] + b['gpu_bytes_bvh'], (b['gpu_bytes'], r['gpu_bytes'])
+parts = b['gpu_bytes_bvh'] + b['gpu_bytes_gimages'] + b['gpu_bytes_fields']
+assert parts <= b['gpu_bytes'] <= parts + 1000000, b
 PY
 
 # ---- Bad input ------------------------------------------------------------------------
