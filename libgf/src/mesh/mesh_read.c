@@ -14,8 +14,14 @@
  * So each format is scanned here first, completely and strictly, in one pass
  * over the bytes, with the line or byte offset of every problem; every count
  * is checked against the file's size and the element limit before anything
- * is allocated for it. The scan then hands OpenMesh an input it reads
- * correctly:
+ * is allocated for it.
+ *
+ * OBJ and PLY (the formats meshes come in, and gf's own outputs): the scan
+ * builds the mesh itself in that one pass (binary64 positions as the file
+ * holds them, everything else exactly as OpenMesh's read below gave it,
+ * tests/test_mesh_direct.c checks bit for bit on every mesh file the
+ * repository holds). OFF and STL, and OBJ and PLY as that test's reference:
+ * the scan hands OpenMesh an input it reads correctly:
  *   OBJ  the same text, with `mtllib`/`usemtl`/`vc` lines and trailing
  *        comments blanked, faces that repeat a vertex blanked (added back
  *        afterwards exactly as stored) and non-finite coordinates replaced
@@ -87,17 +93,22 @@ static gf_status restore_scanned(scan *s, gf_mesh_format format, gf_mesh *m) {
   return scan_obj_merge(s, m);
 }
 
-/* OBJ, PLY, OFF and STL: the strict scan, OpenMesh's read of what it
- * hands over, and the restoration of what OpenMesh cannot read. */
-static gf_status read_scanned(const void *data, size_t size, const char *name,
-                              gf_mesh_format format, size_t max_elements, gf_mesh **out,
-                              gf_error *err) {
+/* OBJ, PLY, OFF and STL: the strict scan, then either the mesh the scan
+ * built (OBJ and PLY: one pass over the bytes) or OpenMesh's read of what it
+ * hands over and the restoration of what OpenMesh cannot read (OFF, STL,
+ * and OBJ and PLY when `reference`: the oracle the direct reads are tested
+ * against, tests/test_mesh_direct.c). */
+gf_status mesh_read_scanned(const void *data, size_t size, const char *name,
+                            gf_mesh_format format, size_t max_elements, int reference,
+                            gf_mesh **out, gf_error *err) {
+  *out = NULL;
   scan s = {0};
   s.name = name;
   s.data = size ? data : "";
   s.size = size;
   s.max_elements = max_elements;
   s.err = err;
+  s.reference = reference || (format != GF_MESH_FORMAT_OBJ && format != GF_MESH_FORMAT_PLY);
   gf_mesh *m = NULL;
   gf_status st;
   switch (format) {
@@ -108,6 +119,16 @@ static gf_status read_scanned(const void *data, size_t size, const char *name,
     assert(format == GF_MESH_FORMAT_STL);
     st = scan_stl(&s);
     break;
+  }
+  if (!st && !s.reference) {
+    if (format == GF_MESH_FORMAT_OBJ)
+      st = scan_obj_build(&s);
+    if (!st) {
+      *out = s.mesh;
+      s.mesh = NULL;
+    }
+    scan_free(&s);
+    return st;
   }
   if (st ||
       (st = mesh_openmesh_read(s.input ? s.input : s.data, s.input ? s.input_size : s.size, format,
@@ -161,7 +182,7 @@ static gf_status read_memory(const void *data, size_t size, const char *name,
   if (format < GF_MESH_FORMAT_OBJ || format > GF_MESH_FORMAT_DRACO)
     return gf_error_set(err, GF_ERR_ARGUMENT, "%s: unknown mesh format %d", name, (int)format);
 
-  return read_scanned(data, size, name, format, max_elements, out, err);
+  return mesh_read_scanned(data, size, name, format, max_elements, 0, out, err);
 }
 
 gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
@@ -172,20 +193,13 @@ gf_status gf_mesh_read_memory(const void *data, size_t size, const char *name,
 gf_status gf_mesh_read(const char *path, const gf_mesh_read_options *options, gf_mesh **out,
                        gf_error *err) {
   *out = NULL;
-  if (!path)
-    return gf_error_set(err, GF_ERR_ARGUMENT, "no input path");
   void *data = NULL;
   size_t size = 0;
-  gf_status st = gf_read_file(path, options ? options->max_bytes : 0, &data, &size, err);
+  const char *name = NULL;
+  char *dir = NULL; /* a .gltf's external files resolve in its own folder */
+  gf_status st = mesh_read_input(path, options, &data, &size, &name, &dir, err);
   if (st)
     return st;
-  const char *name = strcmp(path, "-") == 0 ? "standard input" : path;
-  /* A .gltf's external files resolve in its own folder. */
-  char *dir = NULL;
-  if (strcmp(path, "-") != 0 && !(dir = mesh_path_dir(path))) {
-    gf_free(data);
-    return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
-  }
   st = read_memory(data, size, name, options, dir, out, err);
   free(dir);
   gf_free(data);

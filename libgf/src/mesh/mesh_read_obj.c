@@ -58,6 +58,19 @@ static gf_status obj_add_repeat(scan *s, const uint32_t *corners, size_t n) {
   return GF_OK;
 }
 
+/* OBJ's vt, vn and colour values as OpenMesh stores them: OpenMesh 9 reads
+ * them with `>> float` (strtof's rounding, not the float nearest strtod's
+ * double: tests/test_mesh_direct.c holds a number where the two differ). */
+#define OBJ_FLOAT(d, f) ((void)(d), (f))
+
+/* Stores k floats as entry i of a growing array (3 floats an entry). */
+static gf_status obj_push3(scan *s, float **a, size_t *cap, size_t i, const float *v, int k) {
+  if (gf_array_grow((void **)a, cap, i + 1, 3 * sizeof **a))
+    return scan_nomem(s);
+  memcpy(*a + 3 * i, v, (size_t)k * sizeof **a);
+  return GF_OK;
+}
+
 static int cmp_u32(const void *a, const void *b) {
   uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
   return x < y ? -1 : x > y;
@@ -83,12 +96,26 @@ gf_status scan_obj(scan *s) {
   gf_status st = scan_no_nul(s, "OBJ");
   if (st)
     return st;
-  s->input = malloc(s->size + 1);
-  if (!s->input)
-    return scan_nomem(s);
-  memcpy(s->input, s->data, s->size);
-  s->input[s->size] = 0;
-  s->input_size = s->size;
+  /* The text OpenMesh is handed (reference reads only): a copy to blank. */
+  const int direct = !s->reference;
+  if (direct) {
+    /* Room for as many vertices and triangles as the bytes allow (a line
+     * "v 0 0 0" or "f 1 2 3" is 8 of them): the arrays then never move
+     * while they fill, and the pages never touched cost nothing. */
+    size_t most = s->size / 8 + 1;
+    if (most > s->max_elements)
+      most = s->max_elements;
+    if (gf_array_grow((void **)&s->pos, &s->pos_cap, most, 3 * sizeof(double)) ||
+        gf_array_grow((void **)&s->tris, &s->tri_cap, most, 3 * sizeof(uint32_t)))
+      return scan_nomem(s);
+  } else {
+    s->input = malloc(s->size + 1);
+    if (!s->input)
+      return scan_nomem(s);
+    memcpy(s->input, s->data, s->size);
+    s->input[s->size] = 0;
+    s->input_size = s->size;
+  }
 
   size_t nv = 0, nvt = 0, nvn = 0;
   /* Forward references are legal (OpenMesh reads every v before any f), so
@@ -110,16 +137,21 @@ gf_status scan_obj(scan *s) {
     /* A token starting with '#' ends the statement: blank the rest of the
      * line for OpenMesh, which would read it as data. */
     const char *hash = NULL;
-    for (const char *c = kw.p + kw.n; c < eol; c++)
-      if (*c == '#' && is_space((unsigned char)c[-1])) {
+    for (const char *c = kw.p + kw.n; c < eol; c++) {
+      c = memchr(c, '#', (size_t)(eol - c));
+      if (!c)
+        break;
+      if (is_space((unsigned char)c[-1])) {
         hash = c;
         break;
       }
+    }
     if (hash) {
-      memset(s->input + (hash - s->data), ' ', (size_t)(eol - hash));
+      if (!direct)
+        memset(s->input + (hash - s->data), ' ', (size_t)(eol - hash));
       lx.end = hash;
     }
-    char *copy_kw = s->input + (kw.p - s->data);
+    char *copy_kw = direct ? NULL : s->input + (kw.p - s->data);
 #define KW(str) (kw.n == sizeof str - 1 && memcmp(kw.p, str, kw.n) == 0)
     if (KW("v")) {
       int nt = 0;
@@ -138,7 +170,7 @@ gf_status scan_obj(scan *s) {
         if (kind == NUM_BAD)
           SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s is not a number", s->name, line,
                     scan_quote(&tok[k], q));
-        if (kind == NUM_NONFINITE) {
+        if (kind == NUM_NONFINITE && !direct) {
           if ((st = scan_add_patch(s, nv, k, f)))
             goto done;
           char *c = s->input + (tok[k].p - s->data);
@@ -148,12 +180,17 @@ gf_status scan_obj(scan *s) {
       }
       /* OpenMesh takes tokens 4-6 as a colour when all three parse. */
       if (nt >= 6) {
+        float rgb[3];
         for (int k = 3; k < 6; k++) {
           float f;
-          if (scan_parse_real(tok[k].p, tok[k].n, NULL, &f) != NUM_FINITE)
+          double d;
+          if (scan_parse_real(tok[k].p, tok[k].n, &d, &f) != NUM_FINITE)
             SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: vertex colour %s is not a finite number",
                       s->name, line, scan_quote(&tok[k], q));
+          rgb[k - 3] = OBJ_FLOAT(d, f);
         }
+        if (direct && (st = obj_push3(s, &s->obj_vc, &s->obj_vc_cap, s->obj_colored_lines, rgb, 3)))
+          goto done;
         s->obj_colored_lines++;
       }
       if ((st = scan_add_pos(s, xyz)))
@@ -166,13 +203,19 @@ gf_status scan_obj(scan *s) {
       if (nt < need)
         SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: '%.*s' needs %d values, this one has %d", s->name,
                   line, (int)kw.n, kw.p, need, nt);
+      float val[3];
       for (int k = 0; k < need; k++) {
         float f;
-        int kind = scan_parse_real(tok[k].p, tok[k].n, NULL, &f);
+        double d;
+        int kind = scan_parse_real(tok[k].p, tok[k].n, &d, &f);
         if (kind != NUM_FINITE)
           SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: %s value %s is not a finite number", s->name,
                     line, need == 2 ? "texture coordinate" : "normal", scan_quote(&tok[k], q));
+        val[k] = OBJ_FLOAT(d, f);
       }
+      if (direct && (st = need == 2 ? obj_push3(s, &s->obj_vt, &s->obj_vt_cap, nvt, val, 2)
+                                    : obj_push3(s, &s->obj_vn, &s->obj_vn_cap, nvn, val, 3)))
+        goto done;
       if (need == 2) {
         if (++nvt > s->max_elements)
           SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu texture coordinates", s->name, line,
@@ -182,7 +225,7 @@ gf_status scan_obj(scan *s) {
                   s->max_elements);
       }
     } else if (KW("f")) {
-      size_t n = 0;
+      size_t n = 0, corner0 = s->obj_corner_count;
       token t;
       while (scan_lex(&lx, &t)) {
         long long idx[3];
@@ -223,6 +266,19 @@ gf_status scan_obj(scan *s) {
           goto done;
         }
         corners[n++] = (uint32_t)v;
+        if (direct && (has[1] || has[2])) {
+          /* Every corner with a vt or vn as OpenMesh's second pass sees it
+           * (dropped again below for a face it is not shown). */
+          uint32_t c[3] = {(uint32_t)v,
+                           has[1] ? (uint32_t)obj_resolve(idx[1], nvt) : UINT32_MAX,
+                           has[2] ? (uint32_t)obj_resolve(idx[2], nvn) : UINT32_MAX};
+          if (gf_array_grow((void **)&s->obj_corners, &s->obj_corner_cap,
+                            s->obj_corner_count + 1, 3 * sizeof *s->obj_corners)) {
+            st = scan_nomem(s);
+            goto done;
+          }
+          memcpy(s->obj_corners + 3 * s->obj_corner_count++, c, sizeof c);
+        }
       }
       if (n < 3)
         SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: a face needs at least 3 vertices, this one has %zu",
@@ -234,7 +290,28 @@ gf_status scan_obj(scan *s) {
         st = scan_nomem(s);
         goto done;
       }
-      if (has_repeat(corners, n, tmp)) {
+      if (direct) {
+        /* Every face's fan in file order, which is where the merge puts
+         * the repeating ones back; OpenMesh is not shown those, so their
+         * corners give no attributes. */
+        for (size_t k = 1; k + 1 < n; k++)
+          if ((st = scan_add_tri(s, corners[0], corners[k], corners[k + 1])))
+            goto done;
+        if (has_repeat(corners, n, tmp)) {
+          s->obj_corner_count = corner0;
+          s->repeat_tri_count += n - 2;
+          /* Where its triangles are, for the colours (scan_obj_build). */
+          if (gf_array_grow((void **)&s->repeats, &s->repeat_cap, s->repeat_count + 1,
+                            sizeof *s->repeats)) {
+            st = scan_nomem(s);
+            goto done;
+          }
+          s->repeats[s->repeat_count++] = (repeat){s->tri_count - (n - 2), n - 2};
+        } else {
+          s->triangles += n - 2;
+          s->obj_faces_shown++;
+        }
+      } else if (has_repeat(corners, n, tmp)) {
         /* OpenMesh would drop the repeats; keep the face as stored. */
         if ((st = obj_add_repeat(s, corners, n)))
           goto done;
@@ -245,7 +322,8 @@ gf_status scan_obj(scan *s) {
     } else if (KW("mtllib") || KW("usemtl") || KW("vc")) {
       /* OpenMesh would open the material file (any path, relative to the
        * working directory when reading from memory); gf uses no materials. */
-      *copy_kw = '#';
+      if (copy_kw)
+        *copy_kw = '#';
     }
 #undef KW
   }
@@ -262,6 +340,7 @@ gf_status scan_obj(scan *s) {
   if (nv == 0)
     SCAN_FAIL(GF_ERR_FORMAT, "%s: no vertices: not an OBJ mesh", s->name);
   s->vertices = nv;
+  s->obj_vn_count = nvn;
   st = GF_OK;
 done:
   free(corners);
@@ -289,5 +368,110 @@ gf_status scan_obj_merge(scan *s, gf_mesh *m) {
   free(m->faces);
   m->faces = faces;
   m->face_count = total;
+  return GF_OK;
+}
+
+/* A per-vertex attribute as the OpenMesh importer stored it
+ * (mesh_io_openmesh.cpp's set_first): the first value a vertex gets is kept;
+ * a later different one counts the vertex once in *conflicts. */
+static void set_first(float *dst, unsigned char *set, uint32_t v, const float *val, int k,
+                      size_t *conflicts) {
+  float *d = dst + (size_t)k * v;
+  if (!set[v]) {
+    memcpy(d, val, (size_t)k * sizeof *d);
+    set[v] = 1;
+  } else if (set[v] == 1 && memcmp(d, val, (size_t)k * sizeof *d) != 0) {
+    if (conflicts)
+      (*conflicts)++;
+    set[v] = 2;
+  }
+}
+
+/* OBJ, direct: the mesh OpenMesh's read of the canonical text and the merge
+ * of the kept-back faces gave (mesh_read.c). OpenMesh's second pass hands
+ * each corner's vt, vn and v-line colour to its vertex (the first value
+ * stays); a file whose faces it is not shown any of is a point cloud to it,
+ * and it then gives normals and colours to all vertices in order when there
+ * are as many as vertices. Colours stay only when every v line has one. */
+gf_status scan_obj_build(scan *s) {
+  size_t nv = s->vertices;
+  const uint32_t *c = s->obj_corners;
+  size_t nc = s->obj_corner_count;
+  int cloud = s->obj_faces_shown == 0;
+  int has_uv = 0, has_n = 0;
+  for (size_t i = 0; i < nc && !(has_uv && has_n); i++) {
+    has_uv |= c[3 * i + 1] != UINT32_MAX;
+    has_n |= c[3 * i + 2] != UINT32_MAX;
+  }
+  int all_colored = s->obj_colored_lines == nv;
+  if (cloud) {
+    /* OpenMesh: normals.size() == n_vertices, colors.size() >= n_vertices. */
+    has_uv = 0;
+    has_n = s->obj_vn_count == nv;
+  }
+  int has_c = all_colored;
+  unsigned attr =
+      (has_uv ? GF_MESH_UV : 0) | (has_n ? GF_MESH_NORMAL : 0) | (has_c ? GF_MESH_COLOR : 0);
+  gf_mesh *m = NULL;
+  gf_status st = gf_mesh_create(nv, 0, attr, &m, s->err);
+  if (st)
+    return st;
+  /* The scan's arrays become the mesh's (no copy). */
+  double *pos = realloc(s->pos, 3 * nv * sizeof *pos);
+  if (pos) {
+    free(m->positions);
+    m->positions = pos;
+    s->pos = NULL;
+  } else {
+    memcpy(m->positions, s->pos, 3 * nv * sizeof *m->positions);
+  }
+  scan_give_tris(s, m);
+  s->mesh = m;
+  if (cloud) {
+    if (has_n)
+      memcpy(m->normals, s->obj_vn, 3 * nv * sizeof *m->normals);
+    if (has_c)
+      memcpy(m->colors, s->obj_vc, 3 * nv * sizeof *m->colors);
+    return GF_OK;
+  }
+  if (has_c) {
+    /* OpenMesh hands each shown face's corners their v line's colour: the
+     * vertices of every triangle but the repeating faces' get theirs. */
+    size_t r = 0;
+    for (size_t t = 0; t < m->face_count; t++) {
+      if (r < s->repeat_count && t == s->repeats[r].at) {
+        t += s->repeats[r++].len - 1;
+        continue;
+      }
+      for (int k = 0; k < 3; k++) {
+        size_t v = m->faces[3 * t + (size_t)k];
+        memcpy(m->colors + 3 * v, s->obj_vc + 3 * v, 3 * sizeof *m->colors);
+      }
+    }
+  }
+  if (!has_uv && !has_n)
+    return GF_OK;
+  unsigned char *set = calloc(2 * nv + 1, 1); /* uv, normal flags */
+  float *uv = has_uv ? calloc(2 * nv + 1, sizeof *uv) : NULL;
+  if (!set || (has_uv && !uv)) {
+    free(set);
+    free(uv);
+    return scan_nomem(s);
+  }
+  unsigned char *uv_set = set, *n_set = set + nv;
+  size_t conflicts = 0;
+  for (size_t i = 0; i < nc; i++) {
+    uint32_t v = c[3 * i], t = c[3 * i + 1], n = c[3 * i + 2];
+    if (t != UINT32_MAX)
+      set_first(uv, uv_set, v, s->obj_vt + 3 * (size_t)t, 2, &conflicts);
+    if (n != UINT32_MAX)
+      set_first(m->normals, n_set, v, s->obj_vn + 3 * (size_t)n, 3, NULL);
+  }
+  if (uv)
+    for (size_t i = 0; i < 2 * nv; i++)
+      m->uv[i] = uv[i];
+  m->uv_conflicts = conflicts;
+  free(set);
+  free(uv);
   return GF_OK;
 }

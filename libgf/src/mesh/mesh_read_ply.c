@@ -519,6 +519,22 @@ static gf_status ply_read_vertex(ply_reader *r, const ply_layout *lay, bytes *ou
     if (st)
       return st;
   }
+  gf_mesh *m = s->mesh;
+  if (m) {
+    /* Direct: the mesh as OpenMesh's read of the canonical file gives it
+     * (float32 normals and uv, 8-bit colours over 255), with the binary64
+     * positions the restore would put back. */
+    size_t i = (size_t)r->index;
+    memcpy(m->positions + 3 * i, d, 3 * sizeof *d);
+    if (lay->has_n)
+      memcpy(m->normals + 3 * i, f + ROLE_NX, 3 * sizeof *f);
+    if (lay->has_uv)
+      m->uv[2 * i] = f[ROLE_U], m->uv[2 * i + 1] = f[ROLE_U + 1];
+    if (lay->has_c)
+      for (int k = 0; k < 3; k++)
+        m->colors[3 * i + (size_t)k] = ply_color(d[ROLE_RED + k], types[ROLE_RED + k]) / 255.0f;
+    return GF_OK;
+  }
   if ((st = scan_add_pos(s, d)))
     return st;
   /* x y z, then nx ny nz and u v where present: the canonical header's order. */
@@ -581,12 +597,19 @@ static gf_status ply_read_face(ply_reader *r, const ply_layout *lay, bytes *out,
                   PLY_AT(r), ply_where(r), i, v, (unsigned long long)lay->ve->count);
       (*corners)[c] = (uint32_t)v;
     }
+    s->triangles += (size_t)n - 2;
+    if (s->mesh) {
+      /* Direct: the fan OpenMesh's importer makes. */
+      for (uint64_t c = 1; c + 1 < n; c++)
+        if ((st = scan_add_tri(s, (*corners)[0], (*corners)[c], (*corners)[c + 1])))
+          return st;
+      continue;
+    }
     if (put_u32(out, (uint32_t)n))
       return scan_nomem(s);
     for (uint64_t c = 0; c < n; c++)
       if (put_u32(out, (*corners)[c]))
         return scan_nomem(s);
-    s->triangles += (size_t)n - 2;
   }
 done:
   return st;
@@ -602,8 +625,17 @@ gf_status scan_ply(scan *s) {
   if (!h)
     return scan_nomem(s);
   if ((st = ply_parse_header(s, h)) || (st = ply_layout_of(s, h, &lay)) ||
-      (st = ply_check_counts(s, h, &lay)) || (st = ply_start_output(s, &lay, &out)))
+      (st = ply_check_counts(s, h, &lay)))
     goto done;
+  if (!s->reference) {
+    /* Direct: the vertex count is bounded by the file's size now. */
+    unsigned attr = (lay.has_n ? GF_MESH_NORMAL : 0) | (lay.has_uv ? GF_MESH_UV : 0) |
+                    (lay.has_c ? GF_MESH_COLOR : 0);
+    if ((st = gf_mesh_create((size_t)lay.ve->count, 0, attr, &s->mesh, s->err)))
+      goto done;
+  } else if ((st = ply_start_output(s, &lay, &out))) {
+    goto done;
+  }
   ply_reader r = {s,
                   h,
                   h->data_offset,
@@ -630,7 +662,10 @@ gf_status scan_ply(scan *s) {
     }
   }
   s->vertices = (size_t)lay.ve->count;
-  scan_take(s, &out);
+  if (s->mesh)
+    scan_give_tris(s, s->mesh);
+  else
+    scan_take(s, &out);
 done:
   free(out.p);
   free(corners);

@@ -8,6 +8,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "common/array.h"
@@ -78,6 +79,23 @@ typedef struct scan {
   uint32_t *repeat_tris;
   size_t repeat_count, repeat_cap, repeat_tri_count, repeat_tri_cap;
   size_t obj_colored_lines;
+  /* Direct reads (OBJ, PLY): the scan builds the mesh itself, as OpenMesh's
+   * read of the canonical input would (mesh_read.c); `reference` asks for
+   * the canonical input and OpenMesh's read instead (the readers' oracle in
+   * tests/test_mesh_direct.c). */
+  int reference;
+  gf_mesh *mesh;
+  /* OBJ, direct: what OpenMesh's second pass sees, kept until the end
+   * (indices may point forward): vt, vn and v-line colours as OpenMesh
+   * stores them (float), and every corner of the faces it is shown as
+   * (v, vt, vn) with PM-style UINT32_MAX for a missing index. */
+  float *obj_vt, *obj_vn, *obj_vc;
+  size_t obj_vt_cap, obj_vn_cap, obj_vc_cap, obj_vn_count;
+  uint32_t *obj_corners;
+  size_t obj_corner_count, obj_corner_cap;
+  size_t obj_faces_shown; /* faces OpenMesh would be shown (no repeats) */
+  uint32_t *tris;         /* direct: every face's fan, in file order */
+  size_t tri_count, tri_cap;
 } scan;
 
 void scan_free(scan *s);
@@ -199,5 +217,34 @@ gf_status scan_off(scan *s);
 gf_status scan_stl(scan *s);
 /* OBJ: puts the faces OpenMesh was not shown back where they were. */
 gf_status scan_obj_merge(scan *s, gf_mesh *m);
+/* OBJ, direct: the mesh from what scan_obj kept (s->mesh). */
+gf_status scan_obj_build(scan *s);
+
+/* Appends one triangle to s->tris. */
+static inline gf_status scan_add_tri(scan *s, uint32_t a, uint32_t b, uint32_t c) {
+  if (s->tri_count + 1 > s->tri_cap &&
+      gf_array_grow((void **)&s->tris, &s->tri_cap, s->tri_count + 1, 3 * sizeof(uint32_t)))
+    return scan_nomem(s);
+  uint32_t *t = s->tris + 3 * s->tri_count++;
+  t[0] = a, t[1] = b, t[2] = c;
+  return GF_OK;
+}
+
+/* Moves s->tris into m (made with no faces). */
+static inline void scan_give_tris(scan *s, gf_mesh *m) {
+  if (!s->tris)
+    return;
+  free(m->faces);
+  m->faces = s->tris;
+  m->face_count = s->tri_count;
+  s->tris = NULL;
+}
+
+/* OBJ, PLY, OFF, STL after the format is known (mesh_read.c): the strict
+ * scan, then the mesh built by the scan itself (OBJ, PLY) or OpenMesh's read
+ * of the canonical input (OFF, STL, and every format when `reference`). */
+gf_status mesh_read_scanned(const void *data, size_t size, const char *name,
+                            gf_mesh_format format, size_t max_elements, int reference,
+                            gf_mesh **out, gf_error *err);
 
 #endif
