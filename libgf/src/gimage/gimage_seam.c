@@ -13,6 +13,7 @@
  * identical. Several segments meet at the cut's nodes, so the pixels are
  * joined in a union-find and each class takes the values of its member with
  * the lowest perimeter index. */
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -114,6 +115,7 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
   rep->seam_aligned = b || seam->open_edges == seam->boundary_edges;
   if (!count)
     return GF_OK;
+  assert(seam->max_edge); /* gimage_seam_analyze measured every seam */
   long n = img->size, M = n - 1, P = 4 * M;
   uint32_t *parent = malloc((size_t)P * sizeof *parent);
   if (!parent)
@@ -136,6 +138,7 @@ gf_status gimage_seam_apply(const gimage_seam *seam, gf_gimage *img, gf_gimage_r
     if (!px.nodes_on_grid)
       aligned = 0;
     long C = px.c, k0 = px.first, k1 = px.last;
+    assert(k1 - k0 <= P); /* a run covers at most the whole border once */
     double gap = 0;
     for (long k = k0; k <= k1; k++) {
       size_t p = perimeter_pixel(((k % P) + P) % P, n);

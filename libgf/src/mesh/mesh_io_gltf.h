@@ -143,9 +143,12 @@ gf_status mesh_gltf_read(const void *data, size_t size, const char *name, const 
                         const gf_mesh_read_options *options, size_t max_elements, gf_mesh **out,
                         gf_error *err);
 
-/* The folder a file's relative URIs resolve in ("." for a bare name), or
- * NULL when out of memory; free() it. */
-char *mesh_path_dir(const char *path);
+/* A mesh file's input (gf_mesh_read, gf_mesh_read_base_color): its bytes
+ * (*data, gf_free() it), the name messages use ("standard input" for "-"),
+ * and the folder its relative URIs resolve in (*dir, NULL for standard
+ * input; free() it). */
+gf_status mesh_read_input(const char *path, const gf_mesh_read_options *options, void **data,
+                          size_t *size, const char **name, char **dir, gf_error *err);
 
 /* glTF sniffing: 1 for the GLB magic or a JSON object with an "asset" key. */
 int mesh_gltf_sniff(const void *data, size_t size);

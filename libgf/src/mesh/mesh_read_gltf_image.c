@@ -307,36 +307,48 @@ gf_status gltf_base_color(reader *r, const instance *in, size_t count, gf_mesh_t
 
 /* ---- The entry point ------------------------------------------------------ */
 
-char *mesh_path_dir(const char *path) {
+gf_status mesh_read_input(const char *path, const gf_mesh_read_options *options, void **data,
+                          size_t *size, const char **name, char **dir, gf_error *err) {
+  *data = NULL;
+  *dir = NULL;
+  if (!path)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "no input path");
+  gf_status st = gf_read_file(path, options ? options->max_bytes : 0, data, size, err);
+  if (st)
+    return st;
+  *name = path;
+  if (strcmp(path, "-") == 0) {
+    *name = "standard input";
+    return GF_OK;
+  }
   const char *slash = strrchr(path, '/');
   size_t n = slash ? (size_t)(slash - path) : 1;
-  char *dir = malloc(n + 2);
-  if (!dir)
-    return NULL;
-  if (!slash)
-    strcpy(dir, ".");
-  else if (n == 0)
-    strcpy(dir, "/");
-  else {
-    memcpy(dir, path, n);
-    dir[n] = 0;
+  if (!(*dir = malloc(n + 2))) {
+    gf_free(*data);
+    *data = NULL;
+    return gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
   }
-  return dir;
+  if (!slash)
+    strcpy(*dir, ".");
+  else if (n == 0)
+    strcpy(*dir, "/");
+  else {
+    memcpy(*dir, path, n);
+    (*dir)[n] = 0;
+  }
+  return GF_OK;
 }
 
 gf_status gf_mesh_read_base_color(const char *path, const gf_mesh_read_options *options,
                                   gf_mesh_texture **out, gf_error *err) {
   *out = NULL;
-  if (!path)
-    return gf_error_set(err, GF_ERR_ARGUMENT, "no input path");
   void *data = NULL;
   size_t size = 0;
-  gf_status st = gf_read_file(path, options ? options->max_bytes : 0, &data, &size, err);
+  const char *name = NULL;
+  char *dir = NULL;
+  gf_status st = mesh_read_input(path, options, &data, &size, &name, &dir, err);
   if (st)
     return st;
-  int is_stdin = strcmp(path, "-") == 0;
-  const char *name = is_stdin ? "standard input" : path;
-  char *dir = is_stdin ? NULL : mesh_path_dir(path);
   reader r = {0};
   r.name = name;
   r.dir = dir;
@@ -344,9 +356,7 @@ gf_status gf_mesh_read_base_color(const char *path, const gf_mesh_read_options *
   r.max_elements = options && options->max_elements ? options->max_elements : GF_MESH_MAX_ELEMENTS;
   r.max_bytes = options && options->max_bytes ? options->max_bytes : (size_t)4 << 30;
   r.input_size = size;
-  if (!is_stdin && !dir)
-    st = gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory", path);
-  else if (!mesh_gltf_sniff(data, size))
+  if (!mesh_gltf_sniff(data, size))
     st = gf_error_set(err, GF_ERR_UNSUPPORTED,
                       "%s: not a glTF file (only a glTF material names a base-colour texture)",
                       name);
