@@ -216,7 +216,8 @@ static void sec_init(gsec *s, uint32_t kind, uint32_t enc, uint32_t w, uint32_t 
 
 /* The sections of the golden object, by the spec; float32 everywhere when
  * lossless. */
-static int golden_sections(const golden *G, int lossless, gsec *s) {
+static int golden_sections(const golden *G, int lossless, const float box_lo[3],
+                           const float box_hi[3], gsec *s) {
   int c = 0;
   const gf_gimage *g = G->g;
   const gf_field *f = G->f;
@@ -238,7 +239,7 @@ static int golden_sections(const golden *G, int lossless, gsec *s) {
   sec_init(&s[c], 2, lossless ? 1 : 2, GN, 3, lossless ? 4 : 2);
   for (int i = 0; i < GN * GN; i++)
     for (int k = 0; k < 3; k++) {
-      double p = g->positions[3 * i + k], lo = f->box_min[k], hi = f->box_max[k];
+      double p = g->positions[3 * i + k], lo = box_lo[k], hi = box_hi[k];
       if (lossless)
         lef32(s[c].raw + 12 * i + 4 * k, (float)p);
       else
@@ -276,7 +277,8 @@ static size_t align64(size_t x) {
 
 /* The header and table of gfp.md around the given sections: offsets at
  * multiples of 64 in order, zero padding, no padding after the last. */
-static unsigned char *layout(const golden *G, const gsec *s, int count, size_t *size) {
+static unsigned char *layout(const golden *G, const gsec *s, int count, int minor, uint32_t n,
+                             const float box_lo[3], const float box_hi[3], size_t *size) {
   size_t table_end = 160 + 64 * (size_t)count, at = align64(table_end), off[16];
   for (int i = 0; i < count; i++) {
     off[i] = at;
@@ -285,11 +287,11 @@ static unsigned char *layout(const golden *G, const gsec *s, int count, size_t *
   unsigned char *b = calloc(1, at);
   memcpy(b, "GFPK", 4);
   le16(b + 4, 1);
-  le16(b + 6, 1);
+  le16(b + 6, (uint32_t)minor);
   le32(b + 8, 160);
   le32(b + 12, (uint32_t)count);
   le32(b + 16, 64);
-  le32(b + 24, Gn);
+  le32(b + 24, n);
   le32(b + 28, GN);
   for (int k = 0; k < 3; k++) {
     double lo = 1e300, hi = -1e300;
@@ -298,8 +300,8 @@ static unsigned char *layout(const golden *G, const gsec *s, int count, size_t *
       lo = p < lo ? p : lo;
       hi = p > hi ? p : hi;
     }
-    lef64(b + 32 + 8 * k, G->f->box_min[k]);
-    lef64(b + 56 + 8 * k, G->f->box_max[k]);
+    lef64(b + 32 + 8 * k, box_lo[k]);
+    lef64(b + 56 + 8 * k, box_hi[k]);
     lef64(b + 80 + 8 * k, lo);
     lef64(b + 104 + 8 * k, hi);
   }
@@ -329,11 +331,94 @@ static unsigned char *layout(const golden *G, const gsec *s, int count, size_t *
 
 static unsigned char *golden_file(const golden *G, int lossless, size_t *size) {
   gsec s[5];
-  int count = golden_sections(G, lossless, s);
-  unsigned char *b = layout(G, s, count, size);
+  int count = golden_sections(G, lossless, G->f->box_min, G->f->box_max, s);
+  unsigned char *b = layout(G, s, count, 1, Gn, G->f->box_min, G->f->box_max, size);
   for (int i = 0; i < count; i++)
     free(s[i].raw);
   return b;
+}
+
+/* 1.2's variants (formats/gfp.md, "Sparse field", "No field"), written by
+ * version 1.2: the dense table; the sparse one (the field section cut into
+ * 8 x 8 tiles by the spec's formula, all-miss tiles stored as nothing, the
+ * index and the tiles last, by kind); and no field (n = 0, the box the one a
+ * field would have: gf_field_box(), field.md's padding). */
+enum { V_DENSE, V_SPARSE, V_NOFIELD };
+
+static void spec_tile(const gsec *field, gsec *index, gsec *tiles) {
+  uint32_t S = field->width, M = (S + 7) / 8, tb = field->components * field->bytes, K = 0;
+  sec_init(index, 6, 6, M, 1, 4);
+  for (uint32_t a = 0; a < M; a++)
+    for (uint32_t b = 0; b < M; b++) {
+      int hit = 0;
+      for (uint32_t i = 8 * a; i < 8 * a + 8 && i < S; i++)
+        for (uint32_t j = 8 * b; j < 8 * b + 8 && j < S; j++) {
+          const unsigned char *t = field->raw + ((size_t)i * S + j) * tb;
+          /* a miss: U code 65535 (uv16), U = -1 (float32, bits bf800000) */
+          hit |= field->encoding == 4 ? !(t[0] == 0xFF && t[1] == 0xFF)
+                                      : !(t[0] == 0 && t[1] == 0 && t[2] == 0x80 && t[3] == 0xBF);
+        }
+      le32(index->raw + 4 * ((size_t)a * M + b), hit ? ++K : 0);
+    }
+  *tiles = (gsec){7, field->encoding, 0, 64, K, 2, field->bytes, NULL, (size_t)64 * K * tb};
+  tiles->raw = calloc(1, tiles->raw_size ? tiles->raw_size : 1);
+  for (uint32_t a = 0; a < M; a++)
+    for (uint32_t b = 0; b < M; b++) {
+      uint32_t k = rd32(index->raw + 4 * ((size_t)a * M + b));
+      for (uint32_t r = 0; k && r < 8; r++)
+        for (uint32_t c = 0; c < 8; c++) {
+          unsigned char *t = tiles->raw + ((size_t)(k - 1) * 64 + 8 * r + c) * tb;
+          uint32_t i = 8 * a + r, j = 8 * b + c;
+          if (i < S && j < S)
+            memcpy(t, field->raw + ((size_t)i * S + j) * tb, tb);
+          else if (field->encoding == 4)
+            le16(t, 65535), le16(t + 2, 65535);
+          else
+            lef32(t, -1.0f), lef32(t + 4, -1.0f);
+        }
+    }
+}
+
+static unsigned char *golden_v12(const golden *G, int lossless, int variant, size_t *size) {
+  gsec s[6];
+  float lo[3], hi[3];
+  memcpy(lo, G->f->box_min, sizeof lo);
+  memcpy(hi, G->f->box_max, sizeof hi);
+  gf_error err = {0};
+  if (variant == V_NOFIELD)
+    CHECK_OK(gf_field_box(G->g, lo, hi, &err), &err);
+  int count = golden_sections(G, lossless, lo, hi, s);
+  if (variant != V_DENSE) {
+    gsec field = s[0];
+    memmove(s, s + 1, 4 * sizeof *s);
+    count = 4;
+    if (variant == V_SPARSE) {
+      spec_tile(&field, &s[4], &s[5]);
+      count = 6;
+    }
+    free(field.raw);
+  }
+  unsigned char *b = layout(G, s, count, 2, variant == V_NOFIELD ? 0 : Gn, lo, hi, size);
+  for (int i = 0; i < count; i++)
+    free(s[i].raw);
+  return b;
+}
+
+/* The golden field with three of its nine tiles made all misses, so that
+ * the sparse file leaves them out: tiles (0, 1), (1, 2), (2, 0). */
+static golden sparse_golden(const golden *G) {
+  golden S = *G;
+  S.f = malloc(sizeof *S.f);
+  *S.f = *G->f;
+  S.f->uv = malloc(sizeof(float) * 2 * GS * GS);
+  memcpy(S.f->uv, G->f->uv, sizeof(float) * 2 * GS * GS);
+  for (int i = 0; i < GS; i++)
+    for (int j = 0; j < GS; j++) {
+      int a = i / 8, b = j / 8;
+      if ((a == 0 && b == 1) || (a == 1 && b == 2) || (a == 2 && b == 0))
+        S.f->uv[2 * (i * GS + j)] = S.f->uv[2 * (i * GS + j) + 1] = -1.0f;
+    }
+  return S;
 }
 
 /* The header checksum, recomputed after a change to the header or table. */
@@ -533,10 +618,15 @@ static void check_write(const golden *G, int lossless) {
   size_t gsize;
   unsigned char *gold = golden_file(G, lossless, &gsize);
   check_read(G, gold, gsize, lossless);
+  free(gold);
+  /* The writer writes 1.2: the same bytes but for the minor version (and
+   * the header checksum), with the dense table when asked. */
+  gold = golden_v12(G, lossless, V_DENSE, &gsize);
 
   gf_error err = {0};
   gf_pack_options opt = {0};
   opt.lossless = lossless;
+  opt.dense = 1;
   opt.level = -1; /* stored: the bytes are canonical */
   void *data = NULL;
   size_t size = 0;
@@ -622,6 +712,99 @@ static void check_write(const golden *G, int lossless) {
   }
   gf_free(data);
   free(gold);
+}
+
+/* 1.2: the writer's sparse file (the default) and its file without a
+ * field are the spec's bytes; both read; the sparse and the dense tables
+ * decode to the same entries and trace every chord to bitwise the same
+ * hits, in every mode. */
+static void check_write_v12(const golden *G, int lossless) {
+  golden S = sparse_golden(G);
+  gf_error err = {0};
+  gf_pack_options opt = {0};
+  opt.lossless = lossless;
+  opt.level = -1;
+  for (int variant = V_SPARSE; variant <= V_NOFIELD; variant++) {
+    size_t gsize, size = 0;
+    unsigned char *gold = golden_v12(&S, lossless, variant, &gsize);
+    void *data = NULL;
+    gf_pack_report rep;
+    CHECK_OK(gf_pack_build(S.g, variant == V_SPARSE ? S.f : NULL, &opt, &data, &size, &rep, &err),
+             &err);
+    CHECK_INT(size, gsize);
+    size_t first = size;
+    for (size_t i = 0; data && i < size && i < gsize; i++)
+      if (((unsigned char *)data)[i] != gold[i]) {
+        first = i;
+        break;
+      }
+    if (first != size)
+      fprintf(stderr, "lossless %d, variant %d: the writer's bytes differ from the golden's at %zu\n",
+              lossless, variant, first);
+    CHECK(first == gsize);
+    gf_free(data);
+    gf_pack *p = NULL;
+    CHECK_OK(gf_pack_read_memory(gold, gsize, "golden-1.2.gfp", NULL, &p, &err), &err);
+    if (p && variant == V_NOFIELD) {
+      CHECK(p->n == 0 && !gf_pack_has_field(p) && p->section_count == 4 && p->version_minor == 2);
+      gf_tracer *tr = NULL;
+      CHECK_OK(gf_tracer_from_pack(p, &tr, &err), &err);
+      gf_trace_ray ray = {{0.5, 0.5, 5}, {0, 0, -1}, 0, 0};
+      gf_trace_hit h;
+      CHECK_STATUS(gf_tracer_lookup(tr, "golden-1.2.gfp", &ray, GF_LOOKUP_REFINE, &h, &err),
+                   GF_ERR_UNSUPPORTED);
+      CHECK(contains(err.message, "golden-1.2.gfp: ") && contains(err.message, "no field"));
+      gf_tracer_free(tr);
+    }
+    if (p && variant == V_SPARSE) {
+      CHECK(gf_pack_field_is_sparse(p) && p->section_count == 6);
+      CHECK_INT(rep.tiles, 9);
+      CHECK_INT(rep.tiles_stored, 6);
+      CHECK_INT(gf_pack_find(p, GF_PACK_FIELD_TILES)->height, 6);
+      size_t dsize;
+      unsigned char *dense = golden_v12(&S, lossless, V_DENSE, &dsize);
+      gf_pack *dp = NULL;
+      CHECK_OK(gf_pack_read_memory(dense, dsize, "dense.gfp", NULL, &dp, &err), &err);
+      float *su = NULL, *du = NULL;
+      CHECK_OK(gf_pack_decode_field(p, &su, &err), &err);
+      CHECK_OK(gf_pack_decode_field(dp, &du, &err), &err);
+      CHECK(su && du && memcmp(su, du, sizeof(float) * 2 * GS * GS) == 0);
+      gf_free(su);
+      gf_free(du);
+      gf_tracer *st = NULL, *dt = NULL;
+      CHECK_OK(gf_tracer_from_pack(p, &st, &err), &err);
+      CHECK_OK(gf_tracer_from_pack(dp, &dt, &err), &err);
+      size_t differ = 0, hits = 0;
+      for (int i = 0; st && dt && i < GS; i++)
+        for (int j = 0; j < GS; j++) {
+          double a[3], c[3];
+          spec_sample(i, a);
+          spec_sample(j, c);
+          gf_trace_ray ray = {{0}, {0}, -1e300, 0};
+          for (int k = 0; k < 3; k++) {
+            ray.direction[k] = c[k] - a[k];
+            ray.origin[k] = g_origin[k] + a[k] - 0.25 * ray.direction[k];
+          }
+          for (int mode = 0; mode < 3; mode++) {
+            gf_trace_hit hs, hd;
+            int xs = gf_tracer_trace(st, &ray, (gf_lookup)mode, &hs);
+            int xd = gf_tracer_trace(dt, &ray, (gf_lookup)mode, &hd);
+            hits += xs;
+            differ += xs != xd || memcmp(&hs, &hd, sizeof hs) != 0;
+          }
+        }
+      CHECK_INT(differ, 0);
+      CHECK(hits > 300);
+      gf_tracer_free(st);
+      gf_tracer_free(dt);
+      gf_pack_free(dp);
+      free(dense);
+    }
+    gf_pack_free(p);
+    free(gold);
+  }
+  free(S.f->uv);
+  free(S.f);
 }
 
 /* Writer rules: a color outside [0,1] makes the section float32; the
@@ -721,8 +904,22 @@ static const mutation *mutate(int id, unsigned char *b, size_t *size) {
       {"sec-duplicate.gfp", "two positions sections", GF_ERR_FORMAT, "two positions"},
       {"padding-table.gfp", "a padding byte after the table set", GF_ERR_FORMAT, "padding byte 481"},
       {"padding-between.gfp", "a padding byte between sections set", GF_ERR_FORMAT, "padding byte 2875"},
-      {"no-field.gfp", "the field uv section relabelled kind 7", GF_ERR_FORMAT, "needs a field_uv"},
-      {"no-positions.gfp", "the positions section relabelled kind 8", GF_ERR_FORMAT, "needs a field_uv and a positions"},
+      {"no-field.gfp", "the field uv section relabelled kind 9 (n = 2, no field)", GF_ERR_FORMAT, "needs a field_uv"},
+      {"no-positions.gfp", "the positions section relabelled kind 8", GF_ERR_FORMAT, "needs a positions"},
+      {"n0-field.gfp", "n = 0 (no field) in a file with a field uv section", GF_ERR_FORMAT, "n = 0 (no field) but"},
+      {"nofield-n2.gfp", "a file without a field claiming n = 2", GF_ERR_FORMAT, "needs a field_uv"},
+      {"nofield-count1.gfp", "a file without a field cut to its positions section, section count 1: read", GF_OK, ""},
+      {"sparse-index-past.gfp", "sparse: the last index value one past the 6 tiles", GF_ERR_FORMAT, "the index is corrupt"},
+      {"sparse-index-order.gfp", "sparse: two index values swapped", GF_ERR_FORMAT, "the index is corrupt"},
+      {"sparse-index-repeat.gfp", "sparse: an empty tile naming tile 1 again", GF_ERR_FORMAT, "the index is corrupt"},
+      {"sparse-index-short.gfp", "sparse: the last stored tile's index value 0", GF_ERR_FORMAT, "names 5 stored tiles"},
+      {"sparse-index-width.gfp", "sparse: index width 4 for M = 3", GF_ERR_FORMAT, "require"},
+      {"sparse-tiles-height.gfp", "sparse: tiles height 10, above the M^2 = 9 tiles", GF_ERR_FORMAT, "require"},
+      {"sparse-tile-empty.gfp", "sparse: stored tile 1 all misses", GF_ERR_FORMAT, "holds no hit"},
+      {"sparse-tile-half-miss.gfp", "sparse: tile texel (65535, 7)", GF_ERR_FORMAT, "one 65535"},
+      {"sparse-no-tiles.gfp", "sparse: the tiles section relabelled kind 9", GF_ERR_FORMAT, "without its field_tiles"},
+      {"sparse-no-index.gfp", "sparse: the index section relabelled kind 9", GF_ERR_FORMAT, "without its field_index"},
+      {"sparse-and-dense.gfp", "sparse: the positions' place taken by a second dense field", GF_ERR_FORMAT, "both a dense field_uv and a sparse"},
       {"unknown-kind.gfp", "the colors section relabelled kind 9: skipped", GF_OK, ""},
       {"unknown-kind-overlap.gfp", "an unknown kind overlapping the field", GF_ERR_FORMAT, "overlap"},
       {"unknown-kind-padding.gfp", "an unknown kind before nonzero padding", GF_ERR_FORMAT, "padding byte"},
@@ -830,7 +1027,59 @@ static const mutation *mutate(int id, unsigned char *b, size_t *size) {
   else if (IS("padding-between.gfp"))
     b[2875] = 1;
   else if (IS("no-field.gfp"))
-    le32(ENTRY(0), 7), reseal(b);
+    le32(ENTRY(0), 9), reseal(b);
+  else if (IS("n0-field.gfp"))
+    le32(b + 24, 0), reseal(b);
+  else if (IS("nofield-n2.gfp"))
+    le32(b + 24, 2), reseal(b);
+  else if (IS("nofield-count1.gfp")) {
+    /* Positions alone: the table ends at 224, its 54 bytes at 256, the end. */
+    uint64_t off = rd64(ENTRY(0) + 32);
+    memmove(b + 256, b + off, 54), memset(b + 224, 0, 32);
+    le32(b + 12, 1), le64(ENTRY(0) + 32, 256), *size = 256 + 54, le64(b + 136, *size), reseal(b);
+  } else if (strncmp(f, "sparse-", 7) == 0) {
+    /* Sections: 0 positions, 1 normals, 2 colors, 3 origin, 4 index (3 x 3:
+     * 1 0 2 / 3 4 0 / 0 5 6), 5 tiles (64 x 6). */
+    unsigned char *ix = sec_data(b, 4), *tl = sec_data(b, 5);
+    if (IS("sparse-index-past.gfp"))
+      le32(ix + 4 * 8, 7), reseal_section(b, 4);
+    else if (IS("sparse-index-order.gfp"))
+      le32(ix + 4 * 0, 2), le32(ix + 4 * 2, 1), reseal_section(b, 4);
+    else if (IS("sparse-index-repeat.gfp"))
+      le32(ix + 4 * 1, 1), reseal_section(b, 4);
+    else if (IS("sparse-index-short.gfp"))
+      le32(ix + 4 * 8, 0), reseal_section(b, 4);
+    else if (IS("sparse-index-width.gfp"))
+      le32(ENTRY(4) + 12, 4), reseal(b);
+    else if (IS("sparse-tiles-height.gfp"))
+      le32(ENTRY(5) + 16, 10), reseal(b);
+    else if (IS("sparse-tile-empty.gfp"))
+      memset(tl, 0xFF, 256), reseal_section(b, 5);
+    else if (IS("sparse-tile-half-miss.gfp")) {
+      /* the first hit of tile 1 made half a miss */
+      unsigned char *t = tl;
+      while (t[0] == 0xFF && t[1] == 0xFF)
+        t += 4;
+      le16(t, 65535), le16(t + 2, 7), reseal_section(b, 5);
+    } else if (IS("sparse-no-tiles.gfp"))
+      le32(ENTRY(5), 9), reseal(b);
+    else if (IS("sparse-no-index.gfp"))
+      le32(ENTRY(4), 9), reseal(b);
+    else if (IS("sparse-and-dense.gfp")) {
+      /* The colors' 54 bytes replaced by one zstd frame of a 24 x 24 uv16
+       * table of zeros (valid on its own). */
+      static unsigned char zeros[2304];
+      unsigned char frame[128];
+      size_t n = ZSTD_compress(frame, sizeof frame, zeros, sizeof zeros, 3);
+      unsigned char *at = sec_data(b, 2);
+      memset(at, 0, 54), memcpy(at, frame, n);
+      le32(ENTRY(2), 1), le32(ENTRY(2) + 4, 4), le32(ENTRY(2) + 8, 1), le32(ENTRY(2) + 12, 24),
+          le32(ENTRY(2) + 16, 24), le32(ENTRY(2) + 20, 2), le32(ENTRY(2) + 24, 2);
+      le64(ENTRY(2) + 40, n), le64(ENTRY(2) + 48, 2304);
+      le32(ENTRY(2) + 56, spec_crc(0, frame, n)), le32(ENTRY(2) + 60, spec_crc(0, zeros, 2304));
+      reseal(b);
+    }
+  }
   else if (IS("no-positions.gfp"))
     le32(ENTRY(1), 8), reseal(b);
   else if (IS("unknown-kind.gfp"))
@@ -912,9 +1161,22 @@ static const mutation *mutate(int id, unsigned char *b, size_t *size) {
   return &m[id];
 }
 
-/* The float32 mutations need the lossless golden file. */
+/* The float32 mutations need the lossless golden file; sparse- and
+ * nofield- ones the 1.2 files (sparse_golden()'s, uv16). */
+static const unsigned char *g_sparse, *g_nofield;
+static size_t g_sparse_size, g_nofield_size;
+
 static int needs_lossless(const mutation *m) {
   return strncmp(m->file, "f32-", 4) == 0;
+}
+
+static const unsigned char *base_of(const mutation *m, const unsigned char *q, size_t qsize,
+                                    const unsigned char *l, size_t lsize, size_t *size) {
+  if (strncmp(m->file, "sparse-", 7) == 0)
+    return *size = g_sparse_size, g_sparse;
+  if (strncmp(m->file, "nofield-", 8) == 0)
+    return *size = g_nofield_size, g_nofield;
+  return *size = needs_lossless(m) ? lsize : qsize, needs_lossless(m) ? l : q;
 }
 
 /* A read must fail with a GF_ERR_* and a one-line message naming the file,
@@ -946,8 +1208,8 @@ static void test_mutations(const unsigned char *q, size_t qsize, const unsigned 
     const mutation *m = mutate(id, NULL, NULL);
     if (!m)
       break;
-    const unsigned char *src = needs_lossless(m) ? l : q;
-    size_t size = needs_lossless(m) ? lsize : qsize;
+    size_t size;
+    const unsigned char *src = base_of(m, q, qsize, l, lsize, &size);
     memset(b, 0, lsize + 8192);
     memcpy(b, src, size);
     mutate(id, b, &size);
@@ -1060,8 +1322,8 @@ static int corpus_bytes(const char *name, const unsigned char *q, size_t qsize,
       return 0;
     if (strcmp(m->file, name) != 0)
       continue;
-    *size = needs_lossless(m) ? lsize : qsize;
-    memcpy(b, needs_lossless(m) ? l : q, *size);
+    const unsigned char *src = base_of(m, q, qsize, l, lsize, size);
+    memcpy(b, src, *size);
     mutate(id, b, size);
     return 1;
   }
@@ -1217,6 +1479,7 @@ static void test_oct_writer(golden *G) {
   memcpy(keep, G->g->normals, sizeof keep);
   gf_pack_options opt = {0};
   opt.level = -1;
+  opt.dense = 1; /* the normals are section 2 */
   size_t outside = 0, not_closest = 0, clear = 0;
   for (int round = 0; round < 40; round++) {
     for (int i = 0; i < GN * GN; i++) {
@@ -1287,18 +1550,30 @@ int main(int argc, char **argv) {
    * (24, no padding after it): 3032 bytes; float32: 5528. */
   CHECK_INT(qsize, 3032);
   CHECK_INT(lsize, 5528);
+  golden S = sparse_golden(&G);
+  unsigned char *sp = golden_v12(&S, 0, V_SPARSE, &g_sparse_size);
+  unsigned char *nf = golden_v12(&G, 0, V_NOFIELD, &g_nofield_size);
+  g_sparse = sp, g_nofield = nf;
+  free(S.f->uv);
+  free(S.f);
   if (argc == 3 && strcmp(argv[1], "--write-corpus") == 0)
     return write_corpus(argv[2], q, qsize, l, lsize);
   check_write(&G, 0);
   check_write(&G, 1);
+  check_write_v12(&G, 0);
+  check_write_v12(&G, 1);
   test_writer_rules(&G);
   test_oct_writer(&G);
   test_mutations(q, qsize, l, lsize);
   test_truncations_and_flips(q, qsize, "golden.gfp");
   test_truncations_and_flips(l, lsize, "golden-f32.gfp");
+  test_truncations_and_flips(g_sparse, g_sparse_size, "golden-sparse.gfp");
+  test_truncations_and_flips(g_nofield, g_nofield_size, "golden-nofield.gfp");
   test_corpus(q, qsize, l, lsize);
   free(q);
   free(l);
+  free(sp);
+  free(nf);
   free_golden(&G);
   return gf_test_finish("test_gfp_golden");
 }

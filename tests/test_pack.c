@@ -56,6 +56,7 @@ static void test_lossless(const gf_gimage *g, const gf_field *f) {
   gf_error err = {0};
   gf_pack_options opt = {0};
   opt.lossless = 1;
+  opt.dense = 1; /* the 1.1 field uv section (the sparse layout: test_sparse.c) */
   void *data = NULL;
   size_t size = 0;
   gf_pack_report rep;
@@ -92,7 +93,9 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
   void *data = NULL;
   size_t size = 0;
   gf_pack_report rep;
-  CHECK_OK(gf_pack_build(g, f, NULL, &data, &size, &rep, &err), &err);
+  gf_pack_options dense = {0};
+  dense.dense = 1;
+  CHECK_OK(gf_pack_build(g, f, &dense, &data, &size, &rep, &err), &err);
   gf_pack *p = NULL;
   CHECK_OK(gf_pack_read_memory(data, size, "q.gfp", NULL, &p, &err), &err);
   if (!p)
@@ -160,6 +163,7 @@ static void test_quantized(const gf_gimage *g, const gf_field *f) {
   size_t lsize;
   gf_pack_options opt = {0};
   opt.lossless = 1;
+  opt.dense = 1;
   CHECK_OK(gf_pack_build(g, f, &opt, &lossless, &lsize, NULL, &err), &err);
   CHECK(size < lsize);
   gf_free(lossless);
@@ -174,6 +178,7 @@ static void test_omit_and_store(const gf_gimage *g, const gf_field *f) {
   gf_pack_options opt = {0};
   opt.omit = GF_MESH_NORMAL | GF_MESH_COLOR;
   opt.level = -1; /* stored */
+  opt.dense = 1;
   void *data;
   size_t size;
   CHECK_OK(gf_pack_build(g, f, &opt, &data, &size, NULL, &err), &err);
@@ -377,12 +382,14 @@ static void test_origin(gf_gimage *g, gf_field *f) {
   opt.lossless = 1;
   gf_pack_report rep;
   CHECK_OK(gf_pack_build(g, f, &opt, &data, &size, &rep, &err), &err);
-  CHECK_INT(rep.section_count, 5);
-  CHECK_INT(rep.sections[4].kind, GF_PACK_ORIGIN);
+  /* positions, normals, colors, origin, then the sparse field's index and
+   * tiles (by kind) */
+  CHECK_INT(rep.section_count, 6);
+  CHECK_INT(rep.sections[3].kind, GF_PACK_ORIGIN);
   gf_pack *p = NULL;
   CHECK_OK(gf_pack_read_memory(data, size, "far.gfp", NULL, &p, &err), &err);
   if (p) {
-    CHECK_INT(p->version_minor, 1);
+    CHECK_INT(p->version_minor, GF_PACK_VERSION_MINOR);
     CHECK(memcmp(p->origin, far, sizeof far) == 0);
     const gf_pack_section *os = gf_pack_find(p, GF_PACK_ORIGIN);
     CHECK(os && os->encoding == GF_PACK_FLOAT64 && os->width == 1 && os->components == 3 &&

@@ -27,12 +27,22 @@ typedef struct view_object {
   const float *positions; /* 3 N^2, pixel (x, y) at 3 (y N + x) */
   const float *normals;   /* 3 N^2 unit normals, or NULL: computed from the positions */
   const float *colors;    /* 3 N^2 linear RGB, or NULL (no color map) */
-  uint32_t field_n;       /* n: the field has (6 n^2)^2 entries */
-  /* Entry (i, j) at index i * 6n^2 + j: the uv of the first hit from sample i
-   * toward sample j. Exactly one of the two arrays is given. */
+  /* The .gfp's 16-bit codes (formats/gfp.md), uploaded as they are, or NULL:
+   * encoded from the floats above (render_upload.h). */
+  const uint16_t *positions16; /* 3 N^2 unorm16, relative to the box */
+  const uint16_t *normals16;   /* 2 N^2 oct16 */
+  uint32_t field_n;       /* n: the field has (6 n^2)^2 entries; 0: no field (the object
+                             is drawn, never looked up) */
+  /* Dense: entry (i, j) at index i * 6n^2 + j: the uv of the first hit from
+   * sample i toward sample j; one of the two arrays. Or sparse (formats/gfp.md
+   * 1.2): field_index and one of the tile arrays. */
   const float *field_uv;         /* 2 floats per entry; U < 0 marks a miss */
-  const uint16_t *field_uv16;    /* 2 unorm16 per entry (uv = value / 65535) */
+  const uint16_t *field_uv16;    /* 2 unorm16 per entry (uv = value / 65534) */
   uint16_t field_miss16;         /* with field_uv16: U == this value marks a miss */
+  const uint32_t *field_index;   /* M x M tiles, M = ceil(6n^2 / 8): 0 all misses, else k */
+  uint32_t field_tile_count;     /* K: tile k is texels 64 (k - 1) .. 64 k - 1 */
+  const uint16_t *field_tiles16; /* 2 x 64 K uv16 (65535 a miss) */
+  const float *field_tilesf;     /* or 2 x 64 K floats (-1 a miss) */
   double box_min[3], box_max[3]; /* the field's cube, relative to origin (formats/field.md) */
   double origin[3];              /* the local frame: object = origin + positions (formats/gfp.md) */
 } view_object;

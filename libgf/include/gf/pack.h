@@ -39,10 +39,12 @@ extern "C" {
 
 /* The format version this libgf writes; it reads any GF_PACK_VERSION_MAJOR.x. */
 #define GF_PACK_VERSION_MAJOR 1
-#define GF_PACK_VERSION_MINOR 1
+#define GF_PACK_VERSION_MINOR 2
 
 /* The largest field n a .gfp may hold: 6 n^2 = 24576 texels a side. */
 #define GF_PACK_MAX_N 64
+/* The sparse field's tiles are GF_PACK_TILE x GF_PACK_TILE entries (1.2). */
+#define GF_PACK_TILE 8
 /* The most sections a file's table may list. */
 #define GF_PACK_MAX_SECTIONS 16
 /* Sizes of the fixed header and of one section table entry, in bytes. */
@@ -54,7 +56,12 @@ typedef enum gf_pack_kind {
   GF_PACK_POSITIONS = 2, /* N x N texels: pixel (x, y) at row y, column x */
   GF_PACK_NORMALS = 3,   /* N x N, optional */
   GF_PACK_COLORS = 4,    /* N x N, optional */
-  GF_PACK_ORIGIN = 5     /* 1 x 1 texel of 3 float64: the local frame's origin (1.1; absent: 0) */
+  GF_PACK_ORIGIN = 5,    /* 1 x 1 texel of 3 float64: the local frame's origin (1.1; absent: 0) */
+  GF_PACK_FIELD_INDEX = 6, /* sparse field (1.2): M x M uint32, M = ceil(6n^2 / GF_PACK_TILE):
+                              tile (a, b) at row a, column b: 0 all misses, else k, the tile
+                              is row k - 1 of the tiles section */
+  GF_PACK_FIELD_TILES = 7  /* sparse field (1.2): 64 x K texels (uv16 or float32), row k - 1:
+                              the tile of index k, entry (8a + r, 8b + c) at column 8r + c */
 } gf_pack_kind;
 
 typedef enum gf_pack_encoding {
@@ -62,7 +69,8 @@ typedef enum gf_pack_encoding {
   GF_PACK_UNORM16 = 2, /* uint16 q, value q / 65535 (positions: box-relative) */
   GF_PACK_OCT16 = 3,   /* normals: octahedral map, two uint16 */
   GF_PACK_UV16 = 4,    /* field uv: two uint16, value q / 65534; 65535 is a miss */
-  GF_PACK_FLOAT64 = 5  /* IEEE binary64 components (the origin) */
+  GF_PACK_FLOAT64 = 5, /* IEEE binary64 components (the origin) */
+  GF_PACK_UINT32 = 6   /* uint32 components (the field index, 1.2) */
 } gf_pack_encoding;
 
 typedef enum gf_pack_compression {
@@ -76,6 +84,8 @@ typedef struct gf_pack_options {
   int threads;             /* compression threads; 0: all cores. The bytes never depend on it */
   unsigned omit;           /* mask of GF_MESH_NORMAL, GF_MESH_COLOR: sections to leave out (as
                               gf_gimage_options.omit) */
+  int dense;               /* 1: the dense field uv section (as 1.1 wrote); 0: the sparse
+                              tiles (1.2), all-miss tiles left out */
   gf_progress_fn progress; /* may be NULL */
   void *progress_user;
 } gf_pack_options;
@@ -93,6 +103,8 @@ typedef struct gf_pack_report {
   double normal_error_deg;  /* largest angle between a normal and its decoded normal */
   double color_error;       /* largest |color - decoded color| */
   size_t field_hits;        /* field entries that are hits */
+  size_t tiles, tiles_stored; /* sparse field: tiles of the table, and those stored (not all
+                                 misses); 0 for a dense field or none */
   uint64_t bytes;           /* size of the file */
   uint32_t section_count;
   struct {
@@ -109,7 +121,10 @@ typedef struct gf_pack_report {
  * (-1, -1) or a uv in [0,1]^2 (within 1e-5, then clamped to it), the box
  * non-empty on every axis and holding every position, the field's origin
  * bitwise the image's (GF_ERR_INVALID otherwise). The file records the
- * origin in an origin section. The bytes
+ * origin in an origin section. field may be NULL: a file without a field
+ * (n = 0, formats/gfp.md 1.2), for an object no ray looks up, its box
+ * gf_field_box()'s. The field is written as sparse tiles unless
+ * options->dense. The bytes
  * depend only on the inputs and the options other than threads. *data is
  * malloc'd: free it with gf_free(). options and report may be NULL. */
 GF_API gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
@@ -122,6 +137,10 @@ GF_API gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
  * values, the box, the entries): GF_OK, or the first failure's status and
  * message. Reads every value once; allocates nothing. */
 GF_API gf_status gf_pack_check(const gf_gimage *gimage, const gf_field *field, gf_error *err);
+
+/* The checks of the image alone (present, size, finite values, origin), for
+ * a file without a field. */
+GF_API gf_status gf_pack_check_gimage(const gf_gimage *gimage, gf_error *err);
 
 /* A uv16 field entry (GF_PACK_UV16) as the shader decodes it: 0 for a miss
  * (either code 65535), else 1 and u = q[0] / 65534, v = q[1] / 65534, each
@@ -186,12 +205,21 @@ GF_API gf_status gf_pack_read(const char *path, const gf_pack_read_options *opti
 
 GF_API void gf_pack_free(gf_pack *pack);
 
+/* 1 when the pack holds a field (dense or sparse), 0 when it is a
+ * geometry image alone (n = 0, formats/gfp.md 1.2: such an object is drawn,
+ * never looked up). */
+GF_API int gf_pack_has_field(const gf_pack *pack);
+
+/* 1 when the field is stored sparse (field index and tiles sections). */
+GF_API int gf_pack_field_is_sparse(const gf_pack *pack);
+
 /* The section of a kind, or NULL when the file has none. */
 GF_API const gf_pack_section *gf_pack_find(const gf_pack *pack, gf_pack_kind kind);
 
-/* "field_uv", "positions", "normals", "colors", "origin"; "unknown" otherwise. */
+/* "field_uv", "positions", "normals", "colors", "origin", "field_index", "field_tiles";
+ * "unknown" otherwise. */
 GF_API const char *gf_pack_kind_name(uint32_t kind);
-/* "float32", "unorm16", "oct16", "uv16", "float64"; "unknown" otherwise. */
+/* "float32", "unorm16", "oct16", "uv16", "float64", "uint32"; "unknown" otherwise. */
 GF_API const char *gf_pack_encoding_name(uint32_t encoding);
 
 /* Decodes the geometry image (positions, and normals and colors when the
@@ -199,8 +227,8 @@ GF_API const char *gf_pack_encoding_name(uint32_t encoding);
  * to the pack's. Free with gf_gimage_free(). */
 GF_API gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *err);
 
-/* Decodes the field uv to 2 * (6n^2)^2 floats, -1 for a miss. Free with
- * gf_free(). */
+/* Decodes the field uv (dense or sparse) to 2 * (6n^2)^2 floats, -1 for a
+ * miss. GF_ERR_ARGUMENT for a pack without a field. Free with gf_free(). */
 GF_API gf_status gf_pack_decode_field(const gf_pack *pack, float **uv, gf_error *err);
 
 /* CRC-32C (Castagnoli, reflected, as iSCSI) of size bytes, continuing from

@@ -1,6 +1,6 @@
 /* gf/trace.h - the runtime lookup: a ray against one object's geometry
- * field, exactly as gf-view's fragment shader does it (Yuan et al.,
- * "Real-time Reflection using Ray Tracing with Geometry Field",
+ * field, exactly as gf-view's fragment shader does it (Li, Fan, Yin, Mueller,
+ * Kaufman and Gu, "Real-time Reflection using Ray Tracing with Geometry Field",
  * Eurographics 2006 short papers: TraceRay).
  *
  * A query: the ray o + t d (object space, d need not be unit) goes into the
@@ -96,9 +96,13 @@ typedef struct gf_tracer gf_tracer;
 GF_API gf_status gf_tracer_create(const gf_gimage *gimage, const gf_field *field, gf_tracer **out,
                                   gf_error *err);
 
-/* From a read .gfp: the field keeps its stored encoding (uv16 or float32) and
- * is looked up as the shader samples it; positions and normals are decoded
- * to float32. Without a normals section, normals are those of the hit
+/* From a read .gfp: the field keeps its stored encoding (uv16 or float32)
+ * and layout (dense, or the sparse tiles and their index, formats/gfp.md
+ * 1.2) and is looked up as the shader samples it: both layouts give the same
+ * entries, so the same hits, bit for bit. Positions and normals are decoded
+ * to float32. A pack without a field (gf_pack_has_field() 0) makes a tracer
+ * too, whose lookups are refused (gf_tracer_lookup: GF_ERR_UNSUPPORTED;
+ * gf_tracer_trace: a miss). Without a normals section, normals are those of the hit
  * triangle (the renderer copes the same way). */
 GF_API gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *err);
 
@@ -115,6 +119,9 @@ typedef struct gf_tracer_info {
   double diagonal;                  /* of the geometry image's bounding box */
   int has_normals;
   int quantized_field; /* 1: uv16 entries */
+  int has_field;       /* 0: made from a .gfp without a field; every lookup is refused */
+  int sparse_field;    /* 1: the field is held as tiles and an index (formats/gfp.md 1.2) */
+  size_t field_bytes;  /* of the field's entries (and index) */
   size_t bytes;        /* memory held */
 } gf_tracer_info;
 
@@ -154,6 +161,17 @@ typedef struct gf_trace_hit {
 GF_API int gf_tracer_trace(const gf_tracer *tracer, const gf_trace_ray *ray, gf_lookup mode,
                            gf_trace_hit *hit);
 
+/* 1 when the tracer has a field to look up (see gf_tracer_from_pack). */
+GF_API int gf_tracer_has_field(const gf_tracer *tracer);
+
+/* gf_tracer_trace() with the refusal stated: GF_OK with hit->hit set as
+ * gf_tracer_trace() sets it, or GF_ERR_UNSUPPORTED ("... has no field: it is
+ * drawn, never looked up") for a tracer without a field, hit a miss.
+ * name (may be NULL) starts the message. */
+GF_API gf_status gf_tracer_lookup(const gf_tracer *tracer, const char *name,
+                                  const gf_trace_ray *ray, gf_lookup mode, gf_trace_hit *hit,
+                                  gf_error *err);
+
 /* ---- Refine's structures, for a renderer's upload -------------------------
  *
  * Refine (above) uses two structures built from the geometry image alone;
@@ -188,6 +206,88 @@ GF_API gf_status gf_tracer_tree_layout(uint32_t size, gf_tracer_tree *tree);
  * the layout gf_tracer_tree_layout() gave for this size. */
 GF_API void gf_tracer_tree_boxes(uint32_t size, const float *positions, const gf_tracer_tree *tree,
                                  float *boxes);
+
+/* ---- n from a target error (trace_target.c) --------------------------------
+ *
+ * The lookup error of a tracer, measured on seeded test rays around the
+ * object against the exact first hit of the geometry image's mesh (the
+ * quadtree traversal refine confirms with, in double: what refine returns
+ * when it finds the hit). The rays, in equal numbers (even index: chord,
+ * odd: aimed):
+ *  - chords: from a uniform point on the field's box surface to a uniform
+ *    point on another face (the origin moved back outside the box by a
+ *    tenth of the chord), what a field's own entries sample;
+ *  - aimed ("reflection-like"): from a uniform direction on the sphere of
+ *    twice the box's half diagonal around its centre towards a uniform point
+ *    of the image's surface (area-uniform over its triangles) offset by up to
+ *    5 % of the diagonal, as a mirror elsewhere in a scene sends them: most
+ *    hit, some graze the silhouette.
+ * Ray k depends on (seed, k) alone and the counts are integers, so the
+ * result is the same for any thread count.
+ *
+ * The metric (the one --target-error bounds): the fraction of wrong rays,
+ * a ray being wrong when the lookup hits where the exact cast misses,
+ * misses where it hits, or hits farther than `tolerance` (a fraction of
+ * the image's diagonal) from the exact hit point. */
+#define GF_TARGET_DEFAULT_RAYS 32768
+#define GF_TARGET_DEFAULT_TOLERANCE 0.01
+#define GF_TARGET_MAX_LADDER 16
+/* The default ladder of n, smallest first. */
+#define GF_TARGET_LADDER {4, 6, 8, 12, 16, 24, 32}
+
+typedef struct gf_target_options {
+  gf_lookup mode;   /* the lookup the field is for */
+  double tolerance; /* 0: GF_TARGET_DEFAULT_TOLERANCE */
+  uint32_t rays;    /* 0: GF_TARGET_DEFAULT_RAYS */
+  uint64_t seed;
+  int threads; /* 0: all cores; the result does not depend on it */
+} gf_target_options;
+
+typedef struct gf_target_measure {
+  uint64_t rays, exact_hits; /* exact_hits: rays the mesh stops */
+  uint64_t false_hits;       /* lookup hits, exact misses */
+  uint64_t false_misses;     /* lookup misses, exact hits */
+  uint64_t far_hits;         /* both hit, farther apart than the tolerance */
+  double error;              /* (false_hits + false_misses + far_hits) / rays */
+  double max_distance;       /* largest hit distance of rays both hit, of the diagonal */
+  double seconds;
+} gf_target_measure;
+
+/* The target a scene asks of a field for each lookup when nothing else is
+ * said (gf-view --plan, examples/scenes/Makefile): refine 0.0035, linear 0.1,
+ * nearest 0.35. Measured on the example objects (65536 rays): refine's
+ * error is 0.0045 to 0.0069 at n = 4 to 6 on the heads and 0.0017 to 0.0031
+ * at n = 8, and the heads at n = 6 cost heads-ball 0.9 dB of reflection
+ * PSNR where n = 8 cost nothing against n = 24; the ball, torus and bowl meet
+ * it at n = 4. Nearest and linear miss the 1 % tolerance on most rays at any
+ * n (at n = 24: 0.25 to 0.32 and 0.03 to 0.07). */
+GF_API double gf_target_default_error(gf_lookup mode);
+
+/* Measures the lookup error of `tracer` (which must hold a field). */
+GF_API gf_status gf_tracer_measure_error(const gf_tracer *tracer, const gf_target_options *options,
+                                         gf_target_measure *out, gf_error *err);
+
+typedef struct gf_target_report {
+  uint32_t tried;                           /* entries below, in the order tried */
+  uint32_t n[GF_TARGET_MAX_LADDER];
+  gf_target_measure measure[GF_TARGET_MAX_LADDER];
+  double build_seconds[GF_TARGET_MAX_LADDER]; /* the field build at that n */
+  int chosen;                               /* index of the n chosen, -1 when none met */
+  gf_field_report field;                    /* the chosen field's build */
+} gf_target_report;
+
+/* Builds the field of `image` at the smallest n of `ladder` (ascending,
+ * 1..GF_TARGET_MAX_LADDER values in [GF_FIELD_MIN_N, GF_FIELD_MAX_N];
+ * NULL: GF_TARGET_LADDER) whose error meets `target` (in (0, 1]), trying
+ * them in order and stopping at the first that does. field_options gives
+ * threads, max_bytes, method (n and rows are set here; all rows). When no n
+ * meets it: GF_ERR_LIMIT naming the best, *out NULL, the report filled.
+ * report may be NULL. */
+GF_API gf_status gf_field_build_for_target(const gf_gimage *image, double target,
+                                           const uint32_t *ladder, size_t ladder_count,
+                                           const gf_field_options *field_options,
+                                           const gf_target_options *options, gf_field **out,
+                                           gf_target_report *report, gf_error *err);
 
 #ifdef __cplusplus
 }

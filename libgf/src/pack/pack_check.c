@@ -123,6 +123,17 @@ static gf_status check_entries(const gf_field *f, gf_error *err) {
   return GF_OK;
 }
 
+gf_status gf_pack_check_gimage(const gf_gimage *g, gf_error *err) {
+  if (!g || !g->positions)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_pack: missing geometry image");
+  if (g->size < GF_GIMAGE_MIN_SIZE || g->size > GF_GIMAGE_MAX_SIZE)
+    return gf_error_set(err, GF_ERR_LIMIT, "geometry image size %u is out of range [%d, %d]",
+                        g->size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
+  if (!isfinite(g->origin[0]) || !isfinite(g->origin[1]) || !isfinite(g->origin[2]))
+    return gf_error_set(err, GF_ERR_INVALID, "the geometry image's origin is not finite");
+  return check_finite_image(g, err);
+}
+
 gf_status gf_pack_check(const gf_gimage *g, const gf_field *f, gf_error *err) {
   gf_status st;
   if ((st = check_present(g, f, err)) || (st = check_sizes(g, f, err)) ||

@@ -56,6 +56,8 @@ const char *gf_pack_kind_name(uint32_t kind) {
   case GF_PACK_NORMALS: return "normals";
   case GF_PACK_COLORS: return "colors";
   case GF_PACK_ORIGIN: return "origin";
+  case GF_PACK_FIELD_INDEX: return "field_index";
+  case GF_PACK_FIELD_TILES: return "field_tiles";
   default: return "unknown";
   }
 }
@@ -67,6 +69,7 @@ const char *gf_pack_encoding_name(uint32_t encoding) {
   case GF_PACK_OCT16: return "oct16";
   case GF_PACK_UV16: return "uv16";
   case GF_PACK_FLOAT64: return "float64";
+  case GF_PACK_UINT32: return "uint32";
   default: return "unknown";
   }
 }
@@ -98,7 +101,8 @@ static int layout_of(uint32_t kind, uint32_t encoding, uint32_t *components, uin
       {GF_PACK_POSITIONS, GF_PACK_FLOAT32, 3, 4}, {GF_PACK_POSITIONS, GF_PACK_UNORM16, 3, 2},
       {GF_PACK_COLORS, GF_PACK_FLOAT32, 3, 4},    {GF_PACK_COLORS, GF_PACK_UNORM16, 3, 2},
       {GF_PACK_NORMALS, GF_PACK_FLOAT32, 3, 4},   {GF_PACK_NORMALS, GF_PACK_OCT16, 2, 2},
-      {GF_PACK_ORIGIN, GF_PACK_FLOAT64, 3, 8}};
+      {GF_PACK_ORIGIN, GF_PACK_FLOAT64, 3, 8},    {GF_PACK_FIELD_INDEX, GF_PACK_UINT32, 1, 4},
+      {GF_PACK_FIELD_TILES, GF_PACK_UV16, 2, 2},  {GF_PACK_FIELD_TILES, GF_PACK_FLOAT32, 2, 4}};
   for (size_t i = 0; i < sizeof allowed / sizeof allowed[0]; i++)
     if (allowed[i].kind == kind && allowed[i].encoding == encoding) {
       *components = allowed[i].components;
@@ -127,16 +131,16 @@ static gf_status check_values(const gf_pack_section *s, const char *name, gf_err
       if (!isfinite(get_f32(d + 4 * i)))
         return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: value %zu is not finite", name,
                             kind, i);
-    if (s->kind == GF_PACK_FIELD_UV)
+    if (s->kind == GF_PACK_FIELD_UV || s->kind == GF_PACK_FIELD_TILES)
       for (size_t i = 0; i < texels; i++) {
         float u = get_f32(d + 8 * i), v = get_f32(d + 8 * i + 4);
         if (u == -1.0f && v == -1.0f)
           continue;
         if (!(u >= 0 && u <= 1 && v >= 0 && v <= 1))
           return gf_error_set(err, GF_ERR_FORMAT,
-                              "%s: field entry (%zu, %zu) holds uv (%g, %g): neither a miss nor "
+                              "%s: %s texel (%zu, %zu) holds uv (%g, %g): neither a miss nor "
                               "in [0,1]^2",
-                              name, i / s->width, i % s->width, u, v);
+                              name, kind, i / s->width, i % s->width, u, v);
       }
   } else if (s->encoding == GF_PACK_FLOAT64) {
     for (size_t i = 0; i < texels * s->components; i++)
@@ -148,8 +152,8 @@ static gf_status check_values(const gf_pack_section *s, const char *name, gf_err
       uint32_t u = gf_le_get16(d + 4 * i), v = gf_le_get16(d + 4 * i + 2);
       if ((u == GFP_UV16_MISS) != (v == GFP_UV16_MISS))
         return gf_error_set(err, GF_ERR_FORMAT,
-                            "%s: field entry (%zu, %zu) has one 65535 (miss) code of two", name,
-                            i / s->width, i % s->width);
+                            "%s: %s texel (%zu, %zu) has one 65535 (miss) code of two", name,
+                            kind, i / s->width, i % s->width);
     }
   }
   return GF_OK;
@@ -192,6 +196,70 @@ static gf_status decode_section(const unsigned char *file, gf_pack_section *s, c
   return check_values(s, name, err);
 }
 
+/* The sparse field's rules (formats/gfp.md, "Sparse field"): the index's
+ * non-zero values in row order are 1..K, every stored tile holds a hit
+ * within the table, every position past the table a miss. A corrupt index
+ * is refused here, so that a lookup never reads a wrong tile. */
+static int tile_texel_miss(const gf_pack_section *t, size_t texel) {
+  const unsigned char *d = (const unsigned char *)t->data + texel * t->components * t->component_bytes;
+  if (t->encoding == GF_PACK_UV16)
+    return gf_le_get16(d) == GFP_UV16_MISS;
+  return get_f32(d) == -1.0f;
+}
+
+static gf_status check_sparse(const gf_pack *pack, const char *name, gf_error *err) {
+  const gf_pack_section *ix = gf_pack_find(pack, GF_PACK_FIELD_INDEX);
+  const gf_pack_section *ts = gf_pack_find(pack, GF_PACK_FIELD_TILES);
+  const uint32_t T = GF_PACK_TILE, S = 6 * pack->n * pack->n, M = ix->width, K = ts->height;
+  const unsigned char *d = ix->data;
+  uint32_t next = 1;
+  for (uint32_t a = 0; a < M; a++)
+    for (uint32_t b = 0; b < M; b++) {
+      uint32_t k = gf_le_get32(d + 4 * ((size_t)a * M + b));
+      if (k == 0)
+        continue;
+      if (k != next)
+        return gf_error_set(err, GF_ERR_FORMAT,
+                            "%s: field_index: tile (%u, %u) names stored tile %u where %u comes "
+                            "next (of %u): the index is corrupt",
+                            name, a, b, k, next <= K ? next : K, K);
+      next++;
+      int hit = 0;
+      for (uint32_t r = 0; r < T; r++)
+        for (uint32_t c = 0; c < T; c++) {
+          size_t texel = (size_t)(k - 1) * T * T + r * T + c;
+          int miss = tile_texel_miss(ts, texel);
+          if (a * T + r >= S || b * T + c >= S) {
+            if (!miss)
+              return gf_error_set(err, GF_ERR_FORMAT,
+                                  "%s: field_tiles: tile (%u, %u) holds a hit at (%u, %u), past "
+                                  "the %ux%u table",
+                                  name, a, b, a * T + r, b * T + c, S, S);
+          } else {
+            hit |= !miss;
+          }
+        }
+      if (!hit)
+        return gf_error_set(err, GF_ERR_FORMAT,
+                            "%s: field_tiles: stored tile %u (tile (%u, %u)) holds no hit: an "
+                            "all-miss tile must be stored as nothing",
+                            name, k, a, b);
+    }
+  if (next != K + 1)
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: field_index names %u stored tiles, the field_tiles section holds %u",
+                        name, next - 1, K);
+  return GF_OK;
+}
+
+int gf_pack_has_field(const gf_pack *pack) {
+  return pack->n != 0;
+}
+
+int gf_pack_field_is_sparse(const gf_pack *pack) {
+  return gf_pack_find(pack, GF_PACK_FIELD_INDEX) != NULL;
+}
+
 static int finite3(const double v[3]) {
   return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
@@ -224,8 +292,8 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     return gf_error_set(err, GF_ERR_FORMAT,
                         "%s: header size %u and table entry size %u must be %d and %d", name,
                         header_size, entry_size, GF_PACK_HEADER_SIZE, GF_PACK_SECTION_ENTRY_SIZE);
-  if (count < 2 || count > GF_PACK_MAX_SECTIONS)
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: section count %u is out of range [2, %d]", name,
+  if (count < 1 || count > GF_PACK_MAX_SECTIONS)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: section count %u is out of range [1, %d]", name,
                         count, GF_PACK_MAX_SECTIONS);
   uint64_t declared = gf_le_get64(p + 136);
   if (declared != size)
@@ -262,9 +330,14 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   }
   hdr.source_hash = gf_le_get64(p + 128);
   hdr.file_size = size;
-  if (hdr.n < GF_FIELD_MIN_N || hdr.n > GF_PACK_MAX_N)
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: field n = %u is out of range [%d, %d]", name,
-                        hdr.n, GF_FIELD_MIN_N, GF_PACK_MAX_N);
+  if (hdr.n != 0 && (hdr.n < GF_FIELD_MIN_N || hdr.n > GF_PACK_MAX_N))
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: field n = %u is out of range [%d, %d] (0: no field)", name, hdr.n,
+                        GF_FIELD_MIN_N, GF_PACK_MAX_N);
+  if (hdr.n != 0 && count < 2)
+    return gf_error_set(err, GF_ERR_FORMAT,
+                        "%s: section count %u: a file with a field has 2 to %d sections", name,
+                        count, GF_PACK_MAX_SECTIONS);
   if (hdr.gimage_size < GF_GIMAGE_MIN_SIZE || hdr.gimage_size > GF_GIMAGE_MAX_SIZE)
     return gf_error_set(err, GF_ERR_FORMAT, "%s: geometry image size %u is out of range [%d, %d]",
                         name, hdr.gimage_size, GF_GIMAGE_MIN_SIZE, GF_GIMAGE_MAX_SIZE);
@@ -277,6 +350,7 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
                           hdr.box_max[k] > hdr.box_min[k] ? "bounds' box" : "box", "xyz"[k]);
 
   uint32_t S = 6 * hdr.n * hdr.n, N = hdr.gimage_size;
+  uint32_t M = (S + GF_PACK_TILE - 1) / GF_PACK_TILE; /* tiles a side (1.2) */
   uint64_t total_raw = 0;
   hdr.section_count = count;
   for (uint32_t i = 0; i < count; i++) {
@@ -315,21 +389,31 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     if (s->compression != GF_PACK_STORED && s->compression != GF_PACK_ZSTD)
       return gf_error_set(err, GF_ERR_FORMAT, "%s: section %u: unknown compression %u", name, i,
                           s->compression);
-    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_ORIGIN)
+    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_FIELD_TILES)
       continue; /* skipped */
+    if (hdr.n == 0 && (s->kind == GF_PACK_FIELD_UV || s->kind == GF_PACK_FIELD_INDEX ||
+                       s->kind == GF_PACK_FIELD_TILES))
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: n = 0 (no field) but the file holds a %s section",
+                          name, kind);
     uint32_t comps, bytes;
     if (!layout_of(s->kind, s->encoding, &comps, &bytes))
       return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: encoding %u is not allowed", name,
                           kind, s->encoding);
-    uint32_t side = s->kind == GF_PACK_FIELD_UV ? S : s->kind == GF_PACK_ORIGIN ? 1 : N;
-    if (s->components != comps || s->component_bytes != bytes || s->width != side ||
-        s->height != side)
+    uint32_t side = s->kind == GF_PACK_FIELD_UV     ? S
+                    : s->kind == GF_PACK_ORIGIN     ? 1
+                    : s->kind == GF_PACK_FIELD_INDEX ? M
+                                                     : N;
+    uint32_t width = side, height = side;
+    if (s->kind == GF_PACK_FIELD_TILES) /* 64 x K, K at most the M^2 tiles */
+      width = GF_PACK_TILE * GF_PACK_TILE, height = s->height <= M * M ? s->height : M * M;
+    if (s->components != comps || s->component_bytes != bytes || s->width != width ||
+        s->height != height)
       return gf_error_set(err, GF_ERR_FORMAT,
                           "%s: %s section: %ux%u texels of %ux%u bytes; the header and encoding "
                           "require %ux%u of %ux%u",
-                          name, kind, s->width, s->height, s->components, s->component_bytes, side,
-                          side, comps, bytes);
-    uint64_t raw = (uint64_t)side * side * comps * bytes;
+                          name, kind, s->width, s->height, s->components, s->component_bytes,
+                          width, s->kind == GF_PACK_FIELD_TILES ? M * M : height, comps, bytes);
+    uint64_t raw = (uint64_t)width * height * comps * bytes;
     if (s->raw_size != raw)
       return gf_error_set(err, GF_ERR_FORMAT, "%s: %s section: raw size %llu, expected %llu", name,
                           kind, (unsigned long long)s->raw_size, (unsigned long long)raw);
@@ -364,9 +448,30 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     if (i < count)
       at = end + hdr.sections[order[i]].stored_size;
   }
-  if (!gf_pack_find(&hdr, GF_PACK_FIELD_UV) || !gf_pack_find(&hdr, GF_PACK_POSITIONS))
-    return gf_error_set(err, GF_ERR_FORMAT, "%s: a .gfp needs a field_uv and a positions section",
-                        name);
+  if (!gf_pack_find(&hdr, GF_PACK_POSITIONS))
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: a .gfp needs a positions section", name);
+  {
+    /* The field: dense, sparse (index and tiles together), or none exactly
+     * when n = 0 (formats/gfp.md 1.2). */
+    int dense = gf_pack_find(&hdr, GF_PACK_FIELD_UV) != NULL;
+    int index = gf_pack_find(&hdr, GF_PACK_FIELD_INDEX) != NULL;
+    int tiles = gf_pack_find(&hdr, GF_PACK_FIELD_TILES) != NULL;
+    if (index != tiles)
+      return gf_error_set(err, GF_ERR_FORMAT,
+                          "%s: a field_%s section without its field_%s section", name,
+                          index ? "index" : "tiles", index ? "tiles" : "index");
+    if (dense && index)
+      return gf_error_set(err, GF_ERR_FORMAT,
+                          "%s: both a dense field_uv and a sparse field (index and tiles)", name);
+    if (hdr.n == 0 && (dense || index))
+      return gf_error_set(err, GF_ERR_FORMAT, "%s: n = 0 (no field) but the file holds a field",
+                          name);
+    if (hdr.n != 0 && !dense && !index)
+      return gf_error_set(err, GF_ERR_FORMAT,
+                          "%s: field n = %u, but a .gfp with a field needs a field_uv section "
+                          "(or field_index and field_tiles)",
+                          name, hdr.n);
+  }
   if (total_raw > budget)
     return gf_error_set(err, GF_ERR_LIMIT, "%s: decoding needs %llu bytes, above the limit of %llu",
                         name, (unsigned long long)total_raw, (unsigned long long)budget);
@@ -379,7 +484,7 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
    * meaning (the frame of box and bounds). */
   for (uint32_t i = 0; i < count; i++) {
     gf_pack_section *s = &pack->sections[i];
-    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_ORIGIN ||
+    if (s->kind < GF_PACK_FIELD_UV || s->kind > GF_PACK_FIELD_TILES ||
         (opt.header_only && s->kind != GF_PACK_ORIGIN))
       continue;
     gf_status st = decode_section(p, s, name, err);
@@ -390,6 +495,13 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
     if (s->kind == GF_PACK_ORIGIN)
       for (int k = 0; k < 3; k++)
         pack->origin[k] = gf_le_getf64((const unsigned char *)s->data + 8 * k);
+  }
+  if (!opt.header_only && gf_pack_field_is_sparse(pack)) {
+    gf_status st = check_sparse(pack, name, err);
+    if (st) {
+      gf_pack_free(pack);
+      return st;
+    }
   }
   *out = pack;
   return GF_OK;
@@ -466,20 +578,37 @@ gf_status gf_pack_decode_gimage(const gf_pack *pack, gf_gimage **out, gf_error *
 
 gf_status gf_pack_decode_field(const gf_pack *pack, float **uv, gf_error *err) {
   *uv = NULL;
-  const gf_pack_section *fs = gf_pack_find(pack, GF_PACK_FIELD_UV);
-  if (!fs || !fs->data)
+  if (!gf_pack_has_field(pack))
+    return gf_error_set(err, GF_ERR_ARGUMENT, "gf_pack_decode_field: the .gfp has no field");
+  int sparse = gf_pack_field_is_sparse(pack);
+  const gf_pack_section *fs = gf_pack_find(pack, sparse ? GF_PACK_FIELD_TILES : GF_PACK_FIELD_UV);
+  const gf_pack_section *ix = gf_pack_find(pack, GF_PACK_FIELD_INDEX);
+  if (!fs || !fs->data || (sparse && !ix->data))
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_pack_decode_field: no decoded field");
-  size_t entries = (size_t)fs->width * fs->height;
+  size_t S = (size_t)6 * pack->n * pack->n;
+  size_t entries = S * S;
   float *out = malloc(entries * 2 * sizeof(float));
   if (!out)
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the field");
-  const unsigned char *d = fs->data;
   for (size_t e = 0; e < entries; e++) {
+    const unsigned char *d = fs->data;
+    size_t t = e; /* the texel of entry e */
+    if (sparse) {
+      size_t i = e / S, j = e % S, T = GF_PACK_TILE;
+      uint32_t k = gf_le_get32((const unsigned char *)ix->data +
+                               4 * ((i / T) * ix->width + j / T));
+      if (!k) {
+        out[2 * e] = out[2 * e + 1] = -1.0f;
+        continue;
+      }
+      t = (size_t)(k - 1) * T * T + (i % T) * T + j % T;
+    }
+    d += t * 2 * fs->component_bytes;
     if (fs->encoding == GF_PACK_FLOAT32) {
-      out[2 * e] = get_f32(d + 8 * e);
-      out[2 * e + 1] = get_f32(d + 8 * e + 4);
+      out[2 * e] = get_f32(d);
+      out[2 * e + 1] = get_f32(d + 4);
     } else {
-      uint16_t q[2] = {(uint16_t)gf_le_get16(d + 4 * e), (uint16_t)gf_le_get16(d + 4 * e + 2)};
+      uint16_t q[2] = {(uint16_t)gf_le_get16(d), (uint16_t)gf_le_get16(d + 2)};
       if (!gf_pack_uv16_decode(q, &out[2 * e], &out[2 * e + 1]))
         out[2 * e] = out[2 * e + 1] = -1.0f;
     }

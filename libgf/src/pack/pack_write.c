@@ -173,6 +173,65 @@ static gf_status encode_field(const gf_gimage *g, const gf_field *f, int lossles
   return GF_OK;
 }
 
+/* The sparse layout (formats/gfp.md 1.2) of a dense field section: the
+ * M x M index and the stored 8 x 8 tiles, all-miss tiles left out. dense
+ * keeps its raw bytes (freed by the caller). */
+static int texel_is_miss(const unsigned char *t, uint32_t encoding) {
+  if (encoding == GF_PACK_UV16)
+    return gf_le_get16(t) == GFP_UV16_MISS;
+  uint32_t u = gf_le_get32(t);
+  float f;
+  memcpy(&f, &u, 4);
+  return f == -1.0f;
+}
+
+static gf_status tile_field(const section_out *dense, section_out *index, section_out *tiles,
+                            gf_pack_report *r, gf_error *err) {
+  const uint32_t T = GF_PACK_TILE, S = dense->width, M = (S + T - 1) / T;
+  const size_t tb = (size_t)dense->components * dense->component_bytes; /* bytes a texel */
+  gf_status st = alloc_raw(index, GF_PACK_FIELD_INDEX, GF_PACK_UINT32, 1, 4, M, M, err);
+  if (st)
+    return st;
+  uint32_t K = 0;
+  for (uint32_t a = 0; a < M; a++)
+    for (uint32_t b = 0; b < M; b++) {
+      int any = 0;
+      for (uint32_t i = a * T; i < a * T + T && i < S && !any; i++)
+        for (uint32_t j = b * T; j < b * T + T && j < S && !any; j++)
+          any = !texel_is_miss(dense->raw + ((size_t)i * S + j) * tb, dense->encoding);
+      gf_le_put32(index->raw + 4 * ((size_t)a * M + b), any ? ++K : 0);
+    }
+  st = alloc_raw(tiles, GF_PACK_FIELD_TILES, dense->encoding, dense->components,
+                 dense->component_bytes, T * T, K, err);
+  if (st)
+    return st;
+  /* A miss texel, for the positions past the table's edge. */
+  unsigned char miss[8];
+  if (dense->encoding == GF_PACK_UV16) {
+    gf_le_put16(miss, GFP_UV16_MISS);
+    gf_le_put16(miss + 2, GFP_UV16_MISS);
+  } else {
+    const float m[2] = {-1.0f, -1.0f};
+    put_floats(miss, m, 2);
+  }
+  for (uint32_t a = 0; a < M; a++)
+    for (uint32_t b = 0; b < M; b++) {
+      uint32_t k = gf_le_get32(index->raw + 4 * ((size_t)a * M + b));
+      if (!k)
+        continue;
+      unsigned char *row = tiles->raw + (size_t)(k - 1) * T * T * tb;
+      for (uint32_t rr = 0; rr < T; rr++)
+        for (uint32_t c = 0; c < T; c++) {
+          uint32_t i = a * T + rr, j = b * T + c;
+          memcpy(row + ((size_t)rr * T + c) * tb,
+                 i < S && j < S ? dense->raw + ((size_t)i * S + j) * tb : miss, tb);
+        }
+    }
+  r->tiles = (size_t)M * M;
+  r->tiles_stored = K;
+  return GF_OK;
+}
+
 static gf_status encode_positions(const gf_gimage *g, const double lo[3], const double hi[3],
                                   int lossless, section_out *s, gf_pack_report *r, gf_error *err) {
   uint32_t N = g->size;
@@ -320,13 +379,20 @@ gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
     opt = *options;
   gf_pack_report rep;
   memset(&rep, 0, sizeof rep);
-  gf_status st = gf_pack_check(gimage, field, err);
+  gf_status st = field ? gf_pack_check(gimage, field, err) : gf_pack_check_gimage(gimage, err);
   if (st)
     return st;
   double box_lo[3], box_hi[3];
+  float fbox_lo[3], fbox_hi[3];
+  if (field) {
+    memcpy(fbox_lo, field->box_min, sizeof fbox_lo);
+    memcpy(fbox_hi, field->box_max, sizeof fbox_hi);
+  } else if ((st = gf_field_box(gimage, fbox_lo, fbox_hi, err))) {
+    return st; /* no field: the box a field would have (formats/gfp.md 1.2) */
+  }
   for (int k = 0; k < 3; k++) {
-    box_lo[k] = field->box_min[k];
-    box_hi[k] = field->box_max[k];
+    box_lo[k] = fbox_lo[k];
+    box_hi[k] = fbox_hi[k];
   }
   int level = opt.level == 0 ? 3 : opt.level;
   if (level > 19)
@@ -335,7 +401,9 @@ gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
   if (threads > 64)
     threads = 64;
 
-  section_out sec[5];
+  enum { MAX_OUT = 6 };
+  section_out sec[MAX_OUT], dense_field;
+  memset(&dense_field, 0, sizeof dense_field);
   memset(sec, 0, sizeof sec);
   int count = 0;
   double frac_done = 0;
@@ -346,7 +414,10 @@ gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
       opt.progress(opt.progress_user, frac_done);                                                  \
   } while (0)
   PROGRESS(0);
-  st = encode_field(gimage, field, opt.lossless, &sec[count++], &rep, err);
+  if (field && opt.dense)
+    st = encode_field(gimage, field, opt.lossless, &sec[count++], &rep, err);
+  else if (field)
+    st = encode_field(gimage, field, opt.lossless, &dense_field, &rep, err);
   if (!st)
     st = encode_positions(gimage, box_lo, box_hi, opt.lossless, &sec[count++], &rep, err);
   if (!st && gimage->normals && !(opt.omit & GF_MESH_NORMAL))
@@ -366,6 +437,12 @@ gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
       o->compression = GF_PACK_STORED;
     }
   }
+  if (!st && field && !opt.dense) {
+    /* The sparse field (1.2) last: kinds 6 and 7. */
+    st = tile_field(&dense_field, &sec[count], &sec[count + 1], &rep, err);
+    count += 2;
+  }
+  free(dense_field.raw);
   PROGRESS(0.3);
   for (int i = 0; i < count && !st; i++) {
     if (sec[i].kind == GF_PACK_ORIGIN)
@@ -378,7 +455,7 @@ gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
   size_t total = 0;
   if (!st) {
     size_t table_end = GF_PACK_HEADER_SIZE + (size_t)count * GF_PACK_SECTION_ENTRY_SIZE;
-    size_t offsets[5];
+    size_t offsets[MAX_OUT];
     total = align_up(table_end);
     for (int i = 0; i < count; i++) {
       offsets[i] = total;
@@ -396,7 +473,7 @@ gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
       gf_le_put32(h + 12, (uint32_t)count);
       gf_le_put32(h + 16, GF_PACK_SECTION_ENTRY_SIZE);
       gf_le_put32(h + 20, 0); /* flags */
-      gf_le_put32(h + 24, field->n);
+      gf_le_put32(h + 24, field ? field->n : 0);
       gf_le_put32(h + 28, gimage->size);
       double lo[3] = {DBL_MAX, DBL_MAX, DBL_MAX}, hi[3] = {-DBL_MAX, -DBL_MAX, -DBL_MAX};
       size_t pixels = (size_t)gimage->size * gimage->size;
@@ -461,7 +538,7 @@ gf_status gf_pack_build(const gf_gimage *gimage, const gf_field *field,
       }
     }
   }
-  for (int i = 0; i < 5; i++) {
+  for (int i = 0; i < MAX_OUT; i++) {
     if (sec[i].stored != sec[i].raw)
       free(sec[i].stored);
     free(sec[i].raw);

@@ -78,6 +78,7 @@ void gf_tracer_free(gf_tracer *tr) {
     return;
   free(tr->uvf);
   free(tr->uvq);
+  free(tr->tiles);
   free(tr->pos);
   free(tr->nrm);
   free(tr->mate);
@@ -126,9 +127,10 @@ nomem:
   return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %ux%u geometry image", N, N);
 }
 
-/* The field entries' storage: uv16 codes or floats, 2 (6n^2)^2 of them. */
-static gf_status alloc_entries(gf_tracer *tr, int quantized, gf_error *err) {
-  size_t entries = (size_t)tr->S * tr->S;
+/* The field entries' storage: uv16 codes or floats, 2 a texel, entries
+ * texels (the dense (6n^2)^2 or the sparse tiles' 64 K). */
+static gf_status alloc_entries(gf_tracer *tr, int quantized, size_t entries, gf_error *err) {
+  tr->has_field = 1;
   size_t bytes = entries * 2 * (quantized ? sizeof(uint16_t) : sizeof(float));
   void *p = malloc(bytes);
   if (!p)
@@ -138,6 +140,7 @@ static gf_status alloc_entries(gf_tracer *tr, int quantized, gf_error *err) {
   else
     tr->uvf = p;
   tr->bytes += bytes;
+  tr->field_bytes += bytes;
   return GF_OK;
 }
 
@@ -193,7 +196,7 @@ gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **ou
   gf_tracer *tr;
   if ((st = tracer_alloc(f->n, lo, hi, f->origin, g, &tr, err)))
     return st;
-  st = alloc_entries(tr, 0, err);
+  st = alloc_entries(tr, 0, (size_t)tr->S * tr->S, err);
   /* Hits within gf_pack_check()'s 1e-5 of [0,1]^2 are clamped onto it. */
   size_t entries = (size_t)tr->S * tr->S;
   for (size_t e = 0; st == GF_OK && e < 2 * entries; e++) {
@@ -205,8 +208,11 @@ gf_status gf_tracer_create(const gf_gimage *g, const gf_field *f, gf_tracer **ou
 
 gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *err) {
   *out = NULL;
-  const gf_pack_section *fs = gf_pack_find(pack, GF_PACK_FIELD_UV);
-  if (!fs || !fs->data)
+  int sparse = gf_pack_field_is_sparse(pack);
+  const gf_pack_section *fs =
+      gf_pack_find(pack, sparse ? GF_PACK_FIELD_TILES : GF_PACK_FIELD_UV);
+  const gf_pack_section *ix = gf_pack_find(pack, GF_PACK_FIELD_INDEX);
+  if (gf_pack_has_field(pack) && (!fs || !fs->data || (sparse && !ix->data)))
     return gf_error_set(err, GF_ERR_ARGUMENT, "gf_tracer_from_pack: the field was not decoded");
   gf_gimage *g;
   gf_status st = gf_pack_decode_gimage(pack, &g, err);
@@ -217,9 +223,25 @@ gf_status gf_tracer_from_pack(const gf_pack *pack, gf_tracer **out, gf_error *er
   gf_gimage_free(g);
   if (st)
     return st;
+  if (!gf_pack_has_field(pack)) /* drawn, never looked up: no entries */
+    return finish(tr, GF_OK, out, err);
   int quantized = fs->encoding == GF_PACK_UV16;
-  st = alloc_entries(tr, quantized, err);
-  size_t entries = st == GF_OK ? (size_t)tr->S * tr->S : 0;
+  /* Sparse: the tiles and their index as the file holds them (the reader
+   * checked the index), so that lookups read exactly the dense entries. */
+  size_t texels = (size_t)fs->width * fs->height;
+  st = alloc_entries(tr, quantized, texels, err);
+  if (st == GF_OK && sparse) {
+    tr->M = ix->width;
+    size_t m2 = (size_t)tr->M * tr->M;
+    tr->tiles = malloc(m2 * sizeof *tr->tiles);
+    if (!tr->tiles)
+      st = gf_error_set(err, GF_ERR_NOMEM, "out of memory for a field index");
+    for (size_t k = 0; st == GF_OK && k < m2; k++)
+      tr->tiles[k] = gf_le_get32((const unsigned char *)ix->data + 4 * k);
+    tr->bytes += m2 * sizeof *tr->tiles;
+    tr->field_bytes += m2 * sizeof *tr->tiles;
+  }
+  size_t entries = st == GF_OK ? texels : 0;
   const unsigned char *d = fs->data;
   if (quantized)
     for (size_t e = 0; e < 2 * entries; e++)
@@ -245,5 +267,12 @@ void gf_tracer_get_info(const gf_tracer *tr, gf_tracer_info *info) {
   info->diagonal = tr->diagonal;
   info->has_normals = tr->nrm != NULL;
   info->quantized_field = tr->uvq != NULL;
+  info->has_field = tr->has_field;
+  info->sparse_field = tr->tiles != NULL;
+  info->field_bytes = tr->field_bytes;
   info->bytes = tr->bytes;
+}
+
+int gf_tracer_has_field(const gf_tracer *tr) {
+  return tr->has_field;
 }

@@ -16,8 +16,16 @@ struct gf_tracer {
   double origin[3];            /* the local frame's origin: object = origin + local */
   double box_diagonal;
   double diagonal; /* of the image's positions */
-  float *uvf;      /* 2 S^2 floats (-1 miss), or NULL */
-  uint16_t *uvq;   /* 2 S^2 uv16 codes, or NULL */
+  /* The entries: dense, entry (i, j) at 2 (i S + j); or sparse (tiles !=
+   * NULL, formats/gfp.md 1.2): tile k = tiles[(i / 8) M + j / 8], 0 all
+   * misses, else entry (i, j) at 2 ((k - 1) 64 + 8 (i % 8) + j % 8). Neither
+   * (uvf, uvq NULL) for a pack without a field: has_field 0. */
+  float *uvf;      /* 2 floats an entry (-1 miss), or NULL */
+  uint16_t *uvq;   /* 2 uv16 codes an entry, or NULL */
+  uint32_t *tiles; /* M x M tile index, or NULL (dense) */
+  uint32_t M;
+  int has_field;
+  size_t field_bytes;
   float *pos;      /* 3 N^2 */
   float *nrm;      /* 3 N^2, or NULL */
   /* Seams: gf_gimage_border_mates() (perimeter order of common/border.h):

@@ -1,6 +1,6 @@
 /* The runtime lookup of a geometry field (gf/trace.h), step for step as
- * gf-view's fragment shader runs it: the paper's TraceRay (Yuan et al.,
- * Eurographics 2006): into the box frame, entry and exit on the cube, the
+ * gf-view's fragment shader runs it: the paper's TraceRay (Li, Fan, Yin,
+ * Mueller, Kaufman and Gu, Eurographics 2006 short papers): into the box frame, entry and exit on the cube, the
  * sample indices on the cube's faces, the field entry, the surface point of
  * the geometry image. Sample layout: formats/field.md. The tracer itself is
  * made in trace_build.c; refine's walk is trace_refine.c. */
@@ -60,7 +60,16 @@ int gf_tracer_sample_position(const gf_tracer *tr, uint32_t i, double p[3]) {
 
 /* The field entry (i, j): 1 and its uv on a hit, 0 on a miss. */
 static inline int fetch(const gf_tracer *tr, uint32_t i, uint32_t j, double *u, double *v) {
-  size_t e = 2 * ((size_t)i * tr->S + j);
+  size_t e;
+  if (tr->tiles) { /* sparse (formats/gfp.md 1.2): the tile, then the entry in it */
+    uint32_t k = tr->tiles[(size_t)(i / GF_PACK_TILE) * tr->M + j / GF_PACK_TILE];
+    if (!k)
+      return 0;
+    e = 2 * ((size_t)(k - 1) * GF_PACK_TILE * GF_PACK_TILE + (i % GF_PACK_TILE) * GF_PACK_TILE +
+             j % GF_PACK_TILE);
+  } else {
+    e = 2 * ((size_t)i * tr->S + j);
+  }
   if (tr->uvq) {
     float fu, fv;
     if (!gf_pack_uv16_decode(tr->uvq + e, &fu, &fv))
@@ -202,6 +211,8 @@ int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode
                     gf_trace_hit *hit) {
   memset(hit, 0, sizeof *hit);
   hit->entry = hit->exit = UINT32_MAX;
+  if (!tr->has_field)
+    return 0; /* a .gfp without a field: never looked up (gf_tracer_lookup says so) */
   /* Everything below works in the local frame of the image and the field
    * (the difference is taken once, in double); positions go back out in
    * object coordinates. */
@@ -307,4 +318,18 @@ int gf_tracer_trace(const gf_tracer *tr, const gf_trace_ray *ray, gf_lookup mode
     h.position[k] += tr->origin[k];
   *hit = h;
   return 1;
+}
+
+gf_status gf_tracer_lookup(const gf_tracer *tr, const char *name, const gf_trace_ray *ray,
+                           gf_lookup mode, gf_trace_hit *hit, gf_error *err) {
+  if (!tr->has_field) {
+    memset(hit, 0, sizeof *hit);
+    hit->entry = hit->exit = UINT32_MAX;
+    return gf_error_set(err, GF_ERR_UNSUPPORTED,
+                        "%s%sthe object has no field (a .gfp of its geometry image alone): it is "
+                        "drawn, never looked up",
+                        name ? name : "", name ? ": " : "");
+  }
+  gf_tracer_trace(tr, ray, mode, hit);
+  return GF_OK;
 }
