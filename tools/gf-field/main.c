@@ -10,6 +10,7 @@
 #include "gf/gimage.h"
 #include "gf/io.h"
 #include "report.h"
+#include "target.h"
 #include "tool.h"
 
 enum {
@@ -42,6 +43,7 @@ static const tool_option options[] = {
      "refuse a table larger than MB megabytes (default 4096)"},
     {OPT_BRUTE_FORCE, 0, "brute-force", NULL,
      "test every segment against every triangle (the slow reference)"},
+    TARGET_OPTIONS,
     {OPT_DRY_RUN, 0, "dry-run", NULL,
      "show the memory the build (or band) needs, and exit (no -o needed)"},
     {0, 0, NULL, NULL, NULL}};
@@ -160,12 +162,18 @@ static int run(tool_args *argsp) {
   const char *value;
   int id;
   long n = GF_FIELD_DEFAULT_N, row_a = -1, row_b = -1, tile_k = 0, tile_count = 0;
+  field_target target; /* --target-error (target.c) */
+  int n_given = 0;
+  target_init(&target);
   int merge = 0, brute = 0, dry_run = 0;
   double max_mb = 4096;
   gf_field_compression comp = GF_FIELD_COMPRESSION_RLE;
   while ((id = tool_next_option(&args, &value))) {
     switch (id) {
-    case OPT_N: n = tool_parse_long("--n", value, GF_FIELD_MIN_N, GF_FIELD_MAX_N); break;
+    case OPT_N:
+      n = tool_parse_long("--n", value, GF_FIELD_MIN_N, GF_FIELD_MAX_N);
+      n_given = 1;
+      break;
     case OPT_ROWS: parse_rows(value, &row_a, &row_b); break;
     case OPT_TILE: parse_tile(value, &tile_k, &tile_count); break;
     case OPT_MERGE: merge = 1; break;
@@ -173,13 +181,14 @@ static int run(tool_args *argsp) {
     case OPT_MAX_MEMORY: max_mb = tool_parse_double("--max-memory", value, 1, 1e9); break;
     case OPT_BRUTE_FORCE: brute = 1; break;
     case OPT_DRY_RUN: dry_run = 1; break;
-    default: break;
+    default: target_option(&target, id, value); break;
     }
   }
   if (!args.output && !(dry_run && !merge))
     tool_usage_error("no output file (-o FIELD.exr, or -o - for standard output)");
   if (args.json && args.output && strcmp(args.output, "-") == 0)
     tool_usage_error("--json and -o - both want standard output");
+  target_check(&target, n_given, row_a >= 0 || tile_count, merge, dry_run, brute);
   if (merge) {
     if (row_a >= 0 || tile_count || brute || dry_run)
       tool_usage_error("--merge takes no --rows, --tile, --brute-force or --dry-run");
@@ -215,8 +224,9 @@ static int run(tool_args *argsp) {
   size_t bytes = gf_field_table_bytes((uint32_t)n, re - rb);
   size_t need = gf_field_build_bytes((uint32_t)n, re - rb, img->size);
   size_t max_bytes = (size_t)(max_mb * 1e6);
-  tool_note(&args, "%s: n = %ld: rows %u:%u of the %u x %u table: needs %.1f MB (table %.1f MB)",
-            in, n, rb, re, S, S, need / 1e6, bytes / 1e6);
+  if (!(target.error > 0)) /* else n comes from the search */
+    tool_note(&args, "%s: n = %ld: rows %u:%u of the %u x %u table: needs %.1f MB (table %.1f MB)",
+              in, n, rb, re, S, S, need / 1e6, bytes / 1e6);
   if (dry_run) {
     /* The estimate alone, for a scheduler's memory request (Slurm's --mem). */
     if (args.json) {
@@ -264,7 +274,8 @@ static int run(tool_args *argsp) {
   fo.progress_user = &prog;
   gf_field *field = NULL;
   gf_field_report st;
-  gf_status s = gf_field_build(img, &fo, &field, &st, &err);
+  gf_status s = target.error > 0 ? target_build(&target, &args, img, &fo, &field, &st, &err)
+                                 : gf_field_build(img, &fo, &field, &st, &err);
   tool_progress_end(&prog);
   if (s != GF_OK) {
     gf_gimage_free(img);
@@ -337,6 +348,8 @@ static int run(tool_args *argsp) {
     json_key(&j, "box_max");
     json_doubles(&j, box_max, 3);
     report_fields(&j, counts, REPORT_COUNT(counts));
+    if (target.error > 0)
+      target_json(&j, &target);
     report_end(&j);
   }
   gf_field_free(field);
