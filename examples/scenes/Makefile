@@ -5,10 +5,23 @@
 #   make                       objects (out/*.gfp) and pictures (out/NAME.png,
 #                              out/NAME-reference.png)
 #   make objects               the .gfp files only
+#   make plan                  what each scene needs (out/NAME.plan: gf-view --plan)
 #   make compare               PSNR of each GL picture against its reference
 #   make GF_BIN=../../build/tools   use a build's commands (default: $PATH)
-#   make FIELD_N=16 SIZE=129 OUT=small   a cheaper build elsewhere
+#   make FIELD_N=24 ALL_FIELDS=1 PACK_FLAGS=--dense OUT=before   every object at n = 24,
+#                              dense (what was built before plans and target errors)
 #   gf-view heads-ball.scene   (after make) the interactive window
+#
+# What is built follows the scenes (derived, never listed by hand): gf-view
+# --plan SCENE says which objects' fields the scene can look up, with which
+# lookup and target error (out/NAME.plan). An object whose field no scene
+# needs gets a .gfp without a field (gf-pack IMAGE -o X.gfp); the others get
+# gf-field --target-error: the smallest n of the ladder 4, 6, 8, 12, 16, 24,
+# 32 whose lookup (the scenes' own) misses or mistakes at most that fraction
+# of seeded test rays (refine: 0.0035, gf-field(1)), the strictest target and
+# hardest lookup the scenes ask for. out/NAME.need holds each object's union
+# and changes only when the plans do, so editing a scene rebuilds exactly the
+# objects whose needs it changed.
 #
 # Every gf command writes atomically, so an interrupted make leaves no file
 # that looks fresh. The scenes name their objects as out/NAME.gfp; with another
@@ -18,7 +31,9 @@ GF_BIN    ?=
 OUT       ?= out
 SIZE      ?= 257
 FLOOR_SIZE ?= 33
-FIELD_N   ?= 24
+FIELD_N   ?=
+ALL_FIELDS ?=
+FIELD_FLAGS ?=
 PARAM_FLAGS ?=
 PACK_FLAGS ?=
 VIEW_SIZE ?= 512x512
@@ -39,12 +54,15 @@ gf = $(if $(GF_BIN),$(GF_BIN)/$(1),$(1))
 # The objects a scene file names.
 objects_of = $(patsubst %,$(OUT)/%.gfp,$(shell sed -n 's/^object *[^ ]* .*gfp *\([^ ]*\)\.gfp.*/\1/p' $(1)))
 
-.PHONY: all objects pictures compare clean
+PLANS := $(SCENES:%=$(OUT)/%.plan)
+
+.PHONY: all objects plan pictures compare clean
 .DELETE_ON_ERROR:
 .SECONDARY:
 
 all: objects pictures
 objects: $(OBJECTS:%=$(OUT)/%.gfp)
+plan: $(PLANS)
 pictures: $(SCENES:%=$(OUT)/%.png) $(SCENES:%=$(OUT)/%-reference.png)
 
 $(OUT):
@@ -57,11 +75,35 @@ $(OUT)/%.uv.obj: $$(src_$$*) | $(OUT)
 $(OUT)/%.gimage.exr: $(OUT)/%.uv.obj
 	$(call gf,gf-gimage) -q --size $(if $(filter floor,$*),$(FLOOR_SIZE),$(SIZE)) $< -o $@
 
-$(OUT)/%.field.exr: $(OUT)/%.gimage.exr
-	$(call gf,gf-field) -q --n $(FIELD_N) $< -o $@
+# The scene's plan: one line per object, "object NAME GFP field LOOKUP
+# TARGET why" or "object NAME GFP none - - why" (gf-view(1), --plan).
+$(OUT)/%.plan: %.scene $(wildcard $(call gf,gf-view)) | $(OUT)
+	$(call gf,gf-view) --plan $< > $@.tmp && mv $@.tmp $@
 
-$(OUT)/%.gfp: $(OUT)/%.gimage.exr $(OUT)/%.field.exr
-	$(call gf,gf-pack) -q $(PACK_FLAGS) $^ -o $@
+# An object's needs over every scene: "field LOOKUP TARGET" (the hardest
+# lookup, nearest > linear > refine, and the smallest target) or "none";
+# rewritten only when it changes (make then rebuilds only what depends on it).
+$(OUT)/%.need: $(PLANS)
+	@awk -v o='$*.gfp' -v all='$(ALL_FIELDS)' ' \
+	  function rank(l) { return l == "nearest" ? 3 : l == "linear" ? 2 : 1 } \
+	  $$1 == "object" && $$3 == o && $$4 == "field" { \
+	    if (!n || $$6 + 0 < t + 0) t = $$6; \
+	    if (!n || rank($$5) > rank(l)) l = $$5; n++ } \
+	  END { if (n) print "field", l, t; else if (all) print "field refine 0.0035"; \
+	        else print "none" }' $(PLANS) > $@.tmp; \
+	cmp -s $@.tmp $@ || mv $@.tmp $@; rm -f $@.tmp
+
+need_of = $(file <$(OUT)/$(1).need)
+field_of = $(filter field,$(word 1,$(call need_of,$(1))))
+field_options = $(if $(FIELD_N),--n $(FIELD_N),--target-error $(word 3,$(call need_of,$(1))) \
+  --lookup $(word 2,$(call need_of,$(1))))
+
+# The field (when a scene needs it) and the .gfp, in one rule: both follow
+# the image and the object's needs.
+$(OUT)/%.gfp: $(OUT)/%.gimage.exr $(OUT)/%.need
+	$(if $(call field_of,$*),$(call gf,gf-field) -q $(call field_options,$*) $(FIELD_FLAGS) \
+	  $< -o $(OUT)/$*.field.exr)
+	$(call gf,gf-pack) -q $(PACK_FLAGS) $< $(if $(call field_of,$*),$(OUT)/$*.field.exr) -o $@
 
 $(OUT)/%-reference.png: %.scene $$(call objects_of,$$*.scene)
 	$(call gf,gf-view) -q $(VIEW_FLAGS) $< --assets $(OUT) --size $(VIEW_SIZE) --reference --snapshot $@

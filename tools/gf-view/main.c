@@ -10,10 +10,12 @@
 
 #include "gf/io.h"
 #include "gf/pack.h"
+#include "plan.h"
 #include "png_write.h"
 #include "reference.h"
 #include "render_bvh.h"
 #include "render_gl.h"
+#include "render_upload.h"
 #include "report.h"
 #include "scene.h"
 #include "tool.h"
@@ -35,7 +37,8 @@ enum {
   OPT_ASSETS,
   OPT_REFERENCE_GIMAGE,
   OPT_PLAY,
-  OPT_MAX_TEXTURE_SIZE
+  OPT_MAX_TEXTURE_SIZE,
+  OPT_PLAN
 };
 
 static const tool_option options[] = {
@@ -75,6 +78,9 @@ static const tool_option options[] = {
      "keep textures within NxN, below the driver's GL_MAX_TEXTURE_SIZE (to check a smaller GL)"},
     TOOL_OPT_JSON("print what was rendered and measured as one JSON object on stdout"),
     TOOL_OPT_THREADS,
+    {OPT_PLAN, 0, "plan", NULL,
+     "print which objects' fields the scene looks up (with which lookup and target error), "
+     "and exit"},
     {0, 0, NULL, NULL, NULL}};
 
 static const tool_info info = {
@@ -111,13 +117,14 @@ static void loaded_free(loaded *l) {
   l->count = 0;
 }
 
-static int little_endian(void) {
-  const uint16_t one = 1;
-  return *(const unsigned char *)&one == 1;
-}
-
-static gf_status load_objects(const scene *s, loaded *l, gf_error *err) {
+/* Loads every object's .gfp; a field goes to the GL only where the scene's
+ * plan needs it (plan.h), and a needed field the .gfp lacks is refused.
+ * every_field: also every other field a .gfp has (the window, whose keys
+ * change the depth and the lookup). */
+static gf_status load_objects(const scene *s, int every_field, loaded *l, gf_error *err) {
   memset(l, 0, sizeof *l);
+  scene_plan plan;
+  plan_make(s, &plan);
   for (int i = 0; i < s->object_count; i++) {
     const char *path = s->objects[i].gfp;
     l->count = i + 1;
@@ -127,28 +134,29 @@ static gf_status load_objects(const scene *s, loaded *l, gf_error *err) {
     if (st)
       return st;
     const gf_pack *p = l->pack[i];
-    const gf_pack_section *fs = gf_pack_find(p, GF_PACK_FIELD_UV);
-    if (!fs || !fs->data)
-      return gf_error_set(err, GF_ERR_FORMAT, "%s: the file has no field section", path);
+    const plan_object *po = &plan.objects[i];
+    if (po->needed && !gf_pack_has_field(p))
+      return gf_error_set(err, GF_ERR_INVALID,
+                          "%s:%d: object '%s': %s has no field, but the scene looks it up (%s "
+                          "line %d): build it with gf-field (gf-view --plan)",
+                          s->path, s->objects[i].line, s->objects[i].name, path,
+                          po->reason == PLAN_SHADOW ? "shadow rays from" : "rays from",
+                          s->instances[po->by_instance].line);
     view_object *v = &l->view[i];
     v->gimage_n = l->gimage[i]->size;
     v->positions = l->gimage[i]->positions;
     v->normals = l->gimage[i]->normals;
     v->colors = l->gimage[i]->colors;
-    v->field_n = p->n;
-    if (fs->encoding == GF_PACK_UV16 && little_endian()) {
-      /* The section's payload is the texture: uint16 pairs, 65535 a miss. */
-      v->field_uv16 = fs->data;
-      v->field_miss16 = 65535;
-    } else {
-      st = gf_pack_decode_field(p, &l->uvf[i], err);
-      if (st)
-        return st;
-      v->field_uv = l->uvf[i];
-    }
     memcpy(v->origin, p->origin, sizeof v->origin);
     memcpy(v->box_min, p->box_min, sizeof v->box_min);
     memcpy(v->box_max, p->box_max, sizeof v->box_max);
+    /* The .gfp's 16-bit codes and sparse tiles go to the GL as they are. */
+    view_object_gimage_from_pack(v, p);
+    if (!po->needed && !(every_field && gf_pack_has_field(p)))
+      continue; /* drawn, never looked up: no field (field_n 0) */
+    st = view_object_field_from_pack(v, p, &l->uvf[i], err);
+    if (st)
+      return st;
   }
   return GF_OK;
 }
@@ -329,7 +337,7 @@ static int run(tool_args *args, const run_options *o, scene *s) {
     loaded l;
     gl_headless *ctx = NULL;
     gl_renderer *r = NULL;
-    gf_status st = load_objects(s, &l, &err);
+    gf_status st = load_objects(s, 0, &l, &err);
     if (!st && (st = gl_headless_create(&ctx, &err)) != GF_OK)
       gf_error_prefix(&err, s->path);
     render_bvh_trace_gimage(o->reference_gimage); /* lookup bvh traces what the reference does */
@@ -492,7 +500,7 @@ int main(int argc, char **argv) {
   memset(&o, 0, sizeof o);
   o.frames = 1;
   const char *value, *lookup = NULL, *assets = NULL;
-  int depth = -1, id;
+  int depth = -1, id, plan = 0;
   while ((id = tool_next_option(&args, &value))) {
     switch (id) {
     case OPT_SNAPSHOT:
@@ -527,6 +535,7 @@ int main(int argc, char **argv) {
       o.play = value;
       break;
     }
+    case OPT_PLAN: plan = 1; break;
     case OPT_MAX_TEXTURE_SIZE:
       gl_limit_texture_size((int)tool_parse_long("--max-texture-size", value, 1, 1 << 20));
       break;
@@ -543,6 +552,9 @@ int main(int argc, char **argv) {
   if (o.reference && !o.compare && !o.snapshot)
     tool_usage_error("--reference needs --snapshot OUT.png (or --compare)");
   int headless = o.snapshot || o.reference || o.compare || o.frames > 1;
+  if (plan && (headless || o.exit_after || o.play))
+    tool_usage_error("--plan renders nothing: no --snapshot, --reference, --compare, --frames, "
+                     "--exit-after or --play");
   if (headless && (o.exit_after || o.play))
     tool_usage_error("--exit-after and --play are for the window (no --snapshot, --reference, "
                      "--compare or --frames)");
@@ -564,6 +576,17 @@ int main(int argc, char **argv) {
     scene_lookup_parse(lookup, &s->lookup);
   if (depth >= 0)
     s->depth = depth;
+  if (plan) { /* what the scene needs: no .gfp is read */
+    scene_plan sp;
+    plan_make(s, &sp);
+    if (args.json)
+      plan_print_json(stdout, s, &sp);
+    else
+      plan_print(stdout, s, &sp);
+    scene_free(s);
+    free(args.operands);
+    return TOOL_EXIT_OK;
+  }
   if (!o.width) {
     o.width = s->width ? s->width : 512;
     o.height = s->height ? s->height : 512;
@@ -576,7 +599,7 @@ int main(int argc, char **argv) {
     rc = TOOL_EXIT_FAILURE;
   } else {
     loaded l;
-    gf_status st = load_objects(s, &l, &err);
+    gf_status st = load_objects(s, 1, &l, &err);
     window_options wo = {o.width, o.height, o.exit_after, o.play, args.quiet};
     window_report wr;
     memset(&wr, 0, sizeof wr);

@@ -371,6 +371,7 @@ static gf_status parse_object(parser *p, scene *s) {
     return fail(p, "more than 16 objects", NULL, NULL);
   scene_object *o = &s->objects[s->object_count];
   memset(o, 0, sizeof *o);
+  o->line = p->line;
   const char *n;
   gf_status st = word(p, "object", &n);
   if (!st)
@@ -418,6 +419,7 @@ static gf_status parse_instance(parser *p, scene *s) {
   in.rotate[0] = in.rotate[4] = in.rotate[8] = 1;
   in.scale = 1;
   in.material = -1;
+  in.line = p->line;
   const char *n;
   gf_status st = word(p, "instance", &n);
   if (st)

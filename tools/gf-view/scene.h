@@ -47,6 +47,7 @@ typedef struct scene_light {
   int point; /* 0: directional (pos is the direction towards the light), 1: point */
   float pos[3];
   float color[3];
+  int shadow; /* 1: shadow rays test whether the light is blocked */
 } scene_light;
 
 typedef struct scene_object {
@@ -55,6 +56,7 @@ typedef struct scene_object {
   char *gfp;       /* resolved: against the assets folder (scene_set_assets), else the scene's */
   char *mesh;      /* original mesh for the reference renderer, resolved against the
                       scene's folder, or NULL */
+  int line;        /* the scene line that defines it, for messages */
 } scene_object;
 
 typedef struct scene_instance {
@@ -63,6 +65,7 @@ typedef struct scene_instance {
   double translate[3];
   double rotate[9]; /* row-major rotation, accumulated from the rotate clauses */
   double scale;     /* uniform, > 0 */
+  int line;         /* the scene line that places it, for messages */
 } scene_instance;
 
 typedef struct scene_camera {
