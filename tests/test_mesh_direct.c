@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "gf/mesh.h"
 #include "mesh_scan.h"
@@ -71,6 +72,9 @@ static void compare_text(const char *text, gf_mesh_format format, const char *la
 }
 
 static void *slurp(const char *path, size_t *n) {
+  struct stat st;
+  if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+    return NULL; /* a folder */
   FILE *f = fopen(path, "rb");
   if (!f)
     return NULL;

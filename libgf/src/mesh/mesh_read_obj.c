@@ -105,9 +105,9 @@ gf_status scan_obj(scan *s) {
     size_t most = s->size / 8 + 1;
     if (most > s->max_elements)
       most = s->max_elements;
-    if (gf_array_grow((void **)&s->pos, &s->pos_cap, most, 3 * sizeof(double)) ||
-        gf_array_grow((void **)&s->tris, &s->tri_cap, most, 3 * sizeof(uint32_t)))
-      return scan_nomem(s);
+    /* Only a hint: where the room is refused, the arrays grow as they fill. */
+    (void)gf_array_grow((void **)&s->pos, &s->pos_cap, most, 3 * sizeof(double));
+    (void)gf_array_grow((void **)&s->tris, &s->tri_cap, most, 3 * sizeof(uint32_t));
   } else {
     s->input = malloc(s->size + 1);
     if (!s->input)
