@@ -83,7 +83,7 @@ paper_gimage="0.8-20"
 paper_field="420-672"
 
 csv="$out/table1.csv"
-echo "mesh,faces,param_s,param_cpu_s,dcm_s,dcm_cpu_s,dcm_rc,gimage_s,gimage_cpu_s,field_s,field_cpu_s,field_hits,embree_s,embree_cpu_s,embree_way,embree_hits,field_over_embree,field_over_embree_cpu,param_over_dcm,param_over_dcm_cpu,field_compute_s,field_trace_cpu_s" >"$csv"
+echo "mesh,faces,param_s,param_cpu_s,dcm_s,dcm_cpu_s,dcm_rc,gimage_s,gimage_cpu_s,field_s,field_cpu_s,field_hits,embree_s,embree_cpu_s,embree_way,embree_hits,field_over_embree,field_over_embree_cpu,param_over_dcm,param_over_dcm_cpu,field_compute_s,field_trace_cpu_s,pack_s,pack_cpu_s,chain_s,chain_cpu_s" >"$csv"
 for name in sphere-1922 torus-7938 mountain mask-x9 bob-x9; do
   mesh="$work/meshes/$name.obj"
   faces=$(grep -c '^f ' "$mesh")
@@ -122,6 +122,17 @@ for name in sphere-1922 torus-7938 mountain mask-x9 bob-x9; do
   # threads' processor seconds (what compares with Embree's trace alone).
   field_compute=$(sed -n 's/.*"compute_seconds": *\([0-9.e+-]*\).*/\1/p' "$work/$name.field.out" | head -n 1)
   field_trace_cpu=$(sed -n 's/.*"trace_cpu_seconds": *\([0-9.e+-]*\).*/\1/p' "$work/$name.field.out" | head -n 1)
+  # gf-pack of the last field, and the whole chain mesh -> .gfp (gf-field's
+  # median run): the issue-15 goal is at most 2 s for 100K faces.
+  pack_s=NA pack_cpu=NA
+  if [ -x "$tools/gf-pack" ]; then
+    # shellcheck disable=SC2046 # "wall cpu rc", split on purpose
+    set -- $(timed "$work/$name.pack" "$tools/gf-pack" -q "$gi" "$fi" -o "$work/$name.gfp")
+    [ "$3" = 0 ] && pack_s=$1 pack_cpu=$2
+  fi
+  chain=$(awk -v a="$param_s" -v b="$gimage_s" -v c="$field_s" -v d="$pack_s" \
+    -v ac="$param_cpu" -v bc="$gimage_cpu" -v cc="$field_cpu" -v dc="$pack_cpu" 'BEGIN {
+      if (d == "NA") print "NA,NA"; else printf "%.3f,%.3f\n", a + b + c + d, ac + bc + cc + dc }')
   embree_s=NA embree_cpu=NA embree_way=NA embree_hits=NA
   if [ -n "$embree" ]; then
     "$embree" -n "$n" -j "$threads" -r "$repeat" "$gi" >"$work/$name.embree.csv"
@@ -138,7 +149,7 @@ for name in sphere-1922 torus-7938 mountain mask-x9 bob-x9; do
       r3 = d > 0 ? sprintf("%.3f", p / d) : "NA";
       r4 = dc > 0 ? sprintf("%.3f", pc / dc) : "NA";
       print r1 "," r2 "," r3 "," r4 }')
-  echo "$name,$faces,$param_s,$param_cpu,$dcm_s,$dcm_cpu,$dcm_rc,$gimage_s,$gimage_cpu,$field_s,$field_cpu,$field_hits,$embree_s,$embree_cpu,$embree_way,$embree_hits,$ratios,$field_compute,$field_trace_cpu" >>"$csv"
+  echo "$name,$faces,$param_s,$param_cpu,$dcm_s,$dcm_cpu,$dcm_rc,$gimage_s,$gimage_cpu,$field_s,$field_cpu,$field_hits,$embree_s,$embree_cpu,$embree_way,$embree_hits,$ratios,$field_compute,$field_trace_cpu,$pack_s,$pack_cpu,$chain" >>"$csv"
 done
 
 echo "Table 1 (Li et al., EG 2006 short papers) beside gf, $(nproc 2>/dev/null || echo '?') cores, load $(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?'):"
@@ -154,6 +165,12 @@ awk -F, 'NR == 1 { printf "%-12s %6s | %15s %15s %6s | %13s | %15s %15s %8s | %7
                   $1, $2, $3, $4, $5, $6, ($7 == 0 ? " " : "!"), $19, $8, $9, $10, $11, $13, $14,
                   ($16 == "NA" ? "NA" : sprintf("%+d", $16 - $12)), $17, $18,
                   ($14 == "NA" || $14 == 0 ? "NA" : sprintf("%.3f", $22 / $14)) }' "$csv"
+echo "Per stage and the whole chain mesh -> .gfp (wall seconds, processor seconds; goal: chain <= 2 s per 100K faces):"
+awk -F, 'function f(x) { return x == "NA" ? "   NA" : sprintf("%5.2f", x) }
+         NR == 1 { printf "%-12s %6s | %13s %13s %13s %13s | %13s\n", "mesh", "faces", "gf-param",
+                     "gf-gimage", "gf-field", "gf-pack", "chain"; next }
+         { printf "%-12s %6d | %s (%s) %s (%s) %s (%s) %s (%s) | %s (%s)\n", $1, $2, f($3), f($4),
+                  f($8), f($9), f($10), f($11), f($23), f($24), f($25), f($26) }' "$csv"
 echo "(fld/Emb: gf-field's whole process over Embree's trace-only time, wall; (cpu): processor seconds;"
 echo " trace/Emb: gf-field's tracing threads' processor seconds over Embree's, the tracing alone;"
 echo " the goal is at most 0.5. The field step's cost depends on the 257^2 image (131,072 triangles), not the mesh.)"
