@@ -44,8 +44,7 @@ static const tool_option options[] = {
     {OPT_NO_COLOR, 0, "no-color", NULL, "leave out the color channels R G B"},
     {OPT_TEXTURE, 0, "texture", "PNG", "colors from a texture, looked up through --texture-mesh"},
     {OPT_TEXTURE_MESH, 0, "texture-mesh", "MESH",
-     "the original mesh whose uv address --texture (a glTF one: its base-colour texture "
-     "without --texture)"},
+     "the original mesh whose uv address --texture, or a glTF with its own texture"},
     {OPT_COMPRESSION, 0, "compression", "C",
      "EXR compression: zip (default), zips, piz, rle or none"},
     {OPT_NO_ERROR, 0, "no-error", NULL, "do not measure the error against the mesh"},
