@@ -199,7 +199,7 @@ set output "$out/view-time-psnr.png"
 set datafile missing ""
 set multiplot layout $rows,$cols title "gf-view ${width}x${height} on $renderer: frame time against the reflection pixels' PSNR (vs exact ray tracing)"
 set grid
-set key outside bottom center horizontal
+set key outside right top vertical
 set logscale y
 set xlabel "PSNR of the reflection pixels (dB; 100: identical)"
 set ylabel "frame time (ms)"
