@@ -30,4 +30,19 @@ else
   skip_part "gf-param is not built in $GF_BIN: no stage to build, the rebuild checks skipped"
 fi
 echo "$plan" | grep -q "b\.off\|out/b\." && bad "untouched mesh rebuilt: $plan" || ok
+# An option change rebuilds what it affects (the stamp files), nothing else.
+mk all >>make.log 2>&1 && ok || bad "make after the touch"
+plan=$(mk -n all FIELD_N=6)
+echo "$plan" | grep -q "gf-field.*--n 6" && ok || bad "FIELD_N=6 rebuilds no field: $plan"
+echo "$plan" | grep -q "gf-gimage\|gf-param" && bad "FIELD_N=6 rebuilt an earlier stage: $plan" || ok
+# Mesh paths in MESHES; what is missing is said up front.
+make -s -f "$GF_SRC/examples/Makefile" GF_BIN="$GF_BIN" MESHES="meshes/a.obj" OUT=out2 GIMAGE_SIZE=65 FIELD_N=8 -n all >plan.txt 2>&1 &&
+  grep -q "out2/a.gfp\|gf-param.*meshes/a.obj" plan.txt && ok || bad "MESHES as paths: $(cat plan.txt)"
+mkdir -p empty
+rc=0; make -s -C empty -f "$GF_SRC/examples/Makefile" GF_BIN="$GF_BIN" >err.txt 2>&1 || rc=$?
+[ "$rc" != 0 ] && grep -q "no meshes" err.txt && ok || bad "no meshes: exit $rc: $(cat err.txt)"
+rc=0; env -u GF_BIN PATH=/usr/bin:/bin make -s -f "$GF_SRC/examples/Makefile" MESH_DIR=meshes OUT=out3 >err.txt 2>&1 || rc=$?
+[ "$rc" != 0 ] && grep -q "not on PATH.*GF_BIN" err.txt && ok || bad "no gf on PATH: exit $rc: $(cat err.txt)"
+rc=0; make -s -f "$GF_SRC/examples/Makefile" GF_BIN=/nonexistent MESH_DIR=meshes OUT=out3 >err.txt 2>&1 || rc=$?
+[ "$rc" != 0 ] && grep -q "no gf-param in GF_BIN" err.txt && ok || bad "bad GF_BIN: exit $rc: $(cat err.txt)"
 cmd_end

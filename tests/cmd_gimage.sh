@@ -97,7 +97,7 @@ done
 expect 1 "$I" --png nope.png --channel R torus.exr
 has "no R channel" err.txt
 [ ! -e nope.png ] && ok || bad "nope.png left behind"
-expect 1 "$I" --png nope.png --channel Q torus.exr
+expect 2 "$I" --png nope.png --channel Q torus.exr  # a bad option value: usage
 head -c 2000 torus.exr >trunc.exr
 expect 1 "$I" trunc.exr
 has "trunc.exr" err.txt

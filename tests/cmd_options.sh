@@ -67,7 +67,7 @@ grep -a -q "^format binary_little_endian" stdout-bin.ply && ok || bad "-f ply --
 expect 0 "$I" --json -f ply - <stdout-bin.ply
 check out.txt 'd["has_uv"] and d["flipped_triangles"] == 0 and d["faces"] == 8296'
 expect_msg 2 "'stl' is not obj, ply or glb" "$P" "$MASK" -o x.obj -f stl
-expect_msg 2 "must be .obj, .ply or .glb" "$P" "$MASK" -o x.dat
+expect_msg 2 "must end in .obj, .ply or .glb" "$P" "$MASK" -o x.dat
 absent x.obj
 absent x.dat
 
@@ -225,7 +225,7 @@ for c in gf-param gf-gimage gf-field gf-pack; do
   expect 0 "${cmd[@]}" --progress
   [ "$(progress err.txt)" -ge 1 ] && ok || bad "$c --progress: no progress line: $(head -c 300 err.txt)"
   [ "$(progress out.txt)" = 0 ] && ok || bad "$c --progress: progress on stdout"
-  grep -q "gf-[a-z]*: prog[-a-z0-9.]*: " err.txt && ok || bad "$c --progress: the summary line is gone: $(cat err.txt)"
+  grep -q "gf-[a-z]*: \(prog\|rough\)[-a-z0-9.]*: " err.txt && ok || bad "$c --progress: the summary line is gone: $(cat err.txt)"
   expect 0 "${cmd[@]}" --no-progress
   [ "$(progress err.txt)" = 0 ] && ok || bad "$c --no-progress: progress shown"
   # --json on stdout stays a clean JSON document with --progress.
@@ -244,7 +244,7 @@ if have script "the progress checks on a terminal"; then
       bad "$c on a terminal: exit $rc, no progress: $(head -c 300 tty.txt)"
     rc=0
     script -qec "$line --no-progress" /dev/null </dev/null >tty.txt 2>&1 || rc=$?
-    [ "$rc" = 0 ] && [ "$(progress tty.txt)" = 0 ] && grep -q "gf-[a-z]*: prog[-a-z0-9.]*: " tty.txt && ok ||
+    [ "$rc" = 0 ] && [ "$(progress tty.txt)" = 0 ] && grep -q "gf-[a-z]*: \(prog\|rough\)[-a-z0-9.]*: " tty.txt && ok ||
       bad "$c --no-progress on a terminal: exit $rc: $(head -c 300 tty.txt)"
   done
 fi

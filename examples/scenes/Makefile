@@ -113,8 +113,10 @@ $(OUT)/%.png: %.scene $$(call objects_of,$$*.scene)
 
 compare: objects
 	@for s in $(SCENES); do \
-	  printf '%-14s ' $$s; \
-	  $(call gf,gf-view) $(VIEW_FLAGS) $$s.scene --assets $(OUT) --size $(VIEW_SIZE) --compare || exit 1; \
+	  r=$$($(call gf,gf-view) -q $(VIEW_FLAGS) $$s.scene --assets $(OUT) --size $(VIEW_SIZE) \
+	    --compare --json) || exit 1; \
+	  printf '%s\n' "$$r" | awk -v s=$$s -F '"psnr":|,"psnr_reflection":|,"psnr_diffuse":' \
+	    '{ printf "%-14s psnr %.2f dB, reflection pixels %.2f dB\n", s, $$2, $$3 }'; \
 	done
 
 clean:

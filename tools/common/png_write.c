@@ -27,7 +27,7 @@ static void on_png_warning(png_structp png, png_const_charp msg) {
 /* Separate from tool_png_write so that nothing the setjmp may return to
  * lives in a register that longjmp clobbers. */
 static int encode(FILE *fp, uint32_t width, uint32_t height, int channels, const uint8_t *pixels,
-                  size_t stride, png_failure *failure) {
+                  size_t stride, const char *comment, png_failure *failure) {
   png_structp png =
       png_create_write_struct(PNG_LIBPNG_VER_STRING, failure, on_png_error, on_png_warning);
   if (!png)
@@ -45,6 +45,14 @@ static int encode(FILE *fp, uint32_t width, uint32_t height, int channels, const
   png_set_IHDR(png, info, width, height, 8,
                channels == 4 ? PNG_COLOR_TYPE_RGBA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (comment) {
+    png_text text;
+    memset(&text, 0, sizeof text);
+    text.compression = PNG_TEXT_COMPRESSION_NONE;
+    text.key = (png_charp) "Comment";
+    text.text = (png_charp)comment;
+    png_set_text(png, info, &text, 1);
+  }
   png_write_info(png, info);
   for (uint32_t y = 0; y < height; y++)
     png_write_row(png, (png_const_bytep)(pixels + (size_t)y * stride));
@@ -55,6 +63,12 @@ static int encode(FILE *fp, uint32_t width, uint32_t height, int channels, const
 
 gf_status tool_png_write(const char *path, uint32_t width, uint32_t height, int channels,
                          const uint8_t *pixels, size_t stride, gf_error *err) {
+  return tool_png_write_comment(path, width, height, channels, pixels, stride, NULL, err);
+}
+
+gf_status tool_png_write_comment(const char *path, uint32_t width, uint32_t height, int channels,
+                                 const uint8_t *pixels, size_t stride, const char *comment,
+                                 gf_error *err) {
   if (width == 0 || height == 0 || width > 65535 || height > 65535)
     return gf_error_set(err, GF_ERR_ARGUMENT, "%s: cannot write a %u x %u picture", path, width,
                         height);
@@ -66,7 +80,7 @@ gf_status tool_png_write(const char *path, uint32_t width, uint32_t height, int 
   if (s)
     return s;
   png_failure failure = {{0}};
-  if (encode(fp, width, height, channels, pixels, stride, &failure)) {
+  if (encode(fp, width, height, channels, pixels, stride, comment, &failure)) {
     gf_atomic_abort(f);
     return gf_error_set(err, GF_ERR_IO, "%s: cannot write PNG: %s", path,
                         failure.message[0] ? failure.message : "out of memory");
@@ -101,27 +115,81 @@ uint8_t tool_srgb8(double v) {
   return (uint8_t)(s * 255 + 0.5);
 }
 
+/* A 3 x 5 font for the legend's numbers: each glyph five rows of 3 bits. */
+static const struct {
+  char c;
+  uint8_t rows[5];
+} glyphs[] = {{'0', {7, 5, 5, 5, 7}}, {'1', {2, 6, 2, 2, 7}}, {'2', {7, 1, 7, 4, 7}},
+              {'3', {7, 1, 7, 1, 7}}, {'4', {5, 5, 7, 1, 1}}, {'5', {7, 4, 7, 1, 7}},
+              {'6', {7, 4, 7, 5, 7}}, {'7', {7, 1, 1, 1, 1}}, {'8', {7, 5, 7, 5, 7}},
+              {'9', {7, 5, 7, 1, 7}}, {'.', {0, 0, 0, 0, 2}}, {'-', {0, 0, 7, 0, 0}},
+              {'+', {0, 2, 7, 2, 0}}, {'e', {0, 3, 7, 4, 3}}, {'n', {0, 6, 5, 5, 5}},
+              {'a', {0, 3, 5, 5, 3}}, {'i', {2, 0, 2, 2, 2}}, {'f', {3, 4, 6, 4, 4}}};
+
+/* Draws s at (x, y), 2 pixels per font pixel, white; returns the width. */
+static uint32_t draw_text(uint8_t *rgb, uint32_t w, uint32_t h, uint32_t x, uint32_t y,
+                          const char *s) {
+  uint32_t x0 = x;
+  for (; *s; s++, x += 8) {
+    const uint8_t *rows = NULL;
+    for (size_t g = 0; g < sizeof glyphs / sizeof *glyphs; g++)
+      if (glyphs[g].c == *s)
+        rows = glyphs[g].rows;
+    for (int r = 0; rows && r < 10; r++)
+      for (int c = 0; c < 6; c++)
+        if ((rows[r / 2] >> (2 - c / 2)) & 1) {
+          uint32_t px = x + (uint32_t)c, py = y + (uint32_t)r;
+          if (px < w && py < h)
+            memset(rgb + 3 * ((size_t)py * w + px), 255, 3);
+        }
+  }
+  return x - x0;
+}
+
+static uint32_t text_width(const char *s) {
+  return (uint32_t)strlen(s) * 8;
+}
+
 gf_status tool_png_write_scalar(const char *path, uint32_t width, uint32_t height,
                                 const float *values, size_t stride, size_t row_stride, double lo,
-                                double hi, gf_error *err) {
+                                double hi, const char *label, gf_error *err) {
   if (width == 0 || height == 0 || width > 65535 || height > 65535)
     return gf_error_set(err, GF_ERR_ARGUMENT, "%s: cannot write a %u x %u picture", path, width,
                         height);
-  uint8_t *rgb = malloc((size_t)width * height * 3);
+  const uint32_t W = width < TOOL_PNG_LEGEND_MIN_WIDTH ? TOOL_PNG_LEGEND_MIN_WIDTH : width;
+  const uint32_t H = height + TOOL_PNG_LEGEND_HEIGHT;
+  if (H > 65535)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: cannot write a %u x %u picture", path, W, H);
+  uint8_t *rgb = calloc((size_t)W * H, 3);
   if (!rgb)
-    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %u x %u picture", width, height);
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %u x %u picture", W, H);
   double range = hi - lo;
+  /* The legend: a bar from lo to hi over the width, the numbers under it. */
+  for (uint32_t x = 2; x + 2 < W; x++) {
+    uint8_t c[3];
+    tool_colormap((double)(x - 2) / (double)(W - 5), c);
+    for (uint32_t y = height + 3; y < height + 11; y++)
+      memcpy(rgb + 3 * ((size_t)y * W + x), c, 3);
+  }
+  char a[32], b[32];
+  snprintf(a, sizeof a, "%.4g", lo);
+  snprintf(b, sizeof b, "%.4g", hi);
+  draw_text(rgb, W, H, 2, height + 15, a);
+  if (text_width(b) + 2 < W)
+    draw_text(rgb, W, H, W - 2 - text_width(b), height + 15, b);
+  char comment[256];
+  snprintf(comment, sizeof comment, "%s: %.9g .. %.9g", label ? label : "value", lo, hi);
   for (uint32_t y = 0; y < height; y++)
     for (uint32_t x = 0; x < width; x++) {
       double v = values[(size_t)y * row_stride + (size_t)x * stride];
-      uint8_t *p = rgb + 3 * ((size_t)y * width + x);
+      uint8_t *p = rgb + 3 * ((size_t)y * W + x);
       if (!isfinite(v)) {
         p[0] = TOOL_PNG_MISS_R, p[1] = TOOL_PNG_MISS_G, p[2] = TOOL_PNG_MISS_B;
         continue;
       }
       tool_colormap(range > 0 ? (v - lo) / range : 0.5, p);
     }
-  gf_status s = tool_png_write(path, width, height, 3, rgb, (size_t)width * 3, err);
+  gf_status s = tool_png_write_comment(path, W, H, 3, rgb, (size_t)W * 3, comment, err);
   free(rgb);
   return s;
 }

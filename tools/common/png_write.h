@@ -30,12 +30,25 @@ void tool_colormap(double t, uint8_t rgb[3]);
 /* Linear [0,1] to an sRGB-encoded byte (clamped). */
 uint8_t tool_srgb8(double linear);
 
+/* As tool_png_write, with a text chunk "Comment" holding `comment` (NULL:
+ * none). */
+gf_status tool_png_write_comment(const char *path, uint32_t width, uint32_t height, int channels,
+                                 const uint8_t *pixels, size_t stride, const char *comment,
+                                 gf_error *err);
+
 /* Writes one float per pixel through tool_colormap, mapping [lo, hi] onto
  * [0, 1] (lo == hi: everything 0.5). Value (x, y) is
  * values[y * row_stride + x * stride] (strides in floats). Non-finite values
- * get the TOOL_PNG_MISS color. */
+ * get the TOOL_PNG_MISS color. Below the picture, a legend: the colour bar
+ * from lo (left) to hi (right) with both numbers drawn under its ends (the
+ * picture is widened to TOOL_PNG_LEGEND_MIN_WIDTH if narrower, on black);
+ * the PNG's Comment chunk says "LABEL: LO .. HI". */
 gf_status tool_png_write_scalar(const char *path, uint32_t width, uint32_t height,
                                 const float *values, size_t stride, size_t row_stride, double lo,
-                                double hi, gf_error *err);
+                                double hi, const char *label, gf_error *err);
+
+/* The legend's size: TOOL_PNG_LEGEND_HEIGHT rows under the picture. */
+#define TOOL_PNG_LEGEND_HEIGHT 28
+#define TOOL_PNG_LEGEND_MIN_WIDTH 200
 
 #endif

@@ -7,12 +7,18 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
 #include "gf/io.h"
 
 static const char *program = "gf";
+static const char *stdout_owner; /* what claimed standard output, or NULL */
+static const char *stdin_owner;  /* what claimed standard input, or NULL */
+static char stdin_copies[4][32]; /* paths made by tool_stdin_file/tool_bytes_file */
+static int stdin_copy_count;
 
 void (*tool_exit)(int status) = exit;
 
@@ -40,6 +46,7 @@ void tool_init(tool_args *args, const tool_info *info, int argc, char **argv) {
     exit(TOOL_EXIT_FAILURE);
   }
   program = info->name;
+  stdout_owner = stdin_owner = NULL;
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
@@ -66,6 +73,11 @@ static void print_help(const tool_info *info) {
       snprintf(left + n, sizeof left - (size_t)n, " %s", o->arg);
     printf("  %-26s %s\n", left, o->help);
   }
+  printf("\nStreams: '-' names standard input or standard output wherever a file is read or\n"
+         "written. Standard output carries one stream (the data, --json, or a picture): asking\n"
+         "for two is bad usage, and a text summary moves to standard error. Binary data is\n"
+         "never written to a terminal. Outputs are checked before any work (folder, name).\n"
+         "-q prints only errors; -v adds detail (timings, sizes) on standard error.\n");
   printf("\nExit status: 0 success, 1 failure (bad input data, I/O), 2 bad usage.\n");
 }
 
@@ -85,11 +97,192 @@ void tool_usage_error(const char *fmt, ...) {
   abort(); /* tool_exit must not return */
 }
 
-void tool_check_output(const tool_args *args, const char *forms) {
+void tool_check_output_ext(const tool_args *args, const char *forms, const char *exts, int binary) {
   if (!args->output)
     tool_usage_error("no output file (-o %s, or -o - for standard output)", forms);
-  if (args->json && strcmp(args->output, "-") == 0)
-    tool_usage_error("--json and -o - both want standard output");
+  tool_check_output_path("-o", args->output, exts, binary);
+}
+
+void tool_check_output(const tool_args *args, const char *forms) {
+  tool_check_output_ext(args, forms, NULL, 1);
+}
+
+/* ---- Streams and outputs -------------------------------------------------- */
+
+
+void tool_claim_stdout(const char *what) {
+  if (stdout_owner)
+    tool_usage_error("%s and %s both want standard output", stdout_owner, what);
+  stdout_owner = what;
+}
+
+const char *tool_stdout_owner(void) {
+  return stdout_owner;
+}
+
+FILE *tool_text_stream(void) {
+  return stdout_owner ? stderr : stdout;
+}
+
+void tool_claim_stdin(const char *what) {
+  if (stdin_owner)
+    tool_usage_error("%s and %s both want standard input (it can be read only once)",
+                     stdin_owner, what);
+  stdin_owner = what;
+}
+
+/* ".obj, .ply or .glb" from "obj|ply|glb". */
+static void list_extensions(const char *exts, char *out, size_t cap) {
+  size_t used = 0;
+  out[0] = 0;
+  const char *p = exts;
+  while (*p && used + 8 < cap) {
+    const char *bar = strchr(p, '|');
+    size_t len = bar ? (size_t)(bar - p) : strlen(p);
+    const char *sep = used == 0 ? "" : bar ? ", " : " or ";
+    used += (size_t)snprintf(out + used, cap - used, "%s.%.*s", sep, (int)len, p);
+    p += len + (bar != NULL);
+  }
+}
+
+static int has_extension(const char *path, const char *exts) {
+  const char *dot = strrchr(path, '.');
+  const char *slash = strrchr(path, '/');
+  if (!dot || (slash && dot < slash))
+    return 0;
+  dot++;
+  size_t n = strlen(dot);
+  for (const char *p = exts; *p;) {
+    const char *bar = strchr(p, '|');
+    size_t len = bar ? (size_t)(bar - p) : strlen(p);
+    if (len == n && strncasecmp(p, dot, n) == 0)
+      return 1;
+    p += len + (bar != NULL);
+  }
+  return 0;
+}
+
+void tool_check_output_path(const char *option, const char *path, const char *exts, int binary) {
+  if (strcmp(path, "-") == 0) {
+    static char what[4][64];
+    static int claims;
+    char *w = what[claims++ & 3];
+    snprintf(w, sizeof what[0], "%s -", option);
+    tool_claim_stdout(w);
+    if (binary && isatty(STDOUT_FILENO)) {
+      fprintf(stderr, "%s: %s -: standard output is a terminal: not writing binary data to it "
+              "(redirect it, or name a file)\n", program, option);
+      tool_exit(TOOL_EXIT_FAILURE);
+      abort();
+    }
+    return;
+  }
+  struct stat st;
+  size_t len = strlen(path);
+  if (!*path || path[len - 1] == '/' || (stat(path, &st) == 0 && S_ISDIR(st.st_mode)))
+    tool_usage_error("%s %s: is a folder; name the file to write", option, path);
+  if (exts && !has_extension(path, exts)) {
+    char list[96];
+    list_extensions(exts, list, sizeof list);
+    tool_usage_error("%s %s: the name must end in %s", option, path, list);
+  }
+  char dir[4096];
+  const char *slash = strrchr(path, '/');
+  if (!slash)
+    snprintf(dir, sizeof dir, ".");
+  else if (slash == path)
+    snprintf(dir, sizeof dir, "/");
+  else
+    snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+  if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+    tool_error("%s %s: the folder %s does not exist", option, path, dir);
+    tool_exit(TOOL_EXIT_FAILURE);
+    abort();
+  }
+  if (access(dir, W_OK | X_OK) != 0) {
+    tool_error("%s %s: the folder %s is not writable", option, path, dir);
+    tool_exit(TOOL_EXIT_FAILURE);
+    abort();
+  }
+}
+
+/* An unlinked temporary file holding `size` bytes of `data` (or, when data
+ * is NULL, all of standard input), reopened through /dev/fd. */
+static const char *spool(const void *data, size_t size) {
+  if (stdin_copy_count == 4) {
+    tool_error("standard input: too many copies");
+    return NULL;
+  }
+  const char *tmp = getenv("TMPDIR");
+  char name[4096];
+  snprintf(name, sizeof name, "%s/gf-stdin-XXXXXX", tmp && *tmp ? tmp : "/tmp");
+  int fd = mkstemp(name);
+  if (fd < 0) {
+    tool_error("standard input: cannot make a temporary copy in %s: %s",
+               tmp && *tmp ? tmp : "/tmp", strerror(errno));
+    return NULL;
+  }
+  unlink(name); /* gone when the process ends, however it ends */
+  int ok = 1;
+  if (data) {
+    const char *p = data;
+    for (size_t left = size; ok && left;) {
+      ssize_t w = write(fd, p, left);
+      if (w < 0 && errno == EINTR)
+        continue;
+      ok = w > 0;
+      if (ok)
+        p += w, left -= (size_t)w;
+    }
+  } else {
+    char buf[1 << 16];
+    for (;;) {
+      ssize_t r = read(STDIN_FILENO, buf, sizeof buf);
+      if (r < 0 && errno == EINTR)
+        continue;
+      if (r <= 0) {
+        ok = r == 0;
+        break;
+      }
+      for (ssize_t off = 0; ok && off < r;) {
+        ssize_t w = write(fd, buf + off, (size_t)(r - off));
+        if (w < 0 && errno == EINTR)
+          continue;
+        ok = w > 0;
+        off += w > 0 ? w : 0;
+      }
+    }
+  }
+  if (!ok) {
+    tool_error("standard input: cannot copy it to a temporary file: %s", strerror(errno));
+    close(fd);
+    return NULL;
+  }
+  char *path = stdin_copies[stdin_copy_count++];
+  snprintf(path, sizeof stdin_copies[0], "/dev/fd/%d", fd);
+  return path;
+}
+
+const char *tool_stdin_file(void) {
+  return spool(NULL, 0);
+}
+
+const char *tool_bytes_file(const void *data, size_t size) {
+  return spool(data, size);
+}
+
+void tool_rename_stdin(gf_error *err) {
+  for (int i = 0; i < stdin_copy_count; i++) {
+    const char *p = stdin_copies[i];
+    size_t n = strlen(p);
+    char *at;
+    while ((at = strstr(err->message, p)) != NULL) {
+      char rest[sizeof err->message];
+      snprintf(rest, sizeof rest, "%s", at + n);
+      size_t head = (size_t)(at - err->message);
+      snprintf(at, sizeof err->message - head, "standard input%s", rest);
+    }
+  }
 }
 
 const char *tool_input_name(const char *path) {
@@ -166,8 +359,14 @@ int tool_next_option(tool_args *a, const char **value) {
       handle_shared(a, o, *value);
       return o->id;
     }
-    if (a->index >= a->argc)
+    if (a->index >= a->argc) {
+      /* The options are done: --json's report claims standard output. */
+      if (a->json && !a->json_claimed) {
+        a->json_claimed = 1;
+        tool_claim_stdout("--json");
+      }
       return 0;
+    }
     char *arg = a->argv[a->index];
     if (a->only_operands || arg[0] != '-' || strcmp(arg, "-") == 0) {
       a->operands[a->operand_count++] = arg;
@@ -227,12 +426,23 @@ double tool_parse_double(const char *option, const char *value, double lo, doubl
   return v;
 }
 
+static char last_error[512];
+unsigned long tool_json_documents;
+
 void tool_error(const char *fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
+  va_list copy;
+  va_copy(copy, ap);
+  vsnprintf(last_error, sizeof last_error, fmt, copy);
+  va_end(copy);
   vmessage(fmt, ap);
   fputc('\n', stderr);
   va_end(ap);
+}
+
+const char *tool_last_error(void) {
+  return last_error;
 }
 
 int tool_fail(const gf_error *err) {
@@ -242,6 +452,16 @@ int tool_fail(const gf_error *err) {
 
 void tool_note(const tool_args *args, const char *fmt, ...) {
   if (args->quiet)
+    return;
+  va_list ap;
+  va_start(ap, fmt);
+  vmessage(fmt, ap);
+  fputc('\n', stderr);
+  va_end(ap);
+}
+
+void tool_verbose(const tool_args *args, const char *fmt, ...) {
+  if (args->quiet || !args->verbose)
     return;
   va_list ap;
   va_start(ap, fmt);
@@ -338,6 +558,14 @@ void json_begin(tool_json *j, FILE *fp, int pretty) {
 
 void json_end(tool_json *j) {
   fputc('\n', j->fp);
+  tool_json_documents++;
+}
+
+void json_format_version(tool_json *j, int major, int minor) {
+  char v[32];
+  snprintf(v, sizeof v, "%d.%d", major, minor);
+  json_key(j, "format_version");
+  json_string(j, v);
 }
 
 /* An object or array opens with `open` and closes with `close`; an empty one

@@ -74,6 +74,7 @@ typedef struct tool_args {
   int operand_count;
   /* State of the shared options, filled by tool_next_option. */
   int quiet, verbose, json, threads, progress; /* progress: -1 auto, 0 off, 1 on */
+  int json_claimed; /* --json has claimed standard output (tool_claim_stdout) */
   const char *output;
 } tool_args;
 
@@ -106,9 +107,48 @@ long tool_parse_long(const char *option, const char *value, long lo, long hi);
 double tool_parse_double(const char *option, const char *value, double lo, double hi);
 
 /* For a command that writes one output with -o: exits 2 when -o is missing
- * ("no output file (-o FORMS, or -o - for standard output)") or when --json
- * and -o - would both write standard output. */
+ * ("no output file (-o FORMS, or -o - for standard output)"), then checks it
+ * as tool_check_output_path("-o", args->output, exts, binary) does.
+ * tool_check_output() is the same for binary data of any name. */
+void tool_check_output_ext(const tool_args *args, const char *forms, const char *exts, int binary);
 void tool_check_output(const tool_args *args, const char *forms);
+
+/* ---- Streams and outputs: one rule for every command ------------------ */
+
+/* Standard output carries one stream. An output named "-" claims it, and so
+ * do --json and --trace (tool_claim_stdout, or tool_check_output_path for
+ * "-"); a second claim is bad usage (exit 2: "--json and -o - both want
+ * standard output"). A text summary that would share it goes to standard
+ * error instead: print it on tool_text_stream(). */
+void tool_claim_stdout(const char *what);
+/* stdout, or stderr when an output other than the summary claimed stdout. */
+FILE *tool_text_stream(void);
+/* What claimed standard output ("-o -", "--json"), or NULL. */
+const char *tool_stdout_owner(void);
+
+/* Checks an output named on the command line before any work is done, so
+ * that a long computation never ends in a bad name:
+ *  - "-" claims standard output (above); binary data (binary != 0) is never
+ *    written to a terminal: "standard output is a terminal" and exit 1;
+ *  - a file must not be a directory and its name must end in one of the
+ *    extensions `exts` ("exr", "obj|ply|glb"; NULL: any name): exit 2;
+ *  - its folder must exist and be writable: exit 1.
+ * The messages name the option, the file and the folder. */
+void tool_check_output_path(const char *option, const char *path, const char *exts, int binary);
+
+/* An input named "-" may be read only once: exits 2 when two inputs (or an
+ * input and --trace's rays) both want standard input. */
+void tool_claim_stdin(const char *what);
+
+/* A copy of standard input in an unlinked temporary file, for readers that
+ * need a regular file (fields are read in bands): its path, "/dev/fd/N",
+ * valid until the process ends, or NULL after printing why. */
+const char *tool_stdin_file(void);
+/* The same for bytes already read: a regular file holding them. */
+const char *tool_bytes_file(const void *data, size_t size);
+/* Replaces, in a libgf message, a path made by tool_stdin_file() or
+ * tool_bytes_file() with "standard input". */
+void tool_rename_stdin(gf_error *err);
 
 /* ---- Messages --------------------------------------------------------- */
 
@@ -122,12 +162,24 @@ void tool_error(const char *fmt, ...)
 #endif
     ;
 
+/* The text of the last tool_error() (or tool_fail()) message, "" if none:
+ * for a --json report of a file that failed. */
+const char *tool_last_error(void);
+
 /* Prints a libgf error as "gf-x: message" and returns TOOL_EXIT_FAILURE, or
  * TOOL_EXIT_USAGE for GF_ERR_ARGUMENT. */
 int tool_fail(const gf_error *err);
 
 /* Prints "gf-x: message" on stderr unless quiet. */
 void tool_note(const tool_args *args, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* -v: extra detail (timings, sizes, steps) as "gf-x: message" on stderr;
+ * nothing without -v or with -q. -q prints errors only. */
+void tool_verbose(const tool_args *args, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
 #endif
@@ -181,5 +233,9 @@ void json_double(tool_json *j, double v); /* NaN/Inf become null */
 void json_bool(tool_json *j, int v);
 void json_null(tool_json *j);
 void json_doubles(tool_json *j, const double *v, int n); /* an array */
+/* "format_version": "MAJOR.MINOR", the one version key of every --json. */
+void json_format_version(tool_json *j, int major, int minor);
+/* How many JSON documents json_end() has finished. */
+extern unsigned long tool_json_documents;
 
 #endif

@@ -186,8 +186,8 @@ static int run(tool_args *argsp) {
   }
   if (!args.output && !(dry_run && !merge))
     tool_usage_error("no output file (-o FIELD.exr, or -o - for standard output)");
-  if (args.json && args.output && strcmp(args.output, "-") == 0)
-    tool_usage_error("--json and -o - both want standard output");
+  if (args.output) /* before any work: a missing folder must not cost the build */
+    tool_check_output_path("-o", args.output, "exr", 1);
   target_check(&target, n_given, row_a >= 0 || tile_count, merge, dry_run, brute);
   if (merge) {
     if (row_a >= 0 || tile_count || brute || dry_run)
@@ -298,6 +298,8 @@ static int run(tool_args *argsp) {
   }
   const double compute = st.bvh_seconds + st.trace_seconds;
   const double rate = st.trace_seconds > 0 ? st.traced / st.trace_seconds : 0;
+  tool_verbose(&args, "read %.3f s, BVH %.3f s (%.1f MB), trace %.3f s, write %.3f s",
+               t_read, st.bvh_seconds, st.bvh_bytes / 1e6, st.trace_seconds, t_write);
   const double valid = st.entries ? (double)st.hits / (double)st.entries : 0;
   tool_note(&args,
             "%s: %llu segments traced (%llu same-face and %llu outside the surface's bounds "
@@ -314,7 +316,11 @@ static int run(tool_args *argsp) {
     h.row_end = field->row_end;
     const double box_min[3] = {field->box_min[0], field->box_min[1], field->box_min[2]};
     const double box_max[3] = {field->box_max[0], field->box_max[1], field->box_max[2]};
+    char version[16];
+    snprintf(version, sizeof version, "%d.%d", GF_FIELD_FORMAT_VERSION / 100,
+             GF_FIELD_FORMAT_VERSION % 100);
     const report_field head[] = {
+        REPORT_S("format_version", version),
         REPORT_U("gimage_size", img->size),
         REPORT_U("triangles", st.triangles),
     };

@@ -120,6 +120,7 @@ typedef struct settings {
   double target; /* --target-error, or -1 */
   int use_rms;   /* --metric rms */
   uint32_t max_size;
+  int max_size_given, metric_given;
   int no_error;
   int compression; /* a gf_gimage_compression */
   unsigned omit;   /* GF_MESH_NORMAL, GF_MESH_COLOR */
@@ -176,10 +177,12 @@ static void parse_args(int argc, char **argv, tool_args *args, settings *set) {
         set->use_rms = 0;
       else
         tool_usage_error("--metric: '%s' is not hausdorff or rms", value);
+      set->metric_given = 1;
       break;
     case OPT_MAX_SIZE:
       set->max_size = (uint32_t)tool_parse_long("--max-size", value, GF_GIMAGE_MIN_SIZE,
                                                 GF_GIMAGE_MAX_MEASURED_SIZE);
+      set->max_size_given = 1;
       break;
     case OPT_NO_NORMALS: set->omit |= GF_MESH_NORMAL; break;
     case OPT_NO_COLOR: set->omit |= GF_MESH_COLOR; break;
@@ -196,9 +199,11 @@ static void parse_args(int argc, char **argv, tool_args *args, settings *set) {
 static void check_args(const tool_args *args, settings *set) {
   if (args->operand_count != 1)
     tool_usage_error("expected one input mesh, got %d", args->operand_count);
-  tool_check_output(args, "OUT.exr");
+  tool_check_output_ext(args, "OUT.exr", "exr", 1);
   if (set->target > 0 && set->size_given)
     tool_usage_error("--size and --target-error exclude each other");
+  if (set->target < 0 && (set->metric_given || set->max_size_given))
+    tool_usage_error("--metric and --max-size apply to --target-error only");
   if (set->target > 0 && set->no_error)
     tool_usage_error("--target-error needs the error: drop --no-error");
   if (set->texture && !set->texture_mesh)
@@ -423,6 +428,9 @@ static void note_result(const run_state *st, int measured) {
   const trial *f = &st->final;
   if (st->args->quiet)
     return;
+  tool_verbose(st->args, "read %.3f s, resample%s %.3f s, write %.3f s, %d threads",
+               st->read_seconds, measured ? " and measure" : "", f->seconds, st->write_seconds,
+               st->gopt.threads);
   if (!measured)
     tool_note(st->args, "%s: %ux%u from %zu faces in %.3f s", st->args->output, f->size, f->size,
               st->mesh->face_count, f->seconds);
@@ -460,7 +468,11 @@ static void report_search(tool_json *j, const run_state *st) {
 static void report_json(const run_state *st, int measured) {
   const gf_gimage_error_report *e = &st->final.err;
   const gf_gimage_report *rep = &st->rep;
+  char version[16];
+  snprintf(version, sizeof version, "%d.%d", GF_GIMAGE_FORMAT_VERSION / 100,
+           GF_GIMAGE_FORMAT_VERSION % 100);
   const report_field head[] = {
+      REPORT_S("format_version", version),
       REPORT_U("vertices", st->mesh->vertex_count),
       REPORT_U("faces", st->mesh->face_count),
       REPORT_U("size", st->final.size),

@@ -26,14 +26,23 @@ typedef struct inspect_options {
 int inspect_mesh(const char *path, const void *data, size_t size, const inspect_options *o);
 
 /* OpenEXR files: geometry images and geometry fields (inspect_exr.c tells
- * them apart by their channels and attributes). `data` NULL: read the file. */
+ * them apart by their channels and attributes). `data` NULL: read the file;
+ * else `data` holds the whole file ("-": standard input). */
 int inspect_exr(const char *path, const void *data, size_t size, const inspect_options *o);
 
 /* Called by inspect_exr() once it has told the kind apart: a geometry image
  * from the bytes already read (inspect_gimage.c), a field from its path
- * (inspect_field.c reads it in bands). */
+ * (inspect_field.c reads it in bands; `shown` names it in messages and the
+ * report, "-" for a copy of standard input). */
 int inspect_gimage_exr(const char *path, const void *data, size_t size, const inspect_options *o);
-int inspect_field_exr(const char *path, const inspect_options *o);
+int inspect_field_exr(const char *path, const char *shown, const inspect_options *o);
+
+/* Exits 2 when an option given does nothing for a file of this kind
+ * ("mesh", "geometry image", "geometry field", ".gfp file"). */
+void inspect_check_kind(const char *name, const char *kind, const inspect_options *o);
+
+/* Where a summary in text goes: stdout, or stderr when --png - has it. */
+#define INSPECT_OUT tool_text_stream()
 
 /* .gfp runtime assets. `data` NULL: read the file. */
 int inspect_gfp(const char *path, const void *data, size_t size, const inspect_options *o);

@@ -99,18 +99,25 @@ bad:
   return 0;
 }
 
-int inspect_field_exr(const char *path, const inspect_options *o) {
+/* A libgf failure, naming standard input where the file is its copy. */
+static int fail(gf_error *err) {
+  tool_rename_stdin(err);
+  return tool_fail(err);
+}
+
+int inspect_field_exr(const char *file, const char *shown, const inspect_options *o) {
   gf_error err = {0};
   gf_field_info h;
-  if (gf_field_read_info(path, &h, &err) != GF_OK)
-    return tool_fail(&err);
+  const char *path = tool_input_name(shown);
+  if (gf_field_read_info(file, &h, &err) != GF_OK)
+    return fail(&err);
   gf_field_read_options ro = {0};
   ro.threads = tool_threads(o->args);
   if (o->png && o->rows && !parse_rows(path, o->rows, &h, &ro.row_begin, &ro.row_end))
     return TOOL_EXIT_FAILURE;
   gf_field *f = NULL;
-  if (gf_field_read(path, &ro, &f, &err) != GF_OK)
-    return tool_fail(&err);
+  if (gf_field_read(file, &ro, &f, &err) != GF_OK)
+    return fail(&err);
 
   const uint32_t nn = f->n * f->n, S = f->samples;
   uint64_t hits = 0, face_hits[6] = {0}, face_rows[6] = {0};
@@ -134,9 +141,9 @@ int inspect_field_exr(const char *path, const inspect_options *o) {
     tool_json j;
     json_begin(&j, stdout, 0);
     json_object_begin(&j);
-    json_key(&j, "file"), json_string(&j, path);
+    json_key(&j, "file"), json_string(&j, shown);
     json_key(&j, "kind"), json_string(&j, "field");
-    json_key(&j, "format_version"), json_int(&j, h.version);
+    json_format_version(&j, h.version / 100, h.version % 100);
     json_key(&j, "n"), json_uint(&j, f->n);
     json_key(&j, "samples"), json_uint(&j, S);
     json_key(&j, "rows");
@@ -171,27 +178,28 @@ int inspect_field_exr(const char *path, const inspect_options *o) {
     json_object_end(&j);
     json_end(&j);
   } else if (!o->args->quiet) {
-    printf("%s: geometry field (format %d.%d)\n", path, h.version / 100, h.version % 100);
-    printf("  n                %u (%u x %u entries)\n", f->n, S, S);
-    printf("  rows             %u:%u%s\n", f->row_begin, f->row_end,
+    FILE *out = INSPECT_OUT;
+    fprintf(out, "%s: geometry field (format %d.%d)\n", path, h.version / 100, h.version % 100);
+    fprintf(out, "  n                %u (%u x %u entries)\n", f->n, S, S);
+    fprintf(out, "  rows             %u:%u%s\n", f->row_begin, f->row_end,
            h.row_begin == 0 && h.row_end == S ? "" : " (a band)");
-    printf("  box              (%g, %g, %g) - (%g, %g, %g), relative to the origin\n",
+    fprintf(out, "  box              [%.9g %.9g %.9g] .. [%.9g %.9g %.9g] (relative to the origin)\n",
            f->box_min[0], f->box_min[1], f->box_min[2], f->box_max[0], f->box_max[1],
            f->box_max[2]);
-    printf("  origin           (%.17g, %.17g, %.17g)\n", f->origin[0], f->origin[1], f->origin[2]);
-    printf("  geometry image   %u x %u, hash %016llx\n", f->gimage_size, f->gimage_size,
+    fprintf(out, "  origin           %.17g %.17g %.17g\n", f->origin[0], f->origin[1], f->origin[2]);
+    fprintf(out, "  geometry image   %u x %u, hash %016llx\n", f->gimage_size, f->gimage_size,
            (unsigned long long)f->gimage_hash);
-    printf("  compression      %s\n", compression_name(h.compression));
-    printf("  valid fraction   %.4f (%llu of %llu entries hit)\n", valid, (unsigned long long)hits,
+    fprintf(out, "  compression      %s\n", compression_name(h.compression));
+    fprintf(out, "  valid fraction   %.4f (%llu of %llu entries hit)\n", valid, (unsigned long long)hits,
            (unsigned long long)entries);
-    printf("  coverage         ");
+    fprintf(out, "  coverage         ");
     for (int k = 0; k < 6; k++) {
       if (face_rows[k])
-        printf("%s %.4f%s", face_names[k], coverage[k], k < 5 ? "  " : "");
+        fprintf(out, "%s %.4f%s", face_names[k], coverage[k], k < 5 ? "  " : "");
       else
-        printf("%s -%s", face_names[k], k < 5 ? "  " : "");
+        fprintf(out, "%s -%s", face_names[k], k < 5 ? "  " : "");
     }
-    printf("\n");
+    fprintf(out, "\n");
   }
   int rc = TOOL_EXIT_OK;
   if (o->png)

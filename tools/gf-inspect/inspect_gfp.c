@@ -7,9 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "gf/io.h"
 #include "gf/pack.h"
 #include "gf/trace.h"
 #include "inspect.h"
+#include "png_write.h"
 #include "tool.h"
 
 /* GL_MAX_TEXTURE_SIZE of the drivers gf-view is tested on (llvmpipe). */
@@ -19,8 +21,15 @@ static const char *compression_name(uint32_t c) {
   return c == GF_PACK_ZSTD ? "zstd" : c == GF_PACK_STORED ? "stored" : "unknown";
 }
 
-static uint64_t field_hits(const gf_pack *p) {
+/* The dense table's section, or the sparse one's tiles (formats/gfp.md 1.2:
+ * every hit lies in a stored tile, past the table only misses). */
+static const gf_pack_section *field_section(const gf_pack *p) {
   const gf_pack_section *s = gf_pack_find(p, GF_PACK_FIELD_UV);
+  return s ? s : gf_pack_find(p, GF_PACK_FIELD_TILES);
+}
+
+static uint64_t field_hits(const gf_pack *p) {
+  const gf_pack_section *s = field_section(p);
   if (!s || !s->data)
     return 0;
   uint64_t hits = 0, entries = (uint64_t)s->width * s->height;
@@ -40,9 +49,7 @@ static void print_json(const char *path, const gf_pack *p) {
   json_object_begin(&j);
   json_key(&j, "file"), json_string(&j, path);
   json_key(&j, "kind"), json_string(&j, "gfp");
-  char version[32];
-  snprintf(version, sizeof version, "%u.%u", p->version_major, p->version_minor);
-  json_key(&j, "version"), json_string(&j, version);
+  json_format_version(&j, (int)p->version_major, (int)p->version_minor);
   json_key(&j, "n"), json_uint(&j, p->n);
   json_key(&j, "samples"), json_uint(&j, 6ull * p->n * p->n);
   json_key(&j, "gimage_size"), json_uint(&j, p->gimage_size);
@@ -56,8 +63,13 @@ static void print_json(const char *path, const gf_pack *p) {
   json_key(&j, "source_hash"), json_string(&j, hash);
   uint64_t entries = 36ull * p->n * p->n * p->n * p->n;
   json_key(&j, "valid_fraction"), json_double(&j, entries ? (double)field_hits(p) / entries : 0);
-  const gf_pack_section *fs = gf_pack_find(p, GF_PACK_FIELD_UV);
+  const gf_pack_section *fs = field_section(p);
   json_key(&j, "quantized"), json_bool(&j, fs && fs->encoding != GF_PACK_FLOAT32);
+  json_key(&j, "has_field"), json_bool(&j, gf_pack_has_field(p));
+  json_key(&j, "sparse"), json_bool(&j, gf_pack_field_is_sparse(p));
+  const gf_pack_section *ix = gf_pack_find(p, GF_PACK_FIELD_INDEX);
+  json_key(&j, "tiles"), json_uint(&j, ix ? (uint64_t)ix->width * ix->height : 0);
+  json_key(&j, "tiles_stored"), json_uint(&j, ix ? fs->height : 0);
   json_key(&j, "has_normals"), json_bool(&j, gf_pack_find(p, GF_PACK_NORMALS) != NULL);
   json_key(&j, "has_colors"), json_bool(&j, gf_pack_find(p, GF_PACK_COLORS) != NULL);
   json_key(&j, "field_texture_fits_16384"),
@@ -89,26 +101,75 @@ static void print_json(const char *path, const gf_pack *p) {
 }
 
 static void print_human(const char *path, const gf_pack *p) {
+  FILE *out = INSPECT_OUT;
   uint64_t S = 6ull * p->n * p->n, entries = S * S;
-  printf("%s: .gfp %u.%u, field n = %u (%llu samples, %llux%llu entries), geometry image %ux%u\n",
+  fprintf(out, "%s: .gfp %u.%u, field n = %u (%llu samples, %llux%llu entries), geometry image %ux%u\n",
          path, p->version_major, p->version_minor, p->n, (unsigned long long)S,
          (unsigned long long)S, (unsigned long long)S, p->gimage_size, p->gimage_size);
-  printf("  box %.9g %.9g %.9g .. %.9g %.9g %.9g (relative to the origin)\n", p->box_min[0],
+  fprintf(out, "  box [%.9g %.9g %.9g] .. [%.9g %.9g %.9g] (relative to the origin)\n", p->box_min[0],
          p->box_min[1], p->box_min[2], p->box_max[0], p->box_max[1], p->box_max[2]);
-  printf("  origin %.17g %.17g %.17g\n", p->origin[0], p->origin[1], p->origin[2]);
-  printf("  field hits: %.2f%% of entries\n", entries ? 100.0 * field_hits(p) / entries : 0.0);
-  printf("  %-10s %-8s %-6s %11s %13s %13s\n", "section", "encoding", "zip", "texels",
+  fprintf(out, "  origin %.17g %.17g %.17g\n", p->origin[0], p->origin[1], p->origin[2]);
+  if (!gf_pack_has_field(p))
+    fprintf(out, "  no field: the geometry image alone (drawn, never looked up)\n");
+  else
+    fprintf(out, "  field hits: %.2f%% of entries\n", entries ? 100.0 * field_hits(p) / entries : 0.0);
+  const gf_pack_section *ix = gf_pack_find(p, GF_PACK_FIELD_INDEX);
+  if (ix)
+    fprintf(out, "  sparse field: %llu of %llu tiles of 8x8 entries stored (%.1f%%)\n",
+            (unsigned long long)field_section(p)->height,
+            (unsigned long long)ix->width * ix->height,
+            100.0 * field_section(p)->height / ((double)ix->width * ix->height));
+  fprintf(out, "  %-11s %-8s %-6s %11s %13s %13s\n", "section", "encoding", "zip", "texels",
          "stored bytes", "raw bytes");
   for (uint32_t i = 0; i < p->section_count; i++) {
     const gf_pack_section *s = &p->sections[i];
     char texels[32];
     snprintf(texels, sizeof texels, "%ux%u", s->width, s->height);
-    printf("  %-10s %-8s %-6s %11s %13llu %13llu\n", gf_pack_kind_name(s->kind),
+    fprintf(out, "  %-11s %-8s %-6s %11s %13llu %13llu\n", gf_pack_kind_name(s->kind),
            gf_pack_encoding_name(s->encoding), compression_name(s->compression), texels,
            (unsigned long long)s->stored_size, (unsigned long long)s->raw_size);
   }
-  printf("  %llu bytes; checksums verified%s\n", (unsigned long long)p->file_size,
+  fprintf(out, "  %llu bytes; checksums verified%s\n", (unsigned long long)p->file_size,
          S > TYPICAL_MAX_TEXTURE ? "; the field texture exceeds 16384 texels a side" : "");
+}
+
+/* --png: the field's coverage, the fraction of hits in each block of
+ * entries (rows: the sample a segment starts from; columns: where it ends),
+ * at most 1024 pixels a side, on the colormap with its legend 0 .. 1. */
+static int write_coverage_png(const char *path, const gf_pack *p, const char *out) {
+  gf_error err = {0};
+  if (p->n == 0) {
+    tool_error("%s: --png pictures the field's coverage, and this .gfp has no field", path);
+    return TOOL_EXIT_FAILURE;
+  }
+  float *uv = NULL;
+  if (gf_pack_decode_field(p, &uv, &err) != GF_OK)
+    return tool_fail(&err);
+  const uint64_t S = 6ull * p->n * p->n;
+  uint32_t step = 1;
+  while ((S + step - 1) / step > 1024)
+    step++;
+  const uint32_t w = (uint32_t)((S + step - 1) / step);
+  float *cov = calloc((size_t)w * w, sizeof *cov);
+  if (!cov) {
+    gf_free(uv);
+    tool_error("%s: out of memory for a %ux%u picture", path, w, w);
+    return TOOL_EXIT_FAILURE;
+  }
+  for (uint64_t i = 0; i < S; i++)
+    for (uint64_t j = 0; j < S; j++)
+      cov[(i / step) * w + j / step] += uv[2 * (i * S + j)] >= 0;
+  for (uint32_t y = 0; y < w; y++)
+    for (uint32_t x = 0; x < w; x++) {
+      uint64_t rows = (uint64_t)(y + 1) * step > S ? S - (uint64_t)y * step : step;
+      uint64_t cols = (uint64_t)(x + 1) * step > S ? S - (uint64_t)x * step : step;
+      cov[(size_t)y * w + x] /= (float)(rows * cols);
+    }
+  gf_free(uv);
+  gf_status s =
+      tool_png_write_scalar(out, w, w, cov, 1, w, 0, 1, "field coverage (hit fraction)", &err);
+  free(cov);
+  return s ? tool_fail(&err) : TOOL_EXIT_OK;
 }
 
 /* Parses "ox oy oz dx dy dz"; 0 on anything else. */
@@ -135,6 +196,13 @@ static int trace_stdin(const char *path, const gf_pack *p, const inspect_options
   gf_tracer *tr;
   if (gf_tracer_from_pack(p, &tr, &err) != GF_OK)
     return tool_fail(&err);
+  if (!gf_tracer_has_field(tr)) { /* a .gfp without a field: refused, with the reason */
+    gf_trace_ray none = {{0, 0, 0}, {0, 0, 1}, 0, 0};
+    gf_trace_hit h;
+    gf_tracer_lookup(tr, path, &none, mode, &h, &err);
+    gf_tracer_free(tr);
+    return tool_fail(&err);
+  }
   char line[4096];
   long lineno = 0;
   int rc = TOOL_EXIT_OK;
@@ -171,7 +239,8 @@ static int trace_stdin(const char *path, const gf_pack *p, const inspect_options
       json_object_end(&j);
       json_end(&j);
     } else if (hit) {
-      printf("%.9g %.9g %.9g %.9g\n", h.t, h.position[0], h.position[1], h.position[2]);
+      /* Round-trip precision: a hit far from zero keeps what binary64 holds. */
+      printf("%.17g %.17g %.17g %.17g\n", h.t, h.position[0], h.position[1], h.position[2]);
     } else {
       printf("miss\n");
     }
@@ -191,19 +260,19 @@ static int trace_stdin(const char *path, const gf_pack *p, const inspect_options
 int inspect_gfp(const char *path, const void *data, size_t size, const inspect_options *o) {
   gf_error err = {0};
   gf_pack *p = NULL;
-  gf_status st = data ? gf_pack_read_memory(data, size, path, NULL, &p, &err)
+  gf_status st = data ? gf_pack_read_memory(data, size, tool_input_name(path), NULL, &p, &err)
                       : gf_pack_read(path, NULL, &p, &err);
   if (st != GF_OK)
     return tool_fail(&err);
-  if (o->png)
-    tool_error("%s: --png is not available for .gfp files; ignored", path);
   int rc = TOOL_EXIT_OK;
   if (o->trace)
     rc = trace_stdin(path, p, o);
   else if (o->json)
     print_json(path, p);
   else if (!o->args->quiet)
-    print_human(path, p);
+    print_human(tool_input_name(path), p);
+  if (rc == TOOL_EXIT_OK && o->png)
+    rc = write_coverage_png(tool_input_name(path), p, o->png);
   gf_pack_free(p);
   return rc;
 }

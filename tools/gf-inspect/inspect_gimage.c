@@ -111,7 +111,7 @@ static int write_png(const char *path, const gf_gimage *g, const char *channel, 
         if (base[3 * i] > hi)
           hi = base[3 * i];
       }
-      if (tool_png_write_scalar(out, n, n, base, 3, 3 * (size_t)n, lo, hi, &err))
+      if (tool_png_write_scalar(out, n, n, base, 3, 3 * (size_t)n, lo, hi, ch, &err))
         return tool_fail(&err);
       return TOOL_EXIT_OK;
     }
@@ -161,6 +161,8 @@ int inspect_gimage_exr(const char *path, const void *data, size_t size, const in
   gf_error err = {0};
   gf_exr_info info;
   gf_gimage *g = NULL;
+  const char *shown = path; /* "-" in the report */
+  path = tool_input_name(path);
   if (gf_exr_read_info(data, size, path, &info, &err) ||
       gf_gimage_read_memory(data, size, path, &g, &err)) {
     return tool_fail(&err);
@@ -184,7 +186,7 @@ int inspect_gimage_exr(const char *path, const void *data, size_t size, const in
     tool_json j;
     json_begin(&j, stdout, 0);
     json_object_begin(&j);
-    json_key(&j, "file"), json_string(&j, path);
+    json_key(&j, "file"), json_string(&j, shown);
     json_key(&j, "kind"), json_string(&j, "gimage");
     json_key(&j, "size"), json_uint(&j, g->size);
     json_key(&j, "channels");
@@ -195,12 +197,10 @@ int inspect_gimage_exr(const char *path, const void *data, size_t size, const in
     json_key(&j, "has_normals"), json_bool(&j, g->normals != NULL);
     json_key(&j, "has_colors"), json_bool(&j, g->colors != NULL);
     json_key(&j, "compression"), json_string(&j, info.compression_name);
-    json_key(&j, "format_version");
     if (info.gimage_version >= 0) {
-      char v[32];
-      snprintf(v, sizeof v, "%d.%d", info.gimage_version / 100, info.gimage_version % 100);
-      json_string(&j, v);
+      json_format_version(&j, info.gimage_version / 100, info.gimage_version % 100);
     } else {
+      json_key(&j, "format_version");
       json_null(&j);
     }
     json_key(&j, "software"), json_string(&j, info.software);
@@ -240,36 +240,39 @@ int inspect_gimage_exr(const char *path, const void *data, size_t size, const in
     json_array_end(&j);
     json_object_end(&j);
     json_end(&j);
-  } else {
-    printf("%s: geometry image %u x %u (format %s, %s compression)\n", path, g->size, g->size,
-           info.gimage_version >= 0 ? (info.gimage_version / 100 == 1 ? "1.x" : "?")
-                                    : "unversioned",
-           info.compression_name);
-    printf("  channels      ");
+  } else if (!o->args->quiet) {
+    FILE *out = INSPECT_OUT;
+    char version[32] = "unversioned";
+    if (info.gimage_version >= 0)
+      snprintf(version, sizeof version, "%d.%d", info.gimage_version / 100,
+               info.gimage_version % 100);
+    fprintf(out, "%s: geometry image %u x %u (format %s, %s compression)\n", path, g->size, g->size,
+           version, info.compression_name);
+    fprintf(out, "  channels      ");
     for (int i = 0; i < nch; i++)
-      printf("%s%s", i ? " " : "", info.channels[i]);
-    printf("\n  bbox          [%.9g %.9g %.9g] .. [%.9g %.9g %.9g], diagonal %.6g (relative to "
+      fprintf(out, "%s%s", i ? " " : "", info.channels[i]);
+    fprintf(out, "\n  bbox          [%.9g %.9g %.9g] .. [%.9g %.9g %.9g], diagonal %.6g (relative to "
            "the origin)\n",
            g->bbox_min[0], g->bbox_min[1], g->bbox_min[2], g->bbox_max[0], g->bbox_max[1],
            g->bbox_max[2], diag);
-    printf("  origin        %.17g %.17g %.17g\n", g->origin[0], g->origin[1], g->origin[2]);
+    fprintf(out, "  origin        %.17g %.17g %.17g\n", g->origin[0], g->origin[1], g->origin[2]);
     if (info.has_source_hash)
-      printf("  source hash   %s\n", hash);
+      fprintf(out, "  source hash   %s\n", hash);
     if (info.software[0])
-      printf("  software      %s\n", info.software);
+      fprintf(out, "  software      %s\n", info.software);
     if (info.seam_step >= 0)
-      printf("  seam          step %d, %s\n", info.seam_step,
+      fprintf(out, "  seam          step %d, %s\n", info.seam_step,
              info.seam_aligned == 1 ? "mates copied (watertight along the cut)"
                                     : "not aligned with the pixels");
-    printf("  mesh          %zu welded vertices, %zu edges, %zu degenerate triangles\n",
+    fprintf(out, "  mesh          %zu welded vertices, %zu edges, %zu degenerate triangles\n",
            topo.welded_vertices, topo.edges, topo.degenerate_triangles);
-    printf("  watertight    %s (%zu boundary, %zu non-manifold, %zu inconsistent edges)\n",
+    fprintf(out, "  watertight    %s (%zu boundary, %zu non-manifold, %zu inconsistent edges)\n",
            watertight ? "yes" : "no", topo.boundary_edges, topo.nonmanifold_edges,
            topo.inconsistent_edges);
     if (!f.count)
-      printf("  problems      none\n");
+      fprintf(out, "  problems      none\n");
     for (int i = 0; i < f.count; i++)
-      printf("  problem       %s\n", f.problems[i]);
+      fprintf(out, "  problem       %s\n", f.problems[i]);
   }
   int rc = TOOL_EXIT_OK;
   if (o->png)

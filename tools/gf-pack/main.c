@@ -12,12 +12,13 @@
 #include "gf/pack.h"
 #include "tool.h"
 
-enum { OPT_LOSSLESS = 100, OPT_LEVEL, OPT_NO_NORMALS, OPT_NO_COLORS };
+enum { OPT_LOSSLESS = 100, OPT_LEVEL, OPT_NO_NORMALS, OPT_NO_COLORS, OPT_DENSE };
 
 static const tool_option options[] = {
     TOOL_OPT_HELP,
     TOOL_OPT_VERSION,
     TOOL_OPT_QUIET,
+    TOOL_OPT_VERBOSE,
     TOOL_OPT_OUTPUT("write the .gfp to FILE (- for standard output)"),
     TOOL_OPT_JSON("print the sizes and the quantization errors as one JSON object on stdout"),
     TOOL_OPT_THREADS,
@@ -28,19 +29,37 @@ static const tool_option options[] = {
     {OPT_NO_NORMALS, 0, "no-normals", NULL,
      "leave out the normals (the renderer uses triangle normals)"},
     {OPT_NO_COLORS, 0, "no-colors", NULL, "leave out the colors"},
+    {OPT_DENSE, 0, "dense", NULL,
+     "store the field as one dense table (1.1's layout) instead of sparse tiles"},
     {0, 0, NULL, NULL, NULL}};
 
 static const tool_info info = {
-    "gf-pack", "[OPTIONS] GIMAGE.exr FIELD.exr [MORE-BANDS.exr...] -o OBJECT.gfp",
+    "gf-pack", "[OPTIONS] GIMAGE.exr [FIELD.exr [MORE-BANDS.exr...]] -o OBJECT.gfp",
     "Pack a geometry image and its geometry field into one .gfp file for the renderer.",
     "FIELD.exr is gf-field's output built from GIMAGE.exr; several field files are joined\n"
-    "when they are row bands of one field (gf-field --rows), in any order. By default the\n"
+    "when they are row bands of one field (gf-field --rows), in any order. Without a field\n"
+    "the .gfp holds the geometry image alone (n = 0), for an object no ray looks up: the\n"
+    "renderer draws it and never looks it up. The field is stored as 8x8 tiles, all-miss\n"
+    "tiles left out, with an index per tile (--dense: one table). By default the\n"
     "field's uv become 16-bit unorm pairs (65535 reserved for a miss), positions 16-bit\n"
     "relative to the field's box, normals octahedral 16-bit, colors 16-bit (float32 where a\n"
     "color lies outside [0,1]); --lossless keeps float32 throughout. Each section is\n"
     "compressed with zstd; the bytes do not depend on -j. --json reports the largest error\n"
     "each encoding adds, as fractions of the geometry image's bounding-box diagonal.",
     options};
+
+/* The file starts with OpenEXR's magic number (or cannot be read: the
+ * reader says why). */
+static int is_exr(const char *path) {
+  static const unsigned char magic[4] = {0x76, 0x2f, 0x31, 0x01};
+  unsigned char head[4];
+  FILE *fp = fopen(path, "rb");
+  if (!fp)
+    return 1;
+  size_t n = fread(head, 1, 4, fp);
+  fclose(fp);
+  return n == 4 && memcmp(head, magic, 4) == 0;
+}
 
 /* Reads the field files and joins their rows into one whole field. */
 static gf_field *read_field(char **paths, int count, gf_error *err) {
@@ -107,20 +126,37 @@ fail:
   return NULL;
 }
 
+/* What --json reports besides the pack itself, as the other commands do. */
+static struct {
+  const char *input;
+  int threads;
+  double read_seconds, write_seconds;
+} report_extra;
+
 static void print_json(const char *out, const gf_gimage *g, const gf_field *f,
                        const gf_pack_report *r, int lossless, int level, double seconds) {
   tool_json j;
   json_begin(&j, stdout, 1);
   json_object_begin(&j);
+  json_key(&j, "input"), json_string(&j, report_extra.input);
   json_key(&j, "output"), json_string(&j, out);
-  json_key(&j, "n"), json_uint(&j, f->n);
+  char version[16];
+  snprintf(version, sizeof version, "%d.%d", GF_PACK_VERSION_MAJOR, GF_PACK_VERSION_MINOR);
+  json_key(&j, "format_version"), json_string(&j, version);
+  json_key(&j, "threads"), json_int(&j, report_extra.threads);
+  json_key(&j, "read_seconds"), json_double(&j, report_extra.read_seconds);
+  json_key(&j, "write_seconds"), json_double(&j, report_extra.write_seconds);
+  json_key(&j, "n"), json_uint(&j, f ? f->n : 0);
+  json_key(&j, "has_field"), json_bool(&j, f != NULL);
+  json_key(&j, "tiles"), json_uint(&j, r->tiles);
+  json_key(&j, "tiles_stored"), json_uint(&j, r->tiles_stored);
   json_key(&j, "gimage_size"), json_uint(&j, g->size);
   json_key(&j, "lossless"), json_bool(&j, lossless);
   json_key(&j, "level"), json_int(&j, level);
   json_key(&j, "bytes"), json_uint(&j, r->bytes);
   json_key(&j, "field_hits"), json_uint(&j, r->field_hits);
   json_key(&j, "valid_fraction"),
-      json_double(&j, (double)r->field_hits / ((double)f->samples * f->samples));
+      json_double(&j, f ? (double)r->field_hits / ((double)f->samples * f->samples) : 0.0);
   json_key(&j, "uv_error"), json_double(&j, r->uv_error);
   json_key(&j, "uv_position_error"), json_double(&j, r->uv_position_error);
   json_key(&j, "uv_position_bound"), json_double(&j, r->uv_position_bound);
@@ -131,14 +167,14 @@ static void print_json(const char *out, const gf_gimage *g, const gf_field *f,
   /* The nearest lookup's own error is about half a cell of the field's box
    * (a cell: the largest box side / n), here as a fraction of the diagonal. */
   double side = 0, diag2 = 0;
-  for (int k = 0; k < 3; k++) {
+  for (int k = 0; k < 3 && f; k++) {
     double e = (double)f->box_max[k] - f->box_min[k];
     if (e > side)
       side = e;
     double b = g->bbox_max[k] - g->bbox_min[k];
     diag2 += b * b;
   }
-  json_key(&j, "lookup_cell"), json_double(&j, diag2 > 0 ? side / f->n / sqrt(diag2) : 0);
+  json_key(&j, "lookup_cell"), json_double(&j, f && diag2 > 0 ? side / f->n / sqrt(diag2) : 0);
   json_key(&j, "seconds"), json_double(&j, seconds);
   json_key(&j, "sections");
   json_array_begin(&j);
@@ -170,15 +206,28 @@ int main(int argc, char **argv) {
     case OPT_LEVEL: level = (int)tool_parse_long("--level", value, 0, 19); break;
     case OPT_NO_NORMALS: po.omit |= GF_MESH_NORMAL; break;
     case OPT_NO_COLORS: po.omit |= GF_MESH_COLOR; break;
+    case OPT_DENSE: po.dense = 1; break;
     default: break;
     }
   }
-  if (args.operand_count < 2)
-    tool_usage_error("expected a geometry image and its field (GIMAGE.exr FIELD.exr)");
-  tool_check_output(&args, "OBJECT.gfp");
+  if (args.operand_count < 1)
+    tool_usage_error("expected a geometry image and its field (GIMAGE.exr [FIELD.exr])");
+  tool_check_output_ext(&args, "OBJECT.gfp", "gfp", 1);
+  /* '-': standard input, once; a field there is copied to a temporary file
+   * (the field reader reads a regular file, in bands). */
   for (int i = 0; i < args.operand_count; i++)
     if (strcmp(args.operands[i], "-") == 0)
-      tool_usage_error("the inputs are OpenEXR files and must be named ('-' is not supported)");
+      tool_claim_stdin(i == 0 ? "the geometry image '-'" : "the field '-'");
+  for (int i = 1; i < args.operand_count; i++)
+    if (strcmp(args.operands[i], "-") == 0 && !(args.operands[i] = (char *)tool_stdin_file()))
+      return TOOL_EXIT_FAILURE;
+  for (int i = 1; i < args.operand_count; i++)
+    if (!is_exr(args.operands[i])) {
+      gf_error e = {0};
+      gf_error_set(&e, GF_ERR_FORMAT, "%s: not an OpenEXR file", args.operands[i]);
+      tool_rename_stdin(&e);
+      return tool_fail(&e);
+    }
   po.level = level == 0 ? -1 : level;
   po.threads = tool_threads(&args);
 
@@ -188,10 +237,16 @@ int main(int argc, char **argv) {
   gf_field *f = NULL;
   int rc = TOOL_EXIT_OK;
   if (gf_gimage_read(args.operands[0], &g, &err) ||
-      !(f = read_field(args.operands + 1, args.operand_count - 1, &err))) {
+      (args.operand_count > 1 &&
+       !(f = read_field(args.operands + 1, args.operand_count - 1, &err)))) {
+    tool_rename_stdin(&err);
     rc = tool_fail(&err);
     goto out;
   }
+  report_extra.input = args.operands[0];
+  report_extra.threads = po.threads;
+  report_extra.read_seconds = tool_seconds() - t0;
+  double t_write = tool_seconds();
   tool_progress prog;
   tool_progress_begin(&prog, &args, "packing");
   po.progress = tool_progress_callback;
@@ -203,18 +258,22 @@ int main(int argc, char **argv) {
     /* The writer's own checks name no file: they are about the inputs;
      * running out of memory is about the output being made. */
     if (st == GF_ERR_INVALID || st == GF_ERR_LIMIT)
-      gf_error_prefix(&err, args.operands[1]);
+      gf_error_prefix(&err, args.operands[args.operand_count > 1 ? 1 : 0]);
     else if (st == GF_ERR_NOMEM)
       gf_error_prefix(&err, strcmp(args.output, "-") ? args.output : "standard output");
     rc = tool_fail(&err);
     goto out;
   }
   double seconds = tool_seconds() - t0;
+  report_extra.write_seconds = tool_seconds() - t_write;
+  tool_verbose(&args, "read %.3f s, encode and write %.3f s, %d threads",
+               report_extra.read_seconds, report_extra.write_seconds, po.threads);
   if (args.json)
     print_json(args.output, g, f, &rep, po.lossless, level, seconds);
   if (!args.quiet && strcmp(args.output, "-") != 0)
-    tool_note(&args, "%s: n = %u, %ux%u image, %llu bytes in %.2f s%s", args.output, f->n, g->size,
-              g->size, (unsigned long long)rep.bytes, seconds, po.lossless ? " (lossless)" : "");
+    tool_note(&args, "%s: n = %u%s, %ux%u image, %llu bytes in %.2f s%s", args.output,
+              f ? f->n : 0, f ? "" : " (no field)", g->size, g->size,
+              (unsigned long long)rep.bytes, seconds, po.lossless ? " (lossless)" : "");
 out:
   gf_field_free(f);
   gf_gimage_free(g);

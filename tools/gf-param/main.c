@@ -209,7 +209,9 @@ int main(int argc, char **argv) {
   }
   if (args.operand_count != 1)
     tool_usage_error("expected one input mesh, got %d", args.operand_count);
-  tool_check_output(&args, "OUT.obj or OUT.ply");
+  /* With --format any name goes; glTF and binary PLY are binary data. */
+  tool_check_output_ext(&args, "OUT.obj, OUT.ply or OUT.glb", wo.format ? NULL : "obj|ply|glb",
+                        wo.format == GF_MESH_FORMAT_GLTF || wo.binary);
   int to_stdout = strcmp(args.output, "-") == 0;
   if (!wo.format) {
     gf_mesh_format f = to_stdout ? GF_MESH_FORMAT_OBJ : gf_mesh_format_from_path(args.output);
@@ -266,12 +268,13 @@ int main(int argc, char **argv) {
       snprintf(fb, sizeof fb, " (fell back from %s: %zu flipped or flat)",
                gf_param_method_name(rep.method), rep.method_flips);
     tool_note(&args,
-              "%s: %zu faces, genus %ld, %zu boundary loops -> disk of %zu vertices; %s%s; qc %.3g "
-              "(max %.3g), stretch %.3g, %zu flipped; %.3f s",
-              to_stdout ? "standard output" : args.output, rep.faces, rep.genus, rep.boundary_loops,
-              rep.output_vertices, gf_param_method_name(rep.method_used), fb, rep.quality.qc_mean,
-              rep.quality.qc_max, rep.quality.stretch_l2, rep.quality.flipped_triangles,
-              rep.seconds);
+              "%s: %zu faces, genus %ld, %zu boundary loop%s -> disk of %zu vertices in %s; %s%s; "
+              "qc %.3g (max %.3g), stretch %.3g, %zu flipped; %.3f s",
+              name, rep.faces, rep.genus, rep.boundary_loops, rep.boundary_loops == 1 ? "" : "s",
+              rep.output_vertices, to_stdout ? "standard output" : args.output,
+              gf_param_method_name(rep.method_used), fb, rep.quality.qc_mean, rep.quality.qc_max,
+              rep.quality.stretch_l2, rep.quality.flipped_triangles, rep.seconds);
+    tool_verbose(&args, "read %.3f s, write %.3f s, %d threads", t_read, t_write, po.threads);
     if (args.verbose)
       tool_note(&args,
                 "cut %zu edges (%.3g of the diagonal, %d augmentations), %zu seam pairs on a 1/%u "

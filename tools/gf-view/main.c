@@ -471,10 +471,12 @@ static int run(tool_args *args, const run_options *o, scene *s) {
     json_object_end(&j);
     json_end(&j);
   } else if (rc == TOOL_EXIT_OK && o->compare && !args->quiet) {
-    printf("psnr %.2f dB, reflection pixels %.2f dB (%zu), diffuse pixels %.2f dB (%zu), "
-           "first surface agrees on %.2f%%\n",
-           cmp.psnr, cmp.psnr_reflection, cmp.reflection_pixels, cmp.psnr_diffuse,
-           cmp.diffuse_pixels, 100 * cmp.kind_agreement);
+    /* The result; on stderr when a picture has standard output (-o -). */
+    fprintf(tool_text_stream(),
+            "psnr %.2f dB, reflection pixels %.2f dB (%zu), diffuse pixels %.2f dB (%zu), "
+            "first surface agrees on %.2f%%\n",
+            cmp.psnr, cmp.psnr_reflection, cmp.reflection_pixels, cmp.psnr_diffuse,
+            cmp.diffuse_pixels, 100 * cmp.kind_agreement);
   }
   if (rc == TOOL_EXIT_OK && o->compare) {
     if (o->min_psnr > 0 && !(cmp.psnr >= o->min_psnr)) {
@@ -496,6 +498,23 @@ static int run(tool_args *args, const run_options *o, scene *s) {
 int main(int argc, char **argv) {
   tool_args args;
   tool_init(&args, &info, argc, argv);
+/* A .gfp (or another binary file) given where the scene goes: say so. */
+static int not_a_scene(const char *path) {
+  unsigned char head[4] = {0};
+  FILE *fp = strcmp(path, "-") ? fopen(path, "rb") : NULL;
+  size_t n = fp ? fread(head, 1, 4, fp) : 0;
+  if (fp)
+    fclose(fp);
+  if (n == 4 && memcmp(head, "GFPK", 4) == 0) {
+    tool_error("%s: not a scene but a .gfp asset: write a scene that names it (formats/scene.md)",
+               path);
+    return 1;
+  }
+  return 0;
+}
+
+static const char *snapshot_option = "--snapshot";
+
   run_options o;
   memset(&o, 0, sizeof o);
   o.frames = 1;
@@ -504,7 +523,10 @@ int main(int argc, char **argv) {
   while ((id = tool_next_option(&args, &value))) {
     switch (id) {
     case OPT_SNAPSHOT:
-    case OPT_OUTPUT: o.snapshot = value; break;
+    case OPT_OUTPUT:
+      o.snapshot = value;
+      snapshot_option = id == OPT_OUTPUT ? "-o" : "--snapshot";
+      break;
     case OPT_SIZE: parse_size(value, &o.width, &o.height); break;
     case OPT_REFERENCE: o.reference = 1; break;
     case OPT_REFERENCE_GIMAGE: o.reference_gimage = 1; break;
@@ -572,7 +594,18 @@ int main(int argc, char **argv) {
     free(args.operands);
     return tool_fail(&err);
   }
+  /* Every output is checked before anything is loaded or rendered. */
+  if (o.snapshot)
+    tool_check_output_path(snapshot_option, o.snapshot, "png", 1);
+  if (o.save_reference)
+    tool_check_output_path("--save-reference", o.save_reference, "png", 1);
+  if (o.save_diff)
+    tool_check_output_path("--save-diff", o.save_diff, "png", 1);
   if (lookup)
+  if (not_a_scene(path)) {
+    free(args.operands);
+    return TOOL_EXIT_FAILURE;
+  }
     scene_lookup_parse(lookup, &s->lookup);
   if (depth >= 0)
     s->depth = depth;
