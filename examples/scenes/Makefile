@@ -54,7 +54,8 @@ gf = $(if $(GF_BIN),$(GF_BIN)/$(1),$(1))
 # The objects a scene file names.
 objects_of = $(patsubst %,$(OUT)/%.gfp,$(shell sed -n 's/^object *[^ ]* .*gfp *\([^ ]*\)\.gfp.*/\1/p' $(1)))
 
-PLANS := $(SCENES:%=$(OUT)/%.plan)
+# Every scene of the folder counts, listed in SCENES or not.
+PLANS := $(patsubst %.scene,$(OUT)/%.plan,$(wildcard *.scene))
 
 .PHONY: all objects plan pictures compare clean
 .DELETE_ON_ERROR:
