@@ -680,6 +680,28 @@ gf_status bvh_grid_build(const float *positions, uint32_t size, int threads, bvh
     }
     for (size_t i = 0; i < n; i++)
       G->blocks[i] = refs[i].tri;
+    void *verts = NULL;
+    if (posix_memalign(&verts, 64, n * BVH_GRID_VERTS * sizeof(float)) != 0) {
+      free(refs);
+      bvh_grid_free(G);
+      return gf_error_set(err, GF_ERR_NOMEM, "out of memory for the BVH of a %ux%u image", size,
+                          size);
+    }
+    G->verts = verts;
+    for (size_t i = 0; i < n; i++) {
+      const uint32_t bx = G->blocks[i] % G->blocks_x, by = G->blocks[i] / G->blocks_x;
+      float *v = &G->verts[i * BVH_GRID_VERTS];
+      for (int k = 0; k < 3; k++)
+        for (int c = 0; c < 2; c++)
+          for (int r = 0; r < BVH_GVR; r++)
+            for (int q = 0; q < 4; q++)
+              v[BVH_GRID_VERT(k, c, r) + q] =
+                  G->plane[k][(size_t)(by * BVH_GRID_ROWS + (uint32_t)r < size
+                                           ? by * BVH_GRID_ROWS + (uint32_t)r
+                                           : size - 1) *
+                                  G->stride +
+                              bx * BVH_GRID_COLUMNS + (uint32_t)(c + q)];
+    }
   }
   free(refs);
   *out = G;
@@ -691,6 +713,7 @@ void bvh_grid_free(bvh_grid *G) {
     return;
   free(G->nodes);
   free(G->blocks);
+  free(G->verts);
   free(G->tri_valid);
   free(G->edge_live);
   for (int k = 0; k < 3; k++)
@@ -701,6 +724,7 @@ void bvh_grid_free(bvh_grid *G) {
 size_t bvh_grid_memory(const bvh_grid *G) {
   size_t nb = (size_t)G->blocks_x * G->blocks_y;
   return sizeof *G + G->node_count * sizeof(bvh_node) + nb * (4 + 4 + 8) +
+         (G->verts ? (G->node_count + 1) / 2 * BVH_GRID_VERTS * sizeof(float) : 0) +
          3 * ((size_t)G->stride * G->size + 4) * sizeof(float);
 }
 

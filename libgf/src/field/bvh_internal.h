@@ -31,20 +31,21 @@ struct gf_bvh {
 };
 
 typedef struct bvh_fan {
-  /* Filled by the caller, per lane where an array: */
-  float org[3];
-  int kx, ky, kz;
-  int count;               /* lanes in use, 1..BVH_FAN_LANES */
-  float sx[BVH_FAN_LANES]; /* rt_ray_setup's constants */
+  /* Filled by the caller, per lane where an array (the arrays first, each
+   * one 32-byte vector: the kernels' loads stay within a cache line): */
+  _Alignas(32) float inv[3][BVH_FAN_LANES]; /* bvh_box_inverse() of each direction component */
+  float t[BVH_FAN_LANES];                   /* result (below), read by every box test */
+  float sx[BVH_FAN_LANES];                  /* rt_ray_setup's constants */
   float sy[BVH_FAN_LANES];
   float sz[BVH_FAN_LANES];
-  float inv[3][BVH_FAN_LANES]; /* bvh_box_inverse() of each direction component */
-  float tmax[BVH_FAN_LANES];   /* hits need 0 < t <= tmax; unused lanes: -1 */
-  /* Results: the first hit, or prim == INT32_MAX for a miss. */
-  float t[BVH_FAN_LANES];
+  float tmax[BVH_FAN_LANES]; /* hits need 0 < t <= tmax; unused lanes: -1 */
+  /* Results: the first hit, or prim == INT32_MAX for a miss (and t). */
   float b1[BVH_FAN_LANES];
   float b2[BVH_FAN_LANES];
   int32_t prim[BVH_FAN_LANES];
+  float org[3];
+  int kx, ky, kz;
+  int count; /* lanes in use, 1..BVH_FAN_LANES */
 } bvh_fan;
 
 /* The reciprocal the box test uses: zero components are replaced by a tiny
@@ -75,6 +76,12 @@ float bvh_box_inverse(float d);
  * that the kernel takes a vector's rows with one shift. */
 #define BVH_TRI_BIT(r, k, c) (16 * (k) + 4 * (r) + (c))
 
+/* A leaf's vertices, where the kernels load them (one vector each): for
+ * axis k, columns 0..3 (c = 0) or 1..4 (c = 1) and vertex row r,
+ * [(k * 2 + c) * BVH_GVR + r] * 4; rows past the image repeat its last. */
+#define BVH_GRID_VERTS (3 * 2 * BVH_GVR * 4)
+#define BVH_GRID_VERT(k, c, r) ((((k)*2 + (c)) * BVH_GVR + (r)) * 4)
+
 typedef struct bvh_grid {
   bvh_node *nodes;
   size_t node_count;
@@ -84,6 +91,7 @@ typedef struct bvh_grid {
   float *plane[3]; /* x, y and z of pixel (x, y) at [y * stride + x] */
   uint32_t blocks_x, blocks_y;
   uint32_t *blocks;    /* block (by * blocks_x + bx) of each leaf, in leaf order */
+  float *verts;        /* per leaf, in leaf order: BVH_GRID_VERTS floats (below) */
   uint32_t *tri_valid; /* per block: BVH_TRI_BIT for each triangle whose 3 corners differ */
   uint64_t *edge_live; /* per block: bit per edge whose two endpoints differ */
   size_t triangles;    /* valid triangles */

@@ -86,18 +86,6 @@ static inline unsigned fk_signs(fk_vi m) {
 #endif
 }
 
-/* Rows a and a + 1 of a plane (a only for 4 lanes), 4 columns from `at`. */
-static inline fk_vf fk_rows(const float *plane, size_t at, size_t next_row) {
-  fk_vf v;
-  memcpy(&v, plane + at, 16);
-#if FK_W == 8
-  memcpy((char *)&v + 16, plane + at + next_row, 16);
-#else
-  (void)next_row;
-#endif
-  return v;
-}
-
 static inline void FK_NAME(init)(bvh_fan *f) {
   for (int l = 0; l < BVH_FAN_LANES; l++) {
     f->t[l] = f->tmax[l];
@@ -186,26 +174,18 @@ enum { FK_NS = BVH_GRID_ROWS + 2 - FK_RPV }; /* vectors of vertex rows a block h
 
 /* The block's vertices minus the stream's origin, once for every fan that
  * reaches the leaf. */
-static void FK_NAME(block_rel)(const bvh_grid *G, const bvh_fan *f, uint32_t block,
+static void FK_NAME(block_rel)(const bvh_grid *G, const bvh_fan *f, uint32_t leaf,
                                FK_NAME(rel) * R) {
-  const uint32_t bx = block % G->blocks_x, by = block / G->blocks_x;
-  const float *px = G->plane[f->kx], *py = G->plane[f->ky], *pz = G->plane[f->kz];
+  const float *v = &G->verts[(size_t)leaf * BVH_GRID_VERTS];
   const fk_vf ox = FK_SPLAT(f->org[f->kx]), oy = FK_SPLAT(f->org[f->ky]);
   const fk_vf oz = FK_SPLAT(f->org[f->kz]);
   for (int s = 0; s < FK_NS; s++) {
-    uint32_t y = by * BVH_GRID_ROWS + (uint32_t)s, y1 = y + 1;
-    if (y >= G->size)
-      y = G->size - 1;
-    if (y1 >= G->size)
-      y1 = G->size - 1;
-    const size_t at = (size_t)y * G->stride + bx * BVH_GRID_COLUMNS;
-    const size_t next = ((size_t)y1 - y) * G->stride;
-    R[s].X0 = fk_rows(px, at, next) - ox;
-    R[s].Y0 = fk_rows(py, at, next) - oy;
-    R[s].Z0 = fk_rows(pz, at, next) - oz;
-    R[s].X1 = fk_rows(px, at + 1, next) - ox;
-    R[s].Y1 = fk_rows(py, at + 1, next) - oy;
-    R[s].Z1 = fk_rows(pz, at + 1, next) - oz;
+    R[s].X0 = fk_load(v + BVH_GRID_VERT(f->kx, 0, s)) - ox;
+    R[s].Y0 = fk_load(v + BVH_GRID_VERT(f->ky, 0, s)) - oy;
+    R[s].Z0 = fk_load(v + BVH_GRID_VERT(f->kz, 0, s)) - oz;
+    R[s].X1 = fk_load(v + BVH_GRID_VERT(f->kx, 1, s)) - ox;
+    R[s].Y1 = fk_load(v + BVH_GRID_VERT(f->ky, 1, s)) - oy;
+    R[s].Z1 = fk_load(v + BVH_GRID_VERT(f->kz, 1, s)) - oz;
   }
 }
 
@@ -361,7 +341,7 @@ void FK_NAME(bvh_grid_stream)(const bvh_grid *G, bvh_fan *fans, int count, uint1
         if (!bits)
           continue;
         if (!have_rel) {
-          FK_NAME(block_rel)(G, f, block, R);
+          FK_NAME(block_rel)(G, f, nd->index, R);
           have_rel = 1;
         }
         FK_NAME(leaf)(G, f, bits, block, R);

@@ -14,13 +14,20 @@
  * thread count; each entry is the minimum over triangles under a total order
  * (t, triangle number), so it does not depend on the tree either, and equals
  * the brute-force reference (GF_FIELD_BRUTE_FORCE, here too). */
+#ifndef _DEFAULT_SOURCE
+#define _DEFAULT_SOURCE /* madvise */
+#endif
 #include <float.h>
 #include <math.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "bvh_internal.h"
+#include "field_internal.h"
 #include "common/clock.h"
 #include "common/ray_triangle.h"
 #include "gf/bvh.h"
@@ -48,9 +55,9 @@ size_t gf_field_build_bytes(uint32_t n, uint32_t rows, uint32_t gimage_size) {
   size_t N = gimage_size;
   size_t blocks =
       ((N + BVH_GRID_COLUMNS - 2) / BVH_GRID_COLUMNS) * ((N + BVH_GRID_ROWS - 2) / BVH_GRID_ROWS);
-  /* Nodes (2 per block, 32 bytes), block masks, the image's three planes,
-   * the sample positions. */
-  size_t bvh = blocks * (2 * 32 + 16) + 3 * N * (N + 4) * 4 + (size_t)6 * n * n * 12;
+  /* Nodes (2 per block, 32 bytes), block masks and vertices, the image's
+   * three planes, the sample positions. */
+  size_t bvh = blocks * (2 * 32 + 16 + BVH_GRID_VERTS * sizeof(float)) + 3 * N * (N + 4) * 4 + (size_t)6 * n * n * 12;
   return table > SIZE_MAX - bvh ? SIZE_MAX : table + bvh;
 }
 
@@ -148,6 +155,23 @@ void gf_field_free(gf_field *f) {
     return;
   free(f->uv);
   free(f);
+}
+
+/* The table: every entry is written once, row by row; on large tables,
+ * transparent huge pages (where the kernel offers them on request) save the
+ * page faults of its first touch. Freed with free() (gf_field_free). */
+float *field_table_alloc(size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  const size_t huge = (size_t)2 << 20;
+  if (bytes >= 4 * huge) {
+    void *p = NULL;
+    if (posix_memalign(&p, huge, bytes) != 0)
+      return NULL;
+    madvise(p, (bytes + huge - 1) & ~(huge - 1), MADV_HUGEPAGE);
+    return p;
+  }
+#endif
+  return malloc(bytes);
 }
 
 /* ---- The uv of a hit --------------------------------------------------- */
@@ -433,7 +457,8 @@ static void worker_run(void *arg, unsigned index) {
   sc.buckets = malloc((size_t)nn * sizeof *sc.buckets);
   sc.cols = malloc((size_t)n * sizeof *sc.cols);
   sc.rows = malloc((size_t)n * sizeof *sc.rows);
-  sc.fans = malloc(max_fans * sizeof *sc.fans);
+  void *fans = NULL;
+  sc.fans = posix_memalign(&fans, 64, max_fans * sizeof *sc.fans) == 0 ? fans : NULL;
   sc.lists =
       c->bvh ? malloc(bvh_grid_scratch_size(c->bvh, (int)max_fans) * sizeof(uint16_t)) : malloc(1);
   w->ok = sc.order && sc.pending && sc.buckets && sc.cols && sc.rows && sc.fans && sc.lists;
@@ -507,7 +532,7 @@ gf_status gf_field_build(const gf_gimage *img, const gf_field_options *opt, gf_f
   }
   f->gimage_hash = gf_field_gimage_hash(img);
   memcpy(f->origin, img->origin, sizeof f->origin);
-  f->uv = malloc(bytes);
+  f->uv = field_table_alloc(bytes);
   float *samples = malloc((size_t)S * 3 * sizeof(float));
   if (!f->uv || !samples) {
     free(samples);

@@ -19,6 +19,10 @@
 /* The table's side bounds OpenEXR's image sides. */
 #define FIELD_MAX_SIDE (6 * GF_FIELD_MAX_N * GF_FIELD_MAX_N)
 
+/* A table of `bytes` (field_build.c), freed with free(): on Linux, large
+ * ones ask for transparent huge pages (fewer page faults on first touch). */
+float *field_table_alloc(size_t bytes);
+
 /* ---- field_header.c ---------------------------------------------------- */
 
 exr_compression_t field_exr_compression(gf_field_compression c);
@@ -44,6 +48,8 @@ typedef struct field_reader {
 typedef struct reader_pipe {
   exr_decode_pipeline_t dec;
   int init;
+  uint8_t *packed, *rle; /* RLE chunks (field_rle.c): the chunk, its decoded bytes */
+  size_t packed_cap, rle_cap;
 } reader_pipe;
 
 gf_status field_reader_open(const char *path, field_reader *r, gf_error *err);
@@ -78,6 +84,20 @@ unsigned field_threads(int requested);
  * or `buf` (count * S * 2 floats) filled; NULL with err set on failure. */
 typedef const float *(*field_row_fn)(void *user, unsigned worker, uint32_t y, uint32_t count,
                                      float *buf, gf_error *err);
+
+/* ---- field_rle.c: OpenEXR's RLE of a chunk of `lines` rows, byte for byte */
+
+/* Bytes the coded chunk may take (field_rle_encode's `out`). */
+size_t field_rle_bound(uint32_t lines, uint32_t S);
+/* Codes rows (lines * S (u, v) pairs) with `scratch` (16 S lines bytes)
+ * into out; *bytes: the chunk's size (the packed bytes where RLE does not
+ * make them shorter). Returns out. */
+const uint8_t *field_rle_encode(const float *rows, uint32_t lines, uint32_t S, uint8_t *scratch,
+                                uint8_t *out, size_t *bytes);
+/* Decodes a chunk of `packed` bytes into rows with `scratch` (16 S lines
+ * bytes); 0 where it is corrupt. */
+int field_rle_decode(const uint8_t *src, size_t packed, uint32_t lines, uint32_t S,
+                     uint8_t *scratch, float *rows);
 
 gf_status field_write_exr(const char *path, const gf_field_info *h, field_row_fn rows, void *user,
                           const gf_field_write_options *opt, gf_error *err);

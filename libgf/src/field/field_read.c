@@ -90,6 +90,45 @@ void field_reader_pipe_free(field_reader *r, reader_pipe *p) {
   if (p->init)
     exr_decoding_destroy(r->ctx, &p->dec);
   p->init = 0;
+  free(p->packed);
+  free(p->rle);
+  p->packed = p->rle = NULL;
+  p->packed_cap = p->rle_cap = 0;
+}
+
+/* GF_FIELD_RLE_REFERENCE=1: RLE chunks through OpenEXRCore's pipeline too. */
+static int rle_reference(void) {
+  const char *v = getenv("GF_FIELD_RLE_REFERENCE");
+  return v && v[0] == '1';
+}
+
+/* An RLE chunk by field_rle.c: read it whole, then decode it into out. */
+static gf_status rle_chunk(field_reader *r, reader_pipe *p, const exr_chunk_info_t *ci,
+                           uint32_t cy, float *out, gf_error *err) {
+  const uint32_t S = r->info.samples, ch = (uint32_t)ci->height;
+  const size_t n = (size_t)8 * S * ch;
+  if (ci->packed_size == 0 || ci->packed_size > n || ci->unpacked_size != n)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: corrupt chunk at row %u: bad size", r->path, cy);
+  if (p->packed_cap < ci->packed_size) {
+    free(p->packed);
+    p->packed = malloc(n);
+    p->packed_cap = p->packed ? n : 0;
+  }
+  if (p->rle_cap < 2 * n) {
+    free(p->rle);
+    p->rle = malloc(2 * n);
+    p->rle_cap = p->rle ? 2 * n : 0;
+  }
+  if (!p->packed || !p->rle)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  exr_result_t rv = exr_read_chunk(r->ctx, 0, ci, p->packed);
+  if (rv != EXR_ERR_SUCCESS)
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: corrupt chunk at row %u: %s", r->path, cy,
+                        gf_exr_why(&r->io, rv));
+  if (!field_rle_decode(p->packed, (size_t)ci->packed_size, ch, S, p->rle, out))
+    return gf_error_set(err, GF_ERR_FORMAT, "%s: corrupt chunk at row %u: %s", r->path, cy,
+                        exr_get_default_error_message(EXR_ERR_CORRUPT_CHUNK));
+  return GF_OK;
 }
 
 static gf_status chunk_fail(gf_error *err, const field_reader *r, exr_result_t rv,
@@ -115,6 +154,16 @@ gf_status field_reader_rows(field_reader *r, reader_pipe *p, uint32_t y0, uint32
     uint32_t lo = y, hi = cy + ch < y0 + count ? cy + ch : y0 + count;
     int whole = lo == cy && hi == cy + ch;
     float *out = whole ? dst + 2 * (size_t)(cy - y0) * S : scratch;
+    if (ci.compression == EXR_COMPRESSION_RLE && !rle_reference()) {
+      gf_status s = rle_chunk(r, p, &ci, cy, out, err);
+      if (s != GF_OK)
+        return s;
+      if (!whole)
+        memcpy(dst + 2 * (size_t)(lo - y0) * S, scratch + 2 * (size_t)(lo - cy) * S,
+               (size_t)(hi - lo) * S * 2 * sizeof(float));
+      y = hi;
+      continue;
+    }
     if (!p->init) {
       memset(&p->dec, 0, sizeof p->dec);
       rv = exr_decoding_initialize(r->ctx, 0, &ci, &p->dec);
@@ -242,7 +291,7 @@ gf_status gf_field_read(const char *path, const gf_field_read_options *opt, gf_f
   }
   f = calloc(1, sizeof *f);
   if (f)
-    f->uv = malloc(bytes);
+    f->uv = field_table_alloc(bytes);
   if (!f || !f->uv) {
     s = gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory for %.1f MB", path, bytes / 1e6);
     goto fail;

@@ -39,6 +39,7 @@ typedef struct write_worker {
   exr_encode_pipeline_t enc;
   int init;
   float *buf;
+  uint8_t *rle; /* RLE: the predicted bytes of a chunk */
 } write_worker;
 
 /* The pipeline's last stage: keep the chunk instead of writing it, so that
@@ -69,6 +70,13 @@ static exr_result_t no_wait(exr_encode_pipeline_t *enc) {
   return EXR_ERR_SUCCESS;
 }
 
+/* GF_FIELD_RLE_REFERENCE=1: RLE through OpenEXRCore's own pipeline, the
+ * reference field_rle.c must equal (tests/test_field_rle.c compares them). */
+static int getenv_reference(void) {
+  const char *v = getenv("GF_FIELD_RLE_REFERENCE");
+  return v && v[0] == '1';
+}
+
 /* One worker of a batch's fan-out: chunks until the batch is done. */
 static void encode_batch(void *ctx, unsigned worker) {
   write_worker *w = &((write_worker *)ctx)[worker];
@@ -86,6 +94,19 @@ static void encode_batch(void *ctx, unsigned worker) {
     if (!rows) {
       s = e.status ? e.status : GF_ERR_INTERNAL;
       break;
+    }
+    if (j->comp == EXR_COMPRESSION_RLE && getenv_reference() == 0) {
+      /* RLE by field_rle.c: OpenEXRCore's bytes, without its pipeline. */
+      chunk_slot *slot = &j->slots[k - j->batch_begin];
+      uint8_t *out = malloc(field_rle_bound(cnt, S));
+      if (!out) {
+        s = gf_error_set(&e, GF_ERR_NOMEM, "out of memory");
+        break;
+      }
+      field_rle_encode(rows, cnt, S, w->rle, out, &slot->bytes);
+      slot->data = out;
+      slot->ready = 1;
+      continue;
     }
     /* exr_write_scanline_chunk_info insists on being called in chunk order,
      * so the description is made here; it is what that call would give. */
@@ -224,7 +245,8 @@ gf_status field_write_exr(const char *path, const gf_field_info *h, field_row_fn
     wr->w[k].j = j;
     wr->w[k].index = k;
     wr->w[k].buf = malloc((size_t)j->lines * S * 2 * sizeof(float));
-    workers_ok = workers_ok && wr->w[k].buf;
+    wr->w[k].rle = comp == EXR_COMPRESSION_RLE ? malloc((size_t)j->lines * S * 8) : NULL;
+    workers_ok = workers_ok && wr->w[k].buf && (comp != EXR_COMPRESSION_RLE || wr->w[k].rle);
   }
   if (!workers_ok)
     s = gf_error_set(err, GF_ERR_NOMEM, "%s: out of memory for the writer", path);
@@ -234,6 +256,7 @@ gf_status field_write_exr(const char *path, const gf_field_info *h, field_row_fn
     if (wr->w[k].init)
       exr_encoding_destroy(wr->ctx, &wr->w[k].enc);
     free(wr->w[k].buf);
+    free(wr->w[k].rle);
   }
   free(j->slots);
   field_first_error_destroy(&j->first);
