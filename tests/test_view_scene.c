@@ -177,7 +177,7 @@ static void test_errors(void) {
   expect_error(WITH("depth 1e999\n"), "is not a finite number");
   expect_error(WITH("depth 2 3\n"), ":3: depth: unexpected '3'");
   expect_error(WITH("background 1 1\n"), ":3: 'background' needs more numbers");
-  expect_error(WITH("lookup bilinear\n"), "is not nearest, linear or refine");
+  expect_error(WITH("lookup bilinear\n"), "is not nearest, linear, refine or bvh");
   expect_error(WITH("light color 1 1 1\n"), "light needs 'direction X Y Z' or 'point X Y Z'");
   expect_error(WITH("light direction 0 0 0\n"), "the direction must not be zero");
   expect_error(WITH("material m shiny\n"), "unknown clause 'shiny'");
