@@ -49,7 +49,9 @@ assert r["position_error"] <= r["position_bound"] < 1e-5, r
 assert r["normal_error_deg"] <= 0.01, r
 assert r["uv_position_error"] < r["lookup_cell"] / 100, r
 kinds = [s["kind"] for s in r["sections"]]
-assert kinds[:2] == ["field_uv", "positions"], kinds
+# sparse by default (formats/gfp.md 1.2): the index and tiles last, by kind
+assert kinds[0] == "positions" and kinds[-2:] == ["field_index", "field_tiles"], kinds
+assert r["has_field"] and r["tiles"] == 12 * 12 and 0 < r["tiles_stored"] < r["tiles"], r
 PY
 
 # gf-inspect summarizes and validates it.
@@ -61,8 +63,10 @@ assert r["kind"] == "gfp" and r["n"] == 4 and r["gimage_size"] == 17, r
 assert r["bytes"] == os.path.getsize(sys.argv[2]), r
 assert r["quantized"] is True
 s = r["sections"]
-assert len(s) >= 2 and s[0]["kind"] == "field_uv" and s[0]["width"] == 96 and s[0]["encoding"] == "uv16", s
-assert 0 < r["valid_fraction"] < 1, r
+t = [x for x in s if x["kind"] == "field_tiles"][0]
+assert t["width"] == 64 and t["encoding"] == "uv16" and t["height"] == r["tiles_stored"], s
+assert [x for x in s if x["kind"] == "field_index"][0]["width"] == 12, s
+assert r["sparse"] and r["has_field"] and 0 < r["valid_fraction"] < 1, r
 PY
 expect 0 "$bin/gf-inspect" hill.gfp
 grep -q "field n = 4" out.txt && grep -q "checksums verified" out.txt && ok || bad "human summary: $(cat out.txt)"
@@ -80,10 +84,32 @@ expect 0 "$bin/gf-pack" -q --level 0 --no-normals --no-colors hill.exr hill.fiel
 expect 0 "$bin/gf-inspect" --json bare.gfp
 python3 -c '
 import json; r = json.load(open("out.txt"))
-assert [s["kind"] for s in r["sections"]] in (["field_uv", "positions"], ["field_uv", "positions", "origin"]), r
+assert [s["kind"] for s in r["sections"]] in (["positions", "field_index", "field_tiles"], ["positions", "origin", "field_index", "field_tiles"]), r
 assert all(s["compression"] == "stored" for s in r["sections"]), r
 ' && ok || bad "--no-normals --no-colors --level 0"
 "$bin/gf-pack" -q hill.exr hill.field.exr -o - >stdout.gfp && cmp -s stdout.gfp hill.gfp && ok || bad "-o - differs"
+
+# The dense table (--dense) holds the same entries: the same traces; without
+# a field (no field input) the image alone, n = 0, drawn and never looked up.
+expect 0 "$bin/gf-pack" -q --dense hill.exr hill.field.exr -o dense.gfp
+expect 0 "$bin/gf-inspect" --json dense.gfp
+python3 -c '
+import json; r = json.load(open("out.txt"))
+assert r["sections"][0]["kind"] == "field_uv" and r["sections"][0]["width"] == 96 and not r["sparse"], r
+' && ok || bad "--dense"
+[ "$(stat -c %s dense.gfp)" -gt "$(stat -c %s hill.gfp)" ] && ok || bad "the dense file is not larger"
+expect 0 "$bin/gf-pack" --json hill.exr -o bare-image.gfp
+python3 -c '
+import json; r = json.load(open("out.txt"))
+assert r["n"] == 0 and not r["has_field"] and r["field_hits"] == 0 and r["tiles"] == 0, r
+kinds = [s["kind"] for s in r["sections"]]
+assert kinds[0] == "positions" and not {"field_uv", "field_index", "field_tiles"} & set(kinds), r
+' && ok || bad "gf-pack without a field"
+expect 0 "$bin/gf-inspect" bare-image.gfp
+grep -q "no field" out.txt && ok || bad "gf-inspect: $(cat out.txt)"
+expect 1 "$bin/gf-inspect" bare-image.gfp --trace </dev/null
+grep -q "^gf-inspect: bare-image.gfp: the object has no field" err.txt && [ "$(wc -l <err.txt)" = 1 ] &&
+  ok || bad "--trace without a field: $(cat err.txt)"
 
 # --trace: one output line per ray, in order; the lookup modes.
 cat >rays.txt <<'EOF'
@@ -152,6 +178,12 @@ if "$bin/gf-field" --help | grep -q -- "--rows"; then
   [ ! -e part.gfp ] && ok || bad "part.gfp left behind"
 fi
 
+for mode in nearest linear refine; do
+  "$bin/gf-inspect" hill.gfp --trace --lookup $mode <rays.txt >sparse.txt 2>&1
+  "$bin/gf-inspect" dense.gfp --trace --lookup $mode <rays.txt >dense.txt 2>&1
+  cmp -s sparse.txt dense.txt && ok || bad "$mode: the sparse and dense files trace differently"
+done
+
 # Bad input: clear errors, exit 1, no output file.
 expect 1 "$bin/gf-pack" -q other.exr hill.field.exr -o mismatch.gfp
 grep -q "another geometry image" err.txt && ok || bad "mismatch message: $(cat err.txt)"
@@ -160,7 +192,7 @@ expect 1 "$bin/gf-pack" -q hill.exr hill.exr -o wrong.gfp
 [ ! -e wrong.gfp ] && ok || bad "wrong.gfp left behind"
 expect 1 "$bin/gf-pack" -q nosuch.exr hill.field.exr -o x.gfp
 grep -q "^gf-pack: nosuch.exr" err.txt && ok || bad "missing input message: $(cat err.txt)"
-expect 2 "$bin/gf-pack" hill.exr -o x.gfp
+expect 2 "$bin/gf-pack" -o x.gfp
 expect 2 "$bin/gf-pack" hill.exr hill.field.exr
 expect 2 "$bin/gf-pack" --json hill.exr hill.field.exr -o -
 expect 2 "$bin/gf-pack" --level 25 hill.exr hill.field.exr -o x.gfp
