@@ -77,7 +77,7 @@ expect 0 "$B/gf-param" -q hill.obj -o hill-uv.obj --augment 0 --iterations 2
 expect 0 "$B/gf-gimage" -q --no-error --size 17 hill-uv.obj -o hill.exr
 expect 0 "$B/gf-field" -q --n 2 hill.exr -o hill-f.exr
 expect 0 "$B/gf-pack" -q hill.exr hill-f.exr -o hill.gfp
-printf 'camera 0 0 10 0 0 0\nobject h %s/hill.gfp\ninstance h\n' "$PWD" >hill.scene
+printf 'gf-scene 1\ncamera eye 0 0 10 target 0 0 0\nobject h gfp hill.gfp\ninstance h\n' >hill.scene
 
 # ---- Outputs, checked before any work ---------------------------------------------------
 # command | arguments (inputs that exist) | output options and their extension
@@ -201,7 +201,15 @@ expect_msg 1 "junk.txt: not an OpenEXR file" "$B/gf-pack" hill.exr junk.txt -o x
 expect_msg 1 "junk.txt: not an OpenEXR file" "$B/gf-pack" junk.txt hill-f.exr -o x.gfp
 absent x.gfp
 # gf-view: a .gfp is not a scene.
-[ -x "$B/gf-view" ] && { expect_msg 1 "not a scene" "$B/gf-view" --snapshot x.png hill.gfp; absent x.png; }
+# gf-view: a .gfp is not a scene; a missing asset is named with its scene
+# line and where it was looked for.
+if [ -x "$B/gf-view" ]; then
+  expect_msg 1 "not a scene" "$B/gf-view" --snapshot x.png hill.gfp
+  sed 's/hill.gfp/nosuch.gfp/' hill.scene >miss.scene
+  expect_msg 1 "miss.scene:3: object h: cannot read nosuch.gfp (resolved to [^ ]*nosuch.gfp)" \
+    "$B/gf-view" --snapshot x.png miss.scene
+  absent x.png
+fi
 
 # ---- Standard input ------------------------------------------------------------------------
 for f in hill.obj hill.exr hill-f.exr hill.gfp; do

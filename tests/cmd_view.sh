@@ -140,7 +140,11 @@ check() { # label key min
 # surface must be of the same kind in 99.7% of the pixels (measured 99.84 to
 # 99.98%), and the count of reflection pixels within 3% of the measured one.
 # The whole image's error is mostly the 65x65 geometry images' own
-# approximation of the meshes (diffuse pixels: 32-36 dB).
+# approximation of the meshes (diffuse pixels: 34-42 dB); since the scenes
+# shade like issue 16 asks (checkered floors, highlights, shadows, the sky),
+# mirrors magnify it: a normal a little off shows a checker edge elsewhere,
+# which at 96x96 and one sample a pixel flips whole pixels (cmd_shading.sh
+# measures the shading itself at 256x256 and with supersampling).
 expect() { # scene psnr-min reflection-min reflection-pixels [options]
   local scene=$1 psnr=$2 refl=$3 pixels=$4
   shift 4
@@ -152,39 +156,41 @@ expect() { # scene psnr-min reflection-min reflection-pixels [options]
   want "$scene: reflection_pixels within 3% of $pixels" \
     "abs(j('$scene')['reflection_pixels'] - $pixels) <= 0.03 * $pixels" "j('$scene')['reflection_pixels']"
 }
-expect heads-torus 33 36 2914 # [34.44, 37.45]
-expect heads-ball 35 45 1599  # [36.49, 46.84]
+expect heads-torus 32 27.5 1494 # [33.59, 29.12]
+expect heads-ball 34.5 29.7 1200 # [36.11, 31.23]
 # --min-reflection-psnr below the measured value passes (the failing side is
 # checked further down).
-expect two-balls 36 51.5 3774 --min-reflection-psnr 51.5 # [37.70, 53.22]
-expect face-face 30 26 1806   # [31.77, 27.85]: the devil's fine detail is beyond 65x65
-expect glass-ball 40.5 36 1387 # [42.15, 37.82]
-expect concave-bowl 40 38 2461 # [41.53, 39.51]
+expect two-balls 34.5 30.4 2351 --min-reflection-psnr 30.4 # [36.03, 31.93]
+expect face-face 26 21 2781   # [27.54, 22.63]: the devil's fine detail is beyond 65x65
+expect glass-ball 35.7 30.4 1387 # [37.21, 31.98]
+expect concave-bowl 37 34.7 2153 # [38.55, 36.25]
 
 # ---- The lookup's error alone: against the geometry images' own meshes -----------
 # Rasterizing the geometry image is exact (diffuse pixels 100 dB, the value
 # gf-view gives identical pixels), so what is left is the field lookup.
 # Refine finds the exact hits: heads-ball, two-balls and glass-ball measure
 # 100 dB over the reflection pixels, every pixel equal to the reference's
-# (one pixel off by one level in 1600 would be 85 dB), so the threshold 97
-# asks for exactly that. Measured otherwise: heads-ball nearest 36.79,
-# concave-bowl 39.58 (self-reflection: the second bounce inside the bowl).
+# (one pixel off by one level in 1200 would be 85 dB), so the threshold 97
+# asks for exactly that. Measured otherwise: heads-ball nearest 19.21 (a
+# nearest hit a cell off lands on another checker square), two-balls 57.92
+# (depth 3: a few third-bounce pixels on checker edges), concave-bowl 38.00
+# (self-reflection: the second bounce inside the bowl).
 for m in nearest refine; do
   compare "$E/heads-ball.scene" "heads-ball-$m-gimage" --reference-gimage --lookup $m
 done
-check heads-ball-nearest-gimage psnr_reflection 35 # [36.79]
+check heads-ball-nearest-gimage psnr_reflection 17.7 # [19.21]
 check heads-ball-refine-gimage psnr_reflection 97  # [100]
 check heads-ball-refine-gimage psnr_diffuse 97     # [100]
 check heads-ball-refine-gimage kind_agreement 1    # [1]
-# Refinement is what makes the reflections exact: 60 dB or more over nearest [63.2].
+# Refinement is what makes the reflections exact: 60 dB or more over nearest [80.8].
 want "refine is 60 dB above nearest over the reflection pixels" \
   "j('heads-ball-refine-gimage')['psnr_reflection'] >= j('heads-ball-nearest-gimage')['psnr_reflection'] + 60"
 compare "$E/two-balls.scene" two-balls-gimage --reference-gimage
-check two-balls-gimage psnr_reflection 97 # [100]
+check two-balls-gimage psnr_reflection 56 # [57.92]
 compare "$E/glass-ball.scene" glass-ball-gimage --reference-gimage
 check glass-ball-gimage psnr_reflection 97 # [100]
 compare "$E/concave-bowl.scene" concave-bowl-gimage --reference-gimage
-check concave-bowl-gimage psnr_reflection 38 # [39.58]
+check concave-bowl-gimage psnr_reflection 36.5 # [38.00]
 
 # ---- The second-level reflection of two-balls -------------------------------------
 # At depth 1 a ray reflected off one ball that hits the other sees only that
@@ -196,9 +202,9 @@ check concave-bowl-gimage psnr_reflection 38 # [39.58]
 # of those pixels it must be within 30 of the depth-3 reference (so not the
 # depth-1 picture), and the GL at depth 1 within 30 of the depth-1 reference.
 # A fraction, not a PSNR: a few pixels on the reflected ball's silhouette
-# would rule a PSNR over so small a set. Measured at 96x96: 108 pixels, 99.07%
-# and 97.22% (1 and 3 pixels off); the thresholds allow 100 pixels, 3 and 5
-# off (at 160x160: 290 pixels, 98.3% and 99.3%).
+# would rule a PSNR over so small a set. Measured at 96x96: 60 pixels, 91.67%
+# and 100% (5 and 0 pixels off: the other ball's checkered floor, seen in a
+# second bounce, flips pixels); the thresholds allow 50 pixels, 6 and 3 off.
 "$V" "$E/two-balls.scene" --assets obj --size $S -q --reference --depth 1 --snapshot out/two-balls-ref-d1.png
 "$V" "$E/two-balls.scene" --assets obj --size $S -q --depth 1 --snapshot out/two-balls-d1.png
 cat >png_masked.py <<'PY'
@@ -250,9 +256,9 @@ PY
 python3 png_masked.py out/two-balls-ref-d1.png out/two-balls-ref.png out/two-balls.png \
   out/two-balls-d1.png >out/second.json || echo '{}' >out/second.json
 echo "cmd_view: two-balls second-level reflection: $(cat out/second.json)"
-check second pixels 100    # [108]
-check second gl 0.97       # [0.9907]
-check second gl_depth1 0.95 # [0.9722]
+check second pixels 50     # [60]
+check second gl 0.88       # [0.9167]
+check second gl_depth1 0.95 # [1.0]
 
 # ---- Self-reflection, determinism, instancing, thresholds, bad input --------------
 sed 's/ self$//' "$E/concave-bowl.scene" >noself.scene
@@ -301,7 +307,7 @@ set +e
 rc=$?
 set -e
 [ $rc = 1 ] && grep -q "below --min-psnr" err.txt && ok || bad "--min-psnr 99 did not fail: rc=$rc"
-# Likewise over the reflection pixels alone (measured 53.2 dB at 96x96).
+# Likewise over the reflection pixels alone (measured 31.9 dB at 96x96).
 set +e
 "$V" "$E/two-balls.scene" --assets obj -q --compare --min-reflection-psnr 99 --size 16x16 >/dev/null 2>err.txt
 rc=$?

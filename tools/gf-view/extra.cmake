@@ -36,7 +36,7 @@ add_custom_command(OUTPUT ${_gfv_gen}
   COMMENT "Embedding gf-view's shaders")
 target_sources(gf-view PRIVATE ${_gfv_gen})
 target_include_directories(gf-view PRIVATE ${_gfv_dir})
-target_link_libraries(gf-view PRIVATE OpenGL::OpenGL OpenGL::EGL Threads::Threads)
+target_link_libraries(gf-view PRIVATE OpenGL::OpenGL OpenGL::EGL Threads::Threads OpenEXR::OpenEXRCore)
 if(glfw3_FOUND)
   target_link_libraries(gf-view PRIVATE glfw)
 else()

@@ -2,11 +2,13 @@
  * inter-reflections, in a window or headless (--snapshot), and checks the GL
  * image against an exact CPU ray tracer of the original meshes (--reference,
  * --compare). Scene format: formats/scene.md. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "gf/io.h"
 #include "gf/pack.h"
@@ -515,6 +517,20 @@ static int not_a_scene(const char *path) {
 
 static const char *snapshot_option = "--snapshot";
 
+/* An object's .gfp that cannot be read: the scene line, the path as written
+ * and as resolved (against --assets or the scene's folder), and why. */
+static int missing_asset(const scene *s) {
+  for (int i = 0; i < s->object_count; i++) {
+    const scene_object *ob = &s->objects[i];
+    if (!ob->gfp || access(ob->gfp, R_OK) == 0)
+      continue;
+    tool_error("%s:%d: object %s: cannot read %s (resolved to %s): %s", s->path, ob->line, ob->name,
+               ob->gfp_given ? ob->gfp_given : ob->gfp, ob->gfp, strerror(errno));
+    return 1;
+  }
+  return 0;
+}
+
   run_options o;
   memset(&o, 0, sizeof o);
   o.frames = 1;
@@ -593,6 +609,11 @@ static const char *snapshot_option = "--snapshot";
     scene_free(s);
     free(args.operands);
     return tool_fail(&err);
+  }
+  if (missing_asset(s)) {
+    scene_free(s);
+    free(args.operands);
+    return TOOL_EXIT_FAILURE;
   }
   /* Every output is checked before anything is loaded or rendered. */
   if (o.snapshot)

@@ -17,7 +17,8 @@
 
 #define BINS 16
 #define LEAF_SIZE 4
-#define STACK_SIZE (SCENE_MAX_DEPTH + 2)
+/* The bounce rays, and on top the shadow rays of one hit. */
+#define STACK_SIZE (SCENE_MAX_DEPTH + 2 + SCENE_MAX_LIGHTS)
 
 typedef struct bvh_node {
   float lo[3], hi[3];
@@ -467,6 +468,8 @@ static void cast_instance(const ref_scene *r, const scene *s, const inst_cache *
 typedef struct pray {
   vec3 o, d, w;
   int level, from, inside;
+  int shadow;  /* 1: a shadow ray: adds w when nothing lies before tmax */
+  double tmax;
 } pray;
 
 typedef struct shade_state {
@@ -475,14 +478,19 @@ typedef struct shade_state {
   vec3 radiance;
 } shade_state;
 
+static vec3 env(const scene *s, vec3 d) {
+  double dd[3] = {d.x, d.y, d.z}, c[3];
+  scene_env_color(s, dd, c);
+  return v3(c[0], c[1], c[2]);
+}
+
 static void push(shade_state *st, const scene *s, vec3 o, vec3 d, vec3 w, int level, int from,
                  int inside) {
-  vec3 bg = v3(s->background[0], s->background[1], s->background[2]);
   if (level > s->depth || st->sp >= STACK_SIZE) {
-    st->radiance = add(st->radiance, mulv(w, bg));
+    st->radiance = add(st->radiance, mulv(w, env(s, d)));
     return;
   }
-  st->stk[st->sp++] = (pray){o, d, w, level, from, inside};
+  st->stk[st->sp++] = (pray){o, d, w, level, from, inside, 0, INFINITY};
 }
 
 static double schlick(double cosi, double ior) {
@@ -490,6 +498,13 @@ static double schlick(double cosi, double ior) {
   r0 *= r0;
   double m = 1.0 - (cosi < 0 ? 0 : cosi > 1 ? 1 : cosi);
   return r0 + (1.0 - r0) * m * m * m * m * m;
+}
+
+/* Schlick's Fresnel term with the colour f0 at normal incidence. */
+static vec3 schlick_rgb(double cosi, vec3 f0) {
+  double m = 1.0 - (cosi < 0 ? 0 : cosi > 1 ? 1 : cosi);
+  double m5 = m * m * m * m * m;
+  return v3(f0.x + (1 - f0.x) * m5, f0.y + (1 - f0.y) * m5, f0.z + (1 - f0.z) * m5);
 }
 
 /* The hit's world position, outward unit normal, and albedo. */
@@ -513,7 +528,14 @@ static void hit_surface(const ref_scene *r, const scene *s, const inst_cache *ic
   *n = normalize(xform_v(ic->m[h->inst], nl));
   if (dot(*n, *n) == 0)
     *n = v3(0, 0, 1);
-  *albedo = m->colormap && ob->mesh->colors ? c : v3(m->diffuse[0], m->diffuse[1], m->diffuse[2]);
+  if (m->colormap && ob->mesh->colors) {
+    *albedo = c;
+  } else {
+    vec3 po = xform_p(ic->inv[h->inst], *p);
+    double pp[3] = {po.x, po.y, po.z}, a[3];
+    scene_material_albedo(s, m, pp, a);
+    *albedo = v3(a[0], a[1], a[2]);
+  }
 }
 
 static void shade_hit(shade_state *st, const scene *s, const pray *ray, int inst, vec3 p, vec3 n,
@@ -540,20 +562,37 @@ static void shade_hit(shade_state *st, const scene *s, const pray *ray, int inst
     }
     return;
   }
-  vec3 light = v3(s->ambient[0], s->ambient[1], s->ambient[2]);
+  double mr = m->mirror;
+  vec3 metal = v3(m->metal[0], m->metal[1], m->metal[2]);
+  vec3 diff = mul(mulv(ray->w, albedo), 1.0 - mr); /* the diffuse part's weight */
+  st->radiance = add(st->radiance, mulv(diff, v3(s->ambient[0], s->ambient[1], s->ambient[2])));
+  /* Pushed first, so that the shadow rays above it are traced first. */
+  if (mr > 0)
+    push(st, s, add(p, mul(nf, eps)), reflect(ray->d, nf),
+         mul(mulv(ray->w, schlick_rgb(-dot(ray->d, nf), metal)), mr), ray->level + 1, inst, -1);
+  vec3 o = add(p, mul(nf, eps));
   for (int i = 0; i < s->light_count; i++) {
     const scene_light *L = &s->lights[i];
-    vec3 l = L->point ? normalize(sub(v3(L->pos[0], L->pos[1], L->pos[2]), p))
-                      : v3(L->pos[0], L->pos[1], L->pos[2]);
+    vec3 lp = v3(L->pos[0], L->pos[1], L->pos[2]);
+    vec3 l = L->point ? normalize(sub(lp, p)) : lp;
     double c = dot(nf, l);
-    if (c > 0)
-      light = add(light, mul(v3(L->color[0], L->color[1], L->color[2]), c));
+    if (!(c > 0))
+      continue;
+    vec3 col = v3(L->color[0], L->color[1], L->color[2]);
+    vec3 e = mul(mulv(diff, col), c);
+    if (m->specular > 0) {
+      /* Blinn-Phong, in the metal's colour (white for others). */
+      double nh = dot(nf, normalize(sub(l, ray->d)));
+      if (nh > 0)
+        e = add(e, mul(mulv(mulv(ray->w, metal), col), m->specular * pow(nh, m->shininess)));
+    }
+    if (!L->shadow || st->sp >= STACK_SIZE) {
+      st->radiance = add(st->radiance, e);
+      continue;
+    }
+    double tmax = L->point ? sqrt(dot(sub(lp, o), sub(lp, o))) : INFINITY;
+    st->stk[st->sp++] = (pray){o, l, e, ray->level + 1, inst, -1, 1, tmax};
   }
-  double mr = m->mirror;
-  st->radiance = add(st->radiance, mul(mulv(mulv(ray->w, albedo), light), 1.0 - mr));
-  if (mr > 0)
-    push(st, s, add(p, mul(nf, eps)), reflect(ray->d, nf), mul(ray->w, mr), ray->level + 1, inst,
-         -1);
 }
 
 static void trace_ray(const ref_scene *r, const scene *s, const inst_cache *ic, const pray *q,
@@ -576,26 +615,30 @@ static vec3 shade_pixel(const ref_scene *r, const scene *s, const inst_cache *ic
   shade_state st;
   st.sp = 0;
   st.radiance = v3(0, 0, 0);
-  vec3 bg = v3(s->background[0], s->background[1], s->background[2]);
   ref_hit h = {INFINITY, -1, 0, 0, 0};
   for (int k = 0; k < s->instance_count; k++)
     cast_instance(r, s, ic, k, eye, dir, 0.0, &h);
   if (h.inst < 0) {
     *kind = 0;
-    return bg;
+    return env(s, dir);
   }
   const scene_material *m = &s->materials[s->instances[h.inst].material];
   *kind = m->ior > 0 || m->mirror > 0 ? 2 : 1;
-  pray first = {eye, dir, v3(1, 1, 1), 0, -1, -1};
+  pray first = {eye, dir, v3(1, 1, 1), 0, -1, -1, 0, INFINITY};
   vec3 p, n, albedo;
   hit_surface(r, s, ic, &h, eye, dir, &p, &n, &albedo);
   shade_hit(&st, s, &first, h.inst, p, n, albedo);
   for (int guard = 0; guard < 1024 && st.sp > 0; guard++) {
     pray q = st.stk[--st.sp];
-    ref_hit b = {INFINITY, -1, 0, 0, 0};
+    ref_hit b = {q.tmax, -1, 0, 0, 0};
     trace_ray(r, s, ic, &q, &b);
+    if (q.shadow) {
+      if (b.inst < 0) /* nothing blocks the light */
+        st.radiance = add(st.radiance, q.w);
+      continue;
+    }
     if (b.inst < 0) {
-      st.radiance = add(st.radiance, mulv(q.w, bg));
+      st.radiance = add(st.radiance, mulv(q.w, env(s, q.d)));
       continue;
     }
     hit_surface(r, s, ic, &b, q.o, q.d, &p, &n, &albedo);
@@ -617,17 +660,38 @@ static void render_rows(void *ctx, unsigned worker) {
   const render_job *j = ctx;
   vec3 eye = v3(j->s->camera.eye[0], j->s->camera.eye[1], j->s->camera.eye[2]);
   /* Interleaved rows balance the load; each pixel depends on nothing else. */
+  /* With k x k samples a pixel, sample (i, j) of pixel (x, y) is the centre
+   * of pixel (k x + i, k y + j) of the k times larger image (as the GL
+   * renders it); the pixel is the mean of its samples, each clamped to
+   * [0, 1] in linear RGB, and its alpha the mean of their kinds. */
+  int k = 1;
+  while ((k + 1) * (k + 1) <= j->s->samples)
+    k++;
   for (int y = (int)worker; y < j->height; y += (int)j->workers)
     for (int x = 0; x < j->width; x++) {
-      double d[3];
-      scene_camera_ray(j->s, j->width, j->height, x, y, d);
-      int kind;
-      vec3 c = shade_pixel(j->r, j->s, j->ic, eye, v3(d[0], d[1], d[2]), &kind);
+      vec3 sum = v3(0, 0, 0);
+      double kinds = 0;
+      for (int sy = 0; sy < k; sy++)
+        for (int sx = 0; sx < k; sx++) {
+          double d[3];
+          scene_camera_ray(j->s, k * j->width, k * j->height, k * x + sx, k * y + sy, d);
+          int kind;
+          vec3 c = shade_pixel(j->r, j->s, j->ic, eye, v3(d[0], d[1], d[2]), &kind);
+          if (k == 1) {
+            sum = c;
+          } else {
+            sum.x += c.x < 0 ? 0 : c.x > 1 ? 1 : c.x;
+            sum.y += c.y < 0 ? 0 : c.y > 1 ? 1 : c.y;
+            sum.z += c.z < 0 ? 0 : c.z > 1 ? 1 : c.z;
+          }
+          kinds += kind * 0.5;
+        }
+      double inv = 1.0 / (k * k);
       uint8_t *px = j->rgba + 4 * ((size_t)y * j->width + x);
-      px[0] = scene_srgb8(c.x);
-      px[1] = scene_srgb8(c.y);
-      px[2] = scene_srgb8(c.z);
-      px[3] = kind == 0 ? 0 : kind == 1 ? 128 : 255;
+      px[0] = scene_srgb8(sum.x * inv);
+      px[1] = scene_srgb8(sum.y * inv);
+      px[2] = scene_srgb8(sum.z * inv);
+      px[3] = (uint8_t)floor(kinds * inv * 255 + 0.5);
     }
 }
 

@@ -27,11 +27,19 @@ extern const char gfv_glsl_raster_vert[];
 extern const char gfv_glsl_raster_frag[];
 extern const char gfv_glsl_depth_frag[];
 extern const char gfv_glsl_trace[];
+extern const char gfv_glsl_env[];
+extern const char gfv_glsl_screen_vert[];
+extern const char gfv_glsl_background_frag[];
+extern const char gfv_glsl_resolve_frag[];
 extern const char gfv_glsl_bvh[];
 extern const char gfv_glsl_bvh_vert[];
 extern const char gfv_glsl_bvh_frag[];
 
-#define STACK_SIZE (SCENE_MAX_DEPTH + 2)
+/* The bounce rays, and on top the shadow rays of one hit (reference.c). */
+#define STACK_SIZE (SCENE_MAX_DEPTH + 2 + SCENE_MAX_LIGHTS)
+/* Texture units: 0-5 the objects' data (draw_instances), then these. */
+#define UNIT_IMAGES 6
+#define UNIT_SAMPLES 7
 
 /* gl_limit_texture_size's cap; 0: the driver's limit. */
 static int texture_limit;
@@ -227,6 +235,16 @@ typedef struct scene_block {
   float ambient[4];
   float background[4];
   int32_t counts[4];
+  float obj_origin[SCENE_MAX_OBJECTS][4];
+  float mat_metal[SCENE_MAX_MATERIALS][4];
+  float mat_tex[SCENE_MAX_MATERIALS][4];
+  float mat_spec[SCENE_MAX_MATERIALS][4];
+  int32_t mat_tex_info[SCENE_MAX_MATERIALS][4];
+  int32_t img_info[SCENE_MAX_IMAGES][4];
+  float env_zenith[4];
+  float env_horizon[4];
+  float env_ground[4];
+  int32_t env_info[4];
 } scene_block;
 
 typedef struct index_buffer {
@@ -265,6 +283,15 @@ struct gl_renderer {
   /* Off-screen target for snapshots. */
   GLuint fbo, rb_color, rb_depth;
   int fbo_w, fbo_h;
+  /* The scene's images (environment map, textures), linearly addressed. */
+  GLuint tex_img;
+  int img_shift;
+  int32_t img_base[SCENE_MAX_IMAGES];
+  /* The environment behind the instances, and supersampling's float target
+   * (k x the size) and its resolve. */
+  GLuint prog_bg, prog_resolve;
+  GLuint ss_fbo, ss_tex, ss_depth;
+  int ss_w, ss_h;
 };
 
 /* ---- Shaders ---------------------------------------------------------------- */
@@ -315,6 +342,8 @@ static void bind_program_slots(GLuint p, int has_field) {
   glUniform1i(glGetUniformLocation(p, "uPos"), 0);
   glUniform1i(glGetUniformLocation(p, "uNrm"), 1);
   glUniform1i(glGetUniformLocation(p, "uCol"), 2);
+  glUniform1i(glGetUniformLocation(p, "uImg"), UNIT_IMAGES);
+  glUniform1i(glGetUniformLocation(p, "uSamples"), UNIT_SAMPLES);
   if (has_field) {
     glUniform1i(glGetUniformLocation(p, "uField"), 3);
     glUniform1i(glGetUniformLocation(p, "uTree"), 4);
@@ -326,10 +355,11 @@ static void make_defines(const gl_renderer *r, int lookup, char *out, size_t siz
   snprintf(
       out, size,
       "#version 330 core\n"
-      "#define MAXI %d\n#define MAXO %d\n#define MAXM %d\n#define MAXL %d\n"
+      "#define MAXI %d\n#define MAXO %d\n#define MAXM %d\n#define MAXL %d\n#define MAXIMG %d\n"
       "#define STACK %d\n#define FIELD_UNORM %d\n#define FIELD_MISS16 %uu\n"
       "#define LOOKUP %d\n#define HAS_GLASS %d\n#define HAS_SELF %d\n#define HAS_COLORMAP %d\n",
-      SCENE_MAX_INSTANCES, SCENE_MAX_OBJECTS, SCENE_MAX_MATERIALS, SCENE_MAX_LIGHTS, STACK_SIZE,
+      SCENE_MAX_INSTANCES, SCENE_MAX_OBJECTS, SCENE_MAX_MATERIALS, SCENE_MAX_LIGHTS,
+      SCENE_MAX_IMAGES, STACK_SIZE,
       r->field_unorm, (unsigned)r->miss16, lookup, r->has_glass, r->has_self, r->has_colormap);
 }
 
@@ -340,14 +370,18 @@ static gf_status build_program(gl_renderer *r, int lookup, int depth_only, GLuin
   int bvh = lookup == SCENE_LOOKUP_BVH; /* render_bvh.h: rasterizes and traces its triangles */
   const char *vparts[] = {defines, gfv_glsl_common, bvh ? gfv_glsl_bvh : "",
                           bvh ? gfv_glsl_bvh_vert : gfv_glsl_raster_vert};
-  const char *fparts[] = {defines, gfv_glsl_common, bvh ? gfv_glsl_bvh : "", gfv_glsl_trace,
+  const char *fparts[] = {defines,
+                          gfv_glsl_common,
+                          gfv_glsl_env,
+                          bvh ? gfv_glsl_bvh : "",
+                          gfv_glsl_trace,
                           bvh ? gfv_glsl_bvh_frag : gfv_glsl_raster_frag};
   const char *dparts[] = {defines, gfv_glsl_common, gfv_glsl_depth_frag};
   GLuint vs = 0, fs = 0;
   gf_status st = compile(GL_VERTEX_SHADER, vparts, 4, &vs, err);
   if (!st)
     st = depth_only ? compile(GL_FRAGMENT_SHADER, dparts, 3, &fs, err)
-                    : compile(GL_FRAGMENT_SHADER, fparts, 5, &fs, err);
+                    : compile(GL_FRAGMENT_SHADER, fparts, 6, &fs, err);
   if (!st)
     st = link_program(vs, fs, out, err);
   if (vs)
@@ -357,6 +391,31 @@ static gf_status build_program(gl_renderer *r, int lookup, int depth_only, GLuin
   if (st)
     return st;
   bind_program_slots(*out, !depth_only);
+  glUseProgram(0);
+  return GF_OK;
+}
+
+/* A full-screen pass (the background, the resolve): screen.vert.glsl and
+ * `frag` over common.glsl and env.glsl. */
+static gf_status build_screen_program(gl_renderer *r, const char *frag, GLuint *out,
+                                      gf_error *err) {
+  char defines[768];
+  make_defines(r, 0, defines, sizeof defines);
+  const char *vparts[] = {defines, gfv_glsl_common, gfv_glsl_screen_vert};
+  const char *fparts[] = {defines, gfv_glsl_common, gfv_glsl_env, frag};
+  GLuint vs = 0, fs = 0;
+  gf_status st = compile(GL_VERTEX_SHADER, vparts, 3, &vs, err);
+  if (!st)
+    st = compile(GL_FRAGMENT_SHADER, fparts, 4, &fs, err);
+  if (!st)
+    st = link_program(vs, fs, out, err);
+  if (vs)
+    glDeleteShader(vs);
+  if (fs)
+    glDeleteShader(fs);
+  if (st)
+    return st;
+  bind_program_slots(*out, 0);
   glUseProgram(0);
   return GF_OK;
 }
@@ -375,6 +434,10 @@ static gf_status build_programs(gl_renderer *r, const scene *s, uint16_t miss16,
   /* The scene's own mode now, so that a bad shader fails at start. */
   if (!st)
     st = build_program(r, (int)s->lookup, 0, &r->prog_shade[s->lookup], err);
+  if (!st)
+    st = build_screen_program(r, gfv_glsl_background_frag, &r->prog_bg, err);
+  if (!st)
+    st = build_screen_program(r, gfv_glsl_resolve_frag, &r->prog_resolve, err);
   return st;
 }
 
@@ -637,6 +700,39 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
   return build_programs(r, s, miss16, err);
 }
 
+/* The scene's images (loaded by scene_load_images) one after the other in
+ * one RGB32F texture, addressed linearly as the objects' data are (F1: the
+ * shading's; not part of the objects' upload). */
+static gf_status upload_images(gl_renderer *r, const scene *s, gf_error *err) {
+  size_t total = 0;
+  for (int i = 0; i < s->image_count; i++) {
+    const scene_image *im = &s->images[i];
+    if (!im->rgb)
+      return gf_error_set(err, GF_ERR_ARGUMENT, "%s: the image was not loaded", im->path);
+    r->img_base[i] = (int32_t)total;
+    total += (size_t)im->width * im->height;
+    if (total > INT32_MAX)
+      return gf_error_set(err, GF_ERR_LIMIT, "%s: the scene's images exceed 2^31 texels",
+                          im->path);
+  }
+  int h;
+  if (pick_layout(total ? total : 1, r->info.max_texture_size, &r->img_shift, &h))
+    return gf_error_set(err, GF_ERR_LIMIT,
+                        "the scene's images (%zu pixels) do not fit a %dx%d texture", total,
+                        r->info.max_texture_size, r->info.max_texture_size);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  r->tex_img = new_texture(r->img_shift, h, GL_RGB32F, GL_RGB, GL_FLOAT);
+  r->memory += ((size_t)1 << r->img_shift) * h * 12;
+  glBindTexture(GL_TEXTURE_2D, r->tex_img);
+  for (int i = 0; i < s->image_count; i++)
+    upload_linear(r->img_shift, (size_t)r->img_base[i], s->images[i].rgb,
+                  (size_t)s->images[i].width * s->images[i].height, 12, GL_RGB, GL_FLOAT);
+  GLenum e = glGetError();
+  if (e == GL_OUT_OF_MEMORY)
+    return gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's images");
+  return GF_OK;
+}
+
 static gf_status build_index_buffers(gl_renderer *r, const scene *s, gf_error *err) {
   for (int i = 0; i < s->object_count; i++) {
     uint32_t n = r->gimage_n[i];
@@ -687,13 +783,13 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
   r->info.driver_max_texture_size = r->info.max_texture_size;
   if (texture_limit > 0 && texture_limit < r->info.max_texture_size)
     r->info.max_texture_size = texture_limit;
-  /* Six textures are bound at once (draw_instances' units 0 to 5). */
-  if (r->info.max_texture_units < 6) {
+  /* Eight textures are bound at once (units 0 to 5 and UNIT_IMAGES, UNIT_SAMPLES). */
+  if (r->info.max_texture_units < 8) {
     int units = r->info.max_texture_units;
     free(r);
     return gf_error_set(err, GF_ERR_UNSUPPORTED,
                         "the GL has %d fragment texture units (GL_MAX_TEXTURE_IMAGE_UNITS), "
-                        "6 needed",
+                        "8 needed",
                         units);
   }
   GLint ublock = 0;
@@ -713,6 +809,8 @@ gf_status gl_renderer_create(const scene *s, const view_object *objects, gl_rend
   gf_status st = upload_objects(r, s, objects, err);
   if (!st)
     st = build_index_buffers(r, s, err);
+  if (!st)
+    st = upload_images(r, s, err);
   if (!st && s->lookup == SCENE_LOOKUP_BVH) {
     st = render_bvh_create(s, objects, r->info.max_texture_size, &r->bvh, err);
     if (!st)
@@ -752,6 +850,18 @@ void gl_renderer_free(gl_renderer *r) {
     glDeleteRenderbuffers(1, &r->rb_color);
   if (r->rb_depth)
     glDeleteRenderbuffers(1, &r->rb_depth);
+  if (r->tex_img)
+    glDeleteTextures(1, &r->tex_img);
+  if (r->prog_bg)
+    glDeleteProgram(r->prog_bg);
+  if (r->prog_resolve)
+    glDeleteProgram(r->prog_resolve);
+  if (r->ss_fbo)
+    glDeleteFramebuffers(1, &r->ss_fbo);
+  if (r->ss_tex)
+    glDeleteTextures(1, &r->ss_tex);
+  if (r->ss_depth)
+    glDeleteRenderbuffers(1, &r->ss_depth);
   free(r);
 }
 
@@ -843,6 +953,37 @@ static void fill_block(const gl_renderer *r, const scene *s, scene_block *b) {
   b->counts[1] = s->light_count;
   b->counts[2] = s->depth;
   b->counts[3] = (int32_t)s->lookup;
+  for (int i = 0; i < s->object_count; i++)
+    for (int j = 0; j < 3; j++)
+      b->obj_origin[i][j] = (float)r->origin[i][j];
+  for (int i = 0; i < s->material_count; i++) {
+    const scene_material *m = &s->materials[i];
+    for (int j = 0; j < 3; j++) {
+      b->mat_metal[i][j] = m->metal[j];
+      b->mat_tex[i][j] = m->checker[j];
+    }
+    b->mat_metal[i][3] = m->specular;
+    b->mat_tex[i][3] = m->tex_scale;
+    b->mat_spec[i][0] = m->shininess;
+    b->mat_tex_info[i][0] = m->texture;
+    b->mat_tex_info[i][1] = m->image;
+  }
+  for (int i = 0; i < s->light_count; i++)
+    b->light_color[i][3] = s->lights[i].shadow ? 1.0f : 0.0f;
+  for (int i = 0; i < s->image_count; i++) {
+    b->img_info[i][0] = r->img_base[i];
+    b->img_info[i][1] = s->images[i].width;
+    b->img_info[i][2] = s->images[i].height;
+  }
+  for (int j = 0; j < 3; j++) {
+    b->env_zenith[j] = s->env.zenith[j];
+    b->env_horizon[j] = s->env.horizon[j];
+    b->env_ground[j] = s->env.ground[j];
+  }
+  b->env_zenith[3] = s->env.intensity;
+  b->env_horizon[3] = s->env.rotate;
+  b->env_info[0] = s->env.kind;
+  b->env_info[1] = s->env.image;
 }
 
 static void mat4_mul(const float a[16], const float b[16], float out[16]) {
@@ -882,7 +1023,18 @@ static void draw_instances(const gl_renderer *r, const scene *s, GLuint prog, co
   }
 }
 
-void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, int height) {
+/* Samples a pixel: k x k. */
+static int samples_side(const scene *s) {
+  int k = 1;
+  while ((k + 1) * (k + 1) <= s->samples)
+    k++;
+  return k;
+}
+
+/* The scene into `fbo` of width x height, in sRGB (linear 0) or linear RGB
+ * (the supersampled float target). */
+static void draw_scene(gl_renderer *r, const scene *s, unsigned fbo, int width, int height,
+                       int linear) {
   if (!r->prog_shade[s->lookup]) {
     gf_error err;
     /* The same sources compiled at create time with another LOOKUP: cannot fail
@@ -907,10 +1059,46 @@ void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, i
   glEnable(GL_DEPTH_TEST);
   glDepthMask(GL_TRUE);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-  glClearColor(scene_srgb8(s->background[0]) / 255.0f, scene_srgb8(s->background[1]) / 255.0f,
-               scene_srgb8(s->background[2]) / 255.0f, 0.0f);
+  glActiveTexture(GL_TEXTURE0 + UNIT_IMAGES);
+  glBindTexture(GL_TEXTURE_2D, r->tex_img);
+  glActiveTexture(GL_TEXTURE0);
+  if (linear) {
+    float c[3];
+    for (int i = 0; i < 3; i++)
+      c[i] = s->background[i] < 0 ? 0 : s->background[i] > 1 ? 1 : s->background[i];
+    glClearColor(c[0], c[1], c[2], 0.0f);
+  } else {
+    glClearColor(scene_srgb8(s->background[0]) / 255.0f, scene_srgb8(s->background[1]) / 255.0f,
+                 scene_srgb8(s->background[2]) / 255.0f, 0.0f);
+  }
   glClearDepth(1.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  GLuint progs[3] = {r->prog_shade[s->lookup], r->prog_bg, r->prog_resolve};
+  for (int i = 0; i < 3; i++) {
+    glUseProgram(progs[i]);
+    glUniform1i(glGetUniformLocation(progs[i], "uLinear"), linear);
+    glUniform1i(glGetUniformLocation(progs[i], "uImgShift"), r->img_shift);
+  }
+  if (s->env.kind != SCENE_ENV_COLOR) {
+    /* The environment behind everything: the camera ray of each pixel. */
+    double right[3], up[3], fwd[3];
+    scene_camera_frame(s, right, up, fwd);
+    double th = tan(s->camera.fov * (3.14159265358979323846 / 360.0));
+    GLuint p = r->prog_bg;
+    glUseProgram(p);
+    glUniform3f(glGetUniformLocation(p, "uCamRight"), (float)right[0], (float)right[1],
+                (float)right[2]);
+    glUniform3f(glGetUniformLocation(p, "uCamUp"), (float)up[0], (float)up[1], (float)up[2]);
+    glUniform3f(glGetUniformLocation(p, "uCamForward"), (float)fwd[0], (float)fwd[1],
+                (float)fwd[2]);
+    glUniform2f(glGetUniformLocation(p, "uCamTan"), (float)(th * width / height), (float)th);
+    glUniform2f(glGetUniformLocation(p, "uCamSize"), (float)width, (float)height);
+    glDisable(GL_DEPTH_TEST);
+    glDepthMask(GL_FALSE);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glEnable(GL_DEPTH_TEST);
+    glDepthMask(GL_TRUE);
+  }
   float view[16], proj[16], vp[16];
   scene_camera_matrices(s, (double)width / height, view, proj);
   mat4_mul(proj, view, vp);
@@ -925,6 +1113,54 @@ void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, i
   glDepthMask(GL_TRUE);
   glDepthFunc(GL_LESS);
   glBindVertexArray(0);
+}
+
+void gl_renderer_draw(gl_renderer *r, const scene *s, unsigned fbo, int width, int height) {
+  int k = samples_side(s);
+  if (k == 1) {
+    draw_scene(r, s, fbo, width, height, 0);
+    return;
+  }
+  /* Supersampling: the scene at k times the size in linear RGB, then each
+   * pixel the mean of its k x k samples (resolve.frag.glsl). */
+  int w = k * width, h = k * height;
+  if (!r->ss_fbo || r->ss_w != w || r->ss_h != h) {
+    if (!r->ss_fbo) {
+      glGenFramebuffers(1, &r->ss_fbo);
+      glGenTextures(1, &r->ss_tex);
+      glGenRenderbuffers(1, &r->ss_depth);
+    }
+    glBindTexture(GL_TEXTURE_2D, r->ss_tex);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, NULL);
+    glBindRenderbuffer(GL_RENDERBUFFER, r->ss_depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->ss_fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->ss_tex, 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->ss_depth);
+    r->ss_w = w, r->ss_h = h;
+  }
+  draw_scene(r, s, r->ss_fbo, w, h, 1);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glViewport(0, 0, width, height);
+  glDisable(GL_DEPTH_TEST);
+  glDepthMask(GL_FALSE);
+  glUseProgram(r->prog_resolve);
+  glUniform1i(glGetUniformLocation(r->prog_resolve, "uLinear"), 0);
+  glUniform1i(glGetUniformLocation(r->prog_resolve, "uK"), k);
+  glActiveTexture(GL_TEXTURE0 + UNIT_SAMPLES);
+  glBindTexture(GL_TEXTURE_2D, r->ss_tex);
+  glActiveTexture(GL_TEXTURE0);
+  glBindVertexArray(r->vao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindVertexArray(0);
+  glActiveTexture(GL_TEXTURE0 + UNIT_SAMPLES);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  glActiveTexture(GL_TEXTURE0);
+  glEnable(GL_DEPTH_TEST);
+  glDepthMask(GL_TRUE);
 }
 
 static double now_seconds(void) {
@@ -945,6 +1181,13 @@ gf_status gl_renderer_snapshot(gl_renderer *r, const scene *s, int width, int he
                         "%dx%d is larger than the GL allows (GL_MAX_RENDERBUFFER_SIZE and "
                         "GL_MAX_VIEWPORT_DIMS: %dx%d)",
                         width, height, max_w, max_h);
+  int k = samples_side(s);
+  if (k > 1 && ((long)k * width > max_w || (long)k * height > max_h))
+    return gf_error_set(err, GF_ERR_LIMIT,
+                        "%dx%d with %d samples a pixel renders %ldx%ld, larger than the GL allows "
+                        "(%dx%d): fewer samples or a smaller size",
+                        width, height, s->samples, (long)k * width, (long)k * height, max_w,
+                        max_h);
   if (!r->prog_shade[s->lookup]) {
     gf_status st = build_program(r, (int)s->lookup, 0, &r->prog_shade[s->lookup], err);
     if (st)

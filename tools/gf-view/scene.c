@@ -322,8 +322,41 @@ static gf_status parse_camera(parser *p, scene *s, int *have_camera) {
 /* A material before its clauses, and the "default" one: plain grey diffuse. */
 static void material_defaults(scene_material *m) {
   memset(m, 0, sizeof *m);
-  m->diffuse[0] = m->diffuse[1] = m->diffuse[2] = 0.8f;
-  m->tint[0] = m->tint[1] = m->tint[2] = 1.0f;
+  for (int i = 0; i < 3; i++) {
+    m->diffuse[i] = 0.8f;
+    m->tint[i] = 1.0f;
+    m->metal[i] = 1.0f;
+    m->checker[i] = 0.2f;
+  }
+  m->shininess = 64.0f;
+  m->tex_scale = 1.0f;
+  m->image = -1;
+}
+
+/* The index of image file `rel` (resolved against the scene's folder) in
+ * s->images, added when new. */
+static gf_status image_ref(parser *p, scene *s, const char *rel, int *index) {
+  if (!*rel)
+    return fail(p, "empty image path", NULL, NULL);
+  char *path = resolve(p, rel);
+  if (!path)
+    return gf_error_set(p->err, GF_ERR_NOMEM, "%s: out of memory", p->path);
+  for (int i = 0; i < s->image_count; i++)
+    if (strcmp(s->images[i].path, path) == 0) {
+      free(path);
+      *index = i;
+      return GF_OK;
+    }
+  if (s->image_count == SCENE_MAX_IMAGES) {
+    free(path);
+    return fail(p, "more than 8 image files", NULL, NULL);
+  }
+  scene_image *im = &s->images[s->image_count];
+  memset(im, 0, sizeof *im);
+  im->path = path;
+  im->line = p->line;
+  *index = s->image_count++;
+  return GF_OK;
 }
 
 static gf_status parse_material(parser *p, scene *s) {
@@ -356,8 +389,34 @@ static gf_status parse_material(parser *p, scene *s) {
       st = vec3f(p, k, 0, 1, m.tint);
     else if (strcmp(k, "self") == 0)
       m.self = 1;
-    else
-      return fail(p, "material: unknown clause '%s' (diffuse, colormap, mirror, glass, tint, self)",
+    else if (strcmp(k, "metal") == 0)
+      st = vec3f(p, k, 0, 1, m.metal);
+    else if (strcmp(k, "specular") == 0) {
+      st = number(p, k, 0, 100, &v);
+      m.specular = (float)v;
+    } else if (strcmp(k, "shininess") == 0) {
+      st = number(p, k, 1, 10000, &v);
+      m.shininess = (float)v;
+    } else if (strcmp(k, "checker") == 0) {
+      if (m.texture)
+        return fail(p, "material: give one of 'checker' and 'image'", NULL, NULL);
+      st = vec3f(p, k, 0, 1, m.checker);
+      m.texture = SCENE_TEXTURE_CHECKER;
+    } else if (strcmp(k, "image") == 0) {
+      const char *path;
+      if (m.texture)
+        return fail(p, "material: give one of 'checker' and 'image'", NULL, NULL);
+      st = word(p, k, &path);
+      if (!st)
+        st = image_ref(p, s, path, &m.image);
+      m.texture = SCENE_TEXTURE_IMAGE;
+    } else if (strcmp(k, "tile") == 0) {
+      st = number(p, k, 1e-6, 1e6, &v);
+      m.tex_scale = (float)v;
+    } else
+      return fail(p,
+                  "material: unknown clause '%s' (diffuse, colormap, mirror, glass, tint, self, "
+                  "metal, specular, shininess, checker, image, tile)",
                   k, NULL);
   }
   if (st)
@@ -491,8 +550,10 @@ static gf_status parse_light(parser *p, scene *s) {
         return fail(p, "light: the direction must not be zero", NULL, NULL);
     } else if (strcmp(k, "color") == 0) {
       st = vec3f(p, k, 0, 1e6, l.color);
+    } else if (strcmp(k, "shadow") == 0) {
+      l.shadow = 1;
     } else {
-      return fail(p, "light: unknown clause '%s' (direction, point, color)", k, NULL);
+      return fail(p, "light: unknown clause '%s' (direction, point, color, shadow)", k, NULL);
     }
   }
   if (st)
@@ -508,7 +569,52 @@ static gf_status parse_light(parser *p, scene *s) {
   return GF_OK;
 }
 
-static gf_status statement(parser *p, scene *s, int *have_camera) {
+static gf_status parse_environment(parser *p, scene *s) {
+  scene_env *e = &s->env;
+  const char *kind;
+  gf_status st = word(p, "environment", &kind);
+  if (st)
+    return st;
+  if (strcmp(kind, "sky") == 0) {
+    e->kind = SCENE_ENV_SKY;
+    while (more(p) && !st) {
+      const char *k = p->tok[p->pos++];
+      if (strcmp(k, "zenith") == 0)
+        st = vec3f(p, k, 0, 1e6, e->zenith);
+      else if (strcmp(k, "horizon") == 0)
+        st = vec3f(p, k, 0, 1e6, e->horizon);
+      else if (strcmp(k, "ground") == 0)
+        st = vec3f(p, k, 0, 1e6, e->ground);
+      else
+        return fail(p, "environment sky: unknown clause '%s' (zenith, horizon, ground)", k, NULL);
+    }
+    return st;
+  }
+  if (strcmp(kind, "map") == 0) {
+    const char *path;
+    e->kind = SCENE_ENV_MAP;
+    st = word(p, "environment map", &path);
+    if (!st)
+      st = image_ref(p, s, path, &e->image);
+    while (more(p) && !st) {
+      const char *k = p->tok[p->pos++];
+      double v;
+      if (strcmp(k, "intensity") == 0) {
+        st = number(p, k, 0, 1e6, &v);
+        e->intensity = (float)v;
+      } else if (strcmp(k, "rotate") == 0) {
+        st = number(p, k, -360, 360, &v);
+        e->rotate = (float)v;
+      } else {
+        return fail(p, "environment map: unknown clause '%s' (intensity, rotate)", k, NULL);
+      }
+    }
+    return st;
+  }
+  return fail(p, "environment: '%s' is not sky or map", kind, NULL);
+}
+
+static gf_status statement(parser *p, scene *s, int *have_camera, int *have_env) {
   const char *k = p->tok[p->pos++];
   double v, w;
   gf_status st;
@@ -525,6 +631,13 @@ static gf_status statement(parser *p, scene *s, int *have_camera) {
     return parse_instance(p, s);
   if (strcmp(k, "light") == 0)
     return parse_light(p, s);
+  if (strcmp(k, "environment") == 0 || strcmp(k, "background") == 0) {
+    if (*have_env)
+      return fail(p, "a second background or environment statement", NULL, NULL);
+    *have_env = 1;
+  }
+  if (strcmp(k, "environment") == 0)
+    return parse_environment(p, s);
   if (strcmp(k, "size") == 0) {
     st = number(p, k, 1, SCENE_MAX_SIZE, &v);
     if (!st)
@@ -544,6 +657,14 @@ static gf_status statement(parser *p, scene *s, int *have_camera) {
       return fail(p, "lookup: '%s' is not nearest, linear, refine or bvh", m, NULL);
   } else if (strcmp(k, "background") == 0) {
     st = vec3f(p, k, 0, 1e6, s->background);
+    s->env.kind = SCENE_ENV_COLOR;
+  } else if (strcmp(k, "samples") == 0) {
+    st = number(p, k, 1, SCENE_MAX_SAMPLES, &v);
+    int q = (int)floor(sqrt(v) + 0.5);
+    if (!st && (v != floor(v) || q * q != (int)v))
+      return fail(p, "samples: a square number (1, 4, 9, 16, 25, 36, 49 or 64), please", NULL,
+                  NULL);
+    s->samples = (int)v;
   } else if (strcmp(k, "ambient") == 0) {
     st = vec3f(p, k, 0, 1e6, s->ambient);
   } else if (strcmp(k, "assets") == 0) {
@@ -592,8 +713,18 @@ gf_status scene_parse(const char *text, size_t size, const char *path, scene **o
   s->lookup = SCENE_LOOKUP_REFINE;
   for (int i = 0; i < 3; i++)
     s->ambient[i] = 0.1f;
+  /* No background or environment statement: the default sky. */
+  static const float zenith[3] = {0.18f, 0.32f, 0.62f}, horizon[3] = {0.78f, 0.82f, 0.88f},
+                     ground[3] = {0.24f, 0.22f, 0.2f};
+  s->env.kind = SCENE_ENV_SKY;
+  memcpy(s->env.zenith, zenith, sizeof zenith);
+  memcpy(s->env.horizon, horizon, sizeof horizon);
+  memcpy(s->env.ground, ground, sizeof ground);
+  s->env.image = -1;
+  s->env.intensity = 1;
+  s->samples = 1;
   gf_status st = GF_OK;
-  int have_header = 0, have_camera = 0;
+  int have_header = 0, have_camera = 0, have_env = 0;
   size_t at = 0;
   while (at < size && !st) {
     p.line++;
@@ -630,7 +761,7 @@ gf_status scene_parse(const char *text, size_t size, const char *path, scene **o
       have_header = 1;
       continue;
     }
-    st = statement(&p, s, &have_camera);
+    st = statement(&p, s, &have_camera, &have_env);
   }
   if (!st && !have_header)
     st = gf_error_set(err, GF_ERR_FORMAT, "%s: empty scene (no 'gf-scene 1' line)", path);
@@ -705,6 +836,10 @@ void scene_free(scene *s) {
     free(s->objects[i].gfp_given);
     free(s->objects[i].gfp);
     free(s->objects[i].mesh);
+  }
+  for (int i = 0; i < s->image_count; i++) {
+    free(s->images[i].path);
+    free(s->images[i].rgb);
   }
   free(s->assets);
   free(s->path);

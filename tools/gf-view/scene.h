@@ -20,6 +20,8 @@
 #define SCENE_MAX_LINE 4096
 #define SCENE_MAX_BYTES (1u << 20)
 #define SCENE_MAX_SIZE 8192 /* image width and height */
+#define SCENE_MAX_IMAGES 8     /* image files: the environment map and textures */
+#define SCENE_MAX_SAMPLES 64   /* samples per pixel (a square: 1, 4, 9, ... 64) */
 
 typedef enum scene_lookup {
   SCENE_LOOKUP_NEAREST = 0,
@@ -41,7 +43,36 @@ typedef struct scene_material {
   float ior;        /* > 0: glass with this index of refraction (mirror is then ignored) */
   float tint[3];    /* glass: transmitted color, default 1 1 1 */
   int self;         /* 1: reflection/refraction rays may hit the instance itself */
+  float metal[3];   /* the reflection's colour at normal incidence (Schlick's F0); 1 1 1:
+                       an untinted mirror */
+  float specular;   /* Blinn-Phong highlight strength, 0: none */
+  float shininess;  /* Blinn-Phong exponent */
+  int texture;      /* SCENE_TEXTURE_* */
+  float checker[3]; /* the checker's second colour (the first is diffuse) */
+  float tex_scale;  /* object units per checker square or per image repeat */
+  int image;        /* SCENE_TEXTURE_IMAGE: index into scene.images */
 } scene_material;
+
+enum { SCENE_TEXTURE_NONE = 0, SCENE_TEXTURE_CHECKER = 1, SCENE_TEXTURE_IMAGE = 2 };
+enum { SCENE_ENV_COLOR = 0, SCENE_ENV_SKY = 1, SCENE_ENV_MAP = 2 };
+
+/* An image file a scene names (environment map or texture): linear RGB,
+ * row 0 at the top, loaded by scene_load_images (image.c). */
+typedef struct scene_image {
+  char *path; /* resolved against the scene's folder */
+  int line;   /* the scene line that names it, for messages */
+  int width, height;
+  float *rgb; /* 3 per pixel, or NULL before loading */
+} scene_image;
+
+/* The light of rays that hit nothing: formats/scene.md, "Environment". */
+typedef struct scene_env {
+  int kind;          /* SCENE_ENV_*: background colour, procedural sky, lat-long map */
+  float zenith[3], horizon[3], ground[3]; /* the sky's colours */
+  int image;         /* SCENE_ENV_MAP: index into scene.images */
+  float intensity;   /* the map's scale factor */
+  float rotate;      /* the map's turn about +y, degrees */
+} scene_env;
 
 typedef struct scene_light {
   int point; /* 0: directional (pos is the direction towards the light), 1: point */
@@ -83,6 +114,10 @@ typedef struct scene {
   scene_lookup lookup;
   float background[3];
   float ambient[3];
+  scene_env env;  /* kind SCENE_ENV_COLOR: background[] */
+  int samples;    /* per pixel, a square; 1 unless given */
+  int image_count;
+  scene_image images[SCENE_MAX_IMAGES];
   double epsilon; /* 0: 1e-4 |eye - target| */
   int light_count, material_count, object_count, instance_count;
   scene_light lights[SCENE_MAX_LIGHTS];
@@ -100,6 +135,25 @@ gf_status scene_parse(const char *text, size_t size, const char *path, scene **o
 gf_status scene_read(const char *path, scene **out, gf_error *err);
 
 void scene_free(scene *s);
+
+/* Reads every image the scene names (image.c): OpenEXR, channels R G B (HALF
+ * or FLOAT, A ignored), at most SCENE_MAX_IMAGE_SIDE pixels a side. A bad
+ * file fails with one line "SCENE:LINE: FILE: what is wrong". */
+#define SCENE_MAX_IMAGE_SIDE 8192
+gf_status scene_load_images(scene *s, gf_error *err);
+
+/* The environment's light in unit direction d (linear RGB, not clamped):
+ * formats/scene.md, "Environment". Both renderers compute exactly this. */
+void scene_env_color(const scene *s, const double d[3], double out[3]);
+
+/* Bilinear lookup of image k at continuous texel coordinates (x, y) (texel
+ * centres at whole numbers + 0.5), x repeating, y repeating (wrap_y 1) or
+ * clamped to the edge rows (wrap_y 0). */
+void scene_image_bilinear(const scene *s, int k, double x, double y, int wrap_y, double out[3]);
+
+/* The diffuse albedo of material m at object-space point p (textures). */
+void scene_material_albedo(const scene *s, const scene_material *m, const double p[3],
+                           double out[3]);
 
 /* Resolves every object's relative gfp path against `dir` (relative to the
  * working directory), or, for dir NULL, against the scene's assets folder

@@ -19,10 +19,21 @@ layout(std140) uniform SceneBlock {
   vec4 matGlass[MAXM];    // rgb tint, w index of refraction (0: not glass)
   ivec4 matInfo[MAXM];    // x use the color map, y rays may hit their own instance
   vec4 lightPos[MAXL];    // xyz, w 1: point light, 0: direction towards the light
-  vec4 lightColor[MAXL];
+  vec4 lightColor[MAXL];   // rgb, w 1: the light casts shadows
   vec4 ambient;           // rgb
   vec4 background;        // rgb, w epsilon (scene_epsilon)
   ivec4 counts;           // x instances, y lights, z depth, w lookup mode
+  // Shading (formats/scene.md, "Environment" and "Materials"; image.c).
+  vec4 objOrigin[MAXO];   // xyz: object coordinates = origin + the local frame's
+  vec4 matMetal[MAXM];    // rgb the reflection's colour at normal incidence, w specular
+  vec4 matTex[MAXM];      // rgb the checker's second colour, w tile
+  vec4 matSpec[MAXM];     // x shininess
+  ivec4 matTexInfo[MAXM]; // x texture (0 none, 1 checker, 2 image), y image
+  ivec4 imgInfo[MAXIMG];  // x first texel in uImg, y width, z height
+  vec4 envZenith;         // rgb, w the map's intensity
+  vec4 envHorizon;        // rgb, w the map's turn about +y, degrees
+  vec4 envGround;         // rgb
+  ivec4 envInfo;          // x kind (0 background, 1 sky, 2 map), y image
 };
 
 // The geometry images, normal maps and color maps of all objects, one after
@@ -32,6 +43,9 @@ uniform sampler2D uNrm;
 uniform sampler2D uCol;
 uniform sampler2D uTree;  // the quadtrees' min-max boxes: node k at texels 2k (lo), 2k + 1 (hi)
 uniform isampler2D uMate; // each border pixel's mate across the cut (trace_internal.h)
+uniform sampler2D uImg;   // the scene's images (environment map, textures), linear RGB
+uniform int uImgShift;    // log2 of the width of uImg
+uniform int uLinear;      // 1: write linear RGB (the supersampled target), 0: sRGB
 uniform int uTexShift;   // log2 of the width of uPos, uNrm, uCol
 uniform int uFieldShift; // log2 of the width of uField
 uniform int uTreeShift;

@@ -613,10 +613,12 @@ void traceInstance(int k, vec3 ow, vec3 dw, bool self, inout Hit best) {
 struct PRay {
   vec3 o;
   vec3 d;
-  vec3 w;     // throughput
-  int level;  // 0: camera ray
-  int from;   // instance the ray leaves, or -1
-  int inside; // instance whose glass the ray travels inside, or -1
+  vec3 w;      // throughput; a shadow ray's: the light it brings when unblocked
+  int level;   // 0: camera ray
+  int from;    // instance the ray leaves, or -1
+  int inside;  // instance whose glass the ray travels inside, or -1
+  float tmax;  // hits count up to here (INF; a shadow ray: the light)
+  bool shadow; // a shadow ray: adds w when nothing lies before tmax
 };
 
 PRay stk[STACK];
@@ -673,6 +675,12 @@ void traceRay(PRay r, inout Hit best) {
   }
 }
 
+// Schlick's Fresnel term with the colour f0 at normal incidence (metals).
+vec3 schlickRGB(float cosi, vec3 f0) {
+  float m = 1.0 - clamp(cosi, 0.0, 1.0);
+  return f0 + (1.0 - f0) * (m * m * m * m * m);
+}
+
 float schlick(float cosi, float ior) {
   float r0 = (1.0 - ior) / (1.0 + ior);
   r0 *= r0;
@@ -681,7 +689,8 @@ float schlick(float cosi, float ior) {
 }
 
 // Shades a hit: adds its direct light to radiance and pushes the rays it
-// spawns (at most two: reflection and refraction).
+// spawns (reflection and refraction; then a shadow ray for each light that
+// casts shadows, traced first).
 void shadeHit(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
   int mat = instInfo[inst].y, obj = instInfo[inst].x;
   bool back = dot(n, r.d) > 0.0;
@@ -689,48 +698,71 @@ void shadeHit(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
   float eps = background.w;
   PRay spawn[2];
   int count = 0;
+  bool lit = true;
 #if HAS_GLASS
   float ior = matGlass[mat].w;
   if (ior > 0.0) {
+    lit = false;
     if (r.inside < 0) {
       float f = schlick(-dot(r.d, nf), ior);
-      spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w * f, r.level + 1, inst, -1);
+      spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w * f, r.level + 1, inst, -1, INF, false);
       spawn[1] = PRay(p - nf * eps, refract(r.d, nf, 1.0 / ior),
-                      r.w * (1.0 - f) * matGlass[mat].rgb, r.level + 1, inst, inst);
+                      r.w * (1.0 - f) * matGlass[mat].rgb, r.level + 1, inst, inst, INF, false);
       count = 2;
     } else {
       vec3 tr = refract(r.d, nf, ior);
       if (dot(tr, tr) == 0.0) // total internal reflection
-        spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w, r.level + 1, inst, inst);
+        spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w, r.level + 1, inst, inst, INF, false);
       else
-        spawn[0] = PRay(p - nf * eps, tr, r.w, r.level + 1, inst, -1);
+        spawn[0] = PRay(p - nf * eps, tr, r.w, r.level + 1, inst, -1, INF, false);
       count = 1;
     }
-  } else
+  }
 #endif
-  {
-    vec3 albedo = matDiffuse[mat].rgb;
+  vec3 diff = vec3(0.0), metal = matMetal[mat].rgb;
+  if (lit) {
+    vec3 albedo;
 #if HAS_COLORMAP
-    if (matInfo[mat].x != 0 && objFlags[obj].x != 0) albedo = gimageColor(obj, uv);
+    if (matInfo[mat].x != 0 && objFlags[obj].x != 0)
+      albedo = gimageColor(obj, uv);
+    else
 #endif
-    vec3 light = ambient.rgb;
-    for (int i = 0; i < counts.y; i++) {
-      vec3 l = lightPos[i].w > 0.5 ? normalize(lightPos[i].xyz - p) : lightPos[i].xyz;
-      light += lightColor[i].rgb * max(dot(nf, l), 0.0);
-    }
+      albedo = materialAlbedo(mat, inst, p);
     float m = matDiffuse[mat].w;
-    radiance += r.w * (1.0 - m) * albedo * light;
+    diff = r.w * (1.0 - m) * albedo; // the diffuse part's weight
+    radiance += diff * ambient.rgb;
     if (m > 0.0) {
-      spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w * m, r.level + 1, inst, -1);
+      spawn[0] = PRay(p + nf * eps, reflect(r.d, nf), r.w * m * schlickRGB(-dot(r.d, nf), metal),
+                      r.level + 1, inst, -1, INF, false);
       count = 1;
     }
   }
   // Pushed in order, so the last (the refraction) is traced first.
   for (int i = 0; i < count; i++) {
     if (spawn[i].level > counts.z || sp >= STACK)
-      radiance += spawn[i].w * background.rgb;
+      radiance += spawn[i].w * envColor(spawn[i].d);
     else
       stk[sp++] = spawn[i];
+  }
+  if (!lit) return;
+  vec3 o = p + nf * eps;
+  float spec = matMetal[mat].w;
+  for (int i = 0; i < counts.y; i++) {
+    vec3 l = lightPos[i].w > 0.5 ? normalize(lightPos[i].xyz - p) : lightPos[i].xyz;
+    float c = dot(nf, l);
+    if (!(c > 0.0)) continue;
+    vec3 e = diff * lightColor[i].rgb * c;
+    if (spec > 0.0) {
+      // Blinn-Phong, in the metal's colour (white for others).
+      float nh = dot(nf, normalize(l - r.d));
+      if (nh > 0.0) e += r.w * metal * lightColor[i].rgb * (spec * pow(nh, matSpec[mat].x));
+    }
+    if (lightColor[i].w < 0.5 || sp >= STACK) {
+      radiance += e;
+      continue;
+    }
+    float tmax = lightPos[i].w > 0.5 ? length(lightPos[i].xyz - o) : INF;
+    stk[sp++] = PRay(o, l, e, r.level + 1, inst, -1, tmax, true);
   }
 }
 
@@ -746,23 +778,22 @@ vec3 shadePixel(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
   h.n = n;
   h.uv = uv;
   PRay q = r;
+  q.tmax = INF;
+  q.shadow = false;
   for (int it = 0; it < 1024; it++) {
     if (it > 0) {
       if (sp == 0) break;
       q = stk[--sp];
-      h.t = INF;
+      h.t = q.tmax;
       h.inst = -1;
       traceRay(q, h);
     }
-    if (h.inst < 0)
-      radiance += q.w * background.rgb;
+    if (q.shadow) {
+      if (h.inst < 0) radiance += q.w; // nothing blocks the light
+    } else if (h.inst < 0)
+      radiance += q.w * envColor(q.d);
     else
       shadeHit(q, h.inst, h.p, h.n, h.uv);
   }
   return radiance;
-}
-
-float srgbEncode(float c) {
-  c = clamp(c, 0.0, 1.0);
-  return c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
 }
