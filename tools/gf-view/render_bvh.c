@@ -45,8 +45,9 @@ typedef struct bvh_tree {
 struct gfv_bvh {
   GLuint tex[4]; /* nodes, triangles, corners, vertices */
   int shift[4];
-  int32_t obj[SCENE_MAX_OBJECTS][4]; /* first node, first triangle, first normal, first color or -1 */
-  int32_t tris[SCENE_MAX_OBJECTS];   /* triangles of each object */
+  /* Per object: first node, first triangle, first normal, first color or -1. */
+  int32_t obj[SCENE_MAX_OBJECTS][4];
+  int32_t tris[SCENE_MAX_OBJECTS]; /* triangles of each object */
   size_t memory;
 };
 
@@ -319,15 +320,14 @@ static gf_status upload(GLuint tex, size_t texels, int channels, int integer, co
   if (!pad)
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
   memcpy(pad, data, texels * tb);
-  static const GLenum fi[] = {0, 0, 0, GL_RGB32F, GL_RGBA32F}, ui[] = {0, 0, 0, GL_RGB32UI,
-                                                                         GL_RGBA32UI};
+  static const GLenum fi[] = {0, 0, 0, GL_RGB32F, GL_RGBA32F},
+                      ui[] = {0, 0, 0, GL_RGB32UI, GL_RGBA32UI};
   static const GLenum ff[] = {0, 0, 0, GL_RGB, GL_RGBA},
                       uf[] = {0, 0, 0, GL_RGB_INTEGER, GL_RGBA_INTEGER};
   glBindTexture(GL_TEXTURE_2D, tex);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glTexImage2D(GL_TEXTURE_2D, 0, integer ? ui[channels] : fi[channels], (GLsizei)w, (GLsizei)h,
-               0, integer ? uf[channels] : ff[channels], integer ? GL_UNSIGNED_INT : GL_FLOAT,
-               pad);
+  glTexImage2D(GL_TEXTURE_2D, 0, integer ? ui[channels] : fi[channels], (GLsizei)w, (GLsizei)h, 0,
+               integer ? uf[channels] : ff[channels], integer ? GL_UNSIGNED_INT : GL_FLOAT, pad);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   free(pad);
