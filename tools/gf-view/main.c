@@ -40,6 +40,7 @@ enum {
   OPT_REFERENCE_GIMAGE,
   OPT_PLAY,
   OPT_MAX_TEXTURE_SIZE,
+  OPT_SAMPLES,
   OPT_PLAN
 };
 
@@ -65,6 +66,8 @@ static const tool_option options[] = {
     {OPT_LOOKUP, 0, "lookup", "MODE",
      "field lookup: nearest, linear or refine, or bvh: exact BVH traversal of the meshes "
      "(default: the scene's)"},
+    {OPT_SAMPLES, 0, "samples", "N",
+     "anti-aliasing: N samples a pixel, a square (1, 4, 9, ... 64; default: the scene's, else 1)"},
     {OPT_DEPTH, 0, "depth", "N",
      "bounces of reflection and refraction, 0 to 8 (default: the scene's)"},
     {OPT_FRAMES, 0, "frames", "N", "headless: draw N frames and report the median frame time"},
@@ -497,9 +500,6 @@ static int run(tool_args *args, const run_options *o, scene *s) {
   return rc;
 }
 
-int main(int argc, char **argv) {
-  tool_args args;
-  tool_init(&args, &info, argc, argv);
 /* A .gfp (or another binary file) given where the scene goes: say so. */
 static int not_a_scene(const char *path) {
   unsigned char head[4] = {0};
@@ -531,11 +531,14 @@ static int missing_asset(const scene *s) {
   return 0;
 }
 
+int main(int argc, char **argv) {
+  tool_args args;
+  tool_init(&args, &info, argc, argv);
   run_options o;
   memset(&o, 0, sizeof o);
   o.frames = 1;
   const char *value, *lookup = NULL, *assets = NULL;
-  int depth = -1, id, plan = 0;
+  int depth = -1, samples = 0, id, plan = 0;
   while ((id = tool_next_option(&args, &value))) {
     switch (id) {
     case OPT_SNAPSHOT:
@@ -558,6 +561,15 @@ static int missing_asset(const scene *s) {
       break;
     }
     case OPT_DEPTH: depth = (int)tool_parse_long("--depth", value, 0, SCENE_MAX_DEPTH); break;
+    case OPT_SAMPLES: {
+      samples = (int)tool_parse_long("--samples", value, 1, SCENE_MAX_SAMPLES);
+      int q = 1;
+      while ((q + 1) * (q + 1) <= samples)
+        q++;
+      if (q * q != samples)
+        tool_usage_error("--samples: %d is not a square (1, 4, 9, 16, 25, 36, 49 or 64)", samples);
+      break;
+    }
     case OPT_FRAMES: o.frames = (int)tool_parse_long("--frames", value, 1, 1000); break;
     case OPT_MIN_PSNR: o.min_psnr = tool_parse_double("--min-psnr", value, 0, 200); break;
     case OPT_MIN_REFLECTION_PSNR:
@@ -598,9 +610,21 @@ static int missing_asset(const scene *s) {
                      "--compare or --frames)");
   if (o.exit_after && o.play)
     tool_usage_error("give --exit-after or --play, not both");
+  /* Every output is checked before anything is loaded or rendered. */
+  if (o.snapshot)
+    tool_check_output_path(snapshot_option, o.snapshot, "png", 1);
+  if (o.save_reference)
+    tool_check_output_path("--save-reference", o.save_reference, "png", 1);
+  if (o.save_diff)
+    tool_check_output_path("--save-diff", o.save_diff, "png", 1);
   const char *path = args.operands[0];
+  if (not_a_scene(path)) {
+    free(args.operands);
+    return TOOL_EXIT_FAILURE;
+  }
   scene *s = NULL;
   gf_error err = {0};
+  double t_scene = tool_seconds();
   if (scene_read(path, &s, &err) != GF_OK) {
     free(args.operands);
     return tool_fail(&err);
@@ -615,18 +639,16 @@ static int missing_asset(const scene *s) {
     free(args.operands);
     return TOOL_EXIT_FAILURE;
   }
-  /* Every output is checked before anything is loaded or rendered. */
-  if (o.snapshot)
-    tool_check_output_path(snapshot_option, o.snapshot, "png", 1);
-  if (o.save_reference)
-    tool_check_output_path("--save-reference", o.save_reference, "png", 1);
-  if (o.save_diff)
-    tool_check_output_path("--save-diff", o.save_diff, "png", 1);
-  if (lookup)
-  if (not_a_scene(path)) {
+  if (scene_load_images(s, &err) != GF_OK) {
+    scene_free(s);
     free(args.operands);
-    return TOOL_EXIT_FAILURE;
+    return tool_fail(&err);
   }
+  tool_verbose(&args, "%s: %d objects, %d instances, read in %.3f s", path, s->object_count,
+               s->instance_count, tool_seconds() - t_scene);
+  if (samples)
+    s->samples = samples;
+  if (lookup)
     scene_lookup_parse(lookup, &s->lookup);
   if (depth >= 0)
     s->depth = depth;
