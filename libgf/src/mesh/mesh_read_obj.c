@@ -92,6 +92,204 @@ static int has_repeat(const uint32_t *c, size_t n, uint32_t *tmp) {
   return 0;
 }
 
+/* What the OBJ scan carries from line to line. */
+typedef struct {
+  int direct; /* the mesh is built here (not a reference read through OpenMesh) */
+  size_t nv, nvt, nvn;
+  /* Forward references are legal (OpenMesh reads every v before any f), so
+   * the largest positive index is checked at the end. */
+  long long max_v, max_vt, max_vn;
+  size_t max_v_line, max_vt_line, max_vn_line;
+  uint32_t *corners, *tmp;
+  size_t corner_cap, tmp_cap;
+  char q[40];
+} obj_state;
+
+/* "v x y z [r g b]". */
+static gf_status obj_vertex_line(scan *s, obj_state *o, lexer *lx, size_t line) {
+  gf_status st;
+  token tok[8];
+  int nt = 0;
+  while (nt < 8 && scan_lex(lx, &tok[nt]))
+    nt++;
+  if (nt < 3)
+    SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: a vertex needs 3 coordinates, this one has %d", s->name,
+              line, nt);
+  if (o->nv >= s->max_elements)
+    SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu vertices", s->name, line, s->max_elements);
+  double xyz[3];
+  for (int k = 0; k < 3; k++) {
+    float f;
+    int kind = scan_parse_real(tok[k].p, tok[k].n, &xyz[k], &f);
+    if (kind == NUM_BAD)
+      SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s is not a number", s->name, line,
+                scan_quote(&tok[k], o->q));
+    if (kind == NUM_NONFINITE && !o->direct) {
+      if ((st = scan_add_patch(s, o->nv, k, f)))
+        goto done;
+      char *c = s->input + (tok[k].p - s->data);
+      memset(c, ' ', tok[k].n);
+      c[0] = '0';
+    }
+  }
+  /* OpenMesh takes tokens 4-6 as a colour when all three parse. */
+  if (nt >= 6) {
+    float rgb[3];
+    for (int k = 3; k < 6; k++) {
+      float f;
+      double d;
+      if (scan_parse_real(tok[k].p, tok[k].n, &d, &f) != NUM_FINITE)
+        SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: vertex colour %s is not a finite number", s->name,
+                  line, scan_quote(&tok[k], o->q));
+      rgb[k - 3] = OBJ_FLOAT(d, f);
+    }
+    if (o->direct && (st = obj_push3(s, &s->obj_vc, &s->obj_vc_cap, s->obj_colored_lines, rgb, 3)))
+      goto done;
+    s->obj_colored_lines++;
+  }
+  if ((st = scan_add_pos(s, xyz)))
+    goto done;
+  o->nv++;
+  st = GF_OK;
+done:
+  return st;
+}
+
+/* "vt u v" (need = 2) or "vn x y z" (need = 3). */
+static gf_status obj_attr_line(scan *s, obj_state *o, lexer *lx, size_t line, int need) {
+  gf_status st;
+  token tok[3];
+  int nt = 0;
+  while (nt < need && scan_lex(lx, &tok[nt]))
+    nt++;
+  if (nt < need)
+    SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: '%s' needs %d values, this one has %d", s->name, line,
+              need == 2 ? "vt" : "vn", need, nt);
+  float val[3];
+  for (int k = 0; k < need; k++) {
+    float f;
+    double d;
+    int kind = scan_parse_real(tok[k].p, tok[k].n, &d, &f);
+    if (kind != NUM_FINITE)
+      SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: %s value %s is not a finite number", s->name, line,
+                need == 2 ? "texture coordinate" : "normal", scan_quote(&tok[k], o->q));
+    val[k] = OBJ_FLOAT(d, f);
+  }
+  if (o->direct && (st = need == 2 ? obj_push3(s, &s->obj_vt, &s->obj_vt_cap, o->nvt, val, 2)
+                                   : obj_push3(s, &s->obj_vn, &s->obj_vn_cap, o->nvn, val, 3)))
+    goto done;
+  if (need == 2) {
+    if (++o->nvt > s->max_elements)
+      SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu texture coordinates", s->name, line,
+                s->max_elements);
+  } else if (++o->nvn > s->max_elements) {
+    SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu normals", s->name, line, s->max_elements);
+  }
+  st = GF_OK;
+done:
+  return st;
+}
+
+/* "f c c c ...": a fan of triangles; copy_kw is the keyword in OpenMesh's copy. */
+static gf_status obj_face_line(scan *s, obj_state *o, lexer *lx, size_t line, char *copy_kw) {
+  gf_status st;
+  size_t n = 0, corner0 = s->obj_corner_count;
+  token t;
+  while (scan_lex(lx, &t)) {
+    long long idx[3];
+    int has[3];
+    int corner = obj_corner(&t, idx, has);
+    if (corner == CORNER_ZERO)
+      SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face corner %s holds index 0 (OBJ counts from 1)",
+                s->name, line, scan_quote(&t, o->q));
+    if (corner == CORNER_MALFORMED)
+      SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face corner %s is not v, v/vt, v//vn or v/vt/vn",
+                s->name, line, scan_quote(&t, o->q));
+    long long v = obj_resolve(idx[0], o->nv);
+    if (v < 0)
+      SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld names no vertex (%zu so far)",
+                s->name, line, idx[0], o->nv);
+    if (idx[0] > o->max_v)
+      o->max_v = idx[0], o->max_v_line = line;
+    if (has[1]) {
+      if (obj_resolve(idx[1], o->nvt) < 0)
+        SCAN_FAIL(GF_ERR_FORMAT,
+                  "%s: line %zu: texture index %lld names no texture coordinate (%zu so far)",
+                  s->name, line, idx[1], o->nvt);
+      if (idx[1] > o->max_vt)
+        o->max_vt = idx[1], o->max_vt_line = line;
+    }
+    if (has[2]) {
+      if (obj_resolve(idx[2], o->nvn) < 0)
+        SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: normal index %lld names no normal (%zu so far)",
+                  s->name, line, idx[2], o->nvn);
+      if (idx[2] > o->max_vn)
+        o->max_vn = idx[2], o->max_vn_line = line;
+    }
+    if (v >= (long long)s->max_elements)
+      SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld is beyond any vertex", s->name, line,
+                idx[0]);
+    if (gf_array_grow((void **)&o->corners, &o->corner_cap, n + 1, sizeof *o->corners)) {
+      st = scan_nomem(s);
+      goto done;
+    }
+    o->corners[n++] = (uint32_t)v;
+    if (o->direct && (has[1] || has[2])) {
+      /* Every corner with a vt or vn as OpenMesh's second pass sees it
+       * (dropped again below for a face it is not shown). */
+      uint32_t c[3] = {(uint32_t)v, has[1] ? (uint32_t)obj_resolve(idx[1], o->nvt) : UINT32_MAX,
+                       has[2] ? (uint32_t)obj_resolve(idx[2], o->nvn) : UINT32_MAX};
+      if (gf_array_grow((void **)&s->obj_corners, &s->obj_corner_cap, s->obj_corner_count + 1,
+                        3 * sizeof *s->obj_corners)) {
+        st = scan_nomem(s);
+        goto done;
+      }
+      memcpy(s->obj_corners + 3 * s->obj_corner_count++, c, sizeof c);
+    }
+  }
+  if (n < 3)
+    SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: a face needs at least 3 vertices, this one has %zu",
+              s->name, line, n);
+  if (s->triangles + s->repeat_tri_count + (n - 2) > s->max_elements)
+    SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu faces", s->name, line, s->max_elements);
+  if (gf_array_grow((void **)&o->tmp, &o->tmp_cap, n, sizeof *o->tmp)) {
+    st = scan_nomem(s);
+    goto done;
+  }
+  if (o->direct) {
+    /* Every face's fan in file order, which is where the merge puts
+     * the repeating ones back; OpenMesh is not shown those, so their
+     * o->corners give no attributes. */
+    for (size_t k = 1; k + 1 < n; k++)
+      if ((st = scan_add_tri(s, o->corners[0], o->corners[k], o->corners[k + 1])))
+        goto done;
+    if (has_repeat(o->corners, n, o->tmp)) {
+      s->obj_corner_count = corner0;
+      s->repeat_tri_count += n - 2;
+      /* Where its triangles are, for the colours (scan_obj_build). */
+      if (gf_array_grow((void **)&s->repeats, &s->repeat_cap, s->repeat_count + 1,
+                        sizeof *s->repeats)) {
+        st = scan_nomem(s);
+        goto done;
+      }
+      s->repeats[s->repeat_count++] = (repeat){s->tri_count - (n - 2), n - 2};
+    } else {
+      s->triangles += n - 2;
+      s->obj_faces_shown++;
+    }
+  } else if (has_repeat(o->corners, n, o->tmp)) {
+    /* OpenMesh would drop the repeats; keep the face as stored. */
+    if ((st = obj_add_repeat(s, o->corners, n)))
+      goto done;
+    *copy_kw = '#';
+  } else {
+    s->triangles += n - 2;
+  }
+  st = GF_OK;
+done:
+  return st;
+}
+
 gf_status scan_obj(scan *s) {
   gf_status st = scan_no_nul(s, "OBJ");
   if (st)
@@ -117,21 +315,14 @@ gf_status scan_obj(scan *s) {
     s->input_size = s->size;
   }
 
-  size_t nv = 0, nvt = 0, nvn = 0;
-  /* Forward references are legal (OpenMesh reads every v before any f), so
-   * the largest positive index is checked at the end. */
-  long long max_v = 0, max_vt = 0, max_vn = 0;
-  size_t max_v_line = 0, max_vt_line = 0, max_vn_line = 0;
-  uint32_t *corners = NULL, *tmp = NULL;
-  size_t corner_cap = 0, tmp_cap = 0;
-  char q[40];
-
+  obj_state o = {.direct = direct};
   const char *p = s->data, *end = s->data + s->size;
   size_t line = 0;
   while (p < end) {
     lexer lx = scan_line(s, &p, ++line);
     const char *eol = lx.end;
-    token tok[8], kw;
+    token kw;
+    st = GF_OK;
     if (!scan_lex(&lx, &kw) || kw.p[0] == '#')
       continue;
     /* A token starting with '#' ends the statement: blank the rest of the
@@ -153,198 +344,40 @@ gf_status scan_obj(scan *s) {
     }
     char *copy_kw = direct ? NULL : s->input + (kw.p - s->data);
 #define KW(str) (kw.n == sizeof str - 1 && memcmp(kw.p, str, kw.n) == 0)
-    if (KW("v")) {
-      int nt = 0;
-      while (nt < 8 && scan_lex(&lx, &tok[nt]))
-        nt++;
-      if (nt < 3)
-        SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: a vertex needs 3 coordinates, this one has %d",
-                  s->name, line, nt);
-      if (nv >= s->max_elements)
-        SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu vertices", s->name, line,
-                  s->max_elements);
-      double xyz[3];
-      for (int k = 0; k < 3; k++) {
-        float f;
-        int kind = scan_parse_real(tok[k].p, tok[k].n, &xyz[k], &f);
-        if (kind == NUM_BAD)
-          SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: coordinate %s is not a number", s->name, line,
-                    scan_quote(&tok[k], q));
-        if (kind == NUM_NONFINITE && !direct) {
-          if ((st = scan_add_patch(s, nv, k, f)))
-            goto done;
-          char *c = s->input + (tok[k].p - s->data);
-          memset(c, ' ', tok[k].n);
-          c[0] = '0';
-        }
-      }
-      /* OpenMesh takes tokens 4-6 as a colour when all three parse. */
-      if (nt >= 6) {
-        float rgb[3];
-        for (int k = 3; k < 6; k++) {
-          float f;
-          double d;
-          if (scan_parse_real(tok[k].p, tok[k].n, &d, &f) != NUM_FINITE)
-            SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: vertex colour %s is not a finite number",
-                      s->name, line, scan_quote(&tok[k], q));
-          rgb[k - 3] = OBJ_FLOAT(d, f);
-        }
-        if (direct && (st = obj_push3(s, &s->obj_vc, &s->obj_vc_cap, s->obj_colored_lines, rgb, 3)))
-          goto done;
-        s->obj_colored_lines++;
-      }
-      if ((st = scan_add_pos(s, xyz)))
-        goto done;
-      nv++;
-    } else if (KW("vt") || KW("vn")) {
-      int need = KW("vt") ? 2 : 3, nt = 0;
-      while (nt < need && scan_lex(&lx, &tok[nt]))
-        nt++;
-      if (nt < need)
-        SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: '%.*s' needs %d values, this one has %d", s->name,
-                  line, (int)kw.n, kw.p, need, nt);
-      float val[3];
-      for (int k = 0; k < need; k++) {
-        float f;
-        double d;
-        int kind = scan_parse_real(tok[k].p, tok[k].n, &d, &f);
-        if (kind != NUM_FINITE)
-          SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: %s value %s is not a finite number", s->name,
-                    line, need == 2 ? "texture coordinate" : "normal", scan_quote(&tok[k], q));
-        val[k] = OBJ_FLOAT(d, f);
-      }
-      if (direct && (st = need == 2 ? obj_push3(s, &s->obj_vt, &s->obj_vt_cap, nvt, val, 2)
-                                    : obj_push3(s, &s->obj_vn, &s->obj_vn_cap, nvn, val, 3)))
-        goto done;
-      if (need == 2) {
-        if (++nvt > s->max_elements)
-          SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu texture coordinates", s->name, line,
-                    s->max_elements);
-      } else if (++nvn > s->max_elements) {
-        SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu normals", s->name, line,
-                  s->max_elements);
-      }
-    } else if (KW("f")) {
-      size_t n = 0, corner0 = s->obj_corner_count;
-      token t;
-      while (scan_lex(&lx, &t)) {
-        long long idx[3];
-        int has[3];
-        int corner = obj_corner(&t, idx, has);
-        if (corner == CORNER_ZERO)
-          SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face corner %s holds index 0 (OBJ counts from 1)",
-                    s->name, line, scan_quote(&t, q));
-        if (corner == CORNER_MALFORMED)
-          SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face corner %s is not v, v/vt, v//vn or v/vt/vn",
-                    s->name, line, scan_quote(&t, q));
-        long long v = obj_resolve(idx[0], nv);
-        if (v < 0)
-          SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld names no vertex (%zu so far)",
-                    s->name, line, idx[0], nv);
-        if (idx[0] > max_v)
-          max_v = idx[0], max_v_line = line;
-        if (has[1]) {
-          if (obj_resolve(idx[1], nvt) < 0)
-            SCAN_FAIL(GF_ERR_FORMAT,
-                      "%s: line %zu: texture index %lld names no texture coordinate (%zu so far)",
-                      s->name, line, idx[1], nvt);
-          if (idx[1] > max_vt)
-            max_vt = idx[1], max_vt_line = line;
-        }
-        if (has[2]) {
-          if (obj_resolve(idx[2], nvn) < 0)
-            SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: normal index %lld names no normal (%zu so far)",
-                      s->name, line, idx[2], nvn);
-          if (idx[2] > max_vn)
-            max_vn = idx[2], max_vn_line = line;
-        }
-        if (v >= (long long)s->max_elements)
-          SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld is beyond any vertex", s->name,
-                    line, idx[0]);
-        if (gf_array_grow((void **)&corners, &corner_cap, n + 1, sizeof *corners)) {
-          st = scan_nomem(s);
-          goto done;
-        }
-        corners[n++] = (uint32_t)v;
-        if (direct && (has[1] || has[2])) {
-          /* Every corner with a vt or vn as OpenMesh's second pass sees it
-           * (dropped again below for a face it is not shown). */
-          uint32_t c[3] = {(uint32_t)v,
-                           has[1] ? (uint32_t)obj_resolve(idx[1], nvt) : UINT32_MAX,
-                           has[2] ? (uint32_t)obj_resolve(idx[2], nvn) : UINT32_MAX};
-          if (gf_array_grow((void **)&s->obj_corners, &s->obj_corner_cap,
-                            s->obj_corner_count + 1, 3 * sizeof *s->obj_corners)) {
-            st = scan_nomem(s);
-            goto done;
-          }
-          memcpy(s->obj_corners + 3 * s->obj_corner_count++, c, sizeof c);
-        }
-      }
-      if (n < 3)
-        SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: a face needs at least 3 vertices, this one has %zu",
-                  s->name, line, n);
-      if (s->triangles + s->repeat_tri_count + (n - 2) > s->max_elements)
-        SCAN_FAIL(GF_ERR_LIMIT, "%s: line %zu: more than %zu faces", s->name, line,
-                  s->max_elements);
-      if (gf_array_grow((void **)&tmp, &tmp_cap, n, sizeof *tmp)) {
-        st = scan_nomem(s);
-        goto done;
-      }
-      if (direct) {
-        /* Every face's fan in file order, which is where the merge puts
-         * the repeating ones back; OpenMesh is not shown those, so their
-         * corners give no attributes. */
-        for (size_t k = 1; k + 1 < n; k++)
-          if ((st = scan_add_tri(s, corners[0], corners[k], corners[k + 1])))
-            goto done;
-        if (has_repeat(corners, n, tmp)) {
-          s->obj_corner_count = corner0;
-          s->repeat_tri_count += n - 2;
-          /* Where its triangles are, for the colours (scan_obj_build). */
-          if (gf_array_grow((void **)&s->repeats, &s->repeat_cap, s->repeat_count + 1,
-                            sizeof *s->repeats)) {
-            st = scan_nomem(s);
-            goto done;
-          }
-          s->repeats[s->repeat_count++] = (repeat){s->tri_count - (n - 2), n - 2};
-        } else {
-          s->triangles += n - 2;
-          s->obj_faces_shown++;
-        }
-      } else if (has_repeat(corners, n, tmp)) {
-        /* OpenMesh would drop the repeats; keep the face as stored. */
-        if ((st = obj_add_repeat(s, corners, n)))
-          goto done;
-        *copy_kw = '#';
-      } else {
-        s->triangles += n - 2;
-      }
-    } else if (KW("mtllib") || KW("usemtl") || KW("vc")) {
+    if (KW("v"))
+      st = obj_vertex_line(s, &o, &lx, line);
+    else if (KW("vt") || KW("vn"))
+      st = obj_attr_line(s, &o, &lx, line, KW("vt") ? 2 : 3);
+    else if (KW("f"))
+      st = obj_face_line(s, &o, &lx, line, copy_kw);
+    else if (KW("mtllib") || KW("usemtl") || KW("vc")) {
       /* OpenMesh would open the material file (any path, relative to the
        * working directory when reading from memory); gf uses no materials. */
       if (copy_kw)
         *copy_kw = '#';
     }
 #undef KW
+    if (st)
+      goto done;
   }
-  if (max_v > (long long)nv)
+  if (o.max_v > (long long)o.nv)
     SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: face index %lld names no vertex (%zu in the file)",
-              s->name, max_v_line, max_v, nv);
-  if (max_vt > (long long)nvt)
+              s->name, o.max_v_line, o.max_v, o.nv);
+  if (o.max_vt > (long long)o.nvt)
     SCAN_FAIL(GF_ERR_FORMAT,
               "%s: line %zu: texture index %lld names no texture coordinate (%zu in the file)",
-              s->name, max_vt_line, max_vt, nvt);
-  if (max_vn > (long long)nvn)
+              s->name, o.max_vt_line, o.max_vt, o.nvt);
+  if (o.max_vn > (long long)o.nvn)
     SCAN_FAIL(GF_ERR_FORMAT, "%s: line %zu: normal index %lld names no normal (%zu in the file)",
-              s->name, max_vn_line, max_vn, nvn);
-  if (nv == 0)
+              s->name, o.max_vn_line, o.max_vn, o.nvn);
+  if (o.nv == 0)
     SCAN_FAIL(GF_ERR_FORMAT, "%s: no vertices: not an OBJ mesh", s->name);
-  s->vertices = nv;
-  s->obj_vn_count = nvn;
+  s->vertices = o.nv;
+  s->obj_vn_count = o.nvn;
   st = GF_OK;
 done:
-  free(corners);
-  free(tmp);
+  free(o.corners);
+  free(o.tmp);
   return st;
 }
 
