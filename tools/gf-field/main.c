@@ -226,7 +226,7 @@ static int run(tool_args *argsp) {
   size_t max_bytes = (size_t)(max_mb * 1e6);
   if (!(target.error > 0)) /* else n comes from the search */
     tool_note(&args, "%s: n = %ld: rows %u:%u of the %u x %u table: needs %.1f MB (table %.1f MB)",
-              in, n, rb, re, S, S, need / 1e6, bytes / 1e6);
+              tool_input_name(in), n, rb, re, S, S, need / 1e6, bytes / 1e6);
   if (dry_run) {
     /* The estimate alone, for a scheduler's memory request (Slurm's --mem). */
     if (args.json) {
