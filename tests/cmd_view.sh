@@ -280,10 +280,16 @@ cmp -s out/two-balls.png out/x.png && ok || bad "-o and --snapshot give differen
 F="j('frames')"
 want "memory: geometry images and fields, within the total" \
   "0 < $F['gpu_bytes_gimages'] and 0 < $F['gpu_bytes_fields'] and $F['gpu_bytes_gimages'] + $F['gpu_bytes_fields'] <= $F['gpu_bytes']" "$F"
-# Four objects (ball, spot, bob, floor) of n = 12: (6 * 12^2)^2 entries of 4 bytes each,
-# exactly (measured 11943936).
+# Four objects (ball, spot, bob, floor) of n = 12, sparse (formats/gfp.md 1.2):
+# the stored 8x8 tiles (4 bytes an entry) and the 108x108 index of each
+# (4 bytes a tile), at most a texture row more (measured 8961024 with all
+# four; the dense tables took 4 * 864^2 * 4 = 11943936).
+for o in ball spot bob floor; do
+  "$GF_BIN/gf-inspect" --json "obj/$o.gfp" >"out/gfp-$o.json" 2>/dev/null || echo '{}' >"out/gfp-$o.json"
+done
+T="sum(256 * j('gfp-' + o)['tiles_stored'] + 4 * j('gfp-' + o)['tiles'] for o in ('ball', 'spot', 'bob', 'floor'))"
 want "memory: the fields take what they hold" \
-  "$F['gpu_bytes_fields'] == 4 * 864 * 864 * 4" "$F['gpu_bytes_fields']"
+  "0 < $F['gpu_bytes_fields'] <= $T + 2 * 4 * 16384 and $T < 4 * 864 * 864 * 4" "($F['gpu_bytes_fields'], $T)"
 grep -v 'instance ball material gold' "$E/two-balls.scene" >one.scene
 "$V" one.scene --assets obj -q --snapshot out/one.png --size 32x32 --json >out/one.json
 want "two instances of one object take the memory of one" \

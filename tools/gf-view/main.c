@@ -634,7 +634,7 @@ int main(int argc, char **argv) {
     free(args.operands);
     return tool_fail(&err);
   }
-  if (missing_asset(s)) {
+  if (!plan && missing_asset(s)) { /* --plan reads no .gfp */
     scene_free(s);
     free(args.operands);
     return TOOL_EXIT_FAILURE;

@@ -4,6 +4,7 @@
 #define _GNU_SOURCE 1 /* dl_iterate_phdr, RTLD_NODELETE: see gl_pin_driver_libraries */
 #define GL_GLEXT_PROTOTYPES 1
 #include "render_gl.h"
+#include "render_upload.h"
 
 #include "gf/gimage.h"
 #include "gf/trace.h"
@@ -262,7 +263,9 @@ struct gl_renderer {
   int has_glass, has_self, has_colormap;
   GLuint vao, ubo;
   GLuint tex_pos, tex_nrm, tex_col, tex_field, tex_tree, tex_mate;
-  int tex_shift, field_shift, tree_shift, mate_shift;
+  GLuint tex_index; /* the sparse fields' tile index (render_upload.h) */
+  int tex_shift, field_shift, tree_shift, mate_shift, index_shift;
+  int32_t index_base[SCENE_MAX_OBJECTS], index_side[SCENE_MAX_OBJECTS];
   int field_unorm;
   index_buffer ib[SCENE_MAX_OBJECTS];
   int ib_count;
@@ -346,6 +349,7 @@ static void bind_program_slots(GLuint p, int has_field) {
   glUniform1i(glGetUniformLocation(p, "uSamples"), UNIT_SAMPLES);
   if (has_field) {
     glUniform1i(glGetUniformLocation(p, "uField"), 3);
+    glUniform1i(glGetUniformLocation(p, "uFieldIndex"), UNIT_FIELD_INDEX);
     glUniform1i(glGetUniformLocation(p, "uTree"), 4);
     glUniform1i(glGetUniformLocation(p, "uMate"), 5);
   }
@@ -495,209 +499,179 @@ static GLuint new_texture(int shift, int height, GLenum internal, GLenum format,
   return t;
 }
 
-/* Vertex normals of the geometry-image mesh, for objects stored without a
- * normal map: the sum of the adjacent triangles' area-weighted normals. */
-static float *normals_from_positions(uint32_t n, const float *p) {
-  float *nr = calloc((size_t)3 * n * n, sizeof *nr);
-  if (!nr)
-    return NULL;
-  for (uint32_t y = 0; y + 1 < n; y++)
-    for (uint32_t x = 0; x + 1 < n; x++) {
-      uint32_t q[4] = {y * n + x, y * n + x + 1, (y + 1) * n + x + 1, (y + 1) * n + x};
-      uint32_t tri[2][3] = {{q[0], q[1], q[2]}, {q[0], q[2], q[3]}};
-      for (int t = 0; t < 2; t++) {
-        const float *a = p + 3 * tri[t][0], *b = p + 3 * tri[t][1], *c = p + 3 * tri[t][2];
-        float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-        float e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        float fn[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                       e1[0] * e2[1] - e1[1] * e2[0]};
-        for (int k = 0; k < 3; k++)
-          for (int i = 0; i < 3; i++)
-            nr[3 * tri[t][k] + i] += fn[i];
-      }
-    }
-  for (size_t i = 0; i < (size_t)n * n; i++) {
-    float *v = nr + 3 * i;
-    float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (l > 0)
-      v[0] /= l, v[1] /= l, v[2] /= l;
-  }
-  return nr;
-}
-
 /* ---- refine's structures: seam mates and the quadtree (gf/trace.h) -------- */
 
-/* The quadtree's layout as the shader's uniforms (int32 offsets in nodes). */
-static gf_status tree_uniforms(uint32_t n, gf_tracer_tree *tree, int *levels, int32_t offset[16],
+/* The quadtree's layout as the shader's uniforms (int32 offsets in nodes),
+ * from level 1 (render_upload.h: level 0 is not uploaded; its offset is 0). */
+static gf_status tree_uniforms(const gf_tracer_tree *tree, int *levels, int32_t offset[16],
                                int32_t side[16], gf_error *err) {
-  if (gf_tracer_tree_layout(n, tree) != GF_OK || tree->levels > 16 || tree->nodes > INT32_MAX)
-    return gf_error_set(err, GF_ERR_LIMIT, "a %ux%u geometry image is too large for the GL", n, n);
+  if (tree->levels > 16 || tree->nodes > INT32_MAX)
+    return gf_error_set(err, GF_ERR_LIMIT, "a geometry image is too large for the GL");
   *levels = (int)tree->levels;
+  size_t first = tree->levels > 1 ? tree->offset[1] : 0;
   for (uint32_t l = 0; l < tree->levels; l++) {
-    offset[l] = (int32_t)tree->offset[l];
+    offset[l] = l == 0 ? 0 : (int32_t)(tree->offset[l] - first);
     side[l] = (int32_t)tree->side[l];
   }
   return GF_OK;
 }
 
+/* Uploads every object as render_upload.h states: 16-bit positions and
+ * normals, the sparse field (tiles and their index) of the objects that have
+ * one, their quadtrees and seams. */
 static gf_status upload_objects(gl_renderer *r, const scene *s, const view_object *objs,
                                 gf_error *err) {
   int maxsz = r->info.max_texture_size;
-  size_t pix_total = 0, field_total = 0, tree_total = 0, mate_total = 0;
+  size_t pix_total = 0, tile_total = 0, index_total = 0, tree_total = 0, mate_total = 0;
   int any_float = 0, any_color = 0;
-  uint16_t miss16 = 0;
-  int have_miss16 = 0;
-  for (int i = 0; i < s->object_count; i++) {
+  gf_status st = GF_OK;
+  upload_object *up = calloc((size_t)s->object_count + 1, sizeof *up);
+  if (!up)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+  for (int i = 0; i < s->object_count && !st; i++) {
     const view_object *o = &objs[i];
-    if (o->gimage_n < 2 || o->field_n < 1 || !o->positions || (!o->field_uv && !o->field_uv16))
-      return gf_error_set(err, GF_ERR_ARGUMENT, "%s: incomplete object data", s->objects[i].gfp);
-    size_t pix = (size_t)o->gimage_n * o->gimage_n;
-    size_t m = (size_t)6 * o->field_n * o->field_n;
-    if (pix_total + pix > INT32_MAX || field_total + m * m > INT32_MAX)
-      return gf_error_set(err, GF_ERR_LIMIT,
-                          "%s: the scene's geometry images or fields exceed 2^31 texels",
-                          s->objects[i].gfp);
+    if (o->gimage_n < 2 || !o->positions ||
+        (o->field_n > 0 && !o->field_uv && !o->field_uv16 &&
+         !(o->field_index && (o->field_tiles16 || o->field_tilesf)))) {
+      st = gf_error_set(err, GF_ERR_ARGUMENT, "%s: incomplete object data", s->objects[i].gfp);
+      break;
+    }
+    if ((st = upload_prepare(o, &up[i], err)))
+      break;
+    const upload_object *u = &up[i];
+    size_t pix = (size_t)o->gimage_n * o->gimage_n, tiles = (size_t)u->tiles * 64;
+    if (pix_total + pix > INT32_MAX || tile_total + tiles > INT32_MAX ||
+        index_total + (size_t)u->side * u->side > INT32_MAX) {
+      st = gf_error_set(err, GF_ERR_LIMIT,
+                        "%s: the scene's geometry images or fields exceed 2^31 texels",
+                        s->objects[i].gfp);
+      break;
+    }
     r->gimage_n[i] = o->gimage_n;
     r->gimage_base[i] = (int32_t)pix_total;
     r->field_n[i] = o->field_n;
-    r->field_base[i] = (int32_t)field_total;
+    r->field_base[i] = (int32_t)tile_total;
+    r->index_base[i] = (int32_t)index_total;
+    r->index_side[i] = (int32_t)u->side;
     r->has_color[i] = o->colors != NULL;
     r->tree_base[i] = (int32_t)tree_total;
     r->mate_base[i] = (int32_t)mate_total;
-    gf_tracer_tree tree;
-    gf_status st =
-        tree_uniforms(o->gimage_n, &tree, &r->levels[i], r->level_offset[i], r->level_side[i], err);
-    if (st != GF_OK)
-      return st;
-    tree_total += tree.nodes;
-    mate_total += 4 * ((size_t)o->gimage_n - 1);
+    if ((st = tree_uniforms(&u->layout, &r->levels[i], r->level_offset[i], r->level_side[i], err)))
+      break;
+    tree_total += u->tree_nodes;
+    mate_total += u->mate ? 4 * ((size_t)o->gimage_n - 1) : 0;
     memcpy(r->origin[i], o->origin, sizeof o->origin);
     memcpy(r->box_min[i], o->box_min, sizeof o->box_min);
     memcpy(r->box_max[i], o->box_max, sizeof o->box_max);
     pix_total += pix;
-    field_total += m * m;
-    if (o->field_uv)
-      any_float = 1;
-    if (o->colors)
-      any_color = 1;
-    if (o->field_uv16) {
-      if (have_miss16 && o->field_miss16 != miss16)
-        any_float = 1;
-      miss16 = o->field_miss16, have_miss16 = 1;
-    }
+    tile_total += tiles;
+    index_total += (size_t)u->side * u->side;
+    any_float |= u->tilesf != NULL;
+    any_color |= o->colors != NULL;
   }
   r->field_unorm = !any_float;
-  int pix_h, field_h;
-  if (pick_layout(pix_total, maxsz, &r->tex_shift, &pix_h))
-    return gf_error_set(err, GF_ERR_LIMIT,
-                        "the scene's geometry images (%zu pixels) do not fit a %dx%d texture",
-                        pix_total, maxsz, maxsz);
-  if (pick_layout(field_total, maxsz, &r->field_shift, &field_h))
-    return gf_error_set(
+  int pix_h = 0, field_h = 0, index_h = 0, tree_h = 0, mate_h = 0;
+  if (!st && pick_layout(pix_total, maxsz, &r->tex_shift, &pix_h))
+    st = gf_error_set(err, GF_ERR_LIMIT,
+                      "the scene's geometry images (%zu pixels) do not fit a %dx%d texture",
+                      pix_total, maxsz, maxsz);
+  if (!st && (pick_layout(tile_total, maxsz, &r->field_shift, &field_h) ||
+              pick_layout(index_total, maxsz, &r->index_shift, &index_h)))
+    st = gf_error_set(
         err, GF_ERR_LIMIT,
-        "the scene's fields (%zu entries) do not fit a %dx%d texture (GL_MAX_TEXTURE_SIZE): "
+        "the scene's fields (%zu stored entries) do not fit a %dx%d texture (GL_MAX_TEXTURE_SIZE): "
         "use a smaller n",
-        field_total, maxsz, maxsz);
-  int tree_h, mate_h;
-  if (tree_total > INT32_MAX / 2 || pick_layout(2 * tree_total, maxsz, &r->tree_shift, &tree_h) ||
-      pick_layout(mate_total, maxsz, &r->mate_shift, &mate_h))
-    return gf_error_set(err, GF_ERR_LIMIT, "the scene's geometry images are too large for the GL");
-  size_t wpix = (size_t)1 << r->tex_shift, wfield = (size_t)1 << r->field_shift;
+        tile_total, maxsz, maxsz);
+  if (!st && (tree_total > INT32_MAX / 2 ||
+              pick_layout(2 * tree_total, maxsz, &r->tree_shift, &tree_h) ||
+              pick_layout(mate_total, maxsz, &r->mate_shift, &mate_h)))
+    st = gf_error_set(err, GF_ERR_LIMIT, "the scene's geometry images are too large for the GL");
+  if (st) {
+    for (int i = 0; i < s->object_count; i++)
+      upload_release(&up[i]);
+    free(up);
+    return st;
+  }
+  size_t wpix = (size_t)1 << r->tex_shift;
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  r->tex_pos = new_texture(r->tex_shift, pix_h, GL_RGB32F, GL_RGB, GL_FLOAT);
-  r->tex_nrm = new_texture(r->tex_shift, pix_h, GL_RGB32F, GL_RGB, GL_FLOAT);
+  r->tex_pos = new_texture(r->tex_shift, pix_h, GL_RGB16, GL_RGB, GL_UNSIGNED_SHORT);
+  r->tex_nrm = new_texture(r->tex_shift, pix_h, GL_RG16, GL_RG, GL_UNSIGNED_SHORT);
   r->tex_col =
       new_texture(any_color ? r->tex_shift : 0, any_color ? pix_h : 1, GL_RGB16F, GL_RGB, GL_FLOAT);
-  r->memory_gimage = wpix * pix_h * 24 + (any_color ? wpix * pix_h * 6 : 6);
+  r->memory_gimage = wpix * pix_h * (6 + 4) + (any_color ? wpix * pix_h * 6 : 6);
   r->memory += r->memory_gimage;
   if (r->field_unorm)
     r->tex_field =
         new_texture(r->field_shift, field_h, GL_RG16UI, GL_RG_INTEGER, GL_UNSIGNED_SHORT);
   else
     r->tex_field = new_texture(r->field_shift, field_h, GL_RG32F, GL_RG, GL_FLOAT);
-  r->memory_field = wfield * field_h * (r->field_unorm ? 4 : 8);
+  r->tex_index = new_texture(r->index_shift, index_h, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT);
+  r->memory_field = ((size_t)1 << r->field_shift) * field_h * (r->field_unorm ? 4 : 8) +
+                    ((size_t)1 << r->index_shift) * index_h * 4;
   r->memory += r->memory_field;
   r->tex_tree = new_texture(r->tree_shift, tree_h, GL_RGB32F, GL_RGB, GL_FLOAT);
   r->tex_mate = new_texture(r->mate_shift, mate_h, GL_R32I, GL_RED_INTEGER, GL_INT);
   r->memory +=
       ((size_t)1 << r->tree_shift) * tree_h * 12 + ((size_t)1 << r->mate_shift) * mate_h * 4;
   if (glGetError() == GL_OUT_OF_MEMORY)
-    return gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
-  for (int i = 0; i < s->object_count; i++) {
+    st = gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
+  for (int i = 0; i < s->object_count && !st; i++) {
     const view_object *o = &objs[i];
+    const upload_object *u = &up[i];
     size_t pix = (size_t)o->gimage_n * o->gimage_n;
     glBindTexture(GL_TEXTURE_2D, r->tex_pos);
-    upload_linear(r->tex_shift, r->gimage_base[i], o->positions, pix, 12, GL_RGB, GL_FLOAT);
-    float *computed = NULL;
-    if (!o->normals && !(computed = normals_from_positions(o->gimage_n, o->positions)))
-      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+    upload_linear(r->tex_shift, r->gimage_base[i], u->pos16, pix, 6, GL_RGB, GL_UNSIGNED_SHORT);
     glBindTexture(GL_TEXTURE_2D, r->tex_nrm);
-    upload_linear(r->tex_shift, r->gimage_base[i], o->normals ? o->normals : computed, pix, 12,
-                  GL_RGB, GL_FLOAT);
-    free(computed);
-    gf_tracer_tree tree;
-    gf_status st = gf_tracer_tree_layout(o->gimage_n, &tree);
-    if (st != GF_OK)
-      return gf_error_set(err, st, "%s: no quadtree for a %ux%u geometry image", s->objects[i].gfp,
-                          o->gimage_n, o->gimage_n);
-    size_t nodes = tree.nodes;
-    float *box = malloc(nodes * 6 * sizeof *box);
-    int32_t *mate = malloc(4 * ((size_t)o->gimage_n - 1) * sizeof *mate);
-    if (!box || !mate) {
-      free(box);
-      free(mate);
-      return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
-    }
-    /* The seam's mates, as libgf's tracer links them. */
-    st = gf_gimage_border_mates(o->gimage_n, o->positions, mate, err);
-    if (st != GF_OK) {
-      free(box);
-      free(mate);
-      return st;
-    }
-    gf_tracer_tree_boxes(o->gimage_n, o->positions, &tree, box);
-    glBindTexture(GL_TEXTURE_2D, r->tex_tree);
-    upload_linear(r->tree_shift, 2 * (size_t)r->tree_base[i], box, 2 * nodes, 12, GL_RGB, GL_FLOAT);
-    glBindTexture(GL_TEXTURE_2D, r->tex_mate);
-    upload_linear(r->mate_shift, (size_t)r->mate_base[i], mate, 4 * ((size_t)o->gimage_n - 1), 4,
-                  GL_RED_INTEGER, GL_INT);
-    free(box);
-    free(mate);
+    upload_linear(r->tex_shift, r->gimage_base[i], u->nrm16, pix, 4, GL_RG, GL_UNSIGNED_SHORT);
     if (o->colors) {
       glBindTexture(GL_TEXTURE_2D, r->tex_col);
       upload_linear(r->tex_shift, r->gimage_base[i], o->colors, pix, 12, GL_RGB, GL_FLOAT);
     }
-    size_t m = (size_t)6 * o->field_n * o->field_n, entries = m * m;
+    if (!u->index)
+      continue; /* no field: drawn, never looked up */
+    glBindTexture(GL_TEXTURE_2D, r->tex_tree);
+    upload_linear(r->tree_shift, 2 * (size_t)r->tree_base[i], u->tree, 2 * u->tree_nodes, 12,
+                  GL_RGB, GL_FLOAT);
+    glBindTexture(GL_TEXTURE_2D, r->tex_mate);
+    upload_linear(r->mate_shift, (size_t)r->mate_base[i], u->mate, 4 * ((size_t)o->gimage_n - 1), 4,
+                  GL_RED_INTEGER, GL_INT);
+    glBindTexture(GL_TEXTURE_2D, r->tex_index);
+    upload_linear(r->index_shift, (size_t)r->index_base[i], u->index, (size_t)u->side * u->side,
+                  4, GL_RED_INTEGER, GL_UNSIGNED_INT);
+    size_t texels = (size_t)u->tiles * 64;
     glBindTexture(GL_TEXTURE_2D, r->tex_field);
     if (r->field_unorm) {
-      upload_linear(r->field_shift, r->field_base[i], o->field_uv16, entries, 4, GL_RG_INTEGER,
+      upload_linear(r->field_shift, r->field_base[i], u->tiles16, texels, 4, GL_RG_INTEGER,
                     GL_UNSIGNED_SHORT);
-    } else if (o->field_uv) {
-      upload_linear(r->field_shift, r->field_base[i], o->field_uv, entries, 8, GL_RG, GL_FLOAT);
+    } else if (u->tilesf) {
+      upload_linear(r->field_shift, r->field_base[i], u->tilesf, texels, 8, GL_RG, GL_FLOAT);
     } else {
-      /* Mixed encodings: widen this object's unorm16 entries, one row of the
-       * field at a time. */
-      float *row = malloc(m * 2 * sizeof *row);
-      if (!row)
-        return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
-      for (size_t a = 0; a < m; a++) {
-        const uint16_t *src = o->field_uv16 + 2 * a * m;
-        for (size_t b = 0; b < m; b++) {
-          int miss = src[2 * b] == o->field_miss16;
-          row[2 * b] = miss ? -1.0f : src[2 * b] / 65534.0f;
-          row[2 * b + 1] = miss ? -1.0f : src[2 * b + 1] / 65534.0f;
-        }
-        upload_linear(r->field_shift, r->field_base[i] + a * m, row, m, 8, GL_RG, GL_FLOAT);
+      /* Mixed encodings: this object's uv16 tiles widened to floats. */
+      float *wide = malloc((texels ? texels : 1) * 2 * sizeof *wide);
+      if (!wide) {
+        st = gf_error_set(err, GF_ERR_NOMEM, "out of memory");
+        break;
       }
-      free(row);
+      for (size_t t = 0; t < 2 * texels; t += 2) {
+        int miss = u->tiles16[t] == 65535 || u->tiles16[t + 1] == 65535;
+        wide[t] = miss ? -1.0f : (float)(u->tiles16[t] / 65534.0);
+        wide[t + 1] = miss ? -1.0f : (float)(u->tiles16[t + 1] / 65534.0);
+      }
+      upload_linear(r->field_shift, r->field_base[i], wide, texels, 8, GL_RG, GL_FLOAT);
+      free(wide);
     }
   }
+  for (int i = 0; i < s->object_count; i++)
+    upload_release(&up[i]);
+  free(up);
+  if (st)
+    return st;
   GLenum e = glGetError();
   if (e == GL_OUT_OF_MEMORY)
     return gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
   if (e != GL_NO_ERROR)
     return gf_error_set(err, GF_ERR_INTERNAL, "GL error 0x%x while uploading the scene", e);
-  return build_programs(r, s, miss16, err);
+  return build_programs(r, s, 65535, err);
 }
 
 /* The scene's images (loaded by scene_load_images) one after the other in
@@ -733,6 +707,16 @@ static gf_status upload_images(gl_renderer *r, const scene *s, gf_error *err) {
   return GF_OK;
 }
 
+/* The index buffer of an N x N image holds one band of ib_band(N) quad
+ * rows in 16-bit indices (the band's (rows + 1) N vertices within 65536),
+ * drawn band after band with a base vertex: 6 (N - 1) 15 x 2 bytes instead
+ * of 6 (N - 1)^2 x 4 (1.6 MB at N = 257). */
+#define IB_ROWS 15u
+static uint32_t ib_band(uint32_t n) {
+  uint32_t rows = n - 1 < IB_ROWS ? n - 1 : IB_ROWS;
+  return rows + 1 > 65536 / n ? 65536 / n - 1 : rows;
+}
+
 static gf_status build_index_buffers(gl_renderer *r, const scene *s, gf_error *err) {
   for (int i = 0; i < s->object_count; i++) {
     uint32_t n = r->gimage_n[i];
@@ -741,14 +725,16 @@ static gf_status build_index_buffers(gl_renderer *r, const scene *s, gf_error *e
       if (r->ib[k].n == n)
         found = k;
     if (found < 0) {
-      size_t quads = (size_t)(n - 1) * (n - 1);
-      uint32_t *idx = malloc(quads * 6 * sizeof *idx);
+      uint32_t band = ib_band(n);
+      size_t quads = (size_t)(n - 1) * band;
+      uint16_t *idx = malloc(quads * 6 * sizeof *idx);
       if (!idx)
         return gf_error_set(err, GF_ERR_NOMEM, "out of memory");
       size_t k = 0;
-      for (uint32_t y = 0; y + 1 < n; y++)
+      for (uint32_t y = 0; y < band; y++)
         for (uint32_t x = 0; x + 1 < n; x++) {
-          uint32_t p00 = y * n + x, p10 = p00 + 1, p01 = p00 + n, p11 = p01 + 1;
+          uint16_t p00 = (uint16_t)(y * n + x), p10 = (uint16_t)(p00 + 1),
+                   p01 = (uint16_t)(p00 + n), p11 = (uint16_t)(p01 + 1);
           idx[k++] = p00, idx[k++] = p10, idx[k++] = p11;
           idx[k++] = p00, idx[k++] = p11, idx[k++] = p01;
         }
@@ -838,6 +824,8 @@ void gl_renderer_free(gl_renderer *r) {
     glDeleteProgram(r->prog_depth);
   GLuint tex[6] = {r->tex_pos, r->tex_nrm, r->tex_col, r->tex_field, r->tex_tree, r->tex_mate};
   glDeleteTextures(6, tex);
+  if (r->tex_index)
+    glDeleteTextures(1, &r->tex_index);
   for (int i = 0; i < r->ib_count; i++)
     glDeleteBuffers(1, &r->ib[i].ebo);
   if (r->ubo)
@@ -918,6 +906,8 @@ static void fill_block(const gl_renderer *r, const scene *s, scene_block *b) {
     b->obj_info[i][2] = (int32_t)r->field_n[i];
     b->obj_info[i][3] = r->field_base[i];
     b->obj_flags[i][0] = r->has_color[i];
+    b->obj_flags[i][1] = r->index_base[i]; /* the field's tile index (render_upload.h) */
+    b->obj_flags[i][2] = r->index_side[i];
     b->obj_tree[i][0] = r->tree_base[i];
     b->obj_tree[i][1] = r->mate_base[i];
     b->obj_tree[i][2] = r->levels[i];
@@ -1001,6 +991,7 @@ static void draw_instances(const gl_renderer *r, const scene *s, GLuint prog, co
   glUniformMatrix4fv(glGetUniformLocation(prog, "uViewProj"), 1, GL_FALSE, vp);
   glUniform1i(glGetUniformLocation(prog, "uTexShift"), r->tex_shift);
   glUniform1i(glGetUniformLocation(prog, "uFieldShift"), r->field_shift);
+  glUniform1i(glGetUniformLocation(prog, "uIndexShift"), r->index_shift);
   glUniform1i(glGetUniformLocation(prog, "uTreeShift"), r->tree_shift);
   glUniform1i(glGetUniformLocation(prog, "uMateShift"), r->mate_shift);
   GLint eye = glGetUniformLocation(prog, "uEye");
@@ -1019,7 +1010,14 @@ static void draw_instances(const gl_renderer *r, const scene *s, GLuint prog, co
     const index_buffer *b = &r->ib[r->object_ib[s->instances[k].object]];
     glUniform1i(inst, k);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, b->ebo);
-    glDrawElements(GL_TRIANGLES, b->count, GL_UNSIGNED_INT, NULL);
+    /* Band after band of IB_ROWS quad rows, the same 16-bit indices moved
+     * by a base vertex (gl_VertexID includes it: the pixel's index). */
+    const uint32_t band = ib_band(b->n);
+    for (uint32_t y = 0; y + 1 < b->n; y += band) {
+      uint32_t rows = b->n - 1 - y < band ? b->n - 1 - y : band;
+      glDrawElementsBaseVertex(GL_TRIANGLES, (GLsizei)(6 * (b->n - 1) * rows), GL_UNSIGNED_SHORT,
+                               NULL, (GLint)(y * b->n));
+    }
   }
 }
 
@@ -1052,6 +1050,8 @@ static void draw_scene(gl_renderer *r, const scene *s, unsigned fbo, int width, 
     glActiveTexture(GL_TEXTURE0 + i);
     glBindTexture(GL_TEXTURE_2D, tex[i]);
   }
+  glActiveTexture(GL_TEXTURE0 + UNIT_FIELD_INDEX);
+  glBindTexture(GL_TEXTURE_2D, r->tex_index);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   glViewport(0, 0, width, height);
   glBindVertexArray(r->vao);

@@ -38,8 +38,8 @@ layout(std140) uniform SceneBlock {
 
 // The geometry images, normal maps and color maps of all objects, one after
 // the other, and all fields: 2D textures addressed linearly (render_gl.h).
-uniform sampler2D uPos;
-uniform sampler2D uNrm;
+uniform sampler2D uPos;   // RGB16 unorm: positions relative to the object's box (formats/gfp.md)
+uniform sampler2D uNrm;   // RG16 unorm: oct16 normals (formats/gfp.md)
 uniform sampler2D uCol;
 uniform sampler2D uTree;  // the quadtrees' min-max boxes: node k at texels 2k (lo), 2k + 1 (hi)
 uniform isampler2D uMate; // each border pixel's mate across the cut (trace_internal.h)
@@ -56,8 +56,20 @@ ivec2 fieldAddr(int e) { return ivec2(e & ((1 << uFieldShift) - 1), e >> uFieldS
 ivec2 treeAddr(int e) { return ivec2(e & ((1 << uTreeShift) - 1), e >> uTreeShift); }
 ivec2 mateAddr(int e) { return ivec2(e & ((1 << uMateShift) - 1), e >> uMateShift); }
 
-vec3 pixPos(int e) { return texelFetch(uPos, texAddr(e), 0).xyz; }
-vec3 pixNrm(int e) { return texelFetch(uNrm, texAddr(e), 0).xyz; }
+// The .gfp's 16-bit codes decoded as libgf does (render_upload.h): a
+// position is box_min + (box_max - box_min) q / 65535; an oct16 normal
+// e = 2 q / 65535 - 1, (e, 1 - |e.x| - |e.y|), folded where z < 0.
+vec3 pixPos(int obj, int e) {
+  vec3 lo = objMin[obj].xyz;
+  return lo + (objMax[obj].xyz - lo) * texelFetch(uPos, texAddr(e), 0).xyz;
+}
+vec3 pixNrm(int e) {
+  vec2 f = texelFetch(uNrm, texAddr(e), 0).xy * 2.0 - 1.0;
+  vec3 n = vec3(f, 1.0 - abs(f.x) - abs(f.y));
+  if (n.z < 0.0)
+    n.xy = (1.0 - abs(n.yx)) * vec2(n.x < 0.0 ? -1.0 : 1.0, n.y < 0.0 ? -1.0 : 1.0);
+  return normalize(n);
+}
 vec3 pixCol(int e) { return texelFetch(uCol, texAddr(e), 0).xyz; }
 
 vec3 toWorldP(int k, vec3 p) {

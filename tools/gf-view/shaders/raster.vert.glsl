@@ -14,7 +14,7 @@ void main() {
   int obj = instInfo[uInst].x;
   int n = objInfo[obj].x;
   int e = objInfo[obj].y + gl_VertexID;
-  vec3 p = toWorldP(uInst, pixPos(e));
+  vec3 p = toWorldP(uInst, pixPos(obj, e));
   vPos = p;
   vNrm = toWorldV(uInst, pixNrm(e));
   vUV = vec2(gl_VertexID % n, gl_VertexID / n) / float(n - 1);

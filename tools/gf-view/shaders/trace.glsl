@@ -16,11 +16,16 @@
 #define LOOKUP_BVH 3 // bvh.glsl: exact BVH traversal of the traced meshes instead
 #define INF 1e30
 
+// The fields, sparse (formats/gfp.md 1.2, render_upload.h): tiles of 8 x 8
+// entries, an index per tile.
 #if FIELD_UNORM
-uniform usampler2D uField; // RG16UI: u, v as code / 65534; FIELD_MISS16 (65535) is a miss
+uniform usampler2D uField; // RG16UI tiles: u, v as code / 65534; FIELD_MISS16 (65535) is a miss
 #else
-uniform sampler2D uField; // RG32F: u < 0 is a miss
+uniform sampler2D uField; // RG32F tiles: u < 0 is a miss
 #endif
+uniform usampler2D uFieldIndex; // R32UI: tile (a, b) of an object at objFlags.y + a objFlags.z + b
+uniform int uIndexShift;        // log2 of the width of uFieldIndex
+ivec2 indexAddr(int e) { return ivec2(e & ((1 << uIndexShift) - 1), e >> uIndexShift); }
 
 // ---- The geometry image as a surface --------------------------------------
 
@@ -57,7 +62,7 @@ Surf gimageAt(int obj, vec2 uv) {
   vec3 w;
   gimageTri(obj, uv, i0, i1, i2, w);
   Surf s;
-  s.p = w.x * pixPos(i0) + w.y * pixPos(i1) + w.z * pixPos(i2);
+  s.p = w.x * pixPos(obj, i0) + w.y * pixPos(obj, i1) + w.z * pixPos(obj, i2);
   vec3 n = w.x * pixNrm(i0) + w.y * pixNrm(i1) + w.z * pixNrm(i2);
   s.n = dot(n, n) > 0.0 ? normalize(n) : vec3(0.0, 0.0, 1.0);
   s.uv = uv;
@@ -68,7 +73,7 @@ vec3 gimagePos(int obj, vec2 uv) {
   int i0, i1, i2;
   vec3 w;
   gimageTri(obj, uv, i0, i1, i2, w);
-  return w.x * pixPos(i0) + w.y * pixPos(i1) + w.z * pixPos(i2);
+  return w.x * pixPos(obj, i0) + w.y * pixPos(obj, i1) + w.z * pixPos(obj, i2);
 }
 
 vec3 gimageColor(int obj, vec2 uv) {
@@ -87,8 +92,11 @@ vec3 gimageColor(int obj, vec2 uv) {
 // should show.
 
 bool fieldUV(int obj, int i, int j, out vec2 uv) {
-  int n = objInfo[obj].z;
-  int e = objInfo[obj].w + i * (6 * n * n) + j;
+  // The tile's index k: 0 all misses, else its entries are tile k - 1's.
+  uv = vec2(0.0);
+  uint k = texelFetch(uFieldIndex, indexAddr(objFlags[obj].y + (i >> 3) * objFlags[obj].z + (j >> 3)), 0).r;
+  if (k == 0u) return false;
+  int e = objInfo[obj].w + int(k - 1u) * 64 + (i & 7) * 8 + (j & 7);
 #if FIELD_UNORM
   uvec2 raw = texelFetch(uField, fieldAddr(e), 0).rg;
   uv = vec2(raw) / 65534.0; // formats/gfp.md: uv16 code q is q / 65534
@@ -253,7 +261,7 @@ void testWindow(int obj, WRay r, int x0, int x1, int y0, int y1, inout WHit best
   y1 = min(y1, n - 2);
   vec3 g[16];
   for (int y = y0; y <= y1 + 1; y++)
-    for (int x = x0; x <= x1 + 1; x++) g[(y - y0) * 4 + (x - x0)] = shearP(r, pixPos(base + y * n + x));
+    for (int x = x0; x <= x1 + 1; x++) g[(y - y0) * 4 + (x - x0)] = shearP(r, pixPos(obj, base + y * n + x));
   for (int y = y0; y <= y1; y++)
     for (int x = x0; x <= x1; x++) {
       int c = (y - y0) * 4 + (x - x0);
@@ -283,7 +291,8 @@ bool newtonStep(int obj, int qx, int qy, float fx, float fy, vec3 o, vec3 d, out
                 out float dist) {
   int n = objInfo[obj].x;
   int i00 = objInfo[obj].y + qy * n + qx;
-  vec3 p00 = pixPos(i00), p10 = pixPos(i00 + 1), p01 = pixPos(i00 + n), p11 = pixPos(i00 + n + 1);
+  vec3 p00 = pixPos(obj, i00), p10 = pixPos(obj, i00 + 1), p01 = pixPos(obj, i00 + n),
+       p11 = pixPos(obj, i00 + n + 1);
   vec3 e0 = p10 - p00, e1 = p11 - p01, f0 = p01 - p00, f1 = p11 - p10;
   vec3 S = p00 + fx * e0 + fy * f0 + fx * fy * (e1 - e0);
   vec3 Sx = (1.0 - fy) * e0 + fy * e1;
@@ -407,10 +416,21 @@ bool wasTested(ivec2 q) {
 // first, up to best.t when a hit is known (tr_refine_exact).
 float nodeEntry(int obj, int level, int x, int y, vec3 o, vec3 inv, vec3 d, float tmin, float tmax,
                 float pad) {
-  int node = objTree[obj].x + objLevel[4 * obj + level / 4][level % 4] +
-             y * objSide[4 * obj + level / 4][level % 4] + x;
-  vec3 lo = texelFetch(uTree, treeAddr(2 * node), 0).xyz - pad;
-  vec3 hi = texelFetch(uTree, treeAddr(2 * node + 1), 0).xyz + pad;
+  vec3 lo, hi;
+  if (level == 0) {
+    // A quad's box from its four corners (render_upload.h: level 0 is not
+    // uploaded), the bits the triangle test reads.
+    int N = objInfo[obj].x, i00 = objInfo[obj].y + y * N + x;
+    vec3 p00 = pixPos(obj, i00), p10 = pixPos(obj, i00 + 1), p01 = pixPos(obj, i00 + N),
+         p11 = pixPos(obj, i00 + N + 1);
+    lo = min(min(p00, p10), min(p01, p11)) - pad;
+    hi = max(max(p00, p10), max(p01, p11)) + pad;
+  } else {
+    int node = objTree[obj].x + objLevel[4 * obj + level / 4][level % 4] +
+               y * objSide[4 * obj + level / 4][level % 4] + x;
+    lo = texelFetch(uTree, treeAddr(2 * node), 0).xyz - pad;
+    hi = texelFetch(uTree, treeAddr(2 * node + 1), 0).xyz + pad;
+  }
   float t0 = tmin, t1 = tmax;
   for (int k = 0; k < 3; k++) {
     if (d[k] == 0.0) {
@@ -543,6 +563,7 @@ void traceInstance(int k, vec3 ow, vec3 dw, bool self, inout Hit best) {
 #endif
   int obj = instInfo[k].x;
   int n = objInfo[obj].z;
+  if (n == 0) return; // no field (formats/gfp.md 1.2): drawn, never looked up
   vec3 o = toLocalP(k, ow), d = toLocalV(k, dw);
   vec3 lo = objMin[obj].xyz, ext = objMax[obj].xyz - lo;
   vec3 q = (o - lo) / ext, dq = d / ext;
