@@ -98,7 +98,7 @@ for t in gf-param gf-gimage gf-field gf-pack; do
     skip_all "$t is not built: the rendering checks skipped"
   fi
 done
-# The objects of examples/scenes (examples/Makefile builds them at 257x257 and
+# The objects of the example scenes (examples/Makefile builds them at 257x257 and
 # n = 24), here at 65x65 (the floor 33x33) and n = 12: the thresholds below
 # are for these sizes.
 build() { # name mesh gimage-size
@@ -112,7 +112,11 @@ build spot "$D/closed-spot.obj" 65 && build bob "$D/genus-bob.obj" 65 &&
   build devil "$D/disk-mannequin-devil.off" 65 && build ball "$M/ball.obj" 65 &&
   build torus "$M/torus.obj" 65 && build bowl "$M/bowl.obj" 65 && build floor "$M/floor.obj" 33 &&
   ok || bad "building the objects"
-E="$GF_SRC/examples/scenes"
+# The scenes of tests/data/scenes: the example scenes as they were before
+# issue 16's shading (a constant background, plain floors, no shadows), whose
+# thresholds isolate the lookup; tests/cmd_shading.sh measures the shading,
+# and cmd_examples renders examples/scenes themselves.
+E="$GF_SRC/tests/data/scenes"
 S=96x96 # every check below holds at this size; none needs 512x512
 
 # compare SCENE LABEL OPTIONS...: gf-view --compare --json into out/LABEL.json
@@ -140,11 +144,7 @@ check() { # label key min
 # surface must be of the same kind in 99.7% of the pixels (measured 99.84 to
 # 99.98%), and the count of reflection pixels within 3% of the measured one.
 # The whole image's error is mostly the 65x65 geometry images' own
-# approximation of the meshes (diffuse pixels: 34-42 dB); since the scenes
-# shade like issue 16 asks (checkered floors, highlights, shadows, the sky),
-# mirrors magnify it: a normal a little off shows a checker edge elsewhere,
-# which at 96x96 and one sample a pixel flips whole pixels (cmd_shading.sh
-# measures the shading itself at 256x256 and with supersampling).
+# approximation of the meshes (diffuse pixels: 32-36 dB).
 expect() { # scene psnr-min reflection-min reflection-pixels [options]
   local scene=$1 psnr=$2 refl=$3 pixels=$4
   shift 4
@@ -156,41 +156,61 @@ expect() { # scene psnr-min reflection-min reflection-pixels [options]
   want "$scene: reflection_pixels within 3% of $pixels" \
     "abs(j('$scene')['reflection_pixels'] - $pixels) <= 0.03 * $pixels" "j('$scene')['reflection_pixels']"
 }
-expect heads-torus 32 27.5 1494 # [33.59, 29.12]
-expect heads-ball 34.5 29.7 1200 # [36.11, 31.23]
+expect heads-torus 33 36 2914 # [34.44, 37.45]
+expect heads-ball 35 45 1599  # [36.49, 46.84]
 # --min-reflection-psnr below the measured value passes (the failing side is
 # checked further down).
-expect two-balls 34.5 30.4 2351 --min-reflection-psnr 30.4 # [36.03, 31.93]
-expect face-face 26 21 2781   # [27.54, 22.63]: the devil's fine detail is beyond 65x65
-expect glass-ball 35.7 30.4 1387 # [37.21, 31.98]
-expect concave-bowl 37 34.7 2153 # [38.55, 36.25]
+expect two-balls 36 51.5 3774 --min-reflection-psnr 51.5 # [37.70, 53.22]
+expect face-face 30 26 1806   # [31.77, 27.85]: the devil's fine detail is beyond 65x65
+expect glass-ball 40.5 36 1387 # [42.15, 37.82]
+expect concave-bowl 40 38 2461 # [41.53, 39.51]
+
+# ---- The example scenes themselves (issue 16's shading) -------------------------
+# Checkered floors, highlights, shadows and the sky: a normal a little off in
+# a mirror shows a checker edge elsewhere, which at 96x96 and one sample a
+# pixel flips whole pixels, so these thresholds are lower than the plain
+# scenes' above (cmd_shading measures each shading feature at 256x256).
+X="$GF_SRC/examples/scenes"
+expect_example() { # scene psnr-min reflection-min reflection-pixels
+  compare "$X/$1.scene" "ex-$1"
+  check "ex-$1" psnr "$2"
+  check "ex-$1" psnr_reflection "$3"
+  check "ex-$1" kind_agreement 0.997
+  want "ex-$1: reflection_pixels within 3% of $4" \
+    "abs(j('ex-$1')['reflection_pixels'] - $4) <= 0.03 * $4" "j('ex-$1')['reflection_pixels']"
+}
+expect_example heads-torus 32 27.5 1494  # [33.59, 29.12]
+expect_example heads-ball 34.5 29.7 1200 # [36.11, 31.23]
+expect_example two-balls 34.5 30.4 2351  # [36.03, 31.93]
+expect_example face-face 26 21 2781      # [27.54, 22.63]
+expect_example glass-ball 35.7 30.4 1387 # [37.21, 31.98]
+expect_example concave-bowl 37 34.7 2153 # [38.55, 36.25]
+expect_example ball-head 32.7 26.8 2085  # [34.23, 28.30]
 
 # ---- The lookup's error alone: against the geometry images' own meshes -----------
 # Rasterizing the geometry image is exact (diffuse pixels 100 dB, the value
 # gf-view gives identical pixels), so what is left is the field lookup.
 # Refine finds the exact hits: heads-ball, two-balls and glass-ball measure
 # 100 dB over the reflection pixels, every pixel equal to the reference's
-# (one pixel off by one level in 1200 would be 85 dB), so the threshold 97
-# asks for exactly that. Measured otherwise: heads-ball nearest 19.21 (a
-# nearest hit a cell off lands on another checker square), two-balls 57.92
-# (depth 3: a few third-bounce pixels on checker edges), concave-bowl 38.00
-# (self-reflection: the second bounce inside the bowl).
+# (one pixel off by one level in 1600 would be 85 dB), so the threshold 97
+# asks for exactly that. Measured otherwise: heads-ball nearest 36.79,
+# concave-bowl 39.58 (self-reflection: the second bounce inside the bowl).
 for m in nearest refine; do
   compare "$E/heads-ball.scene" "heads-ball-$m-gimage" --reference-gimage --lookup $m
 done
-check heads-ball-nearest-gimage psnr_reflection 17.7 # [19.21]
+check heads-ball-nearest-gimage psnr_reflection 35 # [36.79]
 check heads-ball-refine-gimage psnr_reflection 97  # [100]
 check heads-ball-refine-gimage psnr_diffuse 97     # [100]
 check heads-ball-refine-gimage kind_agreement 1    # [1]
-# Refinement is what makes the reflections exact: 60 dB or more over nearest [80.8].
+# Refinement is what makes the reflections exact: 60 dB or more over nearest [63.2].
 want "refine is 60 dB above nearest over the reflection pixels" \
   "j('heads-ball-refine-gimage')['psnr_reflection'] >= j('heads-ball-nearest-gimage')['psnr_reflection'] + 60"
 compare "$E/two-balls.scene" two-balls-gimage --reference-gimage
-check two-balls-gimage psnr_reflection 56 # [57.92]
+check two-balls-gimage psnr_reflection 97 # [100]
 compare "$E/glass-ball.scene" glass-ball-gimage --reference-gimage
 check glass-ball-gimage psnr_reflection 97 # [100]
 compare "$E/concave-bowl.scene" concave-bowl-gimage --reference-gimage
-check concave-bowl-gimage psnr_reflection 36.5 # [38.00]
+check concave-bowl-gimage psnr_reflection 38 # [39.58]
 
 # ---- The second-level reflection of two-balls -------------------------------------
 # At depth 1 a ray reflected off one ball that hits the other sees only that
@@ -202,9 +222,9 @@ check concave-bowl-gimage psnr_reflection 36.5 # [38.00]
 # of those pixels it must be within 30 of the depth-3 reference (so not the
 # depth-1 picture), and the GL at depth 1 within 30 of the depth-1 reference.
 # A fraction, not a PSNR: a few pixels on the reflected ball's silhouette
-# would rule a PSNR over so small a set. Measured at 96x96: 60 pixels, 91.67%
-# and 100% (5 and 0 pixels off: the other ball's checkered floor, seen in a
-# second bounce, flips pixels); the thresholds allow 50 pixels, 6 and 3 off.
+# would rule a PSNR over so small a set. Measured at 96x96: 108 pixels, 99.07%
+# and 97.22% (1 and 3 pixels off); the thresholds allow 100 pixels, 3 and 5
+# off (at 160x160: 290 pixels, 98.3% and 99.3%).
 "$V" "$E/two-balls.scene" --assets obj --size $S -q --reference --depth 1 --snapshot out/two-balls-ref-d1.png
 "$V" "$E/two-balls.scene" --assets obj --size $S -q --depth 1 --snapshot out/two-balls-d1.png
 cat >png_masked.py <<'PY'
@@ -256,9 +276,9 @@ PY
 python3 png_masked.py out/two-balls-ref-d1.png out/two-balls-ref.png out/two-balls.png \
   out/two-balls-d1.png >out/second.json || echo '{}' >out/second.json
 echo "cmd_view: two-balls second-level reflection: $(cat out/second.json)"
-check second pixels 50     # [60]
-check second gl 0.88       # [0.9167]
-check second gl_depth1 0.95 # [1.0]
+check second pixels 100    # [108]
+check second gl 0.97       # [0.9907]
+check second gl_depth1 0.95 # [0.9722]
 
 # ---- Self-reflection, determinism, instancing, thresholds, bad input --------------
 sed 's/ self$//' "$E/concave-bowl.scene" >noself.scene
@@ -290,9 +310,12 @@ done
 T="sum(256 * j('gfp-' + o)['tiles_stored'] + 4 * j('gfp-' + o)['tiles'] for o in ('ball', 'spot', 'bob', 'floor'))"
 want "memory: the fields take what they hold" \
   "0 < $F['gpu_bytes_fields'] <= $T + 2 * 4 * 16384 and $T < 4 * 864 * 864 * 4" "($F['gpu_bytes_fields'], $T)"
-grep -v 'instance ball material gold' "$E/two-balls.scene" >one.scene
+# (A third instance, not a second removed: with one ball left, no other
+# mirror would look its field up, and gf-view would not upload it.)
+sed -e "s|\.\./\.\./\.\./examples/meshes|$M|" -e "s|mesh \.\./|mesh $D/|" "$E/two-balls.scene" >one.scene
+echo 'instance ball material gold scale 0.5 translate 0 1.5 -3' >>one.scene
 "$V" one.scene --assets obj -q --snapshot out/one.png --size 32x32 --json >out/one.json
-want "two instances of one object take the memory of one" \
+want "a third instance of one object takes no memory" \
   "j('one')['gpu_bytes'] == $F['gpu_bytes']" "(j('one')['gpu_bytes'], $F['gpu_bytes'])"
 grep -q 'GL memory: .* MB (geometry images' out/heads-ball.err 2>/dev/null ||
   "$V" "$E/heads-ball.scene" --assets obj --snapshot out/m.png --size 16x16 2>&1 | grep -q 'GL memory: .* MB (geometry images' &&
@@ -313,7 +336,7 @@ set +e
 rc=$?
 set -e
 [ $rc = 1 ] && grep -q "below --min-psnr" err.txt && ok || bad "--min-psnr 99 did not fail: rc=$rc"
-# Likewise over the reflection pixels alone (measured 31.9 dB at 96x96).
+# Likewise over the reflection pixels alone (measured 53.2 dB at 96x96).
 set +e
 "$V" "$E/two-balls.scene" --assets obj -q --compare --min-reflection-psnr 99 --size 16x16 >/dev/null 2>err.txt
 rc=$?
@@ -321,7 +344,8 @@ set -e
 [ $rc = 1 ] && grep -q "two-balls.scene: reflection PSNR [0-9.]* dB is below --min-reflection-psnr 99.00" err.txt &&
   [ "$(wc -l <err.txt)" = 1 ] && ok || bad "--min-reflection-psnr 99 did not fail: rc=$rc: $(cat err.txt)"
 # The reference needs the original meshes.
-sed -e "s|mesh ../meshes/ball.obj||" -e "s|\.\./\.\./tests/data|$D|" "$E/two-balls.scene" >nomesh.scene
+sed -e "s|mesh \.\./\.\./\.\./examples/meshes/ball.obj||" -e "s|\.\./\.\./\.\./examples/meshes|$M|" \
+  -e "s|mesh \.\./|mesh $D/|" "$E/two-balls.scene" >nomesh.scene
 set +e
 "$V" nomesh.scene --assets obj -q --reference --snapshot out/nomesh.png --size 16x16 2>err.txt
 rc=$?
