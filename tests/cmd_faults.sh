@@ -292,11 +292,16 @@ with open('in/huge.obj', 'w') as f:
   mem_case 409600 "gf-gimage --size 8192" "$bin/gf-gimage" -q --no-error --size 8192 in/small-uv.obj -o mem/g.exr
   mem_case 120000 "gf-gimage --size 2049" "$bin/gf-gimage" -q --no-error --size 2049 in/small-uv.obj -o mem/g.exr
   mem_case 409600 "gf-field --n 40 (a 737 MB table)" "$bin/gf-field" -q --n 40 in/g9.exr -o mem/f.exr
-  for kb in 30000 60000 120000; do
+  # Three allocations in turn: reading the field, a section, zstd's context
+  # (measured: 120000 KB is enough for the sparse 1.2 layout).
+  for kb in 30000 45000 90000; do
     mem_case $kb "gf-pack, $kb KB" "$bin/gf-pack" -q in/g65.exr in/f16.exr -o mem/o.gfp
   done
   mem_case 30000 "gf-inspect on a field" "$bin/gf-inspect" -q in/f16.exr
-  mem_case 30000 "gf-inspect on a .gfp" "$bin/gf-inspect" -q in/p16.gfp
+  # Reading the file, then its tiles section (30000 KB is enough).
+  for kb in 15000 25000; do
+    mem_case $kb "gf-inspect on a .gfp, $kb KB" "$bin/gf-inspect" -q in/p16.gfp
+  done
   mem_case 40000 "gf-inspect on 180K faces" "$bin/gf-inspect" -q in/huge.obj
   # gf-view (where a headless GL runs): loading the .gfp, starting EGL.
   printf 'gf-scene 1\ncamera eye 0 0 4 target 0 0 0\nobject a gfp %s\ninstance a\n' "$PWD/in/p16.gfp" >mem.scene

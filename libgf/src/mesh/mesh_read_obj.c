@@ -447,8 +447,10 @@ gf_status scan_obj_build(scan *s) {
       (has_uv ? GF_MESH_UV : 0) | (has_n ? GF_MESH_NORMAL : 0) | (has_c ? GF_MESH_COLOR : 0);
   gf_mesh *m = NULL;
   gf_status st = gf_mesh_create(nv, 0, attr, &m, s->err);
-  if (st)
+  if (st) {
+    gf_error_prefix(s->err, s->name);
     return st;
+  }
   /* The scan's arrays become the mesh's (no copy). */
   double *pos = realloc(s->pos, 3 * nv * sizeof *pos);
   if (pos) {

@@ -631,8 +631,10 @@ gf_status scan_ply(scan *s) {
     /* Direct: the vertex count is bounded by the file's size now. */
     unsigned attr = (lay.has_n ? GF_MESH_NORMAL : 0) | (lay.has_uv ? GF_MESH_UV : 0) |
                     (lay.has_c ? GF_MESH_COLOR : 0);
-    if ((st = gf_mesh_create((size_t)lay.ve->count, 0, attr, &s->mesh, s->err)))
+    if ((st = gf_mesh_create((size_t)lay.ve->count, 0, attr, &s->mesh, s->err))) {
+      gf_error_prefix(s->err, s->name);
       goto done;
+    }
   } else if ((st = ply_start_output(s, &lay, &out))) {
     goto done;
   }
