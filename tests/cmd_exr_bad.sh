@@ -29,11 +29,20 @@ while IFS='|' read -r _ file _ _ _ _ _; do
   else
     bad "$file: gf-inspect exit $rc, stderr: ${err[*]:0:3}"
   fi
-  # --json fails the same way, no report on stdout (every 8th file: time).
+  # --json fails the same way, its report on stdout an object naming the file
+  # and the error, the line stderr has (every 8th file: time).
   [ $((rows % 8)) = 1 ] || continue
   rc=0
   timeout 10 "$inspect" --json "$path" >out.json 2>err.txt || rc=$?
-  if [ $rc = 1 ] && [ ! -s out.json ]; then ok; else bad "$file: gf-inspect --json exit $rc"; fi
+  if [ $rc = 1 ] && python3 -c '
+import json, sys
+d = json.load(open("out.json"))
+line = open("err.txt").read().strip()
+sys.exit(not (d["file"] == sys.argv[1] and d["error"] and d["error"] in line))' "$path"; then
+    ok
+  else
+    bad "$file: gf-inspect --json exit $rc: $(head -c 300 out.json)"
+  fi
 done < <(grep '^| `' "$bad_dir/README.md")
 [ $rows -ge 40 ] && ok || bad "only $rows rows in $bad_dir/README.md"
 cmd_end

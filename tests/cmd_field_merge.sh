@@ -62,12 +62,12 @@ refused "t9.exr" t1.exr t2.exr t9.exr t4.exr
 
 # --dry-run: the estimate alone, no -o, nothing built. The table of 54 rows
 # is 216 x 54 x 8 bytes; the rest (BVH, image planes, samples) is tens of kB
-# for a 33 x 33 image (36 kB measured).
+# for a 33 x 33 image (64 kB measured: the BVH's leaves hold their vertices).
 "$bin/gf-field" --dry-run --json -n 6 --tile 2/4 spot.exr >dry.json 2>dry.txt && ok || bad "--dry-run"
 check dry.json 'd["rows"] == [54, 108]' 'd["table_bytes"] == 216 * 54 * 8' \
   'd["table_bytes"] < d["memory_bytes"] < d["table_bytes"] + 100000' 'd["fits"] is True' \
   'd["max_memory_bytes"] == 4096 * 10**6'
-has "rows 54:108 of the 216 x 216 table: needs 0.1 MB (table 0.1 MB)" dry.txt
+has "rows 54:108 of the 216 x 216 table: needs 0.2 MB (table 0.1 MB)" dry.txt
 expect_msg 1 "rows 0:864 of n = 12 need 6.0 MB, above --max-memory 5.0 MB" "$bin/gf-field" --dry-run -n 12 spot.exr --max-memory 5
 expect_msg 2 "takes no" "$bin/gf-field" --merge --dry-run t1.exr -o m.exr
 absent m.exr

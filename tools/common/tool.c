@@ -450,23 +450,25 @@ int tool_fail(const gf_error *err) {
   return err->status == GF_ERR_ARGUMENT ? TOOL_EXIT_USAGE : TOOL_EXIT_FAILURE;
 }
 
-void tool_note(const tool_args *args, const char *fmt, ...) {
-  if (args->quiet)
+/* One line on stderr, when shown is set (-q hides notes, -v shows details). */
+static void note_line(int shown, const char *fmt, va_list ap) {
+  if (!shown)
     return;
-  va_list ap;
-  va_start(ap, fmt);
   vmessage(fmt, ap);
   fputc('\n', stderr);
+}
+
+void tool_note(const tool_args *args, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  note_line(!args->quiet, fmt, ap);
   va_end(ap);
 }
 
 void tool_verbose(const tool_args *args, const char *fmt, ...) {
-  if (args->quiet || !args->verbose)
-    return;
   va_list ap;
   va_start(ap, fmt);
-  vmessage(fmt, ap);
-  fputc('\n', stderr);
+  note_line(!args->quiet && args->verbose, fmt, ap);
   va_end(ap);
 }
 

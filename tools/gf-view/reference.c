@@ -14,6 +14,7 @@
 #include "gf/mesh.h"
 #include "gf/pack.h"
 #include "gf/parallel.h"
+#include "box3.h"
 
 #define BINS 16
 #define LEAF_SIZE 4
@@ -50,27 +51,6 @@ typedef struct build_ctx {
   bvh_node *nodes;
   uint32_t node_count;
 } build_ctx;
-
-static void box_empty(float lo[3], float hi[3]) {
-  for (int i = 0; i < 3; i++)
-    lo[i] = FLT_MAX, hi[i] = -FLT_MAX;
-}
-
-static void box_grow(float lo[3], float hi[3], const float plo[3], const float phi[3]) {
-  for (int i = 0; i < 3; i++) {
-    if (plo[i] < lo[i])
-      lo[i] = plo[i];
-    if (phi[i] > hi[i])
-      hi[i] = phi[i];
-  }
-}
-
-static double box_area(const float lo[3], const float hi[3]) {
-  double d[3];
-  for (int i = 0; i < 3; i++)
-    d[i] = hi[i] > lo[i] ? (double)hi[i] - lo[i] : 0.0;
-  return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
-}
 
 /* Builds the subtree over order[first, first + count) into node `ni`. Uses
  * an explicit stack so that deep trees cannot overflow the C stack. */

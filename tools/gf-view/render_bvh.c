@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "gf/mesh.h"
+#include "box3.h"
 
 #define BINS 16
 #define LEAF_SIZE 4
@@ -150,25 +151,6 @@ typedef struct build_ctx {
   float *centroid, *tlo, *thi;
   bvh_tree *t;
 } build_ctx;
-
-static void box_empty(float lo[3], float hi[3]) {
-  for (int i = 0; i < 3; i++)
-    lo[i] = FLT_MAX, hi[i] = -FLT_MAX;
-}
-
-static void box_grow(float lo[3], float hi[3], const float plo[3], const float phi[3]) {
-  for (int i = 0; i < 3; i++) {
-    lo[i] = plo[i] < lo[i] ? plo[i] : lo[i];
-    hi[i] = phi[i] > hi[i] ? phi[i] : hi[i];
-  }
-}
-
-static double box_area(const float lo[3], const float hi[3]) {
-  double d[3];
-  for (int i = 0; i < 3; i++)
-    d[i] = hi[i] > lo[i] ? (double)hi[i] - lo[i] : 0.0;
-  return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
-}
 
 static int bin_of(float c, float lo, float ext) {
   int b = (int)((c - lo) / ext * BINS);

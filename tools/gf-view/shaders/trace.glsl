@@ -818,3 +818,26 @@ vec3 shadePixel(PRay r, int inst, vec3 p, vec3 n, vec2 uv) {
   }
   return radiance;
 }
+
+// The camera ray through a rasterized fragment at p (raster.frag.glsl and
+// bvh.frag.glsl start their trees with it).
+PRay cameraRay(vec3 eye, vec3 p) {
+  PRay r;
+  r.o = eye;
+  r.d = normalize(p - eye);
+  r.w = vec3(1.0);
+  r.level = 0;
+  r.from = -1;
+  r.inside = -1;
+  r.tmax = INF;
+  r.shadow = false;
+  return r;
+}
+
+// The pixel's sRGB colour; alpha marks what it shows first (1: a mirror or
+// glass, 0.5: diffuse), for the reflection-pixel masks.
+vec4 pixelOut(int inst, vec3 c) {
+  int mat = instInfo[inst].y;
+  float kind = matDiffuse[mat].w > 0.0 || matGlass[mat].w > 0.0 ? 1.0 : 0.5;
+  return vec4(srgbEncode(c.r), srgbEncode(c.g), srgbEncode(c.b), kind);
+}
