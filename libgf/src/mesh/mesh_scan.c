@@ -46,6 +46,22 @@ static const double pow10_exact[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6, 
                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
+/* Appends the digits at *p to m (digits counts the significant ones, leading
+ * zeros aside); returns how many it read, or -1 past 19 significant digits
+ * (m would overflow: parse_fast leaves those to the slow path). */
+static int take_digits(const char **p, const char *end, uint64_t *m, int *digits) {
+  int read = 0;
+  for (const char *c = *p; c < end && (unsigned)(*c - '0') < 10; c++, read++) {
+    if (*digits || *c != '0')
+      ++*digits;
+    if (*digits > 19)
+      return -1;
+    *m = *m * 10 + (uint64_t)(*c - '0');
+  }
+  *p += read;
+  return read;
+}
+
 /* The common decimal ([+-]digits[.digits][e[+-]digits]) without strtod.
  * At most 15 significant digits and a decimal exponent within 22: the digits
  * are an exact double m, and m * 10^e or m / 10^-e is one correctly rounded
@@ -66,26 +82,17 @@ static int parse_fast(const char *s, size_t n, double *d, float *f) {
   if (p < end && (*p == '+' || *p == '-'))
     neg = *p++ == '-';
   uint64_t m = 0;
-  int digits = 0, any = 0, exp10 = 0;
-  while (p < end && (unsigned)(*p - '0') < 10) {
-    if (digits || *p != '0')
-      digits++;
-    if (digits > 19)
-      return 0;
-    m = m * 10 + (uint64_t)(*p - '0');
-    p++, any = 1;
-  }
+  int digits = 0, exp10 = 0;
+  int whole = take_digits(&p, end, &m, &digits), any = whole > 0;
+  if (whole < 0)
+    return 0;
   if (p < end && *p == '.') {
     p++;
-    while (p < end && (unsigned)(*p - '0') < 10) {
-      if (digits || *p != '0')
-        digits++;
-      if (digits > 19)
-        return 0;
-      m = m * 10 + (uint64_t)(*p - '0');
-      exp10--;
-      p++, any = 1;
-    }
+    int frac = take_digits(&p, end, &m, &digits);
+    if (frac < 0)
+      return 0;
+    exp10 -= frac;
+    any |= frac > 0;
   }
   if (!any)
     return 0;
