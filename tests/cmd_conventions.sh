@@ -231,6 +231,10 @@ has "geometry image 17 x 17" err.txt
 # ---- Pictures: a legend, and a picture of every kind ------------------------------------------
 expect 0 "$B/gf-inspect" -q --png pz.png --channel P.Z hill.exr
 expect 0 "$B/gf-inspect" -q --png cov.png hill.gfp
+for c in P N; do expect 0 "$B/gf-inspect" -q --png vec-$c.png --channel $c hill.exr; done
+expect 0 "$B/gf-inspect" -q --png vec-default.png hill.exr
+expect 0 "$B/gf-inspect" -q --png field.png hill-f.exr
+expect 0 "$B/gf-inspect" -q --png field-rows.png --rows 0:2 hill-f.exr
 [ -s cov.png ] && ok || bad "no coverage picture of a .gfp"
 expect 0 "$B/gf-inspect" -q --png uv.png hill-uv.obj
 [ -s uv.png ] && ok || bad "no uv picture of a mesh"
@@ -265,5 +269,61 @@ while i < len(b):
     i += 12 + n
 lo, hi = map(float, text[b"Comment"].split(": ")[1].split(" .. "))
 assert text[b"Comment"].startswith("P.Z: ") and lo < hi, text   # z, relative to the origin
+
+import zlib
+def png(name):   # (width, height, rows of RGB bytes, text chunks)
+    b, i, text, idat = open(name, "rb").read(), 8, {}, b""
+    w, h, depth, kind = struct.unpack(">IIBB", b[16:26])
+    assert depth == 8 and kind == 2, (name, depth, kind)
+    while i < len(b):
+        n, = struct.unpack(">I", b[i:i + 4])
+        if b[i + 4:i + 8] == b"tEXt":
+            key, val = b[i + 8:i + 8 + n].split(b"\0", 1)
+            text[key.decode()] = val.decode()
+        elif b[i + 4:i + 8] == b"IDAT":
+            idat += b[i + 8:i + 8 + n]
+        i += 12 + n
+    raw, rows, prev = zlib.decompress(idat), [], bytearray(3 * w)
+    for y in range(h):   # undo the PNG row filters
+        f, line = raw[y * (3 * w + 1)], bytearray(raw[y * (3 * w + 1) + 1:(y + 1) * (3 * w + 1)])
+        for x in range(3 * w):
+            a = line[x - 3] if x >= 3 else 0
+            c = prev[x - 3] if x >= 3 else 0
+            p = a + prev[x] - c
+            pr = a if abs(p - a) <= abs(p - prev[x]) and abs(p - a) <= abs(p - c) else \
+                prev[x] if abs(p - prev[x]) <= abs(p - c) else c
+            line[x] = (line[x] + (0, a, prev[x], (a + prev[x]) // 2, pr)[f]) & 255
+        rows.append(line)
+        prev = line
+    return w, h, rows, text
+
+# Every picture of values has a legend: the Comment gives each channel's
+# range, and under the picture each channel has a bar, its own ramp from
+# black (dark at the left end, bright at the right), with the numbers under it.
+for name, picture_h, label, channels in (
+        ("vec-P.png", 17, "P (local frame) as RGB", "XYZ"),
+        ("vec-default.png", 17, "P (local frame) as RGB", "XYZ"),
+        ("vec-N.png", 17, "N as RGB", "XYZ"),
+        ("field.png", 6 * 4, "field entry (uv) as RGB", "uv"),
+        ("field-rows.png", 2 * 2, "field entry (uv) as RGB", "uv")):
+    w, h, rows, text = png(name)
+    assert h == picture_h + 28 * len(channels) and w >= 200, (name, w, h)
+    head, ranges = text["Comment"].split(";")[0].split(": ", 1)
+    assert head == label, (name, text)
+    ranges = [r.split() for r in ranges.split(", ")]
+    assert [r[0] for r in ranges] == list(channels), (name, ranges)
+    for k, r in enumerate(ranges):
+        lo, hi = float(r[1]), float(r[3])
+        assert r[2] == ".." and lo < hi, (name, r)
+        if name.startswith("vec-N"):
+            assert (lo, hi) == (-1, 1), (name, r)
+        if name.startswith("vec-P"):   # the hill's box, local frame (centred): -3 .. 3 in x
+            assert lo < 0 < hi, (name, r)
+        bar = rows[picture_h + 28 * k + 6]
+        left, right = bar[3 * 3:3 * 3 + 3], bar[3 * (w - 4):3 * (w - 4) + 3]
+        assert max(left) < 32 and right[k] > 240 and sum(right) - right[k] == 0, (name, k, left, right)   # an sRGB ramp is 17 at x = 3
+        numbers = rows[picture_h + 28 * k + 19]   # the text row: white pixels at both ends
+        white = [x for x in range(w) if numbers[3 * x:3 * x + 3] == b"\xff\xff\xff"]
+        assert white and white[0] < 40 and white[-1] > w - 40, (name, k, white[:3], white[-3:])
 PY
 cmd_end

@@ -124,7 +124,10 @@ static const struct {
               {'6', {7, 4, 7, 5, 7}}, {'7', {7, 1, 1, 1, 1}}, {'8', {7, 5, 7, 5, 7}},
               {'9', {7, 5, 7, 1, 7}}, {'.', {0, 0, 0, 0, 2}}, {'-', {0, 0, 7, 0, 0}},
               {'+', {0, 2, 7, 2, 0}}, {'e', {0, 3, 7, 4, 3}}, {'n', {0, 6, 5, 5, 5}},
-              {'a', {0, 3, 5, 5, 3}}, {'i', {2, 0, 2, 2, 2}}, {'f', {3, 4, 6, 4, 4}}};
+              {'a', {0, 3, 5, 5, 3}}, {'i', {2, 0, 2, 2, 2}}, {'f', {3, 4, 6, 4, 4}},
+              {'X', {5, 5, 2, 5, 5}}, {'Y', {5, 5, 2, 2, 2}}, {'Z', {7, 1, 2, 4, 7}},
+              {'R', {6, 5, 6, 5, 5}}, {'G', {7, 4, 5, 5, 7}}, {'B', {6, 5, 6, 5, 6}},
+              {'u', {0, 5, 5, 5, 7}}, {'v', {0, 5, 5, 5, 2}}};
 
 /* Draws s at (x, y), 2 pixels per font pixel, white; returns the width. */
 static uint32_t draw_text(uint8_t *rgb, uint32_t w, uint32_t h, uint32_t x, uint32_t y,
@@ -150,6 +153,34 @@ static uint32_t text_width(const char *s) {
   return (uint32_t)strlen(s) * 8;
 }
 
+/* One legend row at y0 (TOOL_PNG_LEGEND_HEIGHT rows): a bar over the width,
+ * coloured by t in [0,1] through tool_colormap (channel < 0) or as that one
+ * channel's ramp (linear bytes, or sRGB-encoded when srgb), lo under its
+ * left end, hi under its right end, the name (if any) between them. */
+static void draw_legend_row(uint8_t *rgb, uint32_t W, uint32_t H, uint32_t y0, int channel,
+                            int srgb, const char *name, double lo, double hi) {
+  for (uint32_t x = 2; x + 2 < W; x++) {
+    double t = (double)(x - 2) / (double)(W - 5);
+    uint8_t c[3] = {0, 0, 0};
+    if (channel < 0)
+      tool_colormap(t, c);
+    else
+      c[channel] = srgb ? tool_srgb8(t) : (uint8_t)(t * 255 + 0.5);
+    for (uint32_t y = y0 + 3; y < y0 + 11; y++)
+      memcpy(rgb + 3 * ((size_t)y * W + x), c, 3);
+  }
+  char a[32], b[32];
+  snprintf(a, sizeof a, "%.4g", lo);
+  snprintf(b, sizeof b, "%.4g", hi);
+  uint32_t aw = draw_text(rgb, W, H, 2, y0 + 15, a);
+  uint32_t bx = text_width(b) + 2 < W ? W - 2 - text_width(b) : W;
+  if (bx > aw + 2)
+    draw_text(rgb, W, H, bx, y0 + 15, b);
+  if (name && (W - text_width(name)) / 2 > aw + 8 &&
+      (W + text_width(name)) / 2 + 8 < bx)
+    draw_text(rgb, W, H, (W - text_width(name)) / 2, y0 + 15, name);
+}
+
 gf_status tool_png_write_scalar(const char *path, uint32_t width, uint32_t height,
                                 const float *values, size_t stride, size_t row_stride, double lo,
                                 double hi, const char *label, gf_error *err) {
@@ -165,18 +196,7 @@ gf_status tool_png_write_scalar(const char *path, uint32_t width, uint32_t heigh
     return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %u x %u picture", W, H);
   double range = hi - lo;
   /* The legend: a bar from lo to hi over the width, the numbers under it. */
-  for (uint32_t x = 2; x + 2 < W; x++) {
-    uint8_t c[3];
-    tool_colormap((double)(x - 2) / (double)(W - 5), c);
-    for (uint32_t y = height + 3; y < height + 11; y++)
-      memcpy(rgb + 3 * ((size_t)y * W + x), c, 3);
-  }
-  char a[32], b[32];
-  snprintf(a, sizeof a, "%.4g", lo);
-  snprintf(b, sizeof b, "%.4g", hi);
-  draw_text(rgb, W, H, 2, height + 15, a);
-  if (text_width(b) + 2 < W)
-    draw_text(rgb, W, H, W - 2 - text_width(b), height + 15, b);
+  draw_legend_row(rgb, W, H, height, -1, 0, NULL, lo, hi);
   char comment[256];
   snprintf(comment, sizeof comment, "%s: %.9g .. %.9g", label ? label : "value", lo, hi);
   for (uint32_t y = 0; y < height; y++)
@@ -189,6 +209,41 @@ gf_status tool_png_write_scalar(const char *path, uint32_t width, uint32_t heigh
       }
       tool_colormap(range > 0 ? (v - lo) / range : 0.5, p);
     }
+  gf_status s = tool_png_write_comment(path, W, H, 3, rgb, (size_t)W * 3, comment, err);
+  free(rgb);
+  return s;
+}
+
+gf_status tool_png_write_channels(const char *path, uint32_t width, uint32_t height,
+                                  const uint8_t *pixels, size_t stride, const char *label,
+                                  int count, const tool_png_channel *channels, const char *note,
+                                  gf_error *err) {
+  if (width == 0 || height == 0 || width > 65535 || height > 65535)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: cannot write a %u x %u picture", path, width,
+                        height);
+  if (count < 1 || count > 3 || !pixels || stride < (size_t)width * 3)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: bad pixel layout", path);
+  const uint32_t W = width < TOOL_PNG_LEGEND_MIN_WIDTH ? TOOL_PNG_LEGEND_MIN_WIDTH : width;
+  const uint32_t H = height + (uint32_t)count * TOOL_PNG_LEGEND_HEIGHT;
+  if (H > 65535)
+    return gf_error_set(err, GF_ERR_ARGUMENT, "%s: cannot write a %u x %u picture", path, W, H);
+  uint8_t *rgb = calloc((size_t)W * H, 3);
+  if (!rgb)
+    return gf_error_set(err, GF_ERR_NOMEM, "out of memory for a %u x %u picture", W, H);
+  for (uint32_t y = 0; y < height; y++)
+    memcpy(rgb + 3 * (size_t)y * W, pixels + (size_t)y * stride, 3 * (size_t)width);
+  char comment[512];
+  int len = snprintf(comment, sizeof comment, "%s:", label ? label : "value");
+  for (int k = 0; k < count; k++) {
+    const tool_png_channel *c = &channels[k];
+    draw_legend_row(rgb, W, H, height + (uint32_t)k * TOOL_PNG_LEGEND_HEIGHT, c->channel, c->srgb,
+                    c->name, c->lo, c->hi);
+    if (len > 0 && (size_t)len < sizeof comment)
+      len += snprintf(comment + len, sizeof comment - (size_t)len, "%s %s %.9g .. %.9g",
+                      k ? "," : "", c->name, c->lo, c->hi);
+  }
+  if (note && len > 0 && (size_t)len < sizeof comment)
+    snprintf(comment + len, sizeof comment - (size_t)len, "; %s", note);
   gf_status s = tool_png_write_comment(path, W, H, 3, rgb, (size_t)W * 3, comment, err);
   free(rgb);
   return s;

@@ -47,6 +47,28 @@ gf_status tool_png_write_scalar(const char *path, uint32_t width, uint32_t heigh
                                 const float *values, size_t stride, size_t row_stride, double lo,
                                 double hi, const char *label, gf_error *err);
 
+/* One colour channel of an RGB picture, for its legend: the channel's name
+ * (drawn with digits and the letters X Y Z R G B u v only), which byte
+ * (0 red, 1 green, 2 blue) it drives, the values lo and hi that byte 0 and
+ * 255 stand for, and whether the byte is sRGB-encoded (else linear). */
+typedef struct tool_png_channel {
+  const char *name;
+  int channel;
+  int srgb;
+  double lo, hi;
+} tool_png_channel;
+
+/* Writes an RGB picture (as tool_png_write, 3 channels) whose colours encode
+ * `count` (1..3) values: under it, one legend row per channel, the bar that
+ * channel's ramp from black, lo and hi under its ends, the name between
+ * them (TOOL_PNG_LEGEND_HEIGHT rows each; widened to
+ * TOOL_PNG_LEGEND_MIN_WIDTH if narrower, on black). The Comment chunk says
+ * "LABEL: NAME LO .. HI, NAME LO .. HI[; NOTE]". */
+gf_status tool_png_write_channels(const char *path, uint32_t width, uint32_t height,
+                                  const uint8_t *pixels, size_t stride, const char *label,
+                                  int count, const tool_png_channel *channels, const char *note,
+                                  gf_error *err);
+
 /* The legend's size: TOOL_PNG_LEGEND_HEIGHT rows under the picture. */
 #define TOOL_PNG_LEGEND_HEIGHT 28
 #define TOOL_PNG_LEGEND_MIN_WIDTH 200

@@ -40,9 +40,10 @@ static int write_png(const char *path, const gf_field *f, const char *out, int r
   if (rows_given) {
     w = 6 * n;
     h = (f->row_end - f->row_begin) * n;
-    if (h > 65535) {
+    const uint32_t most = 65535 - 2 * TOOL_PNG_LEGEND_HEIGHT; /* the legend under it */
+    if (h > most) {
       tool_error("%s: --png of %u rows is %u pixels tall (at most %u rows for n = %u)", path,
-                 f->row_end - f->row_begin, h, 65535 / n, n);
+                 f->row_end - f->row_begin, h, most / n, n);
       return TOOL_EXIT_FAILURE;
     }
   } else {
@@ -69,7 +70,9 @@ static int write_png(const char *path, const gf_field *f, const char *out, int r
       }
       entry_rgb(gf_field_entry(f, i, j), i / nn == j / nn, &rgb[3 * ((size_t)y * w + x)]);
     }
-  gf_status s = tool_png_write(out, w, h, 3, rgb, 3 * (size_t)w, &err);
+  static const tool_png_channel legend[2] = {{"u", 0, 1, 0, 1}, {"v", 1, 1, 0, 1}};
+  gf_status s = tool_png_write_channels(out, w, h, rgb, 3 * (size_t)w, "field entry (uv) as RGB",
+                                        2, legend, "miss black, same-face pair grey", &err);
   free(rgb);
   if (s != GF_OK)
     return tool_fail(&err);

@@ -152,7 +152,23 @@ static int write_png(const char *path, const gf_gimage *g, const char *channel, 
         rgb[3 * i + k] = tool_srgb8(v);
       }
     }
-  gf_status s = tool_png_write(out, n, n, 3, rgb, 3 * (size_t)n, &err);
+  /* The legend: each channel's ramp with the values its ends stand for
+   * (positions by the box, local frame; normals -1 .. 1; linear colour). */
+  static const char *names[3][3] = {{"X", "Y", "Z"}, {"X", "Y", "Z"}, {"R", "G", "B"}};
+  tool_png_channel legend[3];
+  for (int k = 0; k < 3; k++) {
+    legend[k] = (tool_png_channel){names[mode][k], k, mode == 2, 0, 1};
+    if (mode == 0) {
+      double r = g->bbox_max[k] - g->bbox_min[k];
+      legend[k].lo = r > 0 ? g->bbox_min[k] : g->bbox_min[k] - 0.5;
+      legend[k].hi = r > 0 ? g->bbox_max[k] : g->bbox_min[k] + 0.5;
+    } else if (mode == 1) {
+      legend[k].lo = -1;
+    }
+  }
+  static const char *labels[3] = {"P (local frame) as RGB", "N as RGB", "RGB (linear)"};
+  gf_status s = tool_png_write_channels(out, n, n, rgb, 3 * (size_t)n, labels[mode], 3, legend,
+                                        NULL, &err);
   free(rgb);
   return s ? tool_fail(&err) : TOOL_EXIT_OK;
 }
