@@ -356,16 +356,15 @@ gf_status gf_pack_read_memory(const void *data, size_t size, const char *name,
   for (uint32_t i = 0; i < count; i++) {
     const unsigned char *e = p + GF_PACK_HEADER_SIZE + (size_t)i * GF_PACK_SECTION_ENTRY_SIZE;
     gf_pack_section *s = &hdr.sections[i];
-    s->kind = gf_le_get32(e + 0);
-    s->encoding = gf_le_get32(e + 4);
-    s->compression = gf_le_get32(e + 8);
-    s->width = gf_le_get32(e + 12);
-    s->height = gf_le_get32(e + 16);
-    s->components = gf_le_get32(e + 20);
-    s->component_bytes = gf_le_get32(e + 24);
-    s->offset = gf_le_get64(e + 32);
-    s->stored_size = gf_le_get64(e + 40);
-    s->raw_size = gf_le_get64(e + 48);
+    /* The entry (gfp.md): seven uint32 at 0..24, a reserved uint32 at 28,
+     * three uint64 at 32..48, the two CRCs at 56 and 60. */
+    uint32_t *u32[] = {&s->kind,   &s->encoding,   &s->compression,    &s->width,
+                       &s->height, &s->components, &s->component_bytes};
+    uint64_t *u64[] = {&s->offset, &s->stored_size, &s->raw_size};
+    for (size_t k = 0; k < sizeof u32 / sizeof *u32; k++)
+      *u32[k] = gf_le_get32(e + 4 * k);
+    for (size_t k = 0; k < sizeof u64 / sizeof *u64; k++)
+      *u64[k] = gf_le_get64(e + 32 + 8 * k);
     s->stored_crc = gf_le_get32(e + 56);
     s->raw_crc = gf_le_get32(e + 60);
     const char *kind = gf_pack_kind_name(s->kind);
