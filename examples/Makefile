@@ -3,7 +3,7 @@
 #   make                 build every stage, up to the .gfp, for every mesh
 #   make -j4             the same, in parallel
 #   make inspect         validate and summarize the meshes
-#   make scenes          (in gf's source tree only) the gf-view example scenes
+#   make scenes          the gf-view example scenes (needs scenes/ and meshes/ beside it)
 #   make clean
 #
 # The meshes are one variable, MESHES: paths (a.obj ../scans/b.ply), or names
@@ -41,8 +41,10 @@ NAMES := $(basename $(notdir $(MESH_PATHS)))
 # The source mesh of NAME.
 src = $(firstword $(foreach p,$(MESH_PATHS),$(if $(filter $(1),$(basename $(notdir $(p)))),$(p))))
 
-# What is missing, said before anything runs (clean needs nothing).
+# What is missing, said before anything runs (clean needs nothing; scenes
+# needs no meshes here, scenes/Makefile checks its own).
 ifeq ($(filter clean,$(MAKECMDGOALS)),)
+ ifneq ($(filter-out scenes,$(or $(MAKECMDGOALS),all)),)
   missing := $(strip $(foreach p,$(MESH_PATHS),$(if $(wildcard $(p)),,$(p))))
   ifneq ($(missing),)
     $(error no such mesh: $(missing) (MESHES holds paths, or names found in MESH_DIR = $(MESH_DIR)))
@@ -53,6 +55,7 @@ ifeq ($(filter clean,$(MAKECMDGOALS)),)
   ifneq ($(words $(NAMES)),$(words $(sort $(NAMES))))
     $(error two meshes share a name in MESHES = $(MESHES): the outputs are named after them)
   endif
+ endif
   ifeq ($(GF_BIN),)
     ifeq ($(shell command -v gf-param 2>/dev/null),)
       $(error the gf commands are not on PATH: install gf, or give GF_BIN=FOLDER (a build's tools folder))
@@ -102,10 +105,11 @@ $(OUT)/%.field.exr: $(OUT)/%.gimage.exr $(OUT)/field.options
 $(OUT)/%.gfp: $(OUT)/%.gimage.exr $(OUT)/%.field.exr $(OUT)/pack.options
 	$(call gf,gf-pack) -q $(PACK_FLAGS) $(OUT)/$*.gimage.exr $(OUT)/$*.field.exr -o $@
 
-# The example scenes live in gf's source tree (scenes/Makefile); GF_BIN is
+# The example scenes live in examples/scenes, their meshes in examples/meshes
+# (the folder works copied out of gf's source tree); GF_BIN is
 # passed on made absolute, since they are built from their own folder.
 scenes:
-	$(if $(wildcard scenes/Makefile),,$(error make scenes needs gf's source tree: scenes/Makefile is not here))
+	$(if $(wildcard scenes/Makefile),,$(error make scenes needs gf's examples/scenes and examples/meshes folders: scenes/Makefile is not here))
 	$(MAKE) -C scenes $(if $(GF_BIN),GF_BIN=$(abspath $(GF_BIN)))
 
 clean:

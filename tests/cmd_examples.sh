@@ -45,4 +45,22 @@ rc=0; env -u GF_BIN PATH=/usr/bin:/bin make -s -f "$GF_SRC/examples/Makefile" ME
 [ "$rc" != 0 ] && grep -q "not on PATH.*GF_BIN" err.txt && ok || bad "no gf on PATH: exit $rc: $(cat err.txt)"
 rc=0; make -s -f "$GF_SRC/examples/Makefile" GF_BIN=/nonexistent MESH_DIR=meshes OUT=out3 >err.txt 2>&1 || rc=$?
 [ "$rc" != 0 ] && grep -q "no gf-param in GF_BIN" err.txt && ok || bad "bad GF_BIN: exit $rc: $(cat err.txt)"
+# examples/ copied out of gf's source tree (no meshes of one's own there):
+# make scenes plans every object from the scenes' meshes, which travel along
+# in examples/meshes, the scenes' own mesh lines too; a missing mesh is said.
+mkdir -p copy && cp -r "$GF_SRC/examples/Makefile" "$GF_SRC/examples/meshes" copy/ &&
+  mkdir -p copy/scenes && cp "$GF_SRC"/examples/scenes/Makefile "$GF_SRC"/examples/scenes/*.scene copy/scenes/ &&
+  ok || bad "copy examples/"
+rc=0; make -s -C copy -n scenes GF_BIN="$GF_BIN" >plan.txt 2>&1 || rc=$?
+[ "$rc" = 0 ] && [ "$(grep -c 'gf-param.*\.\./meshes/' plan.txt)" = 7 ] && ok ||
+  bad "make scenes outside the tree: exit $rc: $(head -3 plan.txt)"
+for f in copy/scenes/*.scene; do
+  sed -n 's/^object .* mesh \([^ ]*\).*/\1/p' "$f" | while read -r m; do
+    [ -f "copy/scenes/$m" ] || echo "$f: $m"
+  done
+done >missing.txt
+[ -s missing.txt ] && bad "scene meshes missing outside the tree: $(cat missing.txt)" || ok
+rc=0; make -s -C copy/scenes -n objects MESH_DIR=nowhere GF_BIN="$GF_BIN" >err.txt 2>&1 || rc=$?
+[ "$rc" != 0 ] && grep -q "no such mesh: nowhere/closed-spot.obj.*MESH_DIR = nowhere" err.txt && ok ||
+  bad "a missing scene mesh: exit $rc: $(cat err.txt)"
 cmd_end

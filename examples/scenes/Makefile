@@ -19,7 +19,8 @@
 # gf-field --target-error: the smallest n of the ladder 4, 6, 8, 12, 16, 24,
 # 32 whose lookup (the scenes' own) misses or mistakes at most that fraction
 # of seeded test rays (refine: 0.0035, gf-field(1)), the strictest target and
-# hardest lookup the scenes ask for. out/NAME.need holds each object's union
+# hardest lookup the scenes ask for; n >= 6 (SELF_LADDER) where a scene looks
+# an object up from its own surface (self, glass). out/NAME.need holds each object's union
 # and changes only when the plans do, so editing a scene rebuilds exactly the
 # objects whose needs it changed.
 #
@@ -34,6 +35,11 @@ FLOOR_SIZE ?= 33
 FIELD_N   ?=
 ALL_FIELDS ?=
 FIELD_FLAGS ?=
+# The n an object's field may take where a ray leaves its own surface and
+# looks it up again (the plan's self and glass needs): gf-field's test rays
+# come from around the object, so n = 4 meets the target there while
+# concave-bowl's self-reflection loses 5.4 dB against n = 24 (n = 6: 0.7 dB).
+SELF_LADDER ?= 6,8,12,16,24,32
 PARAM_FLAGS ?=
 PACK_FLAGS ?=
 VIEW_SIZE ?= 512x512
@@ -42,13 +48,23 @@ VIEW_FLAGS ?=
 SCENES  := heads-torus heads-ball two-balls face-face glass-ball concave-bowl
 OBJECTS := spot bob devil ball torus bowl floor
 
-src_spot  := ../../tests/data/closed-spot.obj
-src_bob   := ../../tests/data/genus-bob.obj
-src_devil := ../../tests/data/disk-mannequin-devil.off
-src_ball  := ../meshes/ball.obj
-src_torus := ../meshes/torus.obj
-src_bowl  := ../meshes/bowl.obj
-src_floor := ../meshes/floor.obj
+# The objects' meshes, in one folder (examples/meshes; its README gives each
+# one's licence). The scenes' own "mesh" lines, which gf-view --reference
+# traces, name the same files as ../meshes/NAME.
+MESH_DIR  ?= ../meshes
+src_spot  := $(MESH_DIR)/closed-spot.obj
+src_bob   := $(MESH_DIR)/genus-bob.obj
+src_devil := $(MESH_DIR)/disk-mannequin-devil.off
+src_ball  := $(MESH_DIR)/ball.obj
+src_torus := $(MESH_DIR)/torus.obj
+src_bowl  := $(MESH_DIR)/bowl.obj
+src_floor := $(MESH_DIR)/floor.obj
+ifeq ($(filter clean,$(MAKECMDGOALS)),)
+  missing_meshes := $(strip $(foreach o,$(OBJECTS),$(if $(wildcard $(src_$(o))),,$(src_$(o)))))
+  ifneq ($(missing_meshes),)
+    $(error no such mesh: $(missing_meshes) (the objects' meshes are looked up in MESH_DIR = $(MESH_DIR)))
+  endif
+endif
 
 gf = $(if $(GF_BIN),$(GF_BIN)/$(1),$(1))
 # The objects a scene file names.
@@ -89,15 +105,17 @@ $(OUT)/%.need: $(PLANS)
 	  function rank(l) { return l == "nearest" ? 3 : l == "linear" ? 2 : 1 } \
 	  $$1 == "object" && $$3 == o && $$4 == "field" { \
 	    if (!n || $$6 + 0 < t + 0) t = $$6; \
+	    if ($$7 == "self:" || $$7 == "glass:") own = 1; \
 	    if (!n || rank($$5) > rank(l)) l = $$5; n++ } \
-	  END { if (n) print "field", l, t; else if (all) print "field refine 0.0035"; \
-	        else print "none" }' $(PLANS) > $@.tmp; \
+	  END { if (n) print "field", l, t, own ? "self" : "other"; \
+	        else if (all) print "field refine 0.0035 other"; else print "none" }' $(PLANS) > $@.tmp; \
 	cmp -s $@.tmp $@ || mv $@.tmp $@; rm -f $@.tmp
 
 need_of = $(file <$(OUT)/$(1).need)
 field_of = $(filter field,$(word 1,$(call need_of,$(1))))
 field_options = $(if $(FIELD_N),--n $(FIELD_N),--target-error $(word 3,$(call need_of,$(1))) \
-  --lookup $(word 2,$(call need_of,$(1))))
+  --lookup $(word 2,$(call need_of,$(1))) \
+  $(if $(filter self,$(word 4,$(call need_of,$(1)))),--ladder $(SELF_LADDER)))
 
 # The field (when a scene needs it) and the .gfp, in one rule: both follow
 # the image and the object's needs.
