@@ -609,10 +609,10 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
   r->memory_field = ((size_t)1 << r->field_shift) * field_h * (r->field_unorm ? 4 : 8) +
                     ((size_t)1 << r->index_shift) * index_h * 4;
   r->memory += r->memory_field;
-  r->tex_tree = new_texture(r->tree_shift, tree_h, GL_RGB32F, GL_RGB, GL_FLOAT);
+  r->tex_tree = new_texture(r->tree_shift, tree_h, GL_RGB16, GL_RGB, GL_UNSIGNED_SHORT);
   r->tex_mate = new_texture(r->mate_shift, mate_h, GL_R32I, GL_RED_INTEGER, GL_INT);
   r->memory +=
-      ((size_t)1 << r->tree_shift) * tree_h * 12 + ((size_t)1 << r->mate_shift) * mate_h * 4;
+      ((size_t)1 << r->tree_shift) * tree_h * 6 + ((size_t)1 << r->mate_shift) * mate_h * 4;
   if (glGetError() == GL_OUT_OF_MEMORY)
     st = gf_error_set(err, GF_ERR_NOMEM, "the GL is out of memory for the scene's textures");
   for (int i = 0; i < s->object_count && !st; i++) {
@@ -630,8 +630,8 @@ static gf_status upload_objects(gl_renderer *r, const scene *s, const view_objec
     if (!u->index)
       continue; /* no field: drawn, never looked up */
     glBindTexture(GL_TEXTURE_2D, r->tex_tree);
-    upload_linear(r->tree_shift, 2 * (size_t)r->tree_base[i], u->tree, 2 * u->tree_nodes, 12,
-                  GL_RGB, GL_FLOAT);
+    upload_linear(r->tree_shift, 2 * (size_t)r->tree_base[i], u->tree, 2 * u->tree_nodes, 6,
+                  GL_RGB, GL_UNSIGNED_SHORT);
     glBindTexture(GL_TEXTURE_2D, r->tex_mate);
     upload_linear(r->mate_shift, (size_t)r->mate_base[i], u->mate, 4 * ((size_t)o->gimage_n - 1), 4,
                   GL_RED_INTEGER, GL_INT);

@@ -250,14 +250,22 @@ gf_status upload_prepare(const view_object *o, upload_object *u, gf_error *err) 
     upload_release(u);
     return st;
   }
-  /* The quadtree from level 1 up (the shader boxes a quad from its corners). */
+  /* The quadtree from level 1 up (the shader boxes a quad from its corners),
+   * built over the position codes themselves (integers, exact in floats):
+   * min-max codes decode monotonically, so each box holds the decoded
+   * corners under it, bit for bit what the shader's level 0 reads. */
+  float *codes = malloc(pix * 3 * sizeof *codes);
   float *all = malloc(u->layout.nodes * 6 * sizeof *all);
   u->mate = malloc(4 * ((size_t)N - 1) * sizeof *u->mate);
-  if (!all || !u->mate) {
+  if (!codes || !all || !u->mate) {
+    free(codes);
     free(all);
     goto nomem;
   }
-  gf_tracer_tree_boxes(N, o->positions, &u->layout, all);
+  for (size_t i = 0; i < 3 * pix; i++)
+    codes[i] = (float)u->pos16[i];
+  gf_tracer_tree_boxes(N, codes, &u->layout, all);
+  free(codes);
   size_t first = u->layout.levels > 1 ? u->layout.offset[1] : u->layout.nodes;
   u->tree_nodes = u->layout.nodes - first;
   u->tree = malloc((u->tree_nodes ? u->tree_nodes : 1) * 6 * sizeof *u->tree);
@@ -265,7 +273,8 @@ gf_status upload_prepare(const view_object *o, upload_object *u, gf_error *err) 
     free(all);
     goto nomem;
   }
-  memcpy(u->tree, all + 6 * first, u->tree_nodes * 6 * sizeof *u->tree);
+  for (size_t i = 0; i < u->tree_nodes * 6; i++)
+    u->tree[i] = (uint16_t)all[6 * first + i];
   free(all);
   /* The seam's mates, as libgf's tracer links them. */
   st = gf_gimage_border_mates(N, o->positions, u->mate, err);

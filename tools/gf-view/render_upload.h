@@ -10,7 +10,10 @@
  *    field"), a dense table cut into them here; none for an object that no
  *    ray looks up (field_n 0);
  *  - refine's quadtree without its lowest level: the shader takes a quad's
- *    box from its four positions (the same bits the triangle test reads).
+ *    box from its four positions (the same bits the triangle test reads);
+ *    the levels above as min-max boxes of the position codes (GL_RGB16, 12
+ *    bytes a node, decoded as the positions are: every box holds exactly the
+ *    decoded corners below it, so the walk is the float tree's).
  * The tracer of libgf reads the same codes (gf_tracer_from_pack). */
 #ifndef GF_VIEW_RENDER_UPLOAD_H
 #define GF_VIEW_RENDER_UPLOAD_H
@@ -50,7 +53,7 @@ typedef struct upload_object {
   uint32_t tiles;       /* K stored tiles */
   uint16_t *tiles16;    /* 2 x 64 K, when the field is uv16 */
   float *tilesf;        /* 2 x 64 K, when float32 */
-  float *tree;          /* 6 floats a node of levels >= 1, or NULL */
+  uint16_t *tree;       /* 6 position codes (min, max) a node of levels >= 1, or NULL */
   size_t tree_nodes;    /* nodes of levels >= 1 */
   int32_t *mate;        /* 4 (N - 1), or NULL without a field */
   gf_tracer_tree layout; /* the quadtree's (gf/trace.h) */

@@ -41,7 +41,7 @@ layout(std140) uniform SceneBlock {
 uniform sampler2D uPos;   // RGB16 unorm: positions relative to the object's box (formats/gfp.md)
 uniform sampler2D uNrm;   // RG16 unorm: oct16 normals (formats/gfp.md)
 uniform sampler2D uCol;
-uniform sampler2D uTree;  // the quadtrees' min-max boxes: node k at texels 2k (lo), 2k + 1 (hi)
+uniform sampler2D uTree;  // the quadtrees' min-max boxes (RGB16 position codes): node k at texels 2k (lo), 2k + 1 (hi)
 uniform isampler2D uMate; // each border pixel's mate across the cut (trace_internal.h)
 uniform sampler2D uImg;   // the scene's images (environment map, textures), linear RGB
 uniform int uImgShift;    // log2 of the width of uImg

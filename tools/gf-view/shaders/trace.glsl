@@ -428,8 +428,10 @@ float nodeEntry(int obj, int level, int x, int y, vec3 o, vec3 inv, vec3 d, floa
   } else {
     int node = objTree[obj].x + objLevel[4 * obj + level / 4][level % 4] +
                y * objSide[4 * obj + level / 4][level % 4] + x;
-    lo = texelFetch(uTree, treeAddr(2 * node), 0).xyz - pad;
-    hi = texelFetch(uTree, treeAddr(2 * node + 1), 0).xyz + pad;
+    // Min-max position codes, decoded as pixPos decodes a corner.
+    vec3 b = objMin[obj].xyz, e = objMax[obj].xyz - b;
+    lo = b + e * texelFetch(uTree, treeAddr(2 * node), 0).xyz - pad;
+    hi = b + e * texelFetch(uTree, treeAddr(2 * node + 1), 0).xyz + pad;
   }
   float t0 = tmin, t1 = tmax;
   for (int k = 0; k < 3; k++) {
