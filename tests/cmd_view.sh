@@ -145,17 +145,20 @@ check() { # label key min
 # 99.98%), and the count of reflection pixels within 3% of the measured one.
 # The whole image's error is mostly the 65x65 geometry images' own
 # approximation of the meshes (diffuse pixels: 32-36 dB).
-expect() { # scene psnr-min reflection-min reflection-pixels [options]
-  local scene=$1 psnr=$2 refl=$3 pixels=$4
-  shift 4
-  compare "$E/$scene.scene" "$scene" --snapshot "out/$scene.png" \
-    --save-reference "out/$scene-ref.png" "$@"
-  check "$scene" psnr "$psnr"
-  check "$scene" psnr_reflection "$refl"
-  check "$scene" kind_agreement 0.997
-  want "$scene: reflection_pixels within 3% of $pixels" \
-    "abs(j('$scene')['reflection_pixels'] - $pixels) <= 0.03 * $pixels" "j('$scene')['reflection_pixels']"
+# expect_in DIR PREFIX SCENE PSNR-MIN REFLECTION-MIN REFLECTION-PIXELS [options]:
+# DIR/SCENE.scene against its reference, labelled PREFIX+SCENE.
+expect_in() {
+  local dir=$1 scene=$3 label=$2$3 psnr=$4 refl=$5 pixels=$6
+  shift 6
+  compare "$dir/$scene.scene" "$label" --snapshot "out/$label.png" \
+    --save-reference "out/$label-ref.png" "$@"
+  check "$label" psnr "$psnr"
+  check "$label" psnr_reflection "$refl"
+  check "$label" kind_agreement 0.997
+  want "$label: reflection_pixels within 3% of $pixels" \
+    "abs(j('$label')['reflection_pixels'] - $pixels) <= 0.03 * $pixels" "j('$label')['reflection_pixels']"
 }
+expect() { expect_in "$E" "" "$@"; } # scene psnr-min reflection-min reflection-pixels [options]
 expect heads-torus 33 36 2914 # [34.44, 37.45]
 expect heads-ball 35 45 1599  # [36.49, 46.84]
 # --min-reflection-psnr below the measured value passes (the failing side is
@@ -171,14 +174,7 @@ expect concave-bowl 40 38 2461 # [41.53, 39.51]
 # pixel flips whole pixels, so these thresholds are lower than the plain
 # scenes' above (cmd_shading measures each shading feature at 256x256).
 X="$GF_SRC/examples/scenes"
-expect_example() { # scene psnr-min reflection-min reflection-pixels
-  compare "$X/$1.scene" "ex-$1"
-  check "ex-$1" psnr "$2"
-  check "ex-$1" psnr_reflection "$3"
-  check "ex-$1" kind_agreement 0.997
-  want "ex-$1: reflection_pixels within 3% of $4" \
-    "abs(j('ex-$1')['reflection_pixels'] - $4) <= 0.03 * $4" "j('ex-$1')['reflection_pixels']"
-}
+expect_example() { expect_in "$X" ex- "$@"; }
 expect_example heads-torus 32 27.5 1494  # [33.59, 29.12]
 expect_example heads-ball 34.5 29.7 1200 # [36.11, 31.23]
 expect_example two-balls 34.5 30.4 2351  # [36.03, 31.93]
