@@ -126,43 +126,20 @@ for r in "" --reference; do
 done
 cat >pixel.py <<'PY'
 # pixel.py PNG X Y: prints pixel (X, Y) of an 8-bit RGB PNG as "R G B".
-import struct, sys, zlib
-d = open(sys.argv[1], "rb").read()
-pos, idat = 8, b""
-while pos < len(d):
-    n, kind = struct.unpack(">I4s", d[pos:pos + 8])
-    if kind == b"IHDR":
-        w, h = struct.unpack(">II", d[pos + 8:pos + 16])
-    elif kind == b"IDAT":
-        idat += d[pos + 8:pos + 8 + n]
-    pos += 12 + n
-raw, stride = zlib.decompress(idat), 3 * w
-prev, rows = bytearray(stride), []
-for y in range(h):
-    f, row = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-    for i in range(stride):
-        a = row[i - 3] if i >= 3 else 0
-        b, c = prev[i], prev[i - 3] if i >= 3 else 0
-        if f == 1: row[i] = (row[i] + a) & 255
-        elif f == 2: row[i] = (row[i] + b) & 255
-        elif f == 3: row[i] = (row[i] + (a + b) // 2) & 255
-        elif f == 4:
-            p = a + b - c
-            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-            row[i] = (row[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-    rows.append(row)
-    prev = row
+import sys
+from png_rgb import read_rgb
+w, h, px = read_rgb(sys.argv[1])
 x, y = int(sys.argv[2]), int(sys.argv[3])
-print(*rows[y][3 * x:3 * x + 3])
+print(*px[3 * (y * w + x):3 * (y * w + x) + 3])
 PY
 for r in "" --reference; do
-  c=$(python3 pixel.py "out/tint$r.png" 16 16)
+  c=$(PYTHONPATH="$GF_SRC/tests/support" python3 pixel.py "out/tint$r.png" 16 16)
   # Within one level of (255, 188, 124) (the GL's single precision).
   python3 -c "import sys; a=list(map(int,'$c'.split())); sys.exit(max(abs(x-y) for x,y in zip(a,(255,188,124))) > 1)" &&
     ok || bad "tint$r: the centre pixel is $c, not 255 188 124"
   # Near the rim (pixel 16 of row 1, grazing): Fresnel whitens the blue
   # (measured 152 and 153; 134 a row further in, 124 at the centre).
-  e=$(python3 pixel.py "out/tint$r.png" 16 1)
+  e=$(PYTHONPATH="$GF_SRC/tests/support" python3 pixel.py "out/tint$r.png" 16 1)
   python3 -c "import sys; sys.exit(not int('$e'.split()[2]) > 145)" && ok ||
     bad "tint$r: the rim pixel $e is not whiter than the centre"
 done

@@ -228,37 +228,8 @@ cat >png_masked.py <<'PY'
 # over the pixels where REF_A and REF_B differ by more than 30 (the sum of
 # |RGB| differences), prints their count, the fraction where GL_B is within
 # 30 of REF_B and the fraction where GL_A is within 30 of REF_A.
-import struct, sys, zlib
-def read(path):
-    d = open(path, "rb").read()
-    assert d[:8] == b"\x89PNG\r\n\x1a\n", path
-    pos, idat, w = 8, b"", 0
-    while pos < len(d):
-        n, kind = struct.unpack(">I4s", d[pos:pos + 8])
-        body = d[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, color = struct.unpack(">IIBB", body[:10])
-            assert depth == 8 and color == 2, path
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    raw, stride, bpp = zlib.decompress(idat), 3 * w, 3
-    out, prev = bytearray(), bytearray(stride)
-    for y in range(h):
-        f, row = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = row[i - bpp] if i >= bpp else 0
-            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
-            if f == 1: row[i] = (row[i] + a) & 255
-            elif f == 2: row[i] = (row[i] + b) & 255
-            elif f == 3: row[i] = (row[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                row[i] = (row[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        out += row
-        prev = row
-    return w, h, out
+import sys
+from png_rgb import read_rgb as read
 ims = [read(p) for p in sys.argv[1:5]]
 (w, h, ra), (_, _, rb), (_, _, gb), (_, _, ga) = ims
 assert all(i[0] == w and i[1] == h for i in ims)
@@ -269,8 +240,8 @@ def frac(x, y):
     return sum(1 for p in mask if near(x, y, p)) / max(1, len(mask))
 print('{"pixels": %d, "gl": %.4f, "gl_depth1": %.4f}' % (len(mask), frac(gb, rb), frac(ga, ra)))
 PY
-python3 png_masked.py out/two-balls-ref-d1.png out/two-balls-ref.png out/two-balls.png \
-  out/two-balls-d1.png >out/second.json || echo '{}' >out/second.json
+PYTHONPATH="$GF_SRC/tests/support" python3 png_masked.py out/two-balls-ref-d1.png out/two-balls-ref.png \
+  out/two-balls.png out/two-balls-d1.png >out/second.json || echo '{}' >out/second.json
 echo "cmd_view: two-balls second-level reflection: $(cat out/second.json)"
 check second pixels 100    # [108]
 check second gl 0.97       # [0.9907]
